@@ -1,0 +1,220 @@
+"""Contact models (selection matrices ``B_i``, eq. 4), contact stiffness (eq. 24) and contact frames.
+
+A contact ``i`` transmits ``c_i`` wrench components, expressed in the object contact frame
+{C_i^o}: ``w_i = B_i f_i`` with ``B_i`` (6 x c_i) a column selection of the identity, wrench order
+``[fx, fy, fz, mx, my, mz]``.
+
+Spatial models (contact frame z axis = contact normal, pointing INTO the object):
+
+==================  ===  =========================
+``frictionless``      1  fz
+``hard_finger``       3  fx, fy, fz
+``soft_finger``       4  fx, fy, fz, mz
+``complete``          6  fx, fy, fz, mx, my, mz
+==================  ===  =========================
+
+Planar models (plane xy of the world; contact frame z axis = world z, the plane normal; when a
+normal is given it is the frame's y axis, pointing INTO the object, and x = y x z):
+
+========================  ===  ==============
+``planar_frictionless``     1  fy (the normal)
+``planar_hard_finger``      2  fx, fy
+``planar_complete``         3  fx, fy, mz
+========================  ===  ==============
+
+With neither a normal nor a rotation a planar contact frame is parallel to the world axes (the
+paper's examples, sec. 9: all contact frames parallel to the palm frame {A}).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .exceptions import ModelError, StiffnessError
+from .spatial import is_rotation
+
+# model name -> indices of the transmitted wrench components [fx, fy, fz, mx, my, mz]
+CONTACT_MODELS: dict[str, tuple[int, ...]] = {
+    "frictionless": (2,),
+    "hard_finger": (0, 1, 2),
+    "soft_finger": (0, 1, 2, 5),
+    "complete": (0, 1, 2, 3, 4, 5),
+    "planar_frictionless": (1,),
+    "planar_hard_finger": (0, 1),
+    "planar_complete": (0, 1, 5),
+}
+PLANAR_MODELS = frozenset(m for m in CONTACT_MODELS if m.startswith("planar_"))
+COMPONENT_NAMES = ("fx", "fy", "fz", "mx", "my", "mz")
+# which stiffness kind ("normal", "tangential", "torsional", "rolling") each component has
+_KIND_SPATIAL = ("tangential", "tangential", "normal", "rolling", "rolling", "torsional")
+_KIND_PLANAR = ("tangential", "normal", "tangential", "rolling", "rolling", "torsional")
+
+
+def _check_model(model: str) -> None:
+    if model not in CONTACT_MODELS:
+        import difflib
+
+        close = difflib.get_close_matches(model, CONTACT_MODELS, n=3)
+        hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
+        raise ModelError(f"unknown contact model {model!r}{hint} (known: {', '.join(CONTACT_MODELS)})")
+
+
+def selection_matrix(model: str) -> np.ndarray:
+    """``B_i`` (6 x c_i) of a contact model (eq. 4): columns of I_6 selecting the transmitted components."""
+    _check_model(model)
+    return np.eye(6)[:, list(CONTACT_MODELS[model])]
+
+
+def component_labels(model: str) -> tuple[str, ...]:
+    """Names of the transmitted components, e.g. ``("fx", "fy", "fz")`` for ``hard_finger``."""
+    _check_model(model)
+    return tuple(COMPONENT_NAMES[k] for k in CONTACT_MODELS[model])
+
+
+def stiffness_matrix(model: str, stiffness, *, name: str = "contact") -> np.ndarray:
+    """Contact stiffness block ``K_ci`` (c_i x c_i, eq. 24), in the contact frame's components.
+
+    ``stiffness`` is a scalar (``k I``), a dict with keys ``normal``, ``tangential``, ``torsional``
+    (and ``rolling`` for the moments mx, my of ``complete``; missing kinds default to ``normal``),
+    or a full symmetric positive definite c_i x c_i matrix. Units N/m for forces, N*m/rad for moments.
+    """
+    idx = CONTACT_MODELS[model] if model in CONTACT_MODELS else _check_model(model)
+    ci = len(idx)
+    if isinstance(stiffness, dict):
+        unknown = set(stiffness) - {"normal", "tangential", "torsional", "rolling"}
+        if unknown:
+            raise StiffnessError(f"{name}: unknown stiffness keys {sorted(unknown)} "
+                                 "(use normal, tangential, torsional, rolling)")
+        if "normal" not in stiffness:
+            raise StiffnessError(f"{name}: a stiffness dict needs at least 'normal'")
+        kinds = _KIND_PLANAR if model in PLANAR_MODELS else _KIND_SPATIAL
+        K = np.diag([float(stiffness.get(kinds[k], stiffness["normal"])) for k in idx])
+    elif np.ndim(stiffness) == 0:
+        K = float(stiffness) * np.eye(ci)
+    else:
+        K = np.asarray(stiffness, dtype=float)
+        if K.shape != (ci, ci):
+            raise StiffnessError(f"{name}: stiffness matrix for {model} must be {ci}x{ci}, got {K.shape}")
+    if not np.all(np.isfinite(K)):
+        raise StiffnessError(f"{name}: stiffness is not finite")
+    if not np.allclose(K, K.T, rtol=1e-9, atol=1e-12 * max(1.0, np.abs(K).max())):
+        raise StiffnessError(f"{name}: stiffness matrix must be symmetric")
+    if np.linalg.eigvalsh(0.5 * (K + K.T)).min() <= 0:
+        raise StiffnessError(f"{name}: stiffness must be positive definite, got eigenvalues "
+                             f"{np.round(np.linalg.eigvalsh(0.5 * (K + K.T)), 6).tolist()}")
+    return K
+
+
+@dataclass
+class Contact:
+    """A contact of a hand link with the object.
+
+    Args:
+        name: label (used in ``f_labels`` as ``"<name>.fx"``).
+        link: name of the hand link (URDF link) carrying the contact.
+        point: contact point (m), in ``frame`` coordinates.
+        normal: contact normal pointing INTO the object, in ``frame`` axes (normalised; a zero normal
+            is an error). Spatial models: the contact frame's z axis. Planar models: its y axis.
+        rotation: explicit 3x3 rotation of the contact frame (columns = its axes in ``frame`` axes);
+            overrides ``normal``.
+        frame: ``"link"`` (point/normal/rotation in the link frame) or ``"world"`` (in the world
+            frame {A} at the hand's reference configuration).
+        model: one of :data:`CONTACT_MODELS`.
+        stiffness: see :func:`stiffness_matrix` (default 1.0).
+    """
+
+    name: str
+    link: str
+    point: tuple | np.ndarray
+    normal: tuple | np.ndarray | None = None
+    rotation: np.ndarray | None = None
+    frame: str = "link"
+    model: str = "hard_finger"
+    stiffness: float | dict | np.ndarray = 1.0
+    notes: list = field(default_factory=list, compare=False)
+
+    def __post_init__(self):
+        _check_model(self.model)
+        if self.frame not in ("link", "world"):
+            raise ModelError(f"contact {self.name!r}: frame must be 'link' or 'world', got {self.frame!r}")
+        p = np.asarray(self.point, dtype=float).reshape(-1)
+        if p.shape != (3,) or not np.all(np.isfinite(p)):
+            raise ModelError(f"contact {self.name!r}: point must be 3 finite numbers, got {self.point!r}")
+        self.point = p
+        if self.rotation is not None:
+            R = np.asarray(self.rotation, dtype=float)
+            if not is_rotation(R, 1e-6):
+                raise ModelError(f"contact {self.name!r}: rotation is not a proper rotation matrix")
+            self.rotation = R
+        if self.normal is not None:
+            n = np.asarray(self.normal, dtype=float).reshape(-1)
+            if n.shape != (3,) or not np.all(np.isfinite(n)):
+                raise ModelError(f"contact {self.name!r}: normal must be 3 finite numbers, got {self.normal!r}")
+            norm = np.linalg.norm(n)
+            if norm < 1e-12:
+                raise ModelError(f"contact {self.name!r}: the normal is zero; give a direction pointing into the object")
+            if abs(norm - 1.0) > 1e-9:
+                msg = f"contact {self.name!r}: normal {n.tolist()} has length {norm:.6g}; normalised"
+                self.notes.append(msg)
+                warnings.warn(msg, stacklevel=3)
+            self.normal = n / norm
+        self.K = stiffness_matrix(self.model, self.stiffness, name=f"contact {self.name!r}")
+
+    @property
+    def planar(self) -> bool:
+        return self.model in PLANAR_MODELS
+
+    @property
+    def B(self) -> np.ndarray:
+        """Selection matrix ``B_i`` (6 x c_i), eq. 4."""
+        return selection_matrix(self.model)
+
+    @property
+    def size(self) -> int:
+        return len(CONTACT_MODELS[self.model])
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        return tuple(f"{self.name}.{c}" for c in component_labels(self.model))
+
+
+def frame_from_normal(n) -> np.ndarray:
+    """Rotation whose z axis is the unit vector ``n``; x is the coordinate axis least aligned with
+    ``n`` (lowest index on ties) made orthogonal to it, y = z x x. Deterministic."""
+    n = np.asarray(n, dtype=float) / np.linalg.norm(n)
+    e = np.eye(3)[int(np.argmin(np.abs(n)))]
+    x = e - e.dot(n) * n
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(n, x), n])
+
+
+def planar_frame_from_normal(n, plane_normal=(0.0, 0.0, 1.0), *, name: str = "contact") -> np.ndarray:
+    """Rotation with y = the in-plane normal ``n``, z = the plane normal, x = y x z.
+
+    Raises ModelError if ``n`` is not in the plane (|n . z| > 1e-6).
+    """
+    z = np.asarray(plane_normal, dtype=float)
+    n = np.asarray(n, dtype=float) / np.linalg.norm(n)
+    if abs(n.dot(z)) > 1e-6:
+        raise ModelError(f"{name}: a planar contact's normal must lie in the plane xy, got {np.round(n, 6).tolist()}")
+    y = n - n.dot(z) * z
+    y /= np.linalg.norm(y)
+    return np.column_stack([np.cross(y, z), y, z])
+
+
+def contact_rotation_world(contact: Contact, R_frame: np.ndarray) -> np.ndarray:
+    """World rotation of the contact frame; ``R_frame`` is the world rotation of the frame the
+    contact is given in (the link's at the reference configuration, or I for ``"world"``)."""
+    if contact.rotation is not None:
+        return R_frame @ contact.rotation
+    if contact.normal is not None:
+        n_world = R_frame @ contact.normal
+        if contact.planar:
+            return planar_frame_from_normal(n_world, name=f"contact {contact.name!r}")
+        return frame_from_normal(n_world)
+    if contact.planar:
+        return np.eye(3)
+    raise ModelError(f"contact {contact.name!r}: a {contact.model} contact needs a normal or a rotation")

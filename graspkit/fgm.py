@@ -1,0 +1,298 @@
+"""The Fundamental Grasp Matrix as a named-block linear system, and the actuation models.
+
+A grasp linearised about an equilibrium obeys ``A dy = 0`` (eq. 33), where ``A`` is the
+Fundamental Grasp Matrix (FGM) and ``dy`` stacks the variations of named variables (the
+augmented configuration). :class:`BlockSystem` keeps that structure: variables with names and
+sizes, equations as named block rows (``dict`` variable name -> block), and a choice of inputs
+(independent variables). The dense matrix ``A`` is assembled on demand.
+
+Variables (ARCHITECTURE.md; paper Table 1), in this order:
+
+====== =============================== ====== ==================================================
+name   paper                           size   meaning
+====== =============================== ====== ==================================================
+f      δf_{c^h}^{c^o}                  c      contact force, hand on object, object contact frames
+tau    δτ                              nq     joint torques
+eta    δη                              ns     synergy generalised forces
+u      δu                              nw     object configuration
+C_h    δC_{ac^h}^{c^o}                 c      hand contact frame displacement
+C_o    δC_{ac^o}^{c^o}                 c      object contact frame displacement
+q      δq                              nq     joint configuration
+q_r    δq_r                            nq     joint reference configuration
+sigma  δσ                              ns     synergy configuration
+w      δw_e^b                          nw     external wrench on the object, body frame
+sigma_r δσ_r                           ns     synergy references
+====== =============================== ====== ==================================================
+
+Actuation models (:data:`MODELS`, default inputs in brackets):
+
+* ``rigid`` (eq. 121; [w, q]): equations (25), (23), (8), (19), (14).
+* ``elastic`` (eq. 125; [w, q_r]): rigid + joint springs (27).
+* ``soft_synergy`` (eq. 33; [w, sigma_r]): elastic + (29), (31), (32).
+* ``eigengrasp`` (eq. 121 + 62; [w, sigma]): rigid + ``dq = S dsigma`` and (31).
+
+Any other inputs with the same total size may be chosen (``u`` for ``w`` gives the grasp
+stiffness; ``eta`` for ``sigma_r`` force-controlled synergies), and equations and variables may be
+added for another actuation (§8) with :meth:`BlockSystem.extended`.
+
+Equation (8) is kept in its original form ``G df + dw = 0``; the null-pivot fix of eq. (43) is
+applied by GEROME-B (:func:`graspkit.solve.gerome_b`), not baked into ``A``, so that ``A`` is the
+paper's (33) and (121)/(125) are reproduced by :func:`graspkit.solve.gerome_b` itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterable, Mapping, Sequence
+
+import numpy as np
+
+from .exceptions import BlockShapeError, NonFiniteError, RankError
+from .linearization import Linearization
+
+#: Canonical order of the FGM variables (eq. 33).
+VARIABLE_ORDER: tuple[str, ...] = ("f", "tau", "eta", "u", "C_h", "C_o", "q", "q_r", "sigma", "w", "sigma_r")
+
+#: One-line meaning of each variable, for reports.
+VARIABLE_DOC: dict[str, str] = {
+    "f": "contact force variation, hand on object, object contact frames",
+    "tau": "joint torques",
+    "eta": "synergy generalised forces",
+    "u": "object configuration",
+    "C_h": "hand contact frame displacement",
+    "C_o": "object contact frame displacement",
+    "q": "joint configuration",
+    "q_r": "joint reference configuration",
+    "sigma": "synergy configuration",
+    "w": "external wrench on the object, body frame",
+    "sigma_r": "synergy references",
+}
+
+#: Actuation model name -> default inputs (first: object side, second: hand side).
+MODELS: dict[str, tuple[str, str]] = {
+    "rigid": ("w", "q"),
+    "elastic": ("w", "q_r"),
+    "soft_synergy": ("w", "sigma_r"),
+    "eigengrasp": ("w", "sigma"),
+}
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A block of the augmented configuration ``y``: name, size and meaning."""
+
+    name: str
+    size: int
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class Equation:
+    """A block row of the FGM: ``sum_v blocks[v] @ dv = 0``.
+
+    Attributes:
+        name: short label (by convention the variable whose identity block sits in this row, as
+            in eq. (33): the row of (25) is ``"f"``; the equilibrium (8) is ``"w"``).
+        blocks: variable name -> matrix (rows x size of that variable); absent means zero.
+        ref: the paper's equation number, e.g. ``"(25)"``.
+    """
+
+    name: str
+    blocks: Mapping[str, np.ndarray]
+    ref: str = ""
+
+    @property
+    def rows(self) -> int:
+        return next(iter(self.blocks.values())).shape[0]
+
+
+@dataclass(frozen=True)
+class BlockSystem:
+    """A homogeneous linear system ``A dy = 0`` with named variables and named block rows.
+
+    Use :func:`build_fgm` for the paper's actuation models, or build one directly for another
+    actuation (§8). Construction checks every block's shape and finiteness.
+    """
+
+    variables: tuple[Variable, ...]
+    equations: tuple[Equation, ...]
+    inputs: tuple[str, ...]
+    model: str = "custom"
+    lin: Linearization | None = field(default=None, compare=False, repr=False)
+
+    def __post_init__(self):
+        names = [v.name for v in self.variables]
+        if len(set(names)) != len(names):
+            raise BlockShapeError(f"duplicate variable names in {names}")
+        sizes = {v.name: v.size for v in self.variables}
+        for eq in self.equations:
+            if not eq.blocks:
+                raise BlockShapeError(f"equation {eq.name} {eq.ref}: has no blocks")
+            rows = {np.shape(b)[0] for b in eq.blocks.values()}
+            if len(rows) != 1:
+                raise BlockShapeError(f"equation {eq.name} {eq.ref}: blocks have different row counts {sorted(rows)}")
+            for vname, block in eq.blocks.items():
+                if vname not in sizes:
+                    raise BlockShapeError(f"equation {eq.name} {eq.ref}: unknown variable {vname!r}")
+                b = np.asarray(block, dtype=float)
+                if b.ndim != 2 or b.shape[1] != sizes[vname]:
+                    raise BlockShapeError(
+                        f"equation {eq.name} {eq.ref}, block of {vname}: expected {sizes[vname]} columns, got shape {b.shape}")
+                if not np.all(np.isfinite(b)):
+                    raise NonFiniteError(f"equation {eq.name} {eq.ref}, block of {vname}: contains NaN or inf")
+        for name in self.inputs:
+            if name not in sizes:
+                raise RankError(f"input {name!r} is not a variable of this system (variables: {', '.join(names)})")
+        if len(set(self.inputs)) != len(self.inputs):
+            raise RankError(f"inputs {self.inputs} name a variable twice")
+        n_in = sum(sizes[n] for n in self.inputs)
+        r, c = self.shape
+        if n_in != c - r:
+            raise RankError(
+                f"inputs {', '.join(self.inputs)} have {n_in} components but the system has "
+                f"{c} unknowns and {r} equations: it needs exactly {c - r} input components")
+
+    # structure ----------------------------------------------------------------------------------
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(v.name for v in self.variables)
+
+    @property
+    def sizes(self) -> dict[str, int]:
+        return {v.name: v.size for v in self.variables}
+
+    @property
+    def dependent(self) -> tuple[str, ...]:
+        return tuple(n for n in self.names if n not in self.inputs)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return sum(eq.rows for eq in self.equations), sum(v.size for v in self.variables)
+
+    def offsets(self) -> dict[str, int]:
+        out, k = {}, 0
+        for v in self.variables:
+            out[v.name] = k
+            k += v.size
+        return out
+
+    def slice(self, name: str) -> slice:
+        """Columns of variable ``name`` in ``A`` (entries of ``y``)."""
+        if name not in self.sizes:
+            raise KeyError(f"no variable {name!r} in this system (variables: {', '.join(self.names)})")
+        k = self.offsets()[name]
+        return slice(k, k + self.sizes[name])
+
+    def row_slices(self) -> list[slice]:
+        out, k = [], 0
+        for eq in self.equations:
+            out.append(slice(k, k + eq.rows))
+            k += eq.rows
+        return out
+
+    def split(self, y: np.ndarray) -> dict[str, np.ndarray]:
+        """Blocks of a solution vector (or of the rows of a basis matrix), by variable name."""
+        y = np.asarray(y)
+        return {n: y[self.slice(n)] for n in self.names}
+
+    @property
+    def A(self) -> np.ndarray:
+        """The dense FGM (rows: equations in order; columns: variables in order)."""
+        r, c = self.shape
+        A = np.zeros((r, c))
+        for rs, eq in zip(self.row_slices(), self.equations):
+            for vname, block in eq.blocks.items():
+                A[rs, self.slice(vname)] = block
+        return A
+
+    def block(self, equation: str, variable: str) -> np.ndarray:
+        """The block of ``variable`` in the equation named ``equation`` (zeros if absent)."""
+        eq = self.equation(equation)
+        if variable in eq.blocks:
+            return np.asarray(eq.blocks[variable], dtype=float)
+        return np.zeros((eq.rows, self.sizes[variable]))
+
+    def equation(self, name: str) -> Equation:
+        for eq in self.equations:
+            if eq.name == name:
+                return eq
+        raise KeyError(f"no equation {name!r} (equations: {', '.join(e.name for e in self.equations)})")
+
+    # variants -----------------------------------------------------------------------------------
+    def with_inputs(self, inputs: Sequence[str]) -> "BlockSystem":
+        """The same equations with other independent variables (same total size)."""
+        return BlockSystem(self.variables, self.equations, tuple(inputs), self.model, self.lin)
+
+    def extended(self, variables: Iterable[Variable] = (), equations: Iterable[Equation] = (),
+                 inputs: Sequence[str] | None = None, model: str = "custom") -> "BlockSystem":
+        """Add variables and equations (another actuation, §8) and choose the inputs."""
+        return BlockSystem(self.variables + tuple(variables), self.equations + tuple(equations),
+                           tuple(self.inputs if inputs is None else inputs), model, self.lin)
+
+    def __repr__(self) -> str:  # short, notebook friendly
+        r, c = self.shape
+        return (f"BlockSystem(model={self.model!r}, shape={r}x{c}, variables=[{', '.join(f'{v.name}:{v.size}' for v in self.variables)}], "
+                f"inputs={list(self.inputs)})")
+
+
+def _eye(n: int) -> np.ndarray:
+    return np.eye(n)
+
+
+def build_fgm(lin: Linearization, model: str = "soft_synergy", inputs: Sequence[str] | None = None) -> BlockSystem:
+    """Assemble the Fundamental Grasp Matrix of ``model`` from a :class:`Linearization`.
+
+    Rows follow the paper's order for each model, so that the pivots of GEROME-B lie on the block
+    diagonal (eqs. 33, 121, 125; eigengrasp: 121 + 62):
+
+    * ``f``   (25): ``df - K_c dC_h + K_c dC_o = 0``
+    * ``tau`` (23): ``-J^T df + dtau - U du - Q dq = 0``
+    * ``eta`` (31): ``-S^T dtau + deta - Sigma dsigma = 0``            (synergy models)
+    * ``w``   (8):  ``G df + dw = 0``
+    * ``C_h`` (19): ``dC_h - J dq = 0``
+    * ``C_o`` (14): ``-G_t^T du + dC_o = 0``
+    * ``q``   (27): ``dtau + K_q dq - K_q dq_r = 0``                   (elastic, soft_synergy)
+    * ``q``   (62): ``dq - S dsigma = 0``                              (eigengrasp)
+    * ``q_r`` (29): ``dq_r - S dsigma = 0``                            (soft_synergy)
+    * ``sigma`` (32): ``deta + K_s dsigma - K_s dsigma_r = 0``         (soft_synergy)
+    """
+    if model not in MODELS:
+        raise RankError(f"unknown actuation model {model!r}; choose one of {', '.join(MODELS)}")
+    needs_s = model in ("soft_synergy", "eigengrasp")
+    if needs_s and lin.S is None:
+        raise BlockShapeError(f"model {model!r} needs a synergy matrix S (nq x ns), none given")
+    c, nq, nw = lin.c, lin.nq, lin.nw
+    ns = lin.ns if needs_s else 0
+    J, G, Gt, Q, U, Kc, Kq = lin.J, lin.G, lin.Gt, lin.Q, lin.U, lin.Kc, lin.Kq
+
+    present = {
+        "rigid": ("f", "tau", "u", "C_h", "C_o", "q", "w"),
+        "elastic": ("f", "tau", "u", "C_h", "C_o", "q", "q_r", "w"),
+        "soft_synergy": VARIABLE_ORDER,
+        "eigengrasp": ("f", "tau", "eta", "u", "C_h", "C_o", "q", "sigma", "w"),
+    }[model]
+    size = {"f": c, "tau": nq, "eta": ns, "u": nw, "C_h": c, "C_o": c, "q": nq, "q_r": nq,
+            "sigma": ns, "w": nw, "sigma_r": ns}
+    variables = tuple(Variable(n, size[n], VARIABLE_DOC[n]) for n in present)
+
+    eqs: list[Equation] = [
+        Equation("f", {"f": _eye(c), "C_h": -Kc, "C_o": Kc}, "(25)"),
+        Equation("tau", {"f": -J.T, "tau": _eye(nq), "u": -U, "q": -Q}, "(23)"),
+    ]
+    if needs_s:
+        eqs.append(Equation("eta", {"tau": -lin.S.T, "eta": _eye(ns), "sigma": -lin.Sigma}, "(31)"))
+    eqs += [
+        Equation("w", {"f": G, "w": _eye(nw)}, "(8)"),
+        Equation("C_h", {"C_h": _eye(c), "q": -J}, "(19)"),
+        Equation("C_o", {"u": -Gt.T, "C_o": _eye(c)}, "(14)"),
+    ]
+    if model in ("elastic", "soft_synergy"):
+        eqs.append(Equation("q", {"tau": _eye(nq), "q": Kq, "q_r": -Kq}, "(27)"))
+    if model == "soft_synergy":
+        eqs.append(Equation("q_r", {"q_r": _eye(nq), "sigma": -lin.S}, "(29)"))
+        eqs.append(Equation("sigma", {"eta": _eye(ns), "sigma": lin.Ks, "sigma_r": -lin.Ks}, "(32)"))
+    if model == "eigengrasp":
+        eqs.append(Equation("q", {"q": _eye(nq), "sigma": -lin.S}, "(62)"))
+    # order the rows as in the paper: the rows of (33) are f, tau, eta, w, C_h, C_o, q, q_r, sigma
+    chosen = tuple(MODELS[model] if inputs is None else inputs)
+    return BlockSystem(variables, tuple(eqs), chosen, model, lin)

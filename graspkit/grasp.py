@@ -1,0 +1,349 @@
+"""A grasp (hand + contacts + object frame + preload + actuation) and its linearisation.
+
+:func:`linearize` evaluates, at the hand's reference configuration and the object's reference
+pose (``u = 0``), the matrices of the Fundamental Grasp Equation (33):
+
+* ``G``  (eq. 6):   ``^bG = [Ad_{g_{b c_i}}^{-T} B_i ...]``, body frame {B}, ``w + G f = 0`` (7).
+* ``Gt`` (eq. 14):  ``G_t^T = G^T J_o``, ``J_o`` mapping ``u-dot`` to the body twist (13).
+* ``J``  (eq. 17):  ``^{c^o}J_i = B_i^T Ad_{g_{c_i a}} ^aJ_i``, ``^aJ_i`` the WORLD Jacobian of the
+  link carrying contact i.
+* ``Q``  (eqs. 22, 107): ``Q = sum_i sum_k (d ^aJ_i / d q_k)^T w_i^a`` (column k), with the world
+  wrench ``w_i^a = Ad_{g_{a c_i}}^{-T} B_i f_i`` of the preload held fixed (object fixed).
+* ``U``  (eqs. 22, 114-120): ``U_j = sum_i ^aJ_i^T (xi_oj x* w_i^a)``, ``xi_oj`` the world twist of
+  object coordinate j (the preload moves rigidly with the object).
+* ``S``, ``Sigma`` (eqs. 29, 31): from a synergy function ``q_r = f(sigma)`` by central finite
+  differences, ``Sigma = d(S^T tau-bar)/d sigma`` with ``tau-bar = J^T f-bar``.
+
+Object coordinates ``u`` ("world", default): translation of the {B} origin along world axes, then
+rotation about world-parallel axes through the {B} origin (Pinocchio LOCAL_WORLD_ALIGNED):
+``J_o = blkdiag(R_ab^T, R_ab^T)``, ``xi_oj = [e_j; 0]`` (j < 3) and ``[p_b x e_j; e_j]``.
+"body": ``J_o = I``, ``xi_oj = Ad_{g_ab} e_j``.
+
+Planar grasps (plane xy): rows/columns ``[0, 1, 5]`` = (vx, vy, wz) / (fx, fy, mz) of G, Gt, U.
+
+The matrix-level core downstream never imports this module: it gets a plain
+:class:`~graspkit.linearization.Linearization`. Joint coordinates are the hand's independent
+joints (``hand.joint_names``), mimic coupling applied (``J S_m``, ``S_m^T Q S_m``, ``S_m^T U``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .contacts import Contact, contact_rotation_world
+from .exceptions import ModelError, StiffnessError
+from .hand import Hand, frame_placement_world, kinematics, world_jacobian, world_jacobian_hessian
+from .linearization import Linearization
+from .spatial import adjoint, coadjoint, dual_cross, homogeneous, inverse, is_rotation
+
+PLANAR_INDICES = [0, 1, 5]   # (vx, vy, wz) / (fx, fy, mz)
+U_PARAMS = ("world", "body")
+
+
+@dataclass
+class ObjectFrame:
+    """The object frame {B} at the reference.
+
+    Args:
+        position: origin of {B} in world (m); None -> centroid of the contact points.
+        rotation: 3x3 world rotation of {B}; None -> identity (parallel to the palm frame {A}).
+        u_param: ``"world"`` or ``"body"`` parametrisation of ``u`` (module docstring).
+        shape: display shape dict (``{"type": "sphere", "radius": r}``, box, cylinder, mesh): carried
+            along for the viewer only.
+    """
+
+    position: Sequence[float] | None = None
+    rotation: np.ndarray | None = None
+    u_param: str = "world"
+    shape: dict | None = None
+
+    def __post_init__(self):
+        if self.u_param not in U_PARAMS:
+            raise ModelError(f"object: u_param must be one of {U_PARAMS}, got {self.u_param!r}")
+        if self.rotation is not None and not is_rotation(self.rotation, 1e-6):
+            raise ModelError("object: rotation is not a proper rotation matrix")
+
+
+@dataclass
+class Grasp:
+    """Everything :func:`linearize` needs.
+
+    Args:
+        hand: a :class:`~graspkit.hand.Hand` at its reference configuration (``hand.q``).
+        contacts: list of :class:`~graspkit.contacts.Contact`.
+        obj: the object frame (default :class:`ObjectFrame()`).
+        preload: reference contact forces f-bar (length c, object contact frames, N / N*m); default 0.
+        Kq: joint stiffness (scalar, vector of nz, or nz x nz SPD), N*m/rad.
+        S: synergy matrix (nz x ns), or None; ignored when ``synergy_function`` is given.
+        Ks: synergy stiffness (scalar, vector or matrix); default identity when synergies exist.
+        synergy_function: ``q_r = f(sigma)`` (independent joints), evaluated around ``sigma_ref``.
+        sigma_ref: reference synergy values (default zeros; needs ``n_sigma`` or ``S`` to size it).
+        n_sigma: number of synergies for ``synergy_function`` if ``sigma_ref`` is not given.
+        planar: plane-xy problem (nw = 3); all contacts must use planar models.
+    """
+
+    hand: Hand
+    contacts: list[Contact]
+    obj: ObjectFrame = field(default_factory=ObjectFrame)
+    preload: Sequence[float] | None = None
+    Kq: float | Sequence[float] | np.ndarray = 1.0
+    S: np.ndarray | None = None
+    Ks: float | Sequence[float] | np.ndarray | None = None
+    synergy_function: Callable | None = None
+    sigma_ref: Sequence[float] | None = None
+    n_sigma: int | None = None
+    planar: bool = False
+    name: str | None = None
+
+    def __post_init__(self):
+        if not self.contacts:
+            raise ModelError("a grasp needs at least one contact")
+        names = [c.name for c in self.contacts]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise ModelError(f"contact names must be unique, repeated: {dup}")
+        if self.planar:
+            bad = [c.name for c in self.contacts if not c.planar]
+            if bad:
+                raise ModelError(f"planar grasp: contacts {bad} use spatial models; use planar_hard_finger, "
+                                 "planar_frictionless or planar_complete")
+
+    @property
+    def c(self) -> int:
+        return sum(ct.size for ct in self.contacts)
+
+
+# --------------------------------------------------------------------------------------------
+# matrix-level pieces (plain numpy)
+def grasp_matrix_body(g_ab, contact_poses_world, Bs) -> np.ndarray:
+    """``^bG`` (6 x c), eq. 6: ``[Ad_{g_{b c_i}}^{-T} B_i]`` with ``g_{b c_i} = g_ab^{-1} g_{a c_i}``."""
+    g_ba = inverse(g_ab)
+    return np.hstack([coadjoint(g_ba @ g_ac) @ B for g_ac, B in zip(contact_poses_world, Bs)])
+
+
+def object_jacobian(R_ab, u_param: str = "world") -> np.ndarray:
+    """``J_o`` (6x6) at u = 0, eq. 13: body twist of {B} = ``J_o u-dot``."""
+    if u_param == "body":
+        return np.eye(6)
+    Rt = np.asarray(R_ab, dtype=float).T
+    Jo = np.zeros((6, 6))
+    Jo[:3, :3] = Jo[3:, 3:] = Rt
+    return Jo
+
+
+def object_twists_world(g_ab, u_param: str = "world") -> np.ndarray:
+    """Columns ``xi_oj`` (6x6): world twists (at the world origin) of the object coordinates u_j, eq. 116."""
+    return adjoint(g_ab) @ object_jacobian(np.asarray(g_ab)[:3, :3], u_param)
+
+
+def hand_jacobian_contact(world_jacobians, contact_poses_world, Bs) -> np.ndarray:
+    """``^{c^o}J`` (c x nq), eq. 17: rows ``B_i^T Ad_{g_{c_i a}} ^aJ_i``."""
+    return np.vstack([B.T @ adjoint(inverse(g_ac)) @ J for J, g_ac, B in zip(world_jacobians, contact_poses_world, Bs)])
+
+
+def preload_wrenches_world(contact_poses_world, Bs, preload_blocks) -> list[np.ndarray]:
+    """``w_i^a = Ad_{g_{a c_i}}^{-T} B_i f_i`` (6-vectors, world components, moments about the origin)."""
+    return [coadjoint(g_ac) @ (B @ f) for g_ac, B, f in zip(contact_poses_world, Bs, preload_blocks)]
+
+
+def q_matrix(world_hessians, wrenches_world) -> np.ndarray:
+    """``Q`` (nq x nq), eqs. 22, 107: ``Q[:, k] = sum_i (d ^aJ_i/d q_k)^T w_i^a`` (wrench fixed in world)."""
+    H0 = world_hessians[0]
+    Q = np.zeros((H0.shape[1], H0.shape[2]))
+    for H, w in zip(world_hessians, wrenches_world):
+        Q += np.einsum("a,aik->ik", w, H)
+    return Q
+
+
+def u_matrix(world_jacobians, wrenches_world, object_twists) -> np.ndarray:
+    """``U`` (nq x 6), eq. 120: ``U[:, j] = sum_i ^aJ_i^T (xi_oj x* w_i^a)``."""
+    nq = world_jacobians[0].shape[1]
+    U = np.zeros((nq, object_twists.shape[1]))
+    for J, w in zip(world_jacobians, wrenches_world):
+        for j in range(object_twists.shape[1]):
+            U[:, j] += J.T @ dual_cross(object_twists[:, j], w)
+    return U
+
+
+def synergy_matrices(f: Callable, sigma_ref, tau_ref, *, h: float = 1e-5) -> tuple[np.ndarray, np.ndarray]:
+    """``S = df/dsigma`` (eq. 29) and ``Sigma = d(S^T tau)/dsigma`` = Hessian of ``tau . f`` (eq. 31),
+    by central finite differences with step ``h`` (error O(h^2) for S, O(h^2) for Sigma)."""
+    s0 = np.asarray(sigma_ref, dtype=float).reshape(-1)
+    ns = s0.size
+    tau = np.asarray(tau_ref, dtype=float)
+    ev = lambda s: np.asarray(f(s), dtype=float).reshape(-1)  # noqa: E731
+    f0 = ev(s0)
+    if f0.shape != tau.shape:
+        raise ModelError(f"synergy function returns {f0.size} values, the hand has {tau.size} joints")
+    E = np.eye(ns) * h
+    S = np.column_stack([(ev(s0 + E[j]) - ev(s0 - E[j])) / (2 * h) for j in range(ns)])
+    phi = lambda s: tau @ ev(s)  # noqa: E731
+    Sig = np.zeros((ns, ns))
+    H = 1e-4
+    for a in range(ns):
+        for b in range(a, ns):
+            ea, eb = np.eye(ns)[a] * H, np.eye(ns)[b] * H
+            Sig[a, b] = Sig[b, a] = (phi(s0 + ea + eb) - phi(s0 + ea - eb) - phi(s0 - ea + eb) + phi(s0 - ea - eb)) / (4 * H * H)
+    return S, Sig
+
+
+def _stiffness(name: str, K, n: int) -> np.ndarray:
+    if np.ndim(K) == 0:
+        return float(K) * np.eye(n)
+    K = np.asarray(K, dtype=float)
+    if K.ndim == 1:
+        if K.size != n:
+            raise StiffnessError(f"{name}: expected {n} values, got {K.size}")
+        return np.diag(K)
+    if K.shape != (n, n):
+        raise StiffnessError(f"{name}: expected {n}x{n}, got {K.shape}")
+    return K
+
+
+# --------------------------------------------------------------------------------------------
+# contact frames on the hand
+@dataclass(frozen=True)
+class ContactFrame:
+    """A contact frame rigidly attached to a link: ``g_{a c} = g_{a,link}(q) g_{link,c}``."""
+
+    name: str
+    link: str
+    frame_id: int          # Pinocchio frame id of the link
+    local: np.ndarray      # g_{link, c} (4x4)
+
+
+def contact_frames(hand: Hand, contacts: Sequence[Contact]) -> list[ContactFrame]:
+    """Attach each contact to its link, at the hand's current (reference) configuration: contacts
+    given in the world frame are converted to the link frame with the link's pose at ``hand.q``."""
+    kinematics(hand.model, hand.data, hand.q)
+    out = []
+    for ct in contacts:
+        fid = hand.moving_link_frame_id(ct.link, what=f"contact {ct.name!r}")
+        g_al = frame_placement_world(hand.model, hand.data, fid)
+        R_frame = np.eye(3) if ct.frame == "world" else g_al[:3, :3]
+        R_world = contact_rotation_world(ct, R_frame)
+        p_world = ct.point if ct.frame == "world" else g_al[:3, :3] @ ct.point + g_al[:3, 3]
+        out.append(ContactFrame(ct.name, ct.link, fid, inverse(g_al) @ homogeneous(R_world, p_world)))
+    return out
+
+
+def contact_poses_world(hand: Hand, frames: Sequence[ContactFrame], q=None) -> list[np.ndarray]:
+    """``g_{a c_i}`` (4x4 each) at the full configuration ``q`` (default ``hand.q``)."""
+    kinematics(hand.model, hand.data, hand.q if q is None else q)
+    return [frame_placement_world(hand.model, hand.data, cf.frame_id) @ cf.local for cf in frames]
+
+
+def contact_positions_world(grasp: Grasp, q=None) -> np.ndarray:
+    """World contact points (p x 3, m) for independent joint values ``q`` (dict by name or array in
+    ``hand.joint_names`` order; default the reference), the contacts moving with their links.
+    For animations: the contact frames are fixed at the reference configuration."""
+    hand = grasp.hand
+    frames = contact_frames(hand, grasp.contacts)
+    q_full = hand.q if q is None else hand.full_q(hand.z_from(q))
+    return np.array([g[:3, 3] for g in contact_poses_world(hand, frames, q_full)])
+
+
+# --------------------------------------------------------------------------------------------
+def linearize(grasp: Grasp) -> Linearization:
+    """Linearise ``grasp`` at the hand's reference configuration and the object pose (u = 0).
+
+    Returns a :class:`~graspkit.linearization.Linearization` with G, Gt, J, Q, U, Kc, Kq, S, Ks,
+    Sigma (module docstring for the formulas), ``preload`` in the object contact frames, labels
+    and ``meta``: ``contact_positions_world`` (p x 3), ``contact_rotations_world`` (p x 3 x 3),
+    ``object_pose`` (4x4 g_ab), ``object_shape``, ``B`` (list of 6 x c_i), ``contact_links``,
+    ``contact_models``, ``hand``, ``u_param``, ``J_o``, ``preload_wrench_body`` (G f-bar),
+    ``q_reference`` (independent joints), ``notes``.
+    """
+    hand, cts = grasp.hand, grasp.contacts
+    model, data = hand.model, hand.data
+    frames = contact_frames(hand, cts)
+    kinematics(model, data, hand.q, hessians=True)
+    g_ac = [frame_placement_world(model, data, cf.frame_id) @ cf.local for cf in frames]
+    Js = [world_jacobian(model, data, cf.frame_id) for cf in frames]
+    Hs = [world_jacobian_hessian(model, data, cf.frame_id) for cf in frames]
+    Bs = [ct.B for ct in cts]
+    c = sum(B.shape[1] for B in Bs)
+
+    # object frame {B}
+    p_b = np.mean([g[:3, 3] for g in g_ac], axis=0) if grasp.obj.position is None else np.asarray(grasp.obj.position, float)
+    R_b = np.eye(3) if grasp.obj.rotation is None else np.asarray(grasp.obj.rotation, float)
+    g_ab = homogeneous(R_b, p_b)
+
+    f_bar = np.zeros(c) if grasp.preload is None else np.asarray(grasp.preload, dtype=float).reshape(-1)
+    if f_bar.size != c:
+        raise ModelError(f"preload has {f_bar.size} values, the contacts transmit c = {c} components")
+    splits = np.cumsum([B.shape[1] for B in Bs])[:-1]
+    f_blocks = np.split(f_bar, splits)
+
+    if grasp.planar:
+        _check_planar(hand, frames, g_ac, Js, R_b)
+
+    G = grasp_matrix_body(g_ab, g_ac, Bs)
+    Jo = object_jacobian(R_b, grasp.obj.u_param)
+    Gt = Jo.T @ G
+    J = hand_jacobian_contact(Js, g_ac, Bs)
+    w_a = preload_wrenches_world(g_ac, Bs, f_blocks)
+    Q = q_matrix(Hs, w_a)
+    U = u_matrix(Js, w_a, object_twists_world(g_ab, grasp.obj.u_param))
+
+    # mimic coupling q = S_m z + b
+    Sm = hand.S_m
+    J, Q, U = J @ Sm, Sm.T @ Q @ Sm, Sm.T @ U
+    nz = hand.nz
+
+    if grasp.planar:
+        G, Gt, U = G[PLANAR_INDICES], Gt[PLANAR_INDICES], U[:, PLANAR_INDICES]
+
+    Kc = np.zeros((c, c))
+    for (a, b), ct in zip(zip(np.r_[0, splits], np.r_[splits, c]), cts):
+        Kc[a:b, a:b] = ct.K
+    Kq = _stiffness("Kq", grasp.Kq, nz)
+
+    S = Sigma = Ks = None
+    tau_bar = J.T @ f_bar
+    if grasp.synergy_function is not None:
+        s0 = grasp.sigma_ref if grasp.sigma_ref is not None else np.zeros(grasp.n_sigma or (np.shape(grasp.S)[1] if grasp.S is not None else 1))
+        S, Sigma = synergy_matrices(grasp.synergy_function, s0, tau_bar)
+    elif grasp.S is not None:
+        S = np.asarray(grasp.S, dtype=float).reshape(nz, -1)
+        Sigma = np.zeros((S.shape[1], S.shape[1]))
+    if S is not None:
+        Ks = np.eye(S.shape[1]) if grasp.Ks is None else _stiffness("Ks", grasp.Ks, S.shape[1])
+
+    meta = {
+        "hand": hand.name,
+        "grasp": grasp.name,
+        "contact_positions_world": np.array([g[:3, 3] for g in g_ac]),
+        "contact_rotations_world": np.array([g[:3, :3] for g in g_ac]),
+        "contact_links": [ct.link for ct in cts],
+        "contact_models": [ct.model for ct in cts],
+        "object_pose": g_ab,
+        "object_shape": grasp.obj.shape,
+        "u_param": grasp.obj.u_param,
+        "J_o": Jo,
+        "B": Bs,
+        "preload_wrench_body": G @ f_bar,
+        "tau_reference": tau_bar,
+        "q_reference": hand.configuration(),
+        "notes": [n for ct in cts for n in ct.notes],
+    }
+    return Linearization(
+        G=G, Gt=Gt, J=J, Q=Q, U=U, Kc=Kc, Kq=Kq, S=S, Ks=Ks, Sigma=Sigma, planar=grasp.planar,
+        joint_names=tuple(hand.joint_names), contact_names=tuple(ct.name for ct in cts),
+        f_labels=tuple(lab for ct in cts for lab in ct.labels), preload=f_bar, meta=meta)
+
+
+def _check_planar(hand: Hand, frames, g_ac, Js, R_b, tol: float = 1e-9) -> None:
+    ez = np.array([0.0, 0.0, 1.0])
+    if not np.allclose(R_b[:, 2], ez, atol=1e-9):
+        raise ModelError("planar grasp: the object frame's z axis must be the world z axis")
+    for cf, g, J in zip(frames, g_ac, Js):
+        if not np.allclose(g[:3, 2], ez, atol=1e-9):
+            raise ModelError(f"planar grasp: contact {cf.name!r} frame's z axis is not the world z axis")
+        off = np.abs(J[[2, 3, 4]]).max() if J.size else 0.0
+        if off > 1e-9 * max(1.0, np.abs(J).max()):
+            raise ModelError(f"planar grasp: link {cf.link!r} moves out of the plane xy (max |vz, wx, wy| = {off:.3g}); "
+                             "joint axes must be along z")

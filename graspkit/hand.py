@@ -1,0 +1,396 @@
+"""The hand: a Pinocchio kinematic model loaded from URDF, its configuration, and its WORLD-frame
+Jacobians and kinematic Hessians (paper sec. 2.3, App. B and C.1).
+
+Frames: the world frame is the palm frame {A} (the URDF root link, optionally moved by a
+``base_placement``). ``^aJ`` is the spatial Jacobian of Murray, Li & Sastry (columns: joint twists
+``[v; w]`` at the world origin, world axes; eq. 100) = Pinocchio's ``WORLD`` frame Jacobian. It
+does not depend on the point of the link it is evaluated for, so a contact frame rigidly attached
+to a link has the link's WORLD Jacobian and Hessian: contact frames are never added to the model.
+
+Coordinates: Pinocchio's ``q`` holds every moving joint of the URDF (``<mimic>`` joints too, which
+Pinocchio loads as ordinary joints by default). The hand's independent coordinates ``z`` (names
+``hand.joint_names``) are the non-mimic joints; ``q = S_m z + b`` (``S_m`` nq x nz, ``b`` from the
+mimic offsets), hence ``J_z = J S_m`` and ``Q_z = S_m^T Q S_m``. Units: rad (revolute), m (prismatic).
+
+Default configuration: every joint not named is 0 clipped into its URDF limits (so a joint whose
+range excludes 0, like the Allegro thumb base, sits at its nearest limit).
+"""
+
+from __future__ import annotations
+
+import difflib
+import glob
+import importlib.metadata
+import os
+import warnings
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .exceptions import HessianLayoutError, ModelError
+from .spatial import se3
+
+__all__ = ["Hand", "example_robot_data_dir", "available_models", "kinematics", "world_jacobian",
+           "world_jacobian_hessian", "frame_placement_world", "check_hessian_layout"]
+
+_REPO_MODELS = Path(__file__).resolve().parents[1] / "models"
+
+
+# --------------------------------------------------------------------------------------------
+# finding URDFs
+def example_robot_data_dir() -> Path | None:
+    """The ``share`` folder of the example-robot-data package (to pass as ``package_dirs``), or None."""
+    try:
+        share = Path(importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix/share"))
+    except importlib.metadata.PackageNotFoundError:
+        return None
+    return share if share.is_dir() else None
+
+
+def available_models() -> dict[str, Path]:
+    """Model names -> URDF paths: the repository's ``models/<name>/hand.urdf`` and every
+    ``robots/*/urdf/<name>.urdf`` of example-robot-data (e.g. ``allegro_right_hand``)."""
+    found: dict[str, Path] = {}
+    share = example_robot_data_dir()
+    if share is not None:
+        for f in sorted(glob.glob(str(share / "example-robot-data" / "robots" / "*" / "urdf" / "*.urdf"))):
+            found.setdefault(Path(f).stem, Path(f))
+    if _REPO_MODELS.is_dir():
+        for f in sorted(_REPO_MODELS.glob("*/hand.urdf")):
+            found[f.parent.name] = f
+    return found
+
+
+def _suggest(name: str, candidates, n: int = 3) -> str:
+    close = difflib.get_close_matches(name, list(candidates), n=n, cutoff=0.5)
+    return f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
+
+
+def _resolve(name_or_path) -> tuple[Path, str]:
+    s = str(name_or_path)
+    looks_like_path = s.endswith((".urdf", ".xml")) or os.sep in s or Path(s).is_file()
+    if looks_like_path:
+        p = Path(s).expanduser()
+        if not p.is_file():
+            raise ModelError(f"URDF file not found: {s}")
+        return p.resolve(), p.stem if p.name != "hand.urdf" else p.parent.name
+    models = available_models()
+    if s not in models:
+        raise ModelError(f"unknown hand model {s!r}{_suggest(s, models)} "
+                         f"(give a URDF path or one of {len(models)} known names, e.g. allegro_right_hand)")
+    return models[s], s
+
+
+# --------------------------------------------------------------------------------------------
+# URDF text: parse check, mimic tags, mesh references
+@dataclass(frozen=True)
+class Mimic:
+    joint: str        # the coupled joint
+    leader: str       # the joint it follows
+    multiplier: float
+    offset: float
+
+
+def _parse_urdf(path: Path) -> ET.Element:
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as err:
+        raise ModelError(f"URDF does not parse: {path}: {err}") from None
+    if root.tag != "robot":
+        raise ModelError(f"URDF does not parse: {path}: root element is <{root.tag}>, expected <robot>")
+    return root
+
+
+def _mimics(root: ET.Element) -> list[Mimic]:
+    out = []
+    for j in root.iter("joint"):
+        m = j.find("mimic")
+        if m is not None:
+            out.append(Mimic(j.get("name"), m.get("joint"), float(m.get("multiplier", 1.0)),
+                             float(m.get("offset", 0.0))))
+    return out
+
+
+def _missing_meshes(root: ET.Element, urdf_dir: Path, package_dirs: list[str]) -> list[str]:
+    missing = []
+    for mesh in root.iter("mesh"):
+        fn = mesh.get("filename", "")
+        if fn.startswith("package://"):
+            rel = fn[len("package://"):]
+            ok = any((Path(d) / rel).is_file() for d in package_dirs)
+        elif fn.startswith("file://"):
+            ok = Path(fn[len("file://"):]).is_file()
+        else:
+            ok = (urdf_dir / fn).is_file()
+        if not ok:
+            missing.append(fn)
+    return missing
+
+
+# --------------------------------------------------------------------------------------------
+# free functions over (model, data)
+def kinematics(model: pin.Model, data: pin.Data, q, *, hessians: bool = False) -> None:
+    """Forward kinematics, joint Jacobians and frame placements at ``q`` (and kinematic Hessians)."""
+    q = np.asarray(q, dtype=float)
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    if hessians:
+        pin.computeJointKinematicHessians(model, data, q)
+
+
+def frame_placement_world(model: pin.Model, data: pin.Data, frame_id: int) -> np.ndarray:
+    """``g_af`` (4x4): pose of frame ``frame_id`` in the world, after :func:`kinematics`."""
+    return data.oMf[frame_id].homogeneous.copy()
+
+
+def world_jacobian(model: pin.Model, data: pin.Data, frame_id: int) -> np.ndarray:
+    """``^aJ`` (6 x nv): spatial (WORLD) Jacobian of the link carrying frame ``frame_id`` (eq. 100),
+    ``xi^a = ^aJ qdot`` with ``xi^a = [v; w]`` the twist at the world origin in world axes."""
+    return np.array(pin.getFrameJacobian(model, data, frame_id, pin.WORLD))
+
+
+_HESSIAN_LAYOUT: str | None = None   # "fortran_fix" or "native", decided once per process
+
+
+def _fix_layout(H: np.ndarray, layout: str) -> np.ndarray:
+    if layout == "native":
+        return np.array(H)
+    # Pinocchio 4.1 Python binding: scrambled memory layout (ARCHITECTURE.md)
+    return np.reshape(np.ravel(H, order="K"), H.shape, order="F")
+
+
+def check_hessian_layout(*, tol: float = 1e-6) -> str:
+    """Decide, once per process, how to read ``getFrameKinematicHessian``'s array.
+
+    Builds a 4-joint test chain with skew axes, compares both candidate layouts with a central
+    finite difference of the WORLD Jacobian, and returns the layout for which
+    ``H[:, i, k] = d ^aJ_i / d q_k``. Raises :class:`HessianLayoutError` if neither matches.
+    """
+    global _HESSIAN_LAYOUT
+    if _HESSIAN_LAYOUT is not None:
+        return _HESSIAN_LAYOUT
+    model = pin.Model()
+    parent = 0
+    axes = [pin.JointModelRX(), pin.JointModelRY(), pin.JointModelRZ(), pin.JointModelPY()]
+    rng = np.random.default_rng(7)
+    for k, jm in enumerate(axes):
+        M = pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3))
+        parent = model.addJoint(parent, jm, M, f"j{k}")
+    model.addFrame(pin.Frame("tip", parent, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+    data = model.createData()
+    fid = model.getFrameId("tip")
+    q = rng.normal(size=model.nq)
+    kinematics(model, data, q, hessians=True)
+    H_raw = np.array(pin.getFrameKinematicHessian(model, data, fid, pin.WORLD))
+    h = 1e-6
+    fd = np.zeros((6, model.nv, model.nv))
+    for k in range(model.nv):
+        e = np.zeros(model.nq)
+        e[k] = h
+        kinematics(model, data, q + e)
+        Jp = world_jacobian(model, data, fid)
+        kinematics(model, data, q - e)
+        Jm = world_jacobian(model, data, fid)
+        fd[:, :, k] = (Jp - Jm) / (2 * h)
+    errors = {}
+    for layout in ("native", "fortran_fix"):
+        errors[layout] = np.abs(_fix_layout(H_raw, layout) - fd).max()
+    best = min(errors, key=errors.get)
+    if errors[best] > tol * max(1.0, np.abs(fd).max()):
+        raise HessianLayoutError("pinocchio.getFrameKinematicHessian matches no known memory layout "
+                                 f"(max error vs finite difference: {errors}); cannot compute Q")
+    if errors["native"] <= tol and errors["fortran_fix"] <= tol:  # degenerate: should not happen
+        best = "native"
+    _HESSIAN_LAYOUT = best
+    return best
+
+
+def world_jacobian_hessian(model: pin.Model, data: pin.Data, frame_id: int) -> np.ndarray:
+    """``H`` (6 x nv x nv) with ``H[:, i, k] = d ^aJ_i / d q_k`` for the link carrying ``frame_id``
+    (App. C.1, eq. 111: nonzero only for joint k before joint i on the chain: ``ad(xi_k') xi_i'``).
+
+    Needs :func:`kinematics` with ``hessians=True``. The array layout is checked once per process
+    against a finite difference (:func:`check_hessian_layout`).
+    """
+    layout = check_hessian_layout()
+    return _fix_layout(pin.getFrameKinematicHessian(model, data, frame_id, pin.WORLD), layout)
+
+
+# --------------------------------------------------------------------------------------------
+class Hand:
+    """A hand: Pinocchio model + data, the mimic coupling ``q = S_m z + b`` and the current ``q``.
+
+    Build with :meth:`Hand.load`. Attributes: ``name``, ``urdf_path``, ``model`` (pin.Model),
+    ``data``, ``q`` (full Pinocchio configuration), ``joint_names`` (independent joints, Pinocchio
+    q order), ``S_m``, ``b``, ``link_names``, ``load_warnings`` (e.g. missing meshes: display only).
+    """
+
+    def __init__(self, model: pin.Model, *, name: str, urdf_path: Path | None = None,
+                 mimics: list[Mimic] = (), load_warnings: list[str] = (), package_dirs=()):
+        self.model = model
+        self.data = model.createData()
+        self.name = name
+        self.urdf_path = urdf_path
+        self.package_dirs = list(package_dirs)
+        self.load_warnings = list(load_warnings)
+        for j in range(1, model.njoints):
+            jm = model.joints[j]
+            if jm.nq != jm.nv:
+                raise ModelError(f"{name}: joint {model.names[j]!r} ({jm.shortname()}) has nq != nv; "
+                                 "only revolute and prismatic joints are supported (give continuous "
+                                 "joints limits, i.e. make them revolute)")
+        self.all_joint_names: tuple[str, ...] = tuple(model.names[j] for j in range(1, model.njoints))
+        idx_q = {model.names[j]: model.idx_qs[j] for j in range(1, model.njoints)}
+        self._idx_q = idx_q
+        self.mimics = {m.joint: m for m in mimics if m.joint in idx_q}
+        for m in self.mimics.values():
+            if m.leader not in idx_q:
+                raise ModelError(f"{name}: joint {m.joint!r} mimics unknown joint {m.leader!r}")
+        self.joint_names: tuple[str, ...] = tuple(n for n in self.all_joint_names if n not in self.mimics)
+        nq, nz = model.nq, len(self.joint_names)
+        col = {n: k for k, n in enumerate(self.joint_names)}
+        S = np.zeros((nq, nz))
+        b = np.zeros(nq)
+        for n in self.all_joint_names:
+            mult, off, lead, seen = 1.0, 0.0, n, set()
+            while lead in self.mimics:        # compose chains of mimics
+                if lead in seen:
+                    raise ModelError(f"{name}: cyclic <mimic> tags through joint {lead!r}")
+                seen.add(lead)
+                m = self.mimics[lead]
+                off += mult * m.offset
+                mult *= m.multiplier
+                lead = m.leader
+            S[idx_q[n], col[lead]] = mult
+            b[idx_q[n]] = off
+        self.S_m, self.b = S, b
+        self._z_index = np.array([idx_q[n] for n in self.joint_names], dtype=int)
+        self.link_names: tuple[str, ...] = tuple(f.name for f in model.frames if f.type == pin.FrameType.BODY)
+        self.lower = np.array(model.lowerPositionLimit)[self._z_index]
+        self.upper = np.array(model.upperPositionLimit)[self._z_index]
+        self.z_default = np.clip(0.0, self.lower, self.upper)
+        self.q = self.full_q(self.z_default)
+
+    # loading ------------------------------------------------------------------------------------
+    @classmethod
+    def load(cls, name_or_path, *, base_placement=None, package_dirs=None) -> "Hand":
+        """Load the kinematic model of a URDF (by path or by model name, see :func:`available_models`).
+
+        ``base_placement`` (4x4 or pin.SE3): pose of the URDF root link in the world {A}
+        (default identity). Only the kinematic tree is built; meshes are checked for existence
+        and reported in ``load_warnings`` (they matter for display only).
+        """
+        path, name = _resolve(name_or_path)
+        root = _parse_urdf(path)
+        dirs = [str(d) for d in (package_dirs or [])]
+        share = example_robot_data_dir()
+        if share is not None:
+            dirs.append(str(share))
+        dirs.append(str(path.parent))
+        try:
+            model = pin.buildModelFromUrdf(str(path))
+        except Exception as err:  # noqa: BLE001 (pinocchio raises ValueError/RuntimeError)
+            raise ModelError(f"URDF does not parse: {path}: {err}") from None
+        notes = [f"{name}: mesh not found (display only): {m}" for m in _missing_meshes(root, path.parent, dirs)]
+        for n in notes:
+            warnings.warn(n, stacklevel=2)
+        if base_placement is not None:
+            M = se3(base_placement)
+            for j in range(1, model.njoints):
+                if model.parents[j] == 0:
+                    model.jointPlacements[j] = M * model.jointPlacements[j]
+            for k in range(len(model.frames)):
+                fr = model.frames[k]
+                if fr.parentJoint == 0 and k > 0:     # frames on the palm (not the universe itself)
+                    fr.placement = M * fr.placement
+                    model.frames[k] = fr
+        return cls(model, name=name, urdf_path=path, mimics=_mimics(root), load_warnings=notes, package_dirs=dirs)
+
+    # coordinates ----------------------------------------------------------------------------
+    @property
+    def nz(self) -> int:
+        """Number of independent joints."""
+        return len(self.joint_names)
+
+    @property
+    def z(self) -> np.ndarray:
+        """Current independent coordinates (``joint_names`` order)."""
+        return self.q[self._z_index].copy()
+
+    def full_q(self, z) -> np.ndarray:
+        """``q = S_m z + b`` (Pinocchio order) from independent coordinates ``z``."""
+        z = np.asarray(z, dtype=float).reshape(self.nz)
+        return self.S_m @ z + self.b
+
+    def z_from(self, values) -> np.ndarray:
+        """Independent coordinates from a dict ``{joint name: value}`` (others at their defaults)
+        or a full-length array in ``joint_names`` order."""
+        if isinstance(values, dict):
+            z = self.z_default.copy()
+            for n, v in values.items():
+                z[self.joint_index(n)] = float(v)
+            return z
+        z = np.asarray(values, dtype=float).reshape(-1)
+        if z.shape != (self.nz,):
+            raise ModelError(f"{self.name}: a configuration needs {self.nz} values ({', '.join(self.joint_names)}), got {z.size}")
+        return z
+
+    def joint_index(self, name: str) -> int:
+        """Index of an independent joint in ``joint_names``; ModelError with close matches otherwise."""
+        if name in self.mimics:
+            raise ModelError(f"{self.name}: joint {name!r} is coupled by <mimic> to {self.mimics[name].leader!r}; "
+                             "set that joint instead")
+        try:
+            return self.joint_names.index(name)
+        except ValueError:
+            raise ModelError(f"{self.name}: unknown joint {name!r}{_suggest(name, self.joint_names)}") from None
+
+    def set_configuration(self, values) -> list[str]:
+        """Set the reference configuration; unnamed joints take 0 clipped into their limits.
+
+        Returns a list of warnings for values outside the URDF limits (the caller decides whether
+        to fail). Unknown joint names raise ModelError.
+        """
+        z = self.z_from(values)
+        q = self.full_q(z)
+        lo, hi = np.array(self.model.lowerPositionLimit), np.array(self.model.upperPositionLimit)
+        out = []
+        for n in self.all_joint_names:
+            k = self._idx_q[n]
+            if q[k] < lo[k] - 1e-12 or q[k] > hi[k] + 1e-12:
+                tag = f" (mimic of {self.mimics[n].leader!r})" if n in self.mimics else ""
+                out.append(f"{self.name}: joint {n!r}{tag} = {q[k]:.6g} is outside its limits [{lo[k]:.6g}, {hi[k]:.6g}]")
+        self.q = q
+        return out
+
+    def configuration(self) -> dict[str, float]:
+        """Current independent joint values by name."""
+        return dict(zip(self.joint_names, self.z.tolist()))
+
+    # links --------------------------------------------------------------------------------------
+    def link_frame_id(self, link: str) -> int:
+        """Pinocchio frame id of a URDF link; ModelError with close matches for unknown names."""
+        if link not in self.link_names:
+            raise ModelError(f"{self.name}: unknown link {link!r}{_suggest(link, self.link_names)}")
+        return self.model.getFrameId(link, pin.FrameType.BODY)
+
+    def moving_link_frame_id(self, link: str, *, what: str = "contact") -> int:
+        """Like :meth:`link_frame_id`, but ModelError if no joint moves the link (fixed to the palm)."""
+        fid = self.link_frame_id(link)
+        if self.model.frames[fid].parentJoint == 0:
+            raise ModelError(f"{self.name}: {what} on link {link!r}, which no joint moves (it is fixed to the "
+                             "palm); its Jacobian is zero")
+        return fid
+
+    def link_placement(self, link: str, q=None) -> np.ndarray:
+        """``g_a,link`` (4x4) at the full configuration ``q`` (default: the current one)."""
+        fid = self.link_frame_id(link)
+        q = self.q if q is None else np.asarray(q, dtype=float)
+        pin.forwardKinematics(self.model, self.data, q)
+        return pin.updateFramePlacement(self.model, self.data, fid).homogeneous.copy()
+
+    def __repr__(self) -> str:
+        return f"Hand({self.name!r}, nz={self.nz}, nq={self.model.nq}, links={len(self.link_names)})"

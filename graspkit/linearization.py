@@ -1,0 +1,140 @@
+"""The matrix-level record of a linearised grasp (everything below ``linearize()``).
+
+A :class:`Linearization` holds the matrices of the Fundamental Grasp Equation (33) evaluated at the
+reference equilibrium, as plain numpy arrays. Nothing here imports Pinocchio: a record can be
+filled from a URDF by :func:`graspkit.grasp.linearize`, or by hand from the paper's printed
+matrices (eqs. 66, 68, 69, 74, 76, 78, 79, 83).
+
+Sizes (paper notation): ``c = #f`` contact constraints, ``nq = #q`` joints, ``nw = #w = #u`` object
+freedoms (6 spatial, 3 planar: (vx, vy, wz) / (fx, fy, mz)), ``ns = #sigma`` synergies.
+
+Frames and units: ``f`` in the object contact frames {C^o} (N, N*m); ``u`` as parametrised by the
+grasp (default: translation of the {B} origin along world axes [m], rotation about world-parallel
+axes through the {B} origin [rad]); ``w`` the external wrench on the object in {B} components.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .exceptions import BlockShapeError, NonFiniteError, StiffnessError
+
+
+def _as_matrix(name: str, value, shape: tuple[int, int]) -> np.ndarray:
+    a = np.atleast_2d(np.asarray(value, dtype=float))
+    if a.shape != shape:
+        raise BlockShapeError(f"{name}: expected shape {shape[0]}x{shape[1]}, got {a.shape[0]}x{a.shape[1]}")
+    if not np.all(np.isfinite(a)):
+        bad = np.argwhere(~np.isfinite(a))[0]
+        raise NonFiniteError(f"{name}: entry [{bad[0]}, {bad[1]}] is {a[tuple(bad)]}")
+    return a
+
+
+def check_stiffness(name: str, K: np.ndarray, *, rtol: float = 1e-9) -> None:
+    """Raise :class:`StiffnessError` unless ``K`` is square, symmetric and positive definite."""
+    if K.ndim != 2 or K.shape[0] != K.shape[1]:
+        raise StiffnessError(f"{name}: stiffness must be square, got {K.shape}")
+    scale = max(np.abs(K).max(), 1e-300)
+    if np.abs(K - K.T).max() > rtol * scale * 1e3:
+        raise StiffnessError(f"{name}: stiffness must be symmetric (max |K - K^T| = {np.abs(K - K.T).max():.3g})")
+    eig = np.linalg.eigvalsh(0.5 * (K + K.T)) if K.size else np.zeros(0)
+    if eig.size and eig.min() <= rtol * scale:
+        raise StiffnessError(f"{name}: stiffness must be positive definite (smallest eigenvalue {eig.min():.3g})")
+
+
+@dataclass(frozen=True)
+class Linearization:
+    """Matrices of the linearised grasp at the reference configuration (eq. 33).
+
+    Attributes:
+        G: ``{}^bG`` (nw x c), grasp matrix in body frame (eq. 6); equilibrium ``w + G f = 0`` (8).
+        Gt: ``{}^bG_t`` (nw x c), with ``G_t^T = G^T J_o`` (eq. 14): ``C_o = G_t^T u``.
+        J: ``{}^{c^o}J`` (c x nq), hand Jacobian in object contact frames (eq. 17): ``C_h = J q`` (19).
+        Q: (nq x nq) ``d(J^T f)/dq`` at the preload (eq. 22).
+        U: (nq x nw) ``d(J^T f)/du`` at the preload (eqs. 22, 120).
+        Kc: (c x c) contact stiffness, SPD (eq. 25). Kq: (nq x nq) joint stiffness, SPD (eq. 27).
+        S: (nq x ns) synergy matrix (eq. 29), or None for models without synergies.
+        Ks: (ns x ns) synergy stiffness K_sigma (eq. 32); Sigma: (ns x ns) ``d(S^T tau)/dsigma`` (eq. 31).
+        planar: True for problems in the plane xy (nw = 3).
+        joint_names, contact_names: labels for reports (lengths nq and number of contacts).
+        f_labels: one label per contact constraint (length c), e.g. ``"c1.fx"``.
+        preload: the reference contact forces f-bar (length c), for reports and figures.
+    """
+
+    G: np.ndarray
+    Gt: np.ndarray
+    J: np.ndarray
+    Q: np.ndarray
+    U: np.ndarray
+    Kc: np.ndarray
+    Kq: np.ndarray
+    S: np.ndarray | None = None
+    Ks: np.ndarray | None = None
+    Sigma: np.ndarray | None = None
+    planar: bool = False
+    joint_names: tuple[str, ...] = ()
+    contact_names: tuple[str, ...] = ()
+    f_labels: tuple[str, ...] = ()
+    preload: np.ndarray | None = None
+    meta: dict = field(default_factory=dict, compare=False)
+
+    def __post_init__(self):
+        G = np.atleast_2d(np.asarray(self.G, dtype=float))
+        nw, c = G.shape
+        if nw not in (3, 6):
+            raise BlockShapeError(f"G: expected 3 (planar) or 6 rows, got {nw}")
+        J = np.atleast_2d(np.asarray(self.J, dtype=float))
+        nq = J.shape[1]
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731 (frozen dataclass)
+        set_("G", _as_matrix("G", G, (nw, c)))
+        set_("Gt", _as_matrix("Gt", self.Gt, (nw, c)))
+        set_("J", _as_matrix("J", J, (c, nq)))
+        set_("Q", _as_matrix("Q", self.Q, (nq, nq)))
+        set_("U", _as_matrix("U", self.U, (nq, nw)))
+        set_("Kc", _as_matrix("Kc", self.Kc, (c, c)))
+        set_("Kq", _as_matrix("Kq", self.Kq, (nq, nq)))
+        check_stiffness("Kc", self.Kc)
+        check_stiffness("Kq", self.Kq)
+        if self.S is not None:
+            S = np.asarray(self.S, dtype=float)
+            S = S.reshape(nq, -1) if S.ndim == 1 else S
+            set_("S", _as_matrix("S", S, (nq, S.shape[1] if S.ndim == 2 else 1)))
+            ns = self.S.shape[1]
+            set_("Ks", _as_matrix("Ks", np.eye(ns) if self.Ks is None else self.Ks, (ns, ns)))
+            set_("Sigma", _as_matrix("Sigma", np.zeros((ns, ns)) if self.Sigma is None else self.Sigma, (ns, ns)))
+            check_stiffness("Ks", self.Ks)
+        if self.planar and nw != 3:
+            raise BlockShapeError(f"planar grasp needs nw = 3, got {nw}")
+        if self.preload is not None:
+            set_("preload", np.asarray(self.preload, dtype=float).reshape(c))
+        if not self.joint_names:
+            set_("joint_names", tuple(f"q{k + 1}" for k in range(nq)))
+        if not self.f_labels:
+            set_("f_labels", tuple(f"f{k + 1}" for k in range(c)))
+
+    # sizes ------------------------------------------------------------------------------------
+    @property
+    def c(self) -> int:
+        """Number of contact constraints #f."""
+        return self.G.shape[1]
+
+    @property
+    def nq(self) -> int:
+        return self.J.shape[1]
+
+    @property
+    def nw(self) -> int:
+        """Object freedoms #w = #u (3 planar, 6 spatial)."""
+        return self.G.shape[0]
+
+    @property
+    def ns(self) -> int:
+        return 0 if self.S is None else self.S.shape[1]
+
+    def with_synergies(self, S, Ks=None, Sigma=None) -> "Linearization":
+        """Same grasp with another synergy matrix (and stiffness K_sigma, Sigma)."""
+        S = np.asarray(S, dtype=float)
+        S = S.reshape(self.nq, -1) if S.ndim == 1 else S
+        return replace(self, S=S, Ks=Ks, Sigma=Sigma)

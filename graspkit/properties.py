@@ -1,0 +1,140 @@
+"""Grasp properties read off the canonical form (paper §4).
+
+With inputs ``(w, x)`` — ``x`` the hand input (``q``, ``q_r``, ``sigma_r`` or ``sigma``) — the
+canonical form (44) gives ``df + W_f dw + R_f dx = 0`` (47) and ``du + W_u dw + R_u dx = 0`` (48):
+
+* controllable internal forces: ``range(R_f)`` (§4.1);
+* contact force transmission of the external wrench: ``-W_f`` (§4.2);
+* controllable object displacements: ``range(R_u)`` (§4.3);
+* grasp compliance ``C_g = -W_u`` (§4.4), maps ``dw`` [N, N*m] to ``du`` [m, rad];
+* grasp stiffness ``K_g``: the same system with ``u`` as input in place of ``w``, then
+  ``dw = -coef[w][u] du``; ``K_g C_g = I`` is checked and its residual reported.
+
+Under preload ``C_g`` is in general not symmetric (the Q and U terms): the relative asymmetry
+``|C_g - C_g^T| / |C_g|`` is reported, and the eigen-decomposition of the symmetric part.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .exceptions import RankError
+from .fgm import BlockSystem
+from .solve import DEFAULT_RTOL, COND_WARN, CanonicalForm, RankDecision, canonical_form, range_basis
+
+
+@dataclass(frozen=True)
+class Eigen:
+    """Eigen-decomposition of the symmetric part of a 6x6 (3x3 planar) matrix, ascending."""
+
+    values: np.ndarray
+    vectors: np.ndarray
+
+    def to_dict(self) -> dict:
+        return {"values": self.values.tolist(), "vectors": self.vectors.tolist()}
+
+
+def symmetric_eigen(M: np.ndarray) -> Eigen:
+    vals, vecs = np.linalg.eigh(0.5 * (M + M.T))
+    return Eigen(vals, vecs)
+
+
+@dataclass(frozen=True)
+class GraspProperties:
+    """The §4 properties of one grasp, with the rank decision of every subspace.
+
+    Attributes:
+        internal_forces: orthonormal basis of ``range(R_f)`` (c x n_h); decision: its rank decision.
+        force_transmission: ``-W_f`` (c x nw).
+        object_displacements: orthonormal basis of ``range(R_u)`` (nw x n_u).
+        compliance: ``C_g = -W_u`` (nw x nw); stiffness: ``K_g`` (nw x nw) or None if ``u`` cannot
+            be an input (e.g. a grasp that does not restrain the object).
+        stiffness_check: ``|K_g C_g - I|_max``; asymmetry: ``|C_g - C_g^T|_F / |C_g|_F``.
+        condition: condition number of ``A_d`` (inputs w, x); warnings: plain sentences.
+    """
+
+    canonical: CanonicalForm
+    internal_forces: np.ndarray
+    internal_decision: RankDecision
+    force_transmission: np.ndarray
+    object_displacements: np.ndarray
+    displacement_decision: RankDecision
+    compliance: np.ndarray
+    stiffness: np.ndarray | None
+    stiffness_check: float
+    asymmetry: float
+    condition: float
+    warnings: tuple[str, ...]
+
+    @property
+    def compliance_eigen(self) -> Eigen:
+        return symmetric_eigen(self.compliance)
+
+    @property
+    def stiffness_eigen(self) -> Eigen | None:
+        return None if self.stiffness is None else symmetric_eigen(self.stiffness)
+
+    def to_dict(self) -> dict:
+        return {
+            "internal_forces": {"dim": int(self.internal_forces.shape[1]), "basis": self.internal_forces.tolist(),
+                                "decision": self.internal_decision.to_dict()},
+            "force_transmission": self.force_transmission.tolist(),
+            "object_displacements": {"dim": int(self.object_displacements.shape[1]),
+                                     "basis": self.object_displacements.tolist(),
+                                     "decision": self.displacement_decision.to_dict()},
+            "compliance": self.compliance.tolist(),
+            "compliance_eigen": self.compliance_eigen.to_dict(),
+            "stiffness": None if self.stiffness is None else self.stiffness.tolist(),
+            "stiffness_eigen": None if self.stiffness is None else self.stiffness_eigen.to_dict(),
+            "stiffness_times_compliance_error": self.stiffness_check,
+            "compliance_asymmetry": self.asymmetry,
+            "condition_A_d": self.condition,
+            "warnings": list(self.warnings),
+        }
+
+
+def grasp_stiffness(system: BlockSystem) -> np.ndarray:
+    """``K_g``: the wrench needed per unit object displacement, hand input held (§4.4).
+
+    The FGM is solved with ``u`` in place of the first input (``w``); the canonical row of ``w``
+    reads ``dw + coef[w][u] du + ... = 0``, so ``K_g = -coef[w][u]``.
+    """
+    ext, hand_in = system.inputs[0], system.inputs[1:]
+    if ext != "w":
+        raise RankError(f"grasp stiffness needs w as the first input, got {system.inputs}")
+    swapped = system.with_inputs(("u", *hand_in))
+    return -canonical_form(swapped).coef["w"]["u"]
+
+
+def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspProperties:
+    """All §4 properties of ``system`` (inputs must be ``(w, x)``, the default of every model)."""
+    if len(system.inputs) != 2 or system.inputs[0] != "w":
+        raise RankError(f"grasp properties need inputs (w, <hand input>), got {system.inputs}")
+    cf = canonical_form(system)
+    Wf, Rf, Wu, Ru = cf.W("f"), cf.R("f"), cf.W("u"), cf.R("u")
+    # Ranks of the blocks R_f, R_u are decided relative to the whole response to the hand input
+    # (the columns of C for x), so that a block that is merely rounding noise compared with the
+    # rest of the response (e.g. du for the printed synergy (74)) counts as zero.
+    scale = float(np.linalg.norm(np.vstack([cf.R(v) for v in system.dependent]), 2))
+    internal, dec_f = range_basis(Rf, rtol, label="rank R_f (controllable internal forces)", scale=scale)
+    disp, dec_u = range_basis(Ru, rtol, label="rank R_u (controllable object displacements)", scale=scale)
+    Cg = -Wu                                                    # §4.4
+    warnings = []
+    if cf.condition > COND_WARN:
+        warnings.append(f"A_d is ill-conditioned (cond {cf.condition:.2g}): results may be unreliable")
+    for d in (dec_f, dec_u):
+        if d.near:
+            warnings.append(f"{d.label} is decided within a factor {d.margin:.3g} of the tolerance")
+    try:
+        Kg = grasp_stiffness(system)
+        check = float(np.abs(Kg @ Cg - np.eye(len(Cg))).max())
+        if check > 1e-6:
+            warnings.append(f"K_g C_g differs from I by {check:.2g}")
+    except RankError as err:
+        Kg, check = None, float("nan")
+        warnings.append(f"grasp stiffness undefined: {err}")
+    norm = np.linalg.norm(Cg)
+    asym = float(np.linalg.norm(Cg - Cg.T) / norm) if norm > 0 else 0.0
+    return GraspProperties(cf, internal, dec_f, -Wf, disp, dec_u, Cg, Kg, check, asym, cf.condition, tuple(warnings))

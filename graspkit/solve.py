@@ -1,0 +1,456 @@
+"""Solving the Fundamental Grasp Equation: rank decisions, Find-X, canonical form, GEROME-B.
+
+* :func:`svd_rank`, :func:`null_space`, :func:`range_basis`: SVD with an explicit relative
+  tolerance; each returns a :class:`RankDecision` that states the margin of the decision.
+* :func:`find_x` (§3.1, eqs. 36–39): null-space basis Γ of the FGM, then ``x = Γ_i^{-1} dy_i`` and
+  ``dy = Γ x`` for the chosen inputs.
+* :func:`canonical_form` (§3.3, eqs. 45–46): ``A_c = [I, A_d^{-1} A_i]`` numerically.
+* :func:`gerome_b` (§3.2, Algorithm 1 with Definition 1's pivots and the null-pivot fix of
+  eq. 43): the same canonical form by block Gauss–Jordan elimination on the block structure.
+
+Tolerance: a singular value ``s_k`` of ``M`` counts as non-zero when ``s_k > rtol * s_max``
+(``threshold = rtol * s_max``). The *margin* of the decision is the factor by which the closest
+singular value clears the threshold, ``min(s_kept / threshold, threshold / s_dropped)``; a
+decision with margin below :data:`NEAR_FACTOR` (100) is flagged as near.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Mapping
+
+import numpy as np
+import scipy.linalg as sla
+
+from .exceptions import RankError, SingularPivotError
+from .fgm import BlockSystem
+
+#: Default relative tolerance of every rank decision (singular values below ``rtol * s_max`` are 0).
+#: Looser than the rounding of the paper's printed synergy (74) (≈5e-7 relative), tight enough for
+#: double precision on well-scaled grasps.
+DEFAULT_RTOL: float = 1e-5
+
+#: A rank decision whose margin is below this factor is reported as "near the tolerance".
+NEAR_FACTOR: float = 100.0
+
+#: Condition number above which a solve is reported as unreliable.
+COND_WARN: float = 1e10
+
+
+@dataclass(frozen=True)
+class RankDecision:
+    """The outcome of one numerical rank decision, with its margin.
+
+    Attributes:
+        rank: number of singular values above the threshold.
+        size: number of singular values considered (min of the matrix dimensions, or the number of
+            columns for null-space decisions).
+        rtol: relative tolerance used; threshold: ``rtol * s_max`` (absolute).
+        sigma_kept: smallest singular value counted as non-zero (``inf`` if none).
+        sigma_dropped: largest singular value counted as zero (``0`` if none).
+        margin: ``min(sigma_kept / threshold, threshold / sigma_dropped)``; ``inf`` when nothing
+            is close. Values >= 100 are comfortable; below that see :attr:`near`.
+        label: what was decided (for reports), e.g. ``"rank A"``.
+    """
+
+    rank: int
+    size: int
+    rtol: float
+    threshold: float
+    sigma_kept: float
+    sigma_dropped: float
+    margin: float
+    label: str = ""
+
+    @property
+    def near(self) -> bool:
+        """True when the decision is within a factor :data:`NEAR_FACTOR` of the tolerance."""
+        return self.margin < NEAR_FACTOR
+
+    def to_dict(self) -> dict:
+        return {"label": self.label, "rank": self.rank, "size": self.size, "rtol": self.rtol,
+                "threshold": self.threshold, "sigma_kept": _finite_or_none(self.sigma_kept),
+                "sigma_dropped": self.sigma_dropped, "margin": _finite_or_none(self.margin),
+                "near": self.near}
+
+    def __str__(self) -> str:
+        m = "inf" if not np.isfinite(self.margin) else f"{self.margin:.3g}"
+        return f"{self.label or 'rank'} = {self.rank}/{self.size} (margin x{m}{', NEAR tolerance' if self.near else ''})"
+
+
+def _finite_or_none(x: float):
+    return float(x) if np.isfinite(x) else None
+
+
+def decide_rank(s: np.ndarray, rtol: float = DEFAULT_RTOL, *, size: int | None = None,
+                scale: float | None = None, label: str = "") -> RankDecision:
+    """Rank decision on singular values ``s`` (descending).
+
+    ``scale`` replaces ``s[0]`` as the reference magnitude (use it to decide the rank of a
+    sub-block relative to the whole matrix it was cut from).
+    """
+    s = np.asarray(s, dtype=float)
+    size = len(s) if size is None else size
+    ref = (s[0] if len(s) else 0.0) if scale is None else scale
+    if ref <= 0.0:
+        return RankDecision(0, size, rtol, 0.0, np.inf, 0.0, np.inf, label)
+    thr = rtol * ref
+    keep = s > thr
+    rank = int(keep.sum())
+    kept = float(s[rank - 1]) if rank else np.inf
+    dropped = float(s[rank]) if rank < len(s) else 0.0
+    m_keep = kept / thr if rank else np.inf
+    m_drop = thr / dropped if dropped > 0 else np.inf
+    return RankDecision(rank, size, rtol, thr, kept, dropped, min(m_keep, m_drop), label)
+
+
+def svd_rank(M: np.ndarray, rtol: float = DEFAULT_RTOL, *, label: str = "", scale: float | None = None):
+    """Full SVD ``M = U diag(s) V^T`` and the rank decision. Returns ``(U, s, Vt, decision)``."""
+    M = np.atleast_2d(np.asarray(M, dtype=float))
+    if M.size == 0:
+        return (np.zeros((M.shape[0], M.shape[0])), np.zeros(0), np.eye(M.shape[1]),
+                RankDecision(0, 0, rtol, 0.0, np.inf, 0.0, np.inf, label))
+    U, s, Vt = np.linalg.svd(M, full_matrices=True)
+    return U, s, Vt, decide_rank(s, rtol, label=label, scale=scale)
+
+
+def null_space(M: np.ndarray, rtol: float = DEFAULT_RTOL, *, label: str = "null space",
+               scale: float | None = None) -> tuple[np.ndarray, RankDecision]:
+    """Orthonormal basis (columns) of ``N(M)`` and the rank decision that fixed its dimension."""
+    M = np.atleast_2d(np.asarray(M, dtype=float))
+    _, _, Vt, dec = svd_rank(M, rtol, label=label, scale=scale)
+    return Vt[dec.rank:].T.copy(), dec
+
+
+def range_basis(M: np.ndarray, rtol: float = DEFAULT_RTOL, *, label: str = "range",
+                scale: float | None = None) -> tuple[np.ndarray, RankDecision]:
+    """Orthonormal basis (columns) of ``range(M)`` and the rank decision."""
+    M = np.atleast_2d(np.asarray(M, dtype=float))
+    U, _, _, dec = svd_rank(M, rtol, label=label, scale=scale)
+    return U[:, :dec.rank].copy(), dec
+
+
+# ----------------------------------------------------------------------------------------------
+# Find-X (§3.1)
+# ----------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class NullSpace:
+    """Basis Γ of the solution space of ``A dy = 0`` (eq. 36) with its rank decision."""
+
+    system: BlockSystem
+    Gamma: np.ndarray
+    decision: RankDecision
+
+    def block(self, name: str) -> np.ndarray:
+        """Γ_ν: the rows of Γ for variable ``name`` (eq. 37)."""
+        return self.Gamma[self.system.slice(name)]
+
+    @property
+    def dim(self) -> int:
+        return self.Gamma.shape[1]
+
+
+def solution_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> NullSpace:
+    """Γ, an orthonormal basis of ``N(A)`` (eq. 36). Raises :class:`RankError` if ``A`` is rank deficient."""
+    A = system.A
+    Gamma, dec = null_space(A, rtol, label="rank A (FGM)")
+    r, c = A.shape
+    if dec.rank < r:
+        raise RankError(
+            f"the FGM ({r}x{c}, model {system.model}) is rank deficient: rank {dec.rank} < {r} rows "
+            f"(smallest singular value {dec.sigma_dropped:.3g} vs threshold {dec.threshold:.3g}); "
+            "the paper assumes full row rank (eq. 34)")
+    return NullSpace(system, Gamma, dec)
+
+
+@dataclass(frozen=True)
+class Response:
+    """The response ``dy`` of every variable to given inputs (eq. 39).
+
+    ``values[name]`` is the block of ``dy`` for variable ``name``; ``residual`` is ``|A dy|``.
+    """
+
+    system: BlockSystem
+    y: np.ndarray
+    values: dict
+    inputs: dict
+    decision: RankDecision
+    residual: float
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.values[name]
+
+    def to_dict(self) -> dict:
+        return {n: v.tolist() for n, v in self.values.items()}
+
+    def __repr__(self) -> str:
+        body = "\n".join(f"  {n:8s} {np.array2string(v, precision=4, suppress_small=True)}" for n, v in self.values.items())
+        return f"Response(inputs={ {k: v.tolist() for k, v in self.inputs.items()} }, |A dy|={self.residual:.2g})\n{body}"
+
+
+def _input_vector(system: BlockSystem, values: Mapping[str, object]) -> tuple[np.ndarray, dict]:
+    sizes = system.sizes
+    unknown = [k for k in values if k not in system.inputs]
+    if unknown:
+        raise RankError(f"{', '.join(unknown)} not an input of this system (inputs: {', '.join(system.inputs)}); "
+                        "choose inputs with system.with_inputs(...)")
+    parts, given = [], {}
+    for name in system.inputs:
+        v = np.zeros(sizes[name]) if name not in values else np.atleast_1d(np.asarray(values[name], dtype=float)).ravel()
+        if v.shape != (sizes[name],):
+            raise RankError(f"input {name}: expected {sizes[name]} values, got {v.size}")
+        if not np.all(np.isfinite(v)):
+            raise RankError(f"input {name}: values must be finite, got {v.tolist()}")
+        parts.append(v)
+        given[name] = v
+    return np.concatenate(parts) if parts else np.zeros(0), given
+
+
+def input_block(space: NullSpace) -> tuple[np.ndarray, RankDecision]:
+    """``Γ_i``: the rows of Γ for the inputs (eq. 38), and the decision that it is invertible."""
+    system = space.system
+    Gi = np.vstack([space.block(n) for n in system.inputs])
+    _, _, _, dec = svd_rank(Gi, label=f"rank Γ[{', '.join(system.inputs)}]", scale=1.0)
+    if dec.rank < Gi.shape[1]:
+        raise RankError(
+            f"inputs {', '.join(system.inputs)} do not determine the system: rank of Γ_inputs is "
+            f"{dec.rank} < {Gi.shape[1]} (smallest singular value {dec.sigma_dropped:.3g}, tolerance {dec.threshold:.3g})")
+    return Gi, dec
+
+
+def find_x(system: BlockSystem, values: Mapping[str, object] | None = None, *, rtol: float = DEFAULT_RTOL,
+           space: NullSpace | None = None) -> Response:
+    """Find-X (eqs. 36–39): the response of every variable to the given inputs (unset ones are 0)."""
+    space = solution_space(system, rtol) if space is None else space
+    yi, given = _input_vector(system, values or {})
+    Gi, dec = input_block(space)
+    x = np.linalg.solve(Gi, yi)                     # eq. (38), solved, not inverted
+    y = space.Gamma @ x                             # eq. (39)
+    residual = float(np.linalg.norm(system.A @ y))
+    return Response(system, y, system.split(y), given, dec, residual)
+
+
+# ----------------------------------------------------------------------------------------------
+# Canonical form (§3.3)
+# ----------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class CanonicalForm:
+    """The FGM in canonical form ``[I, C] [dy_d; dy_i] = 0`` (eqs. 44, 46).
+
+    ``coef[var][inp]`` is the block of ``C`` in the rows of dependent variable ``var`` and the
+    columns of input ``inp``, so that ``d var + sum_inp coef[var][inp] d inp = 0``. With the
+    default inputs ``(w, sigma_r)`` these are the paper's ``W_var`` and ``R_var``.
+    """
+
+    system: BlockSystem
+    C: np.ndarray
+    coef: dict
+    method: str
+    condition: float
+
+    @property
+    def inputs(self) -> tuple[str, ...]:
+        return self.system.inputs
+
+    def W(self, var: str) -> np.ndarray:
+        """Coefficient of the first input (the external wrench ``w`` by default)."""
+        return self.coef[var][self.inputs[0]]
+
+    def R(self, var: str) -> np.ndarray:
+        """Coefficient of the second input (the hand input: ``q``, ``q_r``, ``sigma_r``, ``sigma``)."""
+        return self.coef[var][self.inputs[1]]
+
+    def response(self, values: Mapping[str, object]) -> dict:
+        """``d var = -sum_inp coef[var][inp] d inp`` for every dependent variable."""
+        yi, given = _input_vector(self.system, values)
+        yd = -self.C @ yi
+        dep = _split_rows(self.system, self.system.dependent, yd)
+        return {**dep, **given}
+
+
+def _split_rows(system: BlockSystem, names, M) -> dict:
+    out, k = {}, 0
+    for n in names:
+        s = system.sizes[n]
+        out[n] = M[k:k + s]
+        k += s
+    return out
+
+
+def _coef_dict(system: BlockSystem, C: np.ndarray) -> dict:
+    rows = _split_rows(system, system.dependent, C)
+    out = {}
+    for var, block in rows.items():
+        cols = _split_rows(system, system.inputs, block.T)
+        out[var] = {inp: b.T for inp, b in cols.items()}
+    return out
+
+
+def _dep_ind_columns(system: BlockSystem):
+    dep = np.concatenate([np.arange(system.shape[1])[system.slice(n)] for n in system.dependent])
+    ind = np.concatenate([np.arange(system.shape[1])[system.slice(n)] for n in system.inputs])
+    return dep, ind
+
+
+def canonical_form(system: BlockSystem) -> CanonicalForm:
+    """Numeric canonical form ``C = A_d^{-1} A_i`` (eq. 46), by an LU solve (no inverse)."""
+    A = system.A
+    dep, ind = _dep_ind_columns(system)
+    Ad, Ai = A[:, dep], A[:, ind]
+    if Ad.shape[0] != Ad.shape[1]:
+        raise RankError(f"A_d is {Ad.shape[0]}x{Ad.shape[1]}: the inputs leave the system under/over-determined")
+    s = np.linalg.svd(Ad, compute_uv=False)
+    cond = float(s[0] / s[-1]) if s[-1] > 0 else np.inf
+    dec = decide_rank(s, label="rank A_d")
+    if dec.rank < Ad.shape[0]:
+        raise RankError(
+            f"inputs {', '.join(system.inputs)} do not determine the system: A_d has rank {dec.rank} < {Ad.shape[0]} "
+            f"(smallest singular value {dec.sigma_dropped:.3g}, threshold {dec.threshold:.3g})")
+    C = sla.lu_solve(sla.lu_factor(Ad), Ai)
+    return CanonicalForm(system, C, _coef_dict(system, C), "A_d^-1 A_i (eq. 46)", cond)
+
+
+# ----------------------------------------------------------------------------------------------
+# GEROME-B (§3.2, Algorithm 1)
+# ----------------------------------------------------------------------------------------------
+
+@dataclass
+class GeromeTrace:
+    """What GEROME-B did: the pivot of each dependent variable and the null-pivot fix steps."""
+
+    pivots: dict = field(default_factory=dict)        # variable -> equation name
+    fixes: list = field(default_factory=list)         # (target equation, source equation, variable)
+
+
+def _admissible(block: np.ndarray, rtol: float) -> bool:
+    """Definition 1: a pivot is a square, full-rank block (checked numerically)."""
+    if block.shape[0] != block.shape[1] or not np.any(block):
+        return False
+    s = np.linalg.svd(block, compute_uv=False)
+    return s[-1] > rtol * max(s[0], 1.0)
+
+
+def _assign_pivots(system: BlockSystem, P: np.ndarray, rs: list, rtol: float) -> dict:
+    """Match each dependent variable to one equation whose block is an admissible pivot.
+
+    Prefers the paper's diagonal (equation named after the variable), then any free equation
+    (augmenting paths). Variables left unmatched get an equation with a matching row count whose
+    block is zero: the null pivot, fixed later as in eq. (43).
+    """
+    eq_names = [e.name for e in system.equations]
+    cand = {}
+    for v in system.dependent:
+        cs = system.slice(v)
+        opts = [k for k, r in enumerate(rs) if _admissible(P[r, cs], rtol)]
+        diag = [k for k in opts if eq_names[k] == v]
+        cand[v] = diag + [k for k in opts if k not in diag]
+    match_eq: dict[int, str] = {}
+
+    def augment(v, seen):
+        for k in cand[v]:
+            if k in seen:
+                continue
+            seen.add(k)
+            if k not in match_eq or augment(match_eq[k], seen):
+                match_eq[k] = v
+                return True
+        return False
+
+    for v in system.dependent:
+        augment(v, set())
+    pivots = {v: k for k, v in match_eq.items()}
+    free = [k for k in range(len(rs)) if k not in match_eq]
+    for v in system.dependent:
+        if v in pivots:
+            continue
+        size = system.sizes[v]
+        fit = [k for k in free if rs[k].stop - rs[k].start == size]
+        if not fit:
+            raise SingularPivotError(
+                f"GEROME-B: no equation can pivot variable {v} (size {size}); free equations: "
+                f"{', '.join(eq_names[k] for k in free) or 'none'}")
+        pivots[v] = fit[0]
+        free.remove(fit[0])
+    return pivots
+
+
+def _fix_null_pivot(system, P, rs, pivots, v, rtol, trace):
+    """Fill the null pivot of variable ``v`` (eq. 43).
+
+    Row ``h`` (the pivot row of ``v``) has no admissible block for ``v``. Eliminate from it, in
+    variable order, the blocks of other dependent variables using their own pivot rows
+    (``row_h -= P_hj P_kj^{-1} row_k``), until the block of ``v`` becomes admissible. On the FGM
+    (33) this is the paper's three steps: ``-G`` x row (25), ``-G K_c`` x row (19),
+    ``+G K_c`` x row (14).
+    """
+    h = pivots[v]
+    rh = rs[h]
+    eq_names = [e.name for e in system.equations]
+    for _ in range(4 * len(system.dependent)):
+        if _admissible(P[rh, system.slice(v)], rtol):
+            return
+        for j in system.dependent:
+            if j == v:
+                continue
+            cj = system.slice(j)
+            if not np.any(np.abs(P[rh, cj]) > 0):
+                continue
+            k = pivots[j]
+            piv = P[rs[k], cj]
+            if not _admissible(piv, rtol):
+                continue
+            P[rh] -= P[rh, cj] @ np.linalg.solve(piv, P[rs[k]])
+            P[rh, cj] = 0.0
+            trace.fixes.append((eq_names[h], eq_names[k], j))
+            break
+        else:
+            break
+    if not _admissible(P[rh, system.slice(v)], rtol):
+        raise SingularPivotError(
+            f"GEROME-B: equation {eq_names[h]} {system.equations[h].ref} gives no full-rank pivot for {v} "
+            "even after eliminating the other dependent variables (eq. 43)")
+
+
+def gerome_b(system: BlockSystem, *, rtol: float = 1e-10, return_trace: bool = False):
+    """Canonical form by GEROME-B (Algorithm 1) on the block structure of ``system``.
+
+    Pivots follow Definition 1 (square, full rank, one per block row and column, never on an input
+    column); a null pivot is fixed as in eq. (43); then for each pivot ``h``:
+    ``row_h <- P_hh^{-1} row_h`` (second Gauss operation, eq. 41) and, for every other row ``k``,
+    ``row_k <- row_k - P_kh row_h`` (third operation, eq. 42). The rows are finally permuted
+    (first operation, eq. 40) so that dependent variables appear in order, giving ``[I, C]``.
+    """
+    P = system.A.copy()
+    rs = system.row_slices()
+    trace = GeromeTrace()
+    pivots = _assign_pivots(system, P, rs, rtol)
+    for v in system.dependent:
+        if not _admissible(P[rs[pivots[v]], system.slice(v)], rtol):
+            _fix_null_pivot(system, P, rs, pivots, v, rtol, trace)
+    eq_names = [e.name for e in system.equations]
+    trace.pivots = {v: eq_names[k] for v, k in pivots.items()}
+    for v in system.dependent:                       # Algorithm 1
+        h = rs[pivots[v]]
+        cv = system.slice(v)
+        piv = P[h, cv]
+        if not _admissible(piv, rtol):
+            raise SingularPivotError(
+                f"GEROME-B: pivot of {v} in equation {eq_names[pivots[v]]} became singular during elimination")
+        P[h] = np.linalg.solve(piv, P[h])            # M^2(Δ = P_hh^{-1})
+        for k, rk in enumerate(rs):
+            if rk == h:
+                continue
+            lam = P[rk, cv].copy()
+            if np.any(lam):
+                P[rk] -= lam @ P[h]                  # M^3(Λ = -P_kh)
+    dep, ind = _dep_ind_columns(system)
+    order = np.concatenate([np.arange(P.shape[0])[rs[pivots[v]]] for v in system.dependent])
+    Pc = P[order]                                    # M^1: rows in the order of the variables
+    C = Pc[:, ind]
+    off = np.abs(Pc[:, dep] - np.eye(len(dep))).max() if len(dep) else 0.0
+    if off > 1e-6 * max(1.0, np.abs(C).max()):
+        raise SingularPivotError(f"GEROME-B did not reach the canonical form (max |A_d - I| = {off:.3g})")
+    cf = CanonicalForm(system, C, _coef_dict(system, C), "GEROME-B (Algorithm 1)", float("nan"))
+    return (cf, trace) if return_trace else cf
