@@ -14,7 +14,8 @@ Spatial models (contact frame z axis = contact normal, pointing INTO the object)
 ==================  ===  =========================
 
 Planar models (plane xy of the world; contact frame z axis = world z, the plane normal; when a
-normal is given it is the frame's y axis, pointing INTO the object, and x = y x z):
+normal is given it is the frame's y axis, pointing INTO the object, and x = y x z; the normal must
+lie in the plane):
 
 ========================  ===  ==============
 ``planar_frictionless``     1  fy (the normal)
@@ -24,6 +25,10 @@ normal is given it is the frame's y axis, pointing INTO the object, and x = y x 
 
 With neither a normal nor a rotation a planar contact frame is parallel to the world axes (the
 paper's examples, sec. 9: all contact frames parallel to the palm frame {A}).
+
+Spatial tangent axes: x is the axis of the frame the contact is given in (link or world) least
+aligned with the normal, made orthogonal to it; y = z x x (:func:`frame_from_normal`). Give an
+explicit ``rotation`` to choose them yourself.
 """
 
 from __future__ import annotations
@@ -182,8 +187,9 @@ class Contact:
 
 
 def frame_from_normal(n) -> np.ndarray:
-    """Rotation whose z axis is the unit vector ``n``; x is the coordinate axis least aligned with
-    ``n`` (lowest index on ties) made orthogonal to it, y = z x x. Deterministic."""
+    """Rotation whose z axis is the unit vector ``n``; x is the coordinate axis (of the frame ``n``
+    is given in) least aligned with ``n`` (lowest index on ties) made orthogonal to it, y = z x x.
+    Deterministic, and invariant under moving the frame ``n`` is given in."""
     n = np.asarray(n, dtype=float) / np.linalg.norm(n)
     e = np.eye(3)[int(np.argmin(np.abs(n)))]
     x = e - e.dot(n) * n
@@ -207,14 +213,20 @@ def planar_frame_from_normal(n, plane_normal=(0.0, 0.0, 1.0), *, name: str = "co
 
 def contact_rotation_world(contact: Contact, R_frame: np.ndarray) -> np.ndarray:
     """World rotation of the contact frame; ``R_frame`` is the world rotation of the frame the
-    contact is given in (the link's at the reference configuration, or I for ``"world"``)."""
+    contact is given in (the link's at the reference configuration, or I for ``"world"``).
+
+    The tangent axes are chosen in the given frame's coordinates (:func:`frame_from_normal`), so a
+    contact given on a link keeps its frame when the whole hand is moved. Planar frames use the
+    world z axis (expressed in the given frame) as the plane normal.
+    """
+    R_frame = np.asarray(R_frame, dtype=float)
     if contact.rotation is not None:
         return R_frame @ contact.rotation
     if contact.normal is not None:
-        n_world = R_frame @ contact.normal
         if contact.planar:
-            return planar_frame_from_normal(n_world, name=f"contact {contact.name!r}")
-        return frame_from_normal(n_world)
+            plane_normal = R_frame.T @ np.array([0.0, 0.0, 1.0])
+            return R_frame @ planar_frame_from_normal(contact.normal, plane_normal, name=f"contact {contact.name!r}")
+        return R_frame @ frame_from_normal(contact.normal)
     if contact.planar:
         return np.eye(3)
     raise ModelError(f"contact {contact.name!r}: a {contact.model} contact needs a normal or a rotation")

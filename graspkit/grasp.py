@@ -80,7 +80,7 @@ class Grasp:
         S: synergy matrix (nz x ns), or None; ignored when ``synergy_function`` is given.
         Ks: synergy stiffness (scalar, vector or matrix); default identity when synergies exist.
         synergy_function: ``q_r = f(sigma)`` (independent joints), evaluated around ``sigma_ref``.
-        sigma_ref: reference synergy values (default zeros; needs ``n_sigma`` or ``S`` to size it).
+        sigma_ref: reference synergy values (default zeros of size ``n_sigma``, else ``S``'s columns, else 1).
         n_sigma: number of synergies for ``synergy_function`` if ``sigma_ref`` is not given.
         planar: plane-xy problem (nw = 3); all contacts must use planar models.
     """
@@ -253,6 +253,7 @@ def linearize(grasp: Grasp) -> Linearization:
     Returns a :class:`~graspkit.linearization.Linearization` with G, Gt, J, Q, U, Kc, Kq, S, Ks,
     Sigma (module docstring for the formulas), ``preload`` in the object contact frames, labels
     and ``meta``: ``contact_positions_world`` (p x 3), ``contact_rotations_world`` (p x 3 x 3),
+    ``contact_poses`` (list of 4x4 g_{a c_i}),
     ``object_pose`` (4x4 g_ab), ``object_shape``, ``B`` (list of 6 x c_i), ``contact_links``,
     ``contact_models``, ``hand``, ``u_param``, ``J_o``, ``preload_wrench_body`` (G f-bar),
     ``q_reference`` (independent joints), ``notes``.
@@ -318,6 +319,7 @@ def linearize(grasp: Grasp) -> Linearization:
         "grasp": grasp.name,
         "contact_positions_world": np.array([g[:3, 3] for g in g_ac]),
         "contact_rotations_world": np.array([g[:3, :3] for g in g_ac]),
+        "contact_poses": [g.copy() for g in g_ac],
         "contact_links": [ct.link for ct in cts],
         "contact_models": [ct.model for ct in cts],
         "object_pose": g_ab,

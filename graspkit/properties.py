@@ -114,12 +114,15 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
         raise RankError(f"grasp properties need inputs (w, <hand input>), got {system.inputs}")
     cf = canonical_form(system)
     Wf, Rf, Wu, Ru = cf.W("f"), cf.R("f"), cf.W("u"), cf.R("u")
-    # Ranks of the blocks R_f, R_u are decided relative to the whole response to the hand input
-    # (the columns of C for x), so that a block that is merely rounding noise compared with the
-    # rest of the response (e.g. du for the printed synergy (74)) counts as zero.
-    scale = float(np.linalg.norm(np.vstack([cf.R(v) for v in system.dependent]), 2))
-    internal, dec_f = range_basis(Rf, rtol, label="rank R_f (controllable internal forces)", scale=scale)
-    disp, dec_u = range_basis(Ru, rtol, label="rank R_u (controllable object displacements)", scale=scale)
+    # Ranks of R_f, R_u are decided in equilibrated units (solve.equilibrate) and relative to the
+    # whole response to the hand input (all of C's columns for x), so that a block that is merely
+    # rounding noise next to the rest of the response (du for the printed synergy (74)) counts as 0.
+    x = system.inputs[1]
+    scale = float(np.linalg.norm(np.vstack([cf.scaled_coef(v, x) for v in system.dependent]), 2))
+    _, dec_f = range_basis(cf.scaled_coef("f", x), rtol, label="rank R_f (controllable internal forces)", scale=scale)
+    _, dec_u = range_basis(cf.scaled_coef("u", x), rtol, label="rank R_u (controllable object displacements)", scale=scale)
+    internal = np.linalg.svd(Rf, full_matrices=True)[0][:, :dec_f.rank] if Rf.size else np.zeros((len(Rf), 0))
+    disp = np.linalg.svd(Ru, full_matrices=True)[0][:, :dec_u.rank] if Ru.size else np.zeros((len(Ru), 0))
     Cg = -Wu                                                    # §4.4
     warnings = []
     if cf.condition > COND_WARN:

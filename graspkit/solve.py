@@ -8,6 +8,12 @@
 * :func:`gerome_b` (§3.2, Algorithm 1 with Definition 1's pivots and the null-pivot fix of
   eq. 43): the same canonical form by block Gauss–Jordan elimination on the block structure.
 
+Scaling: the FGM mixes units (N/m next to N*m/rad, forces next to lengths), so every rank
+decision on ``A`` or on one of its sub-matrices is taken on the *equilibrated* matrix
+``D_r A D_c`` (:func:`equilibrate`, Ruiz scaling to unit row and column max-norms). The column
+scales ``D_c`` define a natural unit per variable component; bases are returned in the user's
+units (``Γ = D_c Ñ``) and their scaled counterparts are kept for further rank decisions.
+
 Tolerance: a singular value ``s_k`` of ``M`` counts as non-zero when ``s_k > rtol * s_max``
 (``threshold = rtol * s_max``). The *margin* of the decision is the factor by which the closest
 singular value clears the threshold, ``min(s_kept / threshold, threshold / s_dropped)``; a
@@ -130,21 +136,54 @@ def range_basis(M: np.ndarray, rtol: float = DEFAULT_RTOL, *, label: str = "rang
     return U[:, :dec.rank].copy(), dec
 
 
+def equilibrate(A: np.ndarray, iters: int = 12) -> tuple[np.ndarray, np.ndarray]:
+    """Ruiz equilibration: positive ``dr``, ``dc`` with ``diag(dr) A diag(dc)`` of unit row/column max-norms.
+
+    Scales are powers of two, so scaling is exact in floating point. Zero rows/columns keep scale 1.
+    """
+    A = np.abs(np.asarray(A, dtype=float))
+    dr, dc = np.ones(A.shape[0]), np.ones(A.shape[1])
+    for _ in range(iters):
+        M = A * dr[:, None] * dc[None, :]
+        r = M.max(axis=1, initial=0.0)
+        c = M.max(axis=0, initial=0.0)
+        r[r == 0] = 1.0
+        c[c == 0] = 1.0
+        if np.all(np.abs(np.log2(r)) < 0.5) and np.all(np.abs(np.log2(c)) < 0.5):
+            break
+        dr /= np.sqrt(r)
+        dc /= np.sqrt(c)
+    return np.exp2(np.round(np.log2(dr))), np.exp2(np.round(np.log2(dc)))
+
+
 # ----------------------------------------------------------------------------------------------
 # Find-X (§3.1)
 # ----------------------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
 class NullSpace:
-    """Basis Γ of the solution space of ``A dy = 0`` (eq. 36) with its rank decision."""
+    """Basis Γ of the solution space of ``A dy = 0`` (eq. 36) with its rank decision.
+
+    Attributes:
+        Gamma: basis in the user's units, ``Γ = diag(col_scale) Γ̃``.
+        scaled: ``Γ̃``, an orthonormal basis of the null space of the equilibrated FGM
+            ``D_r A D_c``; take rank decisions on its blocks (unit-free).
+        col_scale: ``D_c`` (one positive number per component of ``y``).
+    """
 
     system: BlockSystem
     Gamma: np.ndarray
     decision: RankDecision
+    scaled: np.ndarray
+    col_scale: np.ndarray
 
     def block(self, name: str) -> np.ndarray:
-        """Γ_ν: the rows of Γ for variable ``name`` (eq. 37)."""
+        """Γ_ν: the rows of Γ for variable ``name`` (eq. 37), user units."""
         return self.Gamma[self.system.slice(name)]
+
+    def scaled_block(self, name: str) -> np.ndarray:
+        """Γ̃_ν: the rows of the equilibrated basis for variable ``name`` (for rank decisions)."""
+        return self.scaled[self.system.slice(name)]
 
     @property
     def dim(self) -> int:
@@ -154,14 +193,15 @@ class NullSpace:
 def solution_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> NullSpace:
     """Γ, an orthonormal basis of ``N(A)`` (eq. 36). Raises :class:`RankError` if ``A`` is rank deficient."""
     A = system.A
-    Gamma, dec = null_space(A, rtol, label="rank A (FGM)")
+    dr, dc = equilibrate(A)
+    scaled, dec = null_space(A * dr[:, None] * dc[None, :], rtol, label="rank A (FGM, equilibrated)")
     r, c = A.shape
     if dec.rank < r:
         raise RankError(
             f"the FGM ({r}x{c}, model {system.model}) is rank deficient: rank {dec.rank} < {r} rows "
             f"(smallest singular value {dec.sigma_dropped:.3g} vs threshold {dec.threshold:.3g}); "
             "the paper assumes full row rank (eq. 34)")
-    return NullSpace(system, Gamma, dec)
+    return NullSpace(system, dc[:, None] * scaled, dec, scaled, dc)
 
 
 @dataclass(frozen=True)
@@ -211,7 +251,8 @@ def input_block(space: NullSpace) -> tuple[np.ndarray, RankDecision]:
     """``Γ_i``: the rows of Γ for the inputs (eq. 38), and the decision that it is invertible."""
     system = space.system
     Gi = np.vstack([space.block(n) for n in system.inputs])
-    _, _, _, dec = svd_rank(Gi, label=f"rank Γ[{', '.join(system.inputs)}]", scale=1.0)
+    Gi_scaled = np.vstack([space.scaled_block(n) for n in system.inputs])
+    _, _, _, dec = svd_rank(Gi_scaled, label=f"rank Γ[{', '.join(system.inputs)}]", scale=1.0)
     if dec.rank < Gi.shape[1]:
         raise RankError(
             f"inputs {', '.join(system.inputs)} do not determine the system: rank of Γ_inputs is "
@@ -249,6 +290,14 @@ class CanonicalForm:
     coef: dict
     method: str
     condition: float
+    col_scale: np.ndarray | None = None
+
+    def scaled_coef(self, var: str, inp: str) -> np.ndarray:
+        """``coef[var][inp]`` in the equilibrated units of :func:`equilibrate` (for rank decisions)."""
+        if self.col_scale is None:
+            return self.coef[var][inp]
+        d = self.col_scale
+        return self.coef[var][inp] * (d[self.system.slice(inp)][None, :] / d[self.system.slice(var)][:, None])
 
     @property
     def inputs(self) -> tuple[str, ...]:
@@ -301,15 +350,16 @@ def canonical_form(system: BlockSystem) -> CanonicalForm:
     Ad, Ai = A[:, dep], A[:, ind]
     if Ad.shape[0] != Ad.shape[1]:
         raise RankError(f"A_d is {Ad.shape[0]}x{Ad.shape[1]}: the inputs leave the system under/over-determined")
-    s = np.linalg.svd(Ad, compute_uv=False)
+    dr, dc = equilibrate(A)
+    s = np.linalg.svd(Ad * dr[:, None] * dc[None, dep], compute_uv=False)   # unit-free decision
     cond = float(s[0] / s[-1]) if s[-1] > 0 else np.inf
-    dec = decide_rank(s, label="rank A_d")
+    dec = decide_rank(s, label="rank A_d (equilibrated)")
     if dec.rank < Ad.shape[0]:
         raise RankError(
             f"inputs {', '.join(system.inputs)} do not determine the system: A_d has rank {dec.rank} < {Ad.shape[0]} "
             f"(smallest singular value {dec.sigma_dropped:.3g}, threshold {dec.threshold:.3g})")
     C = sla.lu_solve(sla.lu_factor(Ad), Ai)
-    return CanonicalForm(system, C, _coef_dict(system, C), "A_d^-1 A_i (eq. 46)", cond)
+    return CanonicalForm(system, C, _coef_dict(system, C), "A_d^-1 A_i (eq. 46)", cond, dc)
 
 
 # ----------------------------------------------------------------------------------------------

@@ -40,8 +40,14 @@ def _synergy(S, default):
     return np.asarray(S, dtype=float)
 
 
-def precision_linearization(S=None) -> Linearization:
-    """Precision grasp of §9.1 (eqs. 66, 68, 69); ``S="paper"`` gives the synergy (74)."""
+def precision_linearization(S=None, exact=False) -> Linearization:
+    """Precision grasp of §9.1 (eqs. 66, 68, 69); ``S="paper"`` gives the synergy (74).
+
+    ``exact=True`` replaces the printed 1.866 / 0.866 / 3.366 / 2.366 of (68)-(69) by
+    ``1 + sqrt(3)/2``, ``sqrt(3)/2``, ``1.5 + (1 + sqrt(3)/2)``, ``0.5 + (1 + sqrt(3)/2)`` (the
+    geometry of REFERENCE_NUMBERS.md). With the printed matrices the printed S (74) is an exact
+    pure squeeze; with the exact geometry it is off by ~7e-7 (the "tolerance trap").
+    """
     G = np.array([[1.0, 0, 1, 0],
                   [0, 1, 0, 1],
                   [0, -1, 0, 1]])                                     # (66)
@@ -57,6 +63,11 @@ def precision_linearization(S=None) -> Linearization:
                   [1, -1, 2.366],
                   [1, 1, 3.366],
                   [1, 1, 2.366]])                                     # (69)
+    if exact:
+        a, b = 1 + np.sqrt(3) / 2, np.sqrt(3) / 2
+        J[0, :2] = J[2, 2:] = [-a, -b]
+        U[[0, 2], 2] = 1.5 + a
+        U[[1, 3], 2] = 0.5 + a
     S = _synergy(S, PRECISION_S)
     return Linearization(G=G, Gt=G.copy(), J=J, Q=Q, U=U, Kc=10 * np.eye(4), Kq=10 * np.eye(4),
                          S=S, Ks=None if S is None else 10 * np.eye(S.shape[1] if S.ndim == 2 else 1),

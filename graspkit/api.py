@@ -1,0 +1,389 @@
+"""The Python API that mirrors the ``graspkit`` command.
+
+>>> import graspkit
+>>> g = graspkit.load("configs/paper_precision_synergy.yaml")
+>>> res = g.analyze()              # Analysis: prints as a report, .to_dict() is the JSON report
+>>> r = g.respond(sigma_r=[1.0])   # Response of every FGM variable (Find-X)
+>>> r["f"]
+array([ 0.9039,  0.    , -0.9039,  0.    ])
+
+Every result prints well in a terminal (``__str__``/``__repr__``) and in a notebook
+(``_repr_markdown_``).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from functools import cached_property
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from .config import BuiltGrasp, GraspConfig, build_grasp, load_config
+from .exceptions import ConfigError, GraspkitError, RankError
+from .fgm import MODELS, BlockSystem, build_fgm
+from .linearization import Linearization
+from .solve import RankDecision, find_x, null_space, svd_rank
+
+__all__ = ["load", "GraspProblem", "Analysis", "ResponseResult"]
+
+
+def load(path: str | os.PathLike) -> "GraspProblem":
+    """Read a YAML grasp configuration, check it against its hand and build the grasp."""
+    return GraspProblem.from_file(path)
+
+
+class GraspProblem:
+    """A configured grasp: the validated config, the built Grasp and (lazily) its linearisation.
+
+    Attributes: ``config`` (:class:`~graspkit.config.GraspConfig`), ``path``, ``built``
+    (:class:`~graspkit.config.BuiltGrasp`: hand, contacts, object, preload, notes), ``hand``,
+    ``grasp``; ``linearization`` is computed on first use.
+    """
+
+    def __init__(self, config: GraspConfig, built: BuiltGrasp, path: str | None = None):
+        self.config = config
+        self.built = built
+        self.path = path
+        self.timings: dict[str, float] = {}
+
+    @classmethod
+    def from_file(cls, path: str | os.PathLike) -> "GraspProblem":
+        t0 = time.perf_counter()
+        cfg = load_config(path)
+        built = build_grasp(cfg, path)
+        g = cls(cfg, built, str(path))
+        g.timings["load"] = time.perf_counter() - t0
+        return g
+
+    @classmethod
+    def from_dict(cls, data: Mapping, base_dir: str | os.PathLike = ".") -> "GraspProblem":
+        """Build from an in-memory mapping (paths resolve against ``base_dir``)."""
+        from .config import validate_mapping
+
+        cfg = validate_mapping(dict(data), None)
+        fake = Path(base_dir) / "<dict>.yaml"
+        return cls(cfg, build_grasp(cfg, fake), None)
+
+    # pieces -------------------------------------------------------------------------------------
+    @property
+    def hand(self):
+        return self.built.hand
+
+    @property
+    def grasp(self):
+        return self.built.grasp
+
+    @property
+    def rtol(self) -> float:
+        return self.config.rtol
+
+    @property
+    def notes(self) -> list[str]:
+        return list(self.built.notes)
+
+    @cached_property
+    def linearization(self) -> Linearization:
+        from .grasp import linearize
+
+        t0 = time.perf_counter()
+        try:
+            lin = linearize(self.grasp)
+        except GraspkitError as err:
+            raise ConfigError(str(err), file=self.path) from None
+        self.timings["linearize"] = time.perf_counter() - t0
+        return lin
+
+    def system(self, model: str | None = None, inputs: Sequence[str] | None = None) -> BlockSystem:
+        """The FGM of ``model`` (default: the config's actuation) with ``inputs`` (default: the
+        config's ``inputs``, else the model's default)."""
+        model = model or self.config.actuation
+        if inputs is None and model == self.config.actuation:
+            inputs = self.config.inputs
+        lin = self.linearization
+        if model in ("soft_synergy", "eigengrasp") and lin.S is None:
+            raise ConfigError(f"the {model} model needs synergies (add a synergies section)", file=self.path,
+                              field="synergies")
+        try:
+            return build_fgm(lin, model=model, inputs=tuple(inputs) if inputs else None)
+        except RankError as err:
+            raise ConfigError(str(err), file=self.path, field="inputs" if inputs else "actuation") from None
+
+    # results ------------------------------------------------------------------------------------
+    def analyze(self, model: str | None = None, inputs: Sequence[str] | None = None) -> "Analysis":
+        """Full analysis: FGM summary, ranks of G and J, §4 properties, task subspaces, warnings."""
+        return Analysis.compute(self, model=model, inputs=inputs)
+
+    def respond(self, inputs: Sequence[str] | None = None, model: str | None = None, **values) -> "ResponseResult":
+        """Find-X response of every variable to the given input values (unset inputs are zero).
+
+        ``inputs`` chooses the independent variables (default: the config's); the keyword
+        arguments must name inputs, e.g. ``g.respond(sigma_r=[1.0])``.
+        """
+        system = self.system(model, inputs)
+        bad = [k for k in values if k not in system.inputs]
+        if bad:
+            other = [k for k in bad if k in system.names]
+            if other:
+                ins = list(system.inputs)
+                k = 0 if other[0] in ("u", "w", "f", "C_o") else 1
+                ins[k] = other[0]
+                hint = (f"; to prescribe {other[0]}, make it an input with 'inputs:' in the config or "
+                        f"--inputs (e.g. --inputs {','.join(ins)})")
+            else:
+                hint = f" (variables: {', '.join(system.names)})"
+            raise ConfigError(f"{', '.join(bad)} is not an input of the {system.model} FGM (inputs: "
+                              f"{', '.join(system.inputs)}){hint}", file=self.path, field="--set")
+        sizes = system.sizes
+        for k, v in values.items():
+            n = np.size(v)
+            if n != sizes[k]:
+                raise ConfigError(f"input {k} takes {sizes[k]} values, got {n}", file=self.path, field=f"--set {k}")
+        try:
+            resp = find_x(system, values, rtol=self.rtol)
+        except RankError as err:
+            raise ConfigError(str(err), file=self.path, field="inputs") from None
+        return ResponseResult(resp, self)
+
+    def __repr__(self) -> str:
+        lin = self.__dict__.get("linearization")
+        size = f", c={lin.c}, nq={lin.nq}" if lin is not None else ""
+        return (f"GraspProblem({self.config.name or self.path!r}, hand={self.hand.name!r}, "
+                f"contacts={len(self.built.contacts)}, actuation={self.config.actuation!r}{size})")
+
+    def _repr_markdown_(self) -> str:
+        return (f"**{self.config.name or self.path}** — hand `{self.hand.name}`, {len(self.hand.joint_names)} joints, "
+                f"{len(self.built.contacts)} contacts, actuation `{self.config.actuation}`")
+
+
+# ----------------------------------------------------------------------------------------------
+class ResponseResult:
+    """Find-X response (eq. 39): ``r["f"]`` etc.; ``to_dict()`` maps each variable to its vector."""
+
+    def __init__(self, response, problem: GraspProblem | None = None):
+        self.response = response
+        self.problem = problem
+
+    @property
+    def values(self) -> dict:
+        return self.response.values
+
+    @property
+    def inputs(self) -> dict:
+        return self.response.inputs
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.response.values[name]
+
+    def to_dict(self) -> dict:
+        return {n: [float(x) for x in v] for n, v in self.response.values.items()}
+
+    def labels(self, name: str) -> list[str]:
+        lin = self.response.system.lin
+        n = self.response.values[name].size
+        if lin is None:
+            return [f"{name}[{k}]" for k in range(n)]
+        if name in ("f", "C_h", "C_o"):
+            return list(lin.f_labels)
+        if name in ("tau", "q", "q_r"):
+            return list(lin.joint_names)
+        if name in ("u", "w"):
+            comp = ("x", "y", "rz") if lin.planar else ("x", "y", "z", "rx", "ry", "rz")
+            return [f"{name}.{c}" for c in comp]
+        return [f"{name}[{k}]" for k in range(n)]
+
+    def __repr__(self) -> str:
+        from .report import response_text
+
+        return response_text(self)
+
+    def _repr_markdown_(self) -> str:
+        from .report import response_markdown
+
+        return response_markdown(self)
+
+
+# ----------------------------------------------------------------------------------------------
+def _subspaces(system: BlockSystem, rtol: float):
+    """Task subspaces of ``system`` (graspkit.subspaces), as (object, dict) or (None, None)."""
+    from . import subspaces as sub
+
+    fn = getattr(sub, "task_subspaces", None) or getattr(sub, "subspaces", None) or getattr(sub, "analyze", None)
+    try:
+        res = fn(system, rtol=rtol)
+    except TypeError:
+        res = fn(system)
+    return res, (res.to_dict() if hasattr(res, "to_dict") else dict(res))
+
+
+def _rank_dict(dec: RankDecision, label: str) -> dict:
+    d = dec.to_dict()
+    d["label"] = label
+    return d
+
+
+class Analysis:
+    """The result of :meth:`GraspProblem.analyze`. ``to_dict()`` is the JSON report
+    (docs/report.md); ``str()`` the text report; ``_repr_markdown_`` for notebooks."""
+
+    def __init__(self, problem: GraspProblem, system: BlockSystem, report: dict, properties=None,
+                 subspaces=None):
+        self.problem = problem
+        self.system = system
+        self.report = report
+        self.properties = properties
+        self.subspaces = subspaces
+
+    @classmethod
+    def compute(cls, problem: GraspProblem, model: str | None = None, inputs=None) -> "Analysis":
+        from .properties import grasp_properties
+
+        t = problem.timings
+        rtol = problem.rtol
+        lin = problem.linearization
+        t0 = time.perf_counter()
+        system = problem.system(model, inputs)
+        default = system if tuple(system.inputs) == MODELS.get(system.model, ()) else system.with_inputs(MODELS[system.model])
+        A = system.A
+        Gamma, dec_a = null_space(A, rtol, label="rank A (FGM)")
+        t["fgm"] = time.perf_counter() - t0
+        warnings_: list[str] = list(problem.notes)
+        if dec_a.rank < A.shape[0]:
+            warnings_.append(f"the FGM is rank deficient: rank {dec_a.rank} < {A.shape[0]} rows")
+
+        t0 = time.perf_counter()
+        props = None
+        try:
+            props = grasp_properties(default, rtol=rtol)
+            warnings_ += list(props.warnings)
+        except GraspkitError as err:
+            warnings_.append(f"grasp properties unavailable: {err}")
+        t["properties"] = time.perf_counter() - t0
+
+        t0 = time.perf_counter()
+        sub_obj, sub_dict = None, None
+        try:
+            sub_obj, sub_dict = _subspaces(default, rtol)
+        except ImportError:
+            warnings_.append("task subspaces unavailable (graspkit.subspaces is not installed)")
+        except GraspkitError as err:
+            warnings_.append(f"task subspaces unavailable: {err}")
+        t["subspaces"] = time.perf_counter() - t0
+        if sub_dict:
+            warnings_ += [str(w) for w in sub_dict.get("warnings", [])]
+
+        _, _, _, dec_g = svd_rank(lin.G, rtol, label="rank G")
+        _, _, _, dec_j = svd_rank(lin.J, rtol, label="rank J")
+        for dec in (dec_a, dec_g, dec_j):
+            if dec.near:
+                warnings_.append(f"{dec.label} is decided within a factor {dec.margin:.3g} of the tolerance")
+        cfg, built = problem.config, problem.built
+        if dec_g.rank < lin.nw:
+            warnings_.append(f"G has rank {dec_g.rank} < {lin.nw}: the contacts cannot resist every external wrench")
+        meta = lin.meta
+        contacts = []
+        pos = meta.get("contact_positions_world")
+        for k, c in enumerate(built.contacts):
+            contacts.append({"name": c.name, "link": c.link, "model": c.model, "size": c.size,
+                             "position_world": None if pos is None else [float(x) for x in pos[k]]})
+        from . import __version__
+
+        report = {
+            "graspkit_version": __version__,
+            "config": problem.path,
+            "name": cfg.name,
+            "model": {
+                "hand": problem.hand.name,
+                "urdf": None if problem.hand.urdf_path is None else str(problem.hand.urdf_path),
+                "planar": lin.planar,
+                "actuation": system.model,
+                "joints": list(lin.joint_names),
+                "joint_configuration": {k: float(v) for k, v in problem.hand.configuration().items()},
+                "contacts": contacts,
+                "f_labels": list(lin.f_labels),
+                "synergies": list(built.synergy_names) if lin.S is not None else [],
+                "sizes": {"c": lin.c, "nq": lin.nq, "nw": lin.nw, "ns": lin.ns},
+                "object_pose": np.asarray(meta.get("object_pose", np.eye(4))).tolist(),
+                "object_shape": meta.get("object_shape"),
+            },
+            "fgm": {
+                "shape": list(A.shape),
+                "nullity": int(Gamma.shape[1]),
+                "inputs": list(system.inputs),
+                "dependent": list(system.dependent),
+                "variables": {v.name: v.size for v in system.variables},
+                "rank": _rank_dict(dec_a, "rank A (FGM)"),
+            },
+            "ranks": {"G": _rank_dict(dec_g, "rank G"), "J": _rank_dict(dec_j, "rank J")},
+            "preload": {"f": [float(x) for x in built.preload], "labels": list(lin.f_labels),
+                        "external_wrench": [float(x) for x in built.external_wrench],
+                        "balance_error": built.balance_error, "source": built.preload_source,
+                        "tau": [float(x) for x in meta.get("tau_reference", lin.J.T @ built.preload)]},
+            "matrices": {k: (None if getattr(lin, k) is None else np.asarray(getattr(lin, k)).tolist())
+                         for k in ("G", "Gt", "J", "Q", "U", "Kc", "Kq", "S", "Ks", "Sigma")},
+            "properties_inputs": list(default.inputs),
+            "internal_forces": None, "force_transmission": None, "object_displacements": None,
+            "compliance": None, "compliance_eigen": None, "stiffness": None, "stiffness_eigen": None,
+            "compliance_asymmetry": None, "stiffness_times_compliance_error": None, "condition_A_d": None,
+            "subspaces": sub_dict,
+            "rtol": rtol,
+            "timings": {},
+            "warnings": [],
+        }
+        if props is not None:
+            pd = props.to_dict()
+            for k in ("internal_forces", "force_transmission", "object_displacements", "compliance",
+                      "compliance_eigen", "stiffness", "stiffness_eigen", "compliance_asymmetry",
+                      "stiffness_times_compliance_error", "condition_A_d"):
+                report[k] = pd.get(k)
+        seen, uniq = set(), []
+        for w in warnings_:
+            if w not in seen:
+                seen.add(w)
+                uniq.append(w)
+        report["warnings"] = uniq
+        report["timings"] = {k: float(v) for k, v in t.items()}
+        return cls(problem, system, _clean(report), props, sub_obj)
+
+    def to_dict(self) -> dict:
+        return self.report
+
+    def to_json(self, **kw) -> str:
+        from .report import render
+
+        return render(self.report, "json")
+
+    def __str__(self) -> str:
+        from .report import render
+
+        return render(self.report, "text")
+
+    def __repr__(self) -> str:
+        f = self.report["fgm"]
+        return (f"Analysis({self.report['name'] or self.report['config']!r}: FGM {f['shape'][0]}x{f['shape'][1]}, "
+                f"nullity {f['nullity']}, inputs {f['inputs']})")
+
+    def _repr_markdown_(self) -> str:
+        from .report import render
+
+        return render(self.report, "markdown")
+
+
+def _clean(x):
+    """JSON-safe copy: numpy -> lists/floats, NaN/inf -> None, tuples -> lists."""
+    if isinstance(x, dict):
+        return {str(k): _clean(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_clean(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _clean(x.tolist())
+    if isinstance(x, (np.bool_, bool)):
+        return bool(x)
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        x = float(x)
+        return x if np.isfinite(x) else None
+    return x

@@ -1,0 +1,722 @@
+"""Task subspaces of the solution space Γ (paper §5), their RREF and SVD computation (§6), and
+input recovery (§9: kinematic displacements and squeezes).
+
+Every solution ``dy = Γ x`` of the Fundamental Grasp Equation ``A dy = 0`` (33) is classified by
+which variables vanish. Write ``N(Z) = {dy ∈ N(A) : dv = 0 for v ∈ Z}`` (the *closure* of the
+zero set ``Z``) and ``d(Z) = dim N(Z)``. The decomposition (56) of Γ is
+
+================== ============================== ====== =============================================
+name               conditions                     eq.    dimension
+================== ============================== ====== =============================================
+external           w = *                          (50)   d(∅) − d(w)
+pure_squeeze       w = 0, u = 0, f = *            (51)   d(w,u) − d(w,u,f)
+spurious_squeeze   w = 0, f = *, u = * (rest)     (52)   d(w) − d(w,u) − d(w,f) + d(w,u,f)
+kinematic          w = 0, f = 0, u = *            (53)   d(w,f) − d(w,f,u)
+redundant          w = 0, f = 0, u = 0, q = *     (54)   d(w,f,u) − d(w,f,u,q)
+internal_other     w = f = u = q = 0              (56)   d(w,f,u,q)   (first column of (56))
+external_structural w = *, f = *, τ* = 0, q* = 0  (55/61) d(Z_a) − d(Z_a ∪ {w})
+================== ============================== ====== =============================================
+
+The internal space ``N(w)`` (49) is the direct sum of the sum ``N(w,u) + N(w,f)`` (whose
+intersection is ``N(w,u,f)``) and the spurious squeezes, so the first six rows add up to
+``dim Γ``. The spurious squeezes are the internal solutions that are *not* a pure squeeze plus a
+kinematic displacement: a complement, every non-zero element of which has ``f ≠ 0`` and ``u ≠ 0``.
+Each subspace's basis is a complement of the smaller closure in the larger one, chosen by SVD as
+the directions along which the distinguishing variable responds most.
+
+**External structural forces** (55, 61): ``Z_a`` are the actuation-level variables, which must be
+held fixed: ``soft_synergy`` (η, σ_r) as in (55); ``eigengrasp`` (η, σ) per (61);
+``rigid`` and ``elastic`` (τ, q) per §9.1.1 ("impose the nullity of δq and δτ"). For ``elastic``
+this is the same subspace as (τ, q_r), because (27) ``τ + K_q q − K_q q_r = 0`` with ``K_q``
+nonsingular makes any two of (τ, q, q_r) zero imply the third. The subspace is a *part of* the
+external one, not a further term of the direct sum. For another actuation pass ``actuation=``.
+
+**Scaling.** The variables have different units (N, m, rad, N·m). Rank decisions are made on
+dimensionless quantities: (i) the columns of ``A`` are equilibrated per variable block
+(``A_v / |A_v|_2``), which makes Γ independent of the units of each variable; (ii) Γ̃, an
+orthonormal basis of the equilibrated null space, is cut into blocks ``Γ̃_v`` and each block is
+divided by its spectral norm, so ``|Γ̃_v x| / |x| ≤ 1`` with equality for the null-space direction
+along which ``v`` responds most; (iii) a stacked block matrix has a direction counted as zero when
+its singular value is below ``rtol`` (absolute, i.e. relative to that largest response), with
+``rtol = DEFAULT_RTOL`` of :mod:`graspkit.solve`. Rotating the scene or permuting contacts is an
+orthogonal change of variables and leaves every decision unchanged. Bases and inputs are reported
+back in the original units.
+
+**The tolerance trap** (REFERENCE_NUMBERS.md §9.1): the printed synergy (74) leaves ``u`` of
+relative size ≈ 1e-6 per unit ``σ_r`` (with the exact geometry); with ``DEFAULT_RTOL = 1e-5`` it is a
+pure squeeze with a margin of ≈ 10 (flagged ``near``), with ``rtol < 1e-6`` a spurious squeeze.
+
+Two methods give the same decomposition: ``method="svd"`` (default: closures as null spaces of
+stacked normalised blocks, dimensions from :func:`graspkit.solve.null_space` decisions) and
+``method="rref"`` (the paper's §6 procedure, eqs. 57–60: ``rref([Γ_v^T | I])`` with an explicit
+pivot tolerance, iterated on the variable of interest). They are compared in the tests.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterable, Mapping, Sequence
+
+import numpy as np
+
+from .exceptions import RankError
+from .fgm import BlockSystem
+from .solve import DEFAULT_RTOL, NEAR_FACTOR, RankDecision, null_space, solution_space, svd_rank
+
+#: Subspaces of the decomposition (56), in the order of its columns, then the external ones.
+SUBSPACE_NAMES: tuple[str, ...] = ("internal_other", "pure_squeeze", "spurious_squeeze", "kinematic",
+                                   "redundant", "external", "external_structural")
+
+#: Actuation-level variables held fixed for the external structural forces (eqs. 55, 61, §9.1.1).
+ACTUATION_LEVEL: dict[str, tuple[str, ...]] = {
+    "rigid": ("tau", "q"),
+    "elastic": ("tau", "q"),
+    "soft_synergy": ("eta", "sigma_r"),
+    "eigengrasp": ("eta", "sigma"),
+}
+
+#: name -> (conditions, equation, variable whose size normalises the displayed modes)
+SUBSPACE_INFO: dict[str, tuple[str, str, str]] = {
+    "internal_other": ("w = 0, f = 0, u = 0, q = 0 (completes the internal space)", "(56)", "y"),
+    "pure_squeeze": ("w = 0, u = 0, f = *", "(51)", "f"),
+    "spurious_squeeze": ("w = 0, f = *, u = * (internal, not pure squeeze + kinematic)", "(52)", "f"),
+    "kinematic": ("w = 0, f = 0, u = *", "(53)", "u"),
+    "redundant": ("w = 0, f = 0, u = 0, q = *", "(54)", "q"),
+    "external": ("w = *", "(50)", "w"),
+    "external_structural": ("w = *, f = *, actuation level = 0", "(55), (61)", "w"),
+}
+
+
+def actuation_variables(system: BlockSystem, actuation: Sequence[str] | None = None) -> tuple[str, ...]:
+    """The actuation-level variables ``Z_a`` of (55)/(61) for ``system`` (see module docstring)."""
+    if actuation is not None:
+        bad = [n for n in actuation if n not in system.names]
+        if bad:
+            raise RankError(f"actuation variables {bad} are not variables of this system ({', '.join(system.names)})")
+        return tuple(actuation)
+    if system.model in ACTUATION_LEVEL:
+        return ACTUATION_LEVEL[system.model]
+    if "eta" in system.names:
+        return ("eta", "sigma_r") if "sigma_r" in system.names else ("eta", "sigma")
+    return tuple(n for n in ("tau", "q") if n in system.names)
+
+
+# ----------------------------------------------------------------------------------------------
+# The scaled null space and the closures N(Z)
+# ----------------------------------------------------------------------------------------------
+
+@dataclass
+class ScaledNullSpace:
+    """Γ̃: orthonormal basis of the null space of the block-equilibrated FGM (see "Scaling").
+
+    Attributes:
+        system: the :class:`BlockSystem`.
+        Gamma_scaled: Γ̃ (n x k), orthonormal, in equilibrated units ``ỹ_v = |A_v| dy_v``.
+        col_scale: variable -> ``|A_v|_2`` (so ``dy_v = ỹ_v / col_scale[v]``).
+        block_norm: variable -> ``|Γ̃_v|_2`` (0 if the variable vanishes on the whole null space).
+        decision: rank decision of the FGM (from :func:`graspkit.solve.solution_space`).
+        rtol: tolerance of every later rank decision.
+    """
+
+    system: BlockSystem
+    Gamma_scaled: np.ndarray
+    col_scale: dict
+    block_norm: dict
+    decision: RankDecision
+    rtol: float
+    _closures: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def dim(self) -> int:
+        return self.Gamma_scaled.shape[1]
+
+    def block(self, name: str) -> np.ndarray:
+        """Normalised block ``Γ̃_v / |Γ̃_v|_2`` (rows of variable ``name``, k columns)."""
+        b = self.Gamma_scaled[self.system.slice(name)]
+        nrm = self.block_norm[name]
+        return b / nrm if nrm > 0 else b
+
+    def stacked(self, names: Iterable[str]) -> np.ndarray:
+        names = list(names)
+        if not names:
+            return np.zeros((0, self.dim))
+        return np.vstack([self.block(n) for n in names])
+
+    def to_y(self, X: np.ndarray) -> np.ndarray:
+        """``dy`` (original units) of the null-space coordinates ``X`` (k x m)."""
+        d = np.concatenate([np.full(v.size, self.col_scale[v.name]) for v in self.system.variables])
+        return (self.Gamma_scaled @ X) / d[:, None]
+
+    def closure(self, zero: Iterable[str]) -> "Closure":
+        """``N(Z)`` for the zero set ``Z`` (cached): dimension, basis in coordinates, decision."""
+        key = frozenset(zero)
+        if key not in self._closures:
+            names = [n for n in self.system.names if n in key]
+            M = self.stacked(names)
+            if M.shape[0] == 0:
+                X = np.eye(self.dim)
+                dec = RankDecision(0, 0, self.rtol, self.rtol, np.inf, 0.0, np.inf, "no constraint")
+            else:
+                X, dec = null_space(M, self.rtol, scale=1.0, label=f"rank Γ[{','.join(names)}]")
+            self._closures[key] = Closure(tuple(names), X.shape[1], X, dec)
+        return self._closures[key]
+
+    def dim_of(self, zero: Iterable[str]) -> int:
+        return self.closure(zero).dim
+
+
+@dataclass(frozen=True)
+class Closure:
+    """``N(Z)``: solutions with every variable of ``zero`` equal to zero."""
+
+    zero: tuple[str, ...]
+    dim: int
+    X: np.ndarray               # basis in null-space coordinates (k x dim), orthonormal
+    decision: RankDecision
+
+    @property
+    def margin(self) -> float:
+        return self.decision.margin
+
+    def to_dict(self) -> dict:
+        return {"zero": list(self.zero), "dim": self.dim, "decision": self.decision.to_dict()}
+
+
+def scaled_null_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> ScaledNullSpace:
+    """Γ̃ for ``system``: FGM rank check by :func:`graspkit.solve.solution_space`, then scaling."""
+    space = solution_space(system, rtol)
+    A = system.A
+    col_scale = {}
+    for v in system.variables:
+        nrm = float(np.linalg.norm(A[:, system.slice(v.name)], 2)) if v.size else 0.0
+        col_scale[v.name] = nrm if nrm > 0 else 1.0
+    d = np.concatenate([np.full(v.size, col_scale[v.name]) for v in system.variables])
+    Gs, _ = np.linalg.qr(d[:, None] * space.Gamma)       # span(D Γ) = N(A D^-1), orthonormal
+    block_norm = {}
+    for v in system.variables:
+        b = Gs[system.slice(v.name)]
+        nrm = float(np.linalg.norm(b, 2)) if b.size else 0.0
+        block_norm[v.name] = nrm if nrm > rtol else 0.0
+    return ScaledNullSpace(system, Gs, col_scale, block_norm, space.decision, rtol)
+
+
+# ----------------------------------------------------------------------------------------------
+# RREF with an explicit pivot tolerance (§6, eq. 57)
+# ----------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class RREFSplit:
+    """Result of ``rref([M^T | I])`` (eqs. 57–59) on the rows of ``M^T`` (one per basis vector).
+
+    ``Pi`` is the (invertible) row transformation: the first ``rank`` rows of ``Pi`` combine the
+    basis vectors into the "external" part (``M`` non-zero, ``^1Γ_ext``), the others into the
+    "internal" part (``M x = 0``, ``^1Γ_int``) (eq. 60). ``margin`` is
+    ``min(smallest pivot / tol, tol / largest entry left)``, entries measured relative to the norm
+    of their row of ``Pi`` (scaled partial pivoting).
+    """
+
+    rank: int
+    Pi: np.ndarray
+    pivots: tuple[int, ...]
+    tol: float
+    smallest_pivot: float
+    largest_left: float
+    margin: float
+
+    @property
+    def ext(self) -> np.ndarray:
+        return self.Pi[:self.rank].T
+
+    @property
+    def int(self) -> np.ndarray:
+        return self.Pi[self.rank:].T
+
+
+def rref_split(M: np.ndarray, tol: float = DEFAULT_RTOL) -> RREFSplit:
+    """Gauss–Jordan reduction of ``[M^T | I]`` with scaled partial pivoting and pivot tolerance.
+
+    ``M`` (r x k) maps null-space coordinates to the (normalised) block of the variable of
+    interest. A pivot is accepted when ``|entry| > tol * |row of Pi|``: the block's response is
+    then above ``tol`` times the size of the combination.
+    """
+    M = np.atleast_2d(np.asarray(M, dtype=float))
+    r, k = M.shape
+    L = M.T.copy()                     # k x r: one row per basis vector
+    Pi = np.eye(k)
+    rank, pivots, smallest = 0, [], np.inf
+    for col in range(r):
+        if rank == k:
+            break
+        rows = np.arange(rank, k)
+        scale = np.linalg.norm(Pi[rows], axis=1)
+        rel = np.abs(L[rows, col]) / scale
+        j = int(np.argmax(rel))
+        if rel[j] <= tol:
+            continue
+        p = rows[j]
+        L[[rank, p]] = L[[p, rank]]
+        Pi[[rank, p]] = Pi[[p, rank]]
+        smallest = min(smallest, float(rel[j]))
+        piv = L[rank, col]
+        L[rank] /= piv
+        Pi[rank] /= piv
+        for i in range(k):
+            if i != rank and L[i, col] != 0.0:
+                fct = L[i, col]
+                L[i] -= fct * L[rank]
+                Pi[i] -= fct * Pi[rank]
+        pivots.append(col)
+        rank += 1
+    if rank < k:
+        scale = np.linalg.norm(Pi[rank:], axis=1)
+        largest = float(np.max(np.abs(L[rank:]).max(axis=1) / scale)) if r else 0.0
+    else:
+        largest = 0.0
+    m_keep = smallest / tol if rank else np.inf
+    m_drop = tol / largest if largest > 0 else np.inf
+    return RREFSplit(rank, Pi, tuple(pivots), tol, smallest, largest, min(m_keep, m_drop))
+
+
+# ----------------------------------------------------------------------------------------------
+# The decomposition (56)
+# ----------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Subspace:
+    """One task subspace: basis of ``dy`` (columns, original units) and its inputs.
+
+    Attributes:
+        name, conditions, equation: see :data:`SUBSPACE_INFO`.
+        dim: dimension. basis: ``n x dim`` (columns are ``dy``), each column scaled so that its
+            distinguishing variable (f, u, q or w) has largest entry +1.
+        inputs: input variable -> ``size x dim`` matrix: the inputs (e.g. ``dw``, ``dq_r``,
+            ``dsigma_r``) that produce each basis vector.
+        margin: smallest margin of the rank decisions that fixed ``dim``; near: margin < 100.
+        decisions: those decisions (labels, ranks, margins).
+    """
+
+    name: str
+    conditions: str
+    equation: str
+    dim: int
+    basis: np.ndarray
+    inputs: dict
+    margin: float
+    decisions: tuple = ()
+    variable_names: tuple = ()
+    slices: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def near(self) -> bool:
+        return self.margin < NEAR_FACTOR
+
+    def mode(self, i: int) -> dict:
+        """Blocks (variable -> vector) of basis vector ``i``."""
+        return {n: self.basis[s, i] for n, s in self.slices.items()}
+
+    def to_dict(self, basis: bool = False) -> dict:
+        out = {"name": self.name, "conditions": self.conditions, "equation": self.equation,
+               "dim": self.dim, "margin": None if not np.isfinite(self.margin) else float(self.margin),
+               "near": self.near}
+        if basis:
+            out["modes"] = [{"index": i,
+                             "values": {n: v.tolist() for n, v in self.mode(i).items()},
+                             "inputs": {n: m[:, i].tolist() for n, m in self.inputs.items()}}
+                            for i in range(self.dim)]
+        return out
+
+
+@dataclass(frozen=True)
+class Decomposition:
+    """The decomposition (56) of the solution space of one :class:`BlockSystem`.
+
+    ``subspaces[name]`` for every name in :data:`SUBSPACE_NAMES`; ``dims`` the dimensions;
+    ``null_dim`` = dim Γ; ``warnings`` plain sentences (near decisions, inconsistencies).
+    """
+
+    system: BlockSystem
+    method: str
+    rtol: float
+    null_dim: int
+    subspaces: dict
+    actuation: tuple
+    warnings: tuple
+    closures: tuple = ()
+
+    @property
+    def dims(self) -> dict:
+        return {n: s.dim for n, s in self.subspaces.items()}
+
+    @property
+    def near(self) -> bool:
+        return any(s.near for s in self.subspaces.values())
+
+    def __getitem__(self, name: str) -> Subspace:
+        return self.subspaces[name]
+
+    def to_dict(self, bases: bool = False) -> dict:
+        """Plain dict for JSON reports (``graspkit analyze``): dims, margins, warnings."""
+        return {"model": self.system.model, "inputs": list(self.system.inputs), "method": self.method,
+                "rtol": self.rtol, "null_dim": self.null_dim, "actuation_level": list(self.actuation),
+                "scaling": "A column blocks equilibrated; Γ blocks normalised to unit spectral norm",
+                "dims": self.dims,
+                "subspaces": {n: s.to_dict(basis=bases) for n, s in self.subspaces.items()},
+                "near": self.near, "warnings": list(self.warnings)}
+
+    def summary(self) -> str:
+        """Short text table: one line per subspace with dim and margin."""
+        lines = [f"null space dim {self.null_dim} ({self.system.model}, inputs {', '.join(self.system.inputs)}; "
+                 f"method {self.method}, rtol {self.rtol:g})"]
+        for n, s in self.subspaces.items():
+            m = "inf" if not np.isfinite(s.margin) else f"{s.margin:.3g}"
+            lines.append(f"  {n:20s} {s.dim:3d}   {s.equation:10s} margin x{m}{'  NEAR tolerance' if s.near else ''}")
+        lines += [f"  warning: {w}" for w in self.warnings]
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.summary()
+
+
+def _normalise_columns(system: BlockSystem, Y: np.ndarray, var: str) -> np.ndarray:
+    """Scale each column so that its ``var`` block (whole vector if ``var == "y"``) has max entry +1."""
+    Y = Y.copy()
+    for i in range(Y.shape[1]):
+        part = Y[:, i] if var == "y" else Y[system.slice(var), i]
+        if part.size == 0 or np.max(np.abs(part)) == 0:
+            part = Y[:, i]
+        j = int(np.argmax(np.abs(part)))
+        if part[j] != 0:
+            Y[:, i] /= part[j]
+    return Y
+
+
+def _top_directions(M: np.ndarray, X: np.ndarray, m: int) -> np.ndarray:
+    """The ``m`` directions of span(X) (orthonormal columns) along which ``M`` responds most."""
+    if m <= 0:
+        return np.zeros((X.shape[0], 0))
+    if M.shape[0] == 0:
+        return X[:, :m]
+    _, _, Vt = np.linalg.svd(M @ X)
+    return X @ Vt[:m].T
+
+
+def _complement_of_sum(X: np.ndarray, parts: Sequence[np.ndarray], m: int) -> np.ndarray:
+    """``m`` directions of span(X) orthogonal to span(parts) (X orthonormal)."""
+    if m <= 0:
+        return np.zeros((X.shape[0], 0))
+    P = np.hstack([p for p in parts if p.size] or [np.zeros((X.shape[0], 0))])
+    if P.shape[1] == 0:
+        return X[:, :m]
+    U, s, _ = np.linalg.svd(X.T @ P, full_matrices=True)
+    return X @ U[:, -m:]
+
+
+def _make_subspace(space: ScaledNullSpace, name: str, X: np.ndarray, decisions) -> Subspace:
+    system = space.system
+    info = SUBSPACE_INFO[name]
+    Y = _normalise_columns(system, space.to_y(X), info[2])
+    margins = [d.margin for d in decisions]
+    margin = float(min(margins)) if margins else np.inf
+    slices = {n: system.slice(n) for n in system.names}
+    return Subspace(name, info[0], info[1], X.shape[1], Y, {n: Y[slices[n]] for n in system.inputs},
+                    margin, tuple(decisions), system.names, slices)
+
+
+def _has(system: BlockSystem, *names: str) -> bool:
+    return all(n in system.names for n in names)
+
+
+def decompose(system: BlockSystem, method: str = "svd", rtol: float = DEFAULT_RTOL,
+              actuation: Sequence[str] | None = None, space: ScaledNullSpace | None = None) -> Decomposition:
+    """The decomposition (56) of the solution space of ``system`` (any actuation model).
+
+    Args:
+        system: a :class:`BlockSystem` (from :func:`graspkit.fgm.build_fgm` or custom); it must
+            contain ``w``, ``u``, ``f`` and ``q``.
+        method: ``"svd"`` (default) or ``"rref"`` (§6, eqs. 57–60).
+        rtol: tolerance of every rank / pivot decision (see "Scaling" in the module docstring).
+        actuation: actuation-level variables for the external structural forces (default: see
+            :data:`ACTUATION_LEVEL`).
+    """
+    if method not in ("svd", "rref"):
+        raise ValueError(f"method must be 'svd' or 'rref', got {method!r}")
+    missing = [n for n in ("w", "u", "f", "q") if n not in system.names]
+    if missing:
+        raise RankError(f"the decomposition (56) needs the variables w, u, f, q; missing: {', '.join(missing)}")
+    space = scaled_null_space(system, rtol) if space is None else space
+    act = actuation_variables(system, actuation)
+    if method == "svd":
+        return _decompose_svd(space, act)
+    return _decompose_rref(space, act)
+
+
+def _decompose_svd(space: ScaledNullSpace, act: tuple) -> Decomposition:
+    system, k = space.system, space.dim
+    c = space.closure
+    C0 = c(())
+    Cw, Cwu, Cwf, Cwuf, Cwufq = c(("w",)), c(("w", "u")), c(("w", "f")), c(("w", "u", "f")), c(("w", "u", "f", "q"))
+    Ca, Caw = c(act), c(act + ("w",))
+    warnings = []
+    d_spur = Cw.dim - Cwu.dim - Cwf.dim + Cwuf.dim
+    if d_spur < 0:
+        warnings.append(f"inconsistent rank decisions: d(w) - d(w,u) - d(w,f) + d(w,u,f) = {d_spur} < 0; "
+                        "the tolerance cuts through a cluster of singular values")
+        d_spur = 0
+    B = space.block
+    subs = {
+        "internal_other": _make_subspace(space, "internal_other", Cwufq.X, [Cwufq.decision]),
+        "pure_squeeze": _make_subspace(space, "pure_squeeze", _top_directions(B("f"), Cwu.X, Cwu.dim - Cwuf.dim),
+                                       [Cwu.decision, Cwuf.decision]),
+        "spurious_squeeze": _make_subspace(space, "spurious_squeeze", _complement_of_sum(Cw.X, [Cwu.X, Cwf.X], d_spur),
+                                           [Cw.decision, Cwu.decision, Cwf.decision, Cwuf.decision]),
+        "kinematic": _make_subspace(space, "kinematic", _top_directions(B("u"), Cwf.X, Cwf.dim - Cwuf.dim),
+                                    [Cwf.decision, Cwuf.decision]),
+        "redundant": _make_subspace(space, "redundant", _top_directions(B("q"), Cwuf.X, Cwuf.dim - Cwufq.dim),
+                                    [Cwuf.decision, Cwufq.decision]),
+        "external": _make_subspace(space, "external", _top_directions(B("w"), C0.X, k - Cw.dim), [Cw.decision]),
+        "external_structural": _make_subspace(space, "external_structural",
+                                              _top_directions(B("w"), Ca.X, Ca.dim - Caw.dim),
+                                              [Ca.decision, Caw.decision]),
+    }
+    # nested check: the basis directions must really carry the distinguishing variable
+    for name, var, zero in (("pure_squeeze", "f", Cwu), ("kinematic", "u", Cwf), ("redundant", "q", Cwuf),
+                            ("external", "w", C0), ("external_structural", "w", Ca)):
+        n_int = zero.dim - subs[name].dim
+        if zero.dim and subs[name].dim:
+            s = np.linalg.svd(B(var) @ zero.X, compute_uv=False)
+            s = np.concatenate([s, np.zeros(max(0, zero.dim - len(s)))])
+            if s[subs[name].dim - 1] <= space.rtol or (n_int and s[subs[name].dim] > space.rtol):
+                warnings.append(f"{name}: nested and stacked rank decisions disagree near the tolerance")
+    warnings += _near_warnings(subs)
+    return Decomposition(system, "svd", space.rtol, k, subs, act, tuple(warnings),
+                         tuple(x for x in (C0, Cw, Cwu, Cwf, Cwuf, Cwufq, Ca, Caw)))
+
+
+def _near_warnings(subs: Mapping[str, Subspace]) -> list:
+    out = []
+    for n, s in subs.items():
+        if s.near:
+            worst = min(s.decisions, key=lambda d: d.margin)
+            out.append(f"{n}: dimension {s.dim} decided within a factor {s.margin:.3g} of the tolerance "
+                       f"({worst.label}: threshold {worst.threshold:.3g}, kept {worst.sigma_kept:.3g}, "
+                       f"dropped {worst.sigma_dropped:.3g}); a looser or tighter rtol may change it")
+    return out
+
+
+def _rref_decision(split: RREFSplit, label: str) -> RankDecision:
+    return RankDecision(split.rank, split.Pi.shape[0], split.tol, split.tol,
+                        split.smallest_pivot if split.rank else np.inf, split.largest_left, split.margin, label)
+
+
+def _decompose_rref(space: ScaledNullSpace, act: tuple) -> Decomposition:
+    """The paper's §6 procedure: split Γ by ``rref([Γ_v^T | I])``, iterate on the internal part."""
+    system, k, tol = space.system, space.dim, space.rtol
+
+    def split(X: np.ndarray, names: Sequence[str]):
+        """(ext part, int part, decision) of span(X) for the variables ``names``."""
+        M = space.stacked(names) @ X
+        if X.shape[1] == 0:
+            return X, X, RankDecision(0, 0, tol, tol, np.inf, 0.0, np.inf, f"rref Γ[{','.join(names)}]")
+        sp = rref_split(M, tol)
+        return X @ sp.ext, X @ sp.int, _rref_decision(sp, f"rref Γ[{','.join(names)}]")
+
+    I = np.eye(k)
+    Ew, Iw, dw = split(I, ["w"])                       # (58)-(60): external / internal
+    _, Iwu, dwu = split(Iw, ["u"])                     # internal with u = 0
+    P, Iwuf, dwuf = split(Iwu, ["f"])                  # pure squeeze / u = f = 0
+    _, Iwf, dwf = split(Iw, ["f"])                     # internal with f = 0
+    K, Iwfu, dwfu = split(Iwf, ["u"])                  # kinematic / f = u = 0
+    R, Iwufq, dwufq = split(Iwuf, ["q"])               # redundant / f = u = q = 0
+    _, Ia, da = split(I, list(act))                    # actuation level zero
+    Es, _, das = split(Ia, ["w"])                      # external structural
+    warnings = []
+    if Iwuf.shape[1] != Iwfu.shape[1]:
+        warnings.append(f"RREF: d(w,u,f) = {Iwuf.shape[1]} but d(w,f,u) = {Iwfu.shape[1]} (order of the "
+                        "iteration changes a decision near the tolerance)")
+    # spurious: complement of N(w,u) + N(w,f) in N(w): rank of [Iwu Iwf] by RREF on its columns
+    both = np.hstack([Iwu, Iwf])
+    if both.shape[1]:
+        sp = rref_split(both / np.linalg.norm(both, axis=0), tol)
+        r_sum = sp.rank
+        dsum = _rref_decision(sp, "rref [N(w,u) N(w,f)]")
+    else:
+        r_sum, dsum = 0, RankDecision(0, 0, tol, tol, np.inf, 0.0, np.inf, "rref [N(w,u) N(w,f)]")
+    d_spur = Iw.shape[1] - r_sum
+    orth = lambda X: np.linalg.qr(X)[0] if X.shape[1] else X  # noqa: E731
+    Xw = orth(Iw)
+    spur = _complement_of_sum(Xw, [both], d_spur)
+    subs = {
+        "internal_other": _make_subspace(space, "internal_other", orth(Iwufq), [dw, dwu, dwuf, dwufq]),
+        "pure_squeeze": _make_subspace(space, "pure_squeeze", P, [dw, dwu, dwuf]),
+        "spurious_squeeze": _make_subspace(space, "spurious_squeeze", spur, [dw, dwu, dwf, dsum]),
+        "kinematic": _make_subspace(space, "kinematic", K, [dw, dwf, dwfu]),
+        "redundant": _make_subspace(space, "redundant", R, [dw, dwu, dwuf, dwufq]),
+        "external": _make_subspace(space, "external", Ew, [dw]),
+        "external_structural": _make_subspace(space, "external_structural", Es, [da, das]),
+    }
+    warnings += _near_warnings(subs)
+    return Decomposition(system, "rref", tol, k, subs, act, tuple(warnings))
+
+
+def compare_methods(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> dict:
+    """Dimensions by both methods: ``{"svd": dims, "rref": dims, "agree": bool}``."""
+    space = scaled_null_space(system, rtol)
+    a = decompose(system, "svd", rtol, space=space).dims
+    b = decompose(system, "rref", rtol, space=space).dims
+    return {"svd": a, "rref": b, "agree": a == b}
+
+
+# ----------------------------------------------------------------------------------------------
+# Input recovery: kinematic displacements (70)-(72), (80)-(82), squeezes (73)
+# ----------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Realization:
+    """The inputs and the full ``dy`` that realise a desired value of some variables.
+
+    Attributes:
+        target: variable -> desired value; zero: variables held at zero.
+        feasible: whether the target is reached (relative residual <= rtol).
+        residual: ``|achieved - target|`` (least squares); relative_residual: divided by ``|target|``.
+        values: variable -> block of ``dy`` (closest solution; minimum norm in Γ̃ coordinates).
+        inputs: the system's input variables -> their values in ``dy``.
+        free_dim: dimension of the solutions that leave the target and zero set unchanged
+            (0: the realisation is unique).
+        reason: sentence, empty when feasible.
+    """
+
+    target: dict
+    zero: tuple
+    feasible: bool
+    residual: float
+    relative_residual: float
+    values: dict
+    inputs: dict
+    free_dim: int
+    reason: str = ""
+    decision: RankDecision | None = None
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.values[name]
+
+    def to_dict(self) -> dict:
+        return {"target": {k: np.asarray(v).tolist() for k, v in self.target.items()}, "zero": list(self.zero),
+                "feasible": self.feasible, "residual": self.residual, "relative_residual": self.relative_residual,
+                "values": {k: v.tolist() for k, v in self.values.items()},
+                "inputs": {k: v.tolist() for k, v in self.inputs.items()},
+                "free_dim": self.free_dim, "reason": self.reason}
+
+
+def realize(system: BlockSystem, target: Mapping[str, object], zero: Sequence[str] = ("w", "f"),
+            rtol: float = DEFAULT_RTOL, space: ScaledNullSpace | None = None) -> Realization:
+    """Find ``dy ∈ N(A)`` with ``dv = 0`` for ``v ∈ zero`` and ``dv = target[v]``, by least squares.
+
+    With ``zero=("w", "f")`` and ``target={"u": du}`` this is a kinematic grasp displacement (53),
+    eqs. (70)–(72), (80)–(82); with ``zero=("w", "u")`` and ``target={"f": df}`` a pure squeeze
+    (51). If the target is not reachable the closest solution is returned with
+    ``feasible=False`` and the residual.
+    """
+    space = scaled_null_space(system, rtol) if space is None else space
+    zero = tuple(zero)
+    clo = space.closure(zero)
+    tnames = [n for n in system.names if n in target]
+    unknown = [n for n in target if n not in system.names]
+    if unknown:
+        raise RankError(f"target variables {unknown} are not variables of this system ({', '.join(system.names)})")
+    clash = [n for n in tnames if n in zero]
+    if clash:
+        raise RankError(f"variables {clash} are both targets and held at zero")
+    tvec = []
+    for n in tnames:
+        v = np.atleast_1d(np.asarray(target[n], dtype=float)).ravel()
+        if v.size != system.sizes[n]:
+            raise RankError(f"target {n}: expected {system.sizes[n]} values, got {v.size}")
+        tvec.append(v)
+    t = np.concatenate(tvec) if tvec else np.zeros(0)
+    Yz = space.to_y(clo.X)                            # basis of N(Z) in original units
+    rows = np.concatenate([np.arange(system.shape[1])[system.slice(n)] for n in tnames]) if tnames else np.zeros(0, int)
+    M = Yz[rows]
+    if clo.dim == 0 or M.size == 0:
+        x = np.zeros(clo.dim)
+        dec = None
+        free = clo.dim
+    else:
+        U_, s, Vt, dec = svd_rank(M, rtol, label=f"rank of {','.join(tnames)} on N({','.join(zero)})")
+        r = dec.rank
+        x = Vt[:r].T @ ((U_[:, :r].T @ t) / s[:r]) if r else np.zeros(clo.dim)
+        free = clo.dim - r
+    y = Yz @ x
+    achieved = y[rows] if len(rows) else np.zeros(0)
+    res = float(np.linalg.norm(achieved - t))
+    tn = float(np.linalg.norm(t))
+    rel = res / tn if tn > 0 else res
+    feasible = rel <= max(rtol, 1e-9) * 10
+    reason = ""
+    if not feasible:
+        reason = (f"no solution with {', '.join(zero)} = 0 reaches the requested {', '.join(tnames)}: "
+                  f"least-squares residual {res:.3g} ({rel:.3g} relative); N({','.join(zero)}) has dimension "
+                  f"{clo.dim} and {', '.join(tnames)} spans only {0 if dec is None else dec.rank} of "
+                  f"{len(t)} components there")
+    vals = system.split(y)
+    for n in zero:                                     # exact zeros where imposed
+        vals[n] = np.zeros_like(vals[n])
+    return Realization({n: target[n] for n in tnames}, zero, bool(feasible), res, rel, vals,
+                       {n: vals[n] for n in system.inputs}, int(free), reason, dec)
+
+
+def kinematic_displacement(system: BlockSystem, du, rtol: float = DEFAULT_RTOL, **kw) -> Realization:
+    """Kinematic grasp displacement (53): the ``dy`` with ``dw = 0``, ``df = 0`` and ``du`` given."""
+    return realize(system, {"u": du}, ("w", "f"), rtol, **kw)
+
+
+def squeeze(system: BlockSystem, df, rtol: float = DEFAULT_RTOL, **kw) -> Realization:
+    """Pure squeeze (51): the ``dy`` with ``dw = 0``, ``du = 0`` and ``df`` given (if reachable)."""
+    return realize(system, {"f": df}, ("w", "u"), rtol, **kw)
+
+
+# ----------------------------------------------------------------------------------------------
+# Report helpers (for report.py / cli.py)
+# ----------------------------------------------------------------------------------------------
+
+def subspace_report(system: BlockSystem, rtol: float = DEFAULT_RTOL, method: str = "svd") -> dict:
+    """For ``graspkit analyze``: dims and margins of the decomposition (56), both methods compared."""
+    space = scaled_null_space(system, rtol)
+    dec = decompose(system, method, rtol, space=space)
+    other = decompose(system, "rref" if method == "svd" else "svd", rtol, space=space)
+    out = dec.to_dict(bases=False)
+    out["methods_agree"] = dec.dims == other.dims
+    if not out["methods_agree"]:
+        out["warnings"].append(f"SVD and RREF disagree: {dec.dims} vs {other.dims}")
+    return out
+
+
+def modes_dict(system: BlockSystem, subspace: str | None = None, rtol: float = DEFAULT_RTOL,
+               method: str = "svd") -> dict:
+    """For ``graspkit modes CONFIG [--subspace NAME] --format json``: bases and their inputs."""
+    dec = decompose(system, method, rtol)
+    names = list(SUBSPACE_NAMES) if subspace is None else [subspace]
+    bad = [n for n in names if n not in dec.subspaces]
+    if bad:
+        raise KeyError(f"unknown subspace {bad[0]!r}; choose one of {', '.join(SUBSPACE_NAMES)}")
+    return {"model": system.model, "inputs": list(system.inputs), "null_dim": dec.null_dim, "rtol": rtol,
+            "method": method, "warnings": list(dec.warnings),
+            "subspaces": {n: dec[n].to_dict(basis=True) for n in names}}
+
+
+def modes_text(system: BlockSystem, subspace: str | None = None, rtol: float = DEFAULT_RTOL,
+               method: str = "svd", precision: int = 4) -> str:
+    """Text version of :func:`modes_dict` (one block per mode, one line per variable)."""
+    d = modes_dict(system, subspace, rtol, method)
+    fmt = lambda v: np.array2string(np.asarray(v), precision=precision, suppress_small=True,  # noqa: E731
+                                    max_line_width=200)
+    lines = [f"null space dim {d['null_dim']} ({d['model']}, inputs {', '.join(d['inputs'])})"]
+    for n, s in d["subspaces"].items():
+        m = "inf" if s["margin"] is None else f"{s['margin']:.3g}"
+        lines.append(f"{n} {s['equation']}: dim {s['dim']}, margin x{m}{' NEAR' if s['near'] else ''}  [{s['conditions']}]")
+        for mode in s.get("modes", []):
+            lines.append(f"  mode {mode['index'] + 1}: inputs " +
+                         ", ".join(f"{k} = {fmt(v)}" for k, v in mode["inputs"].items()))
+            for var, v in mode["values"].items():
+                lines.append(f"    {var:8s} {fmt(v)}")
+    lines += [f"warning: {w}" for w in d["warnings"]]
+    return "\n".join(lines)
