@@ -25,7 +25,7 @@ from .config import BuiltGrasp, GraspConfig, build_grasp, load_config
 from .exceptions import ConfigError, GraspkitError, RankError
 from .fgm import MODELS, BlockSystem, build_fgm
 from .linearization import Linearization
-from .solve import RankDecision, find_x, null_space, svd_rank
+from .solve import RankDecision, find_x, null_space, solution_space, svd_rank
 
 __all__ = ["load", "GraspProblem", "Analysis", "ResponseResult"]
 
@@ -207,15 +207,32 @@ class ResponseResult:
 
 # ----------------------------------------------------------------------------------------------
 def _subspaces(system: BlockSystem, rtol: float):
-    """Task subspaces of ``system`` (graspkit.subspaces), as (object, dict) or (None, None)."""
-    from . import subspaces as sub
+    """Task subspaces of ``system`` (graspkit.subspaces, decomposition (56)) -> (Decomposition, dict).
 
-    fn = getattr(sub, "task_subspaces", None) or getattr(sub, "subspaces", None) or getattr(sub, "analyze", None)
-    try:
-        res = fn(system, rtol=rtol)
-    except TypeError:
-        res = fn(system)
-    return res, (res.to_dict() if hasattr(res, "to_dict") else dict(res))
+    The dict maps each subspace name (``internal`` = N(w) of eq. 49, then the seven of
+    :mod:`graspkit.subspaces`) to ``{dim, margin, near, conditions, equation}``; ``_info`` holds
+    the method, the null-space dimension, whether SVD and RREF agree, and warnings.
+    """
+    from .subspaces import decompose, scaled_null_space
+
+    space = scaled_null_space(system, rtol)
+    dec = decompose(system, "svd", rtol, space=space)
+    other = decompose(system, "rref", rtol, space=space)
+    cw = space.closure(("w",))
+    d = dec.to_dict(bases=False)
+    margin = cw.decision.margin
+    out = {"internal": {"name": "internal", "conditions": "w = 0", "equation": "(49)", "dim": int(cw.dim),
+                        "margin": None if not np.isfinite(margin) else float(margin),
+                        "near": bool(cw.decision.near)}}
+    out.update(d["subspaces"])
+    warn = list(d.get("warnings", []))
+    agree = dec.dims == other.dims
+    if not agree:
+        warn.append(f"SVD and RREF subspace dimensions disagree: {dec.dims} vs {other.dims}")
+    info = {k: d[k] for k in ("model", "inputs", "method", "rtol", "null_dim", "actuation_level", "scaling") if k in d}
+    info["methods_agree"] = agree
+    info["warnings"] = warn
+    return dec, out, info
 
 
 def _rank_dict(dec: RankDecision, label: str) -> dict:
@@ -247,11 +264,15 @@ class Analysis:
         system = problem.system(model, inputs)
         default = system if tuple(system.inputs) == MODELS.get(system.model, ()) else system.with_inputs(MODELS[system.model])
         A = system.A
-        Gamma, dec_a = null_space(A, rtol, label="rank A (FGM)")
-        t["fgm"] = time.perf_counter() - t0
         warnings_: list[str] = list(problem.notes)
-        if dec_a.rank < A.shape[0]:
-            warnings_.append(f"the FGM is rank deficient: rank {dec_a.rank} < {A.shape[0]} rows")
+        try:
+            space = solution_space(system, rtol)          # rank decision on the equilibrated FGM
+            nullity, dec_a = space.dim, space.decision
+        except RankError as err:
+            warnings_.append(str(err))
+            Gamma, dec_a = null_space(A, rtol, label="rank A (FGM)")
+            nullity = Gamma.shape[1]
+        t["fgm"] = time.perf_counter() - t0
 
         t0 = time.perf_counter()
         props = None
@@ -263,16 +284,13 @@ class Analysis:
         t["properties"] = time.perf_counter() - t0
 
         t0 = time.perf_counter()
-        sub_obj, sub_dict = None, None
+        sub_obj, sub_dict, sub_info = None, None, None
         try:
-            sub_obj, sub_dict = _subspaces(default, rtol)
-        except ImportError:
-            warnings_.append("task subspaces unavailable (graspkit.subspaces is not installed)")
+            sub_obj, sub_dict, sub_info = _subspaces(default, rtol)
+            warnings_ += [str(w) for w in sub_info.get("warnings", [])]
         except GraspkitError as err:
             warnings_.append(f"task subspaces unavailable: {err}")
         t["subspaces"] = time.perf_counter() - t0
-        if sub_dict:
-            warnings_ += [str(w) for w in sub_dict.get("warnings", [])]
 
         _, _, _, dec_g = svd_rank(lin.G, rtol, label="rank G")
         _, _, _, dec_j = svd_rank(lin.J, rtol, label="rank J")
@@ -310,11 +328,11 @@ class Analysis:
             },
             "fgm": {
                 "shape": list(A.shape),
-                "nullity": int(Gamma.shape[1]),
+                "nullity": int(nullity),
                 "inputs": list(system.inputs),
                 "dependent": list(system.dependent),
                 "variables": {v.name: v.size for v in system.variables},
-                "rank": _rank_dict(dec_a, "rank A (FGM)"),
+                "rank": _rank_dict(dec_a, dec_a.label or "rank A (FGM)"),
             },
             "ranks": {"G": _rank_dict(dec_g, "rank G"), "J": _rank_dict(dec_j, "rank J")},
             "preload": {"f": [float(x) for x in built.preload], "labels": list(lin.f_labels),
@@ -328,6 +346,7 @@ class Analysis:
             "compliance": None, "compliance_eigen": None, "stiffness": None, "stiffness_eigen": None,
             "compliance_asymmetry": None, "stiffness_times_compliance_error": None, "condition_A_d": None,
             "subspaces": sub_dict,
+            "subspaces_info": sub_info,
             "rtol": rtol,
             "timings": {},
             "warnings": [],

@@ -153,13 +153,13 @@ class _Strict(BaseModel):
             allowed = list(cls.model_fields)
             for key in data:
                 if not isinstance(key, str):
-                    raise PydanticCustomError("unknown_key", "keys must be strings, got {key!r}", {"key": str(key)})
+                    raise PydanticCustomError("unknown_key", f"keys must be strings, got {key!r}".replace("{", "{{").replace("}", "}}"),
+                                              {"key": str(key)})
                 if key not in allowed:
                     close = difflib.get_close_matches(key, allowed, n=2, cutoff=0.6)
                     hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
-                    raise PydanticCustomError(
-                        "unknown_key", "unknown key {key!r}" + hint.replace("{", "{{").replace("}", "}}")
-                        + " (allowed: " + ", ".join(allowed) + ")", {"key": key})
+                    msg = f"unknown key {key!r}{hint} (allowed: {', '.join(allowed)})"
+                    raise PydanticCustomError("unknown_key", msg.replace("{", "{{").replace("}", "}}"), {"key": key})
         return data
 
 
@@ -173,7 +173,7 @@ class ContactConfig(_Strict):
     link: str = Field(..., description="URDF link carrying the contact (e.g. link_3.0_tip).")
     point: list[float] = Field(..., description="Contact point [m], 3 numbers, in `frame` coordinates.")
     normal: list[float] | None = Field(None, description="Contact normal pointing INTO the object, in `frame` axes "
-                                                         "(normalised; not zero). Spatial models: the contact frame's z "
+                                                         "(normalised: silently when its length is within 0.1% of 1, with a note otherwise; not zero). Spatial models: the contact frame's z "
                                                          "axis; planar models: its y axis. Omit in planar problems for "
                                                          "a frame parallel to the world (palm) axes.")
     rotation: list[list[float]] | None = Field(None, description="Explicit 3x3 rotation of the contact frame (columns = "
@@ -199,8 +199,11 @@ class ContactConfig(_Strict):
         if v is None:
             return v
         n = _vector(v, 3, "normal")
-        if np.linalg.norm(n) < 1e-12:
+        norm = float(np.linalg.norm(n))
+        if norm < 1e-12:
             raise ValueError("the normal is zero; give a direction pointing into the object")
+        if abs(norm - 1.0) < 1e-3:          # rounding of a unit vector: normalise silently
+            n = [x / norm for x in n]
         return n
 
     @field_validator("rotation", mode="before")
@@ -570,6 +573,8 @@ def translate_validation_error(err: ValidationError, file: str | None) -> Config
     ctx = e.get("ctx") or {}
     if typ == "unknown_key":
         loc.append(ctx.get("key", "?"))
+    if typ == "missing_synergies":
+        loc.append("synergies")
     if typ == "row_length":
         loc.append(ctx.get("joint", "?"))
         msg = f"has {ctx.get('got')} entries, expected {ctx.get('n')} (as the first row)"
@@ -625,7 +630,7 @@ def _err(msg, file, field):
 
 def _rel(base: Path, p: str) -> Path:
     q = Path(os.path.expanduser(p))
-    return q if q.is_absolute() else (base / q)
+    return Path(os.path.normpath(q if q.is_absolute() else (base / q)))
 
 
 def _looks_like_path(s: str) -> bool:

@@ -86,11 +86,24 @@ def _subspace_rows(report) -> list[tuple[str, object, object, str]]:
     for n in names:
         v = items[n]
         if isinstance(v, dict) and "dim" in v:
-            rows.append((n, v.get("dim"), v.get("margin"), str(v.get("doc", v.get("description", "")) or "")))
+            rows.append((n, v.get("dim"), v.get("margin"), " ".join(str(x) for x in (v.get("equation", ""), v.get("conditions", "")) if x)))
     return rows
 
 
 # text -----------------------------------------------------------------------------------------
+def _tbl(con, title: str):
+    from rich import box
+    from rich.table import Table
+
+    _title(con, title)
+    return Table(box=box.SIMPLE_HEAD, pad_edge=False)
+
+
+def _title(con, text: str) -> None:
+    con.print()
+    con.print(text, style="bold", markup=False, highlight=False)
+
+
 def _text(r: dict, width: int = 110) -> str:
     from rich import box
     from rich.console import Console
@@ -116,7 +129,7 @@ def _text(r: dict, width: int = 110) -> str:
     con.print(Panel(head, title=f"graspkit analysis — {r.get('name') or m['hand']}", box=box.ROUNDED,
                     expand=False))
 
-    t = Table(title="Contacts", box=box.SIMPLE_HEAD, title_justify="left")
+    t = _tbl(con, "Contacts")
     for col in ("name", "link", "model", "position (world) [m]", "preload f̄"):
         t.add_column(col)
     labels, fbar, k = r["preload"]["labels"], r["preload"]["f"], 0
@@ -130,7 +143,7 @@ def _text(r: dict, width: int = 110) -> str:
     con.print(f"preload balance |G f̄ + w̄| = {r['preload']['balance_error']:.3g}   "
               f"(w̄ = [{', '.join(fmt_num(x) for x in r['preload']['external_wrench'])}])")
 
-    t = Table(title="Rank decisions", box=box.SIMPLE_HEAD, title_justify="left")
+    t = _tbl(con, "Rank decisions")
     for col in ("matrix", "rank", "of", "margin", "smallest kept σ", "largest dropped σ"):
         t.add_column(col, justify="right" if col not in ("matrix",) else "left")
     for name, d in (("G (grasp matrix)", r["ranks"]["G"]), ("J (hand Jacobian)", r["ranks"]["J"]),
@@ -142,9 +155,8 @@ def _text(r: dict, width: int = 110) -> str:
 
     inf = r.get("internal_forces")
     if inf is not None:
-        t = Table(title=f"Controllable internal forces: dim {inf['dim']} (margin "
-                        f"{_margin(inf.get('decision', {}).get('margin'))}), range(R_f) in object contact frames",
-                  box=box.SIMPLE_HEAD, title_justify="left")
+        t = _tbl(con, f"Controllable internal forces: dim {inf['dim']} (margin "
+                        f"{_margin(inf.get('decision', {}).get('margin'))}), range(R_f) in object contact frames")
         t.add_column("f")
         for j in range(inf["dim"]):
             t.add_column(f"e{j + 1}", justify="right")
@@ -160,7 +172,7 @@ def _text(r: dict, width: int = 110) -> str:
         M = r.get(key)
         if M is None:
             continue
-        t = Table(title=f"{title} ({unit})", box=box.SIMPLE_HEAD, title_justify="left")
+        t = _tbl(con, f"{title} ({unit})")
         t.add_column("")
         for lab in _w_labels(r) if key == "compliance" else _u_labels(r):
             t.add_column(lab, justify="right")
@@ -169,8 +181,7 @@ def _text(r: dict, width: int = 110) -> str:
         con.print(t)
         eig = r.get(f"{key}_eigen")
         if eig:
-            t = Table(title=f"eigen-decomposition of the symmetric part of {key.split('_')[0]}", box=box.SIMPLE_HEAD,
-                      title_justify="left")
+            t = _tbl(con, f"eigen-decomposition of the symmetric part of {key.split('_')[0]}")
             t.add_column("eigenvalue", justify="right")
             for lab in _u_labels(r) if key == "compliance" else _w_labels(r):
                 t.add_column(lab, justify="right")
@@ -185,8 +196,8 @@ def _text(r: dict, width: int = 110) -> str:
 
     rows = _subspace_rows(r)
     if rows:
-        t = Table(title="Task subspaces", box=box.SIMPLE_HEAD, title_justify="left")
-        for col in ("subspace", "dim", "margin", "meaning"):
+        t = _tbl(con, "Task subspaces")
+        for col in ("subspace", "dim", "margin", "eq. and conditions"):
             t.add_column(col, justify="right" if col in ("dim", "margin") else "left")
         for n, d, mg, doc in rows:
             t.add_row(n, str(d), _margin(mg) if isinstance(mg, (int, float)) or mg is None else str(mg), doc)
@@ -258,14 +269,13 @@ def response_text(resp, *, width: int = 110) -> str:
     buf = io.StringIO()
     con = Console(file=buf, width=width, force_terminal=False, color_system=None, highlight=False)
     given = ", ".join(f"{k} = [{', '.join(fmt_num(x) for x in v)}]" for k, v in resp.inputs.items())
-    t = Table(title=f"Find-X response to {given}", box=box.SIMPLE_HEAD, title_justify="left")
-    t.add_column("variable")
-    t.add_column("components")
-    t.add_column("values")
+    t = _tbl(con, f"Find-X response to {given}")
+    t.add_column("variable", no_wrap=True)
+    t.add_column("values (component=value)")
     for name, v in resp.values.items():
         labs = resp.labels(name)
-        t.add_row(name + (" (input)" if name in resp.inputs else ""), ", ".join(l.split(".")[-1] for l in labs),
-                  "[" + ", ".join(_fixed(x) for x in v) + "]")
+        t.add_row(name + (" (input)" if name in resp.inputs else ""),
+                  "  ".join(f"{lab}={_fixed(x)}" for lab, x in zip(labs, v)))
     con.print(t)
     con.print(f"|A dy| = {resp.response.residual:.2g}")
     return buf.getvalue()

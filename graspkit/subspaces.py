@@ -5,17 +5,17 @@ Every solution ``dy = Γ x`` of the Fundamental Grasp Equation ``A dy = 0`` (33)
 which variables vanish. Write ``N(Z) = {dy ∈ N(A) : dv = 0 for v ∈ Z}`` (the *closure* of the
 zero set ``Z``) and ``d(Z) = dim N(Z)``. The decomposition (56) of Γ is
 
-================== ============================== ====== =============================================
-name               conditions                     eq.    dimension
-================== ============================== ====== =============================================
-external           w = *                          (50)   d(∅) − d(w)
-pure_squeeze       w = 0, u = 0, f = *            (51)   d(w,u) − d(w,u,f)
-spurious_squeeze   w = 0, f = *, u = * (rest)     (52)   d(w) − d(w,u) − d(w,f) + d(w,u,f)
-kinematic          w = 0, f = 0, u = *            (53)   d(w,f) − d(w,f,u)
-redundant          w = 0, f = 0, u = 0, q = *     (54)   d(w,f,u) − d(w,f,u,q)
-internal_other     w = f = u = q = 0              (56)   d(w,f,u,q)   (first column of (56))
-external_structural w = *, f = *, τ* = 0, q* = 0  (55/61) d(Z_a) − d(Z_a ∪ {w})
-================== ============================== ====== =============================================
+=================== =============================== ======== ======================================
+name                conditions                      eq.      dimension
+=================== =============================== ======== ======================================
+external            w = *                           (50)     d(∅) − d(w)
+pure_squeeze        w = 0, u = 0, f = *             (51)     d(w,u) − d(w,u,f)
+spurious_squeeze    w = 0, f = *, u = * (rest)      (52)     d(w) − d(w,u) − d(w,f) + d(w,u,f)
+kinematic           w = 0, f = 0, u = *             (53)     d(w,f) − d(w,f,u)
+redundant           w = 0, f = 0, u = 0, q = *      (54)     d(w,f,u) − d(w,f,u,q)
+internal_other      w = f = u = q = 0               (56)     d(w,f,u,q)   (first column of (56))
+external_structural w = *, f = *, τ* = 0, q* = 0    (55/61)  d(Z_a) − d(Z_a ∪ {w})
+=================== =============================== ======== ======================================
 
 The internal space ``N(w)`` (49) is the direct sum of the sum ``N(w,u) + N(w,f)`` (whose
 intersection is ``N(w,u,f)``) and the spurious squeezes, so the first six rows add up to
@@ -45,6 +45,11 @@ back in the original units.
 **The tolerance trap** (REFERENCE_NUMBERS.md §9.1): the printed synergy (74) leaves ``u`` of
 relative size ≈ 1e-6 per unit ``σ_r`` (with the exact geometry); with ``DEFAULT_RTOL = 1e-5`` it is a
 pure squeeze with a margin of ≈ 10 (flagged ``near``), with ``rtol < 1e-6`` a spurious squeeze.
+(On the *printed* matrices (68)-(69) the printed S is an exact pure squeeze.)
+
+Limits of the scaling: it is per variable block, so a change of units *inside* a block (u in mm
+and rad) or a rescaled equation (w in kN rescales (8)) can move margins (not, in the tests, the
+dimensions).
 
 Two methods give the same decomposition: ``method="svd"`` (default: closures as null spaces of
 stacked normalised blocks, dimensions from :func:`graspkit.solve.null_space` decisions) and

@@ -10,8 +10,10 @@ the kinematics code:
 
 ``S=None`` gives the record without synergies (for the ``rigid`` / ``elastic`` models); pass
 ``S=PRECISION_S`` (or any ``nq x ns`` matrix) for the ``soft_synergy`` / ``eigengrasp`` models.
-The printed 3-4 digit values are used as they are (e.g. ``1.866``, not ``1 + sqrt(3)/2``): the
-"tolerance trap" of REFERENCE_NUMBERS.md (§9.1.2) lives in exactly these digits.
+The printed 3-4 digit values are used as they are (e.g. ``1.866``, not ``1 + sqrt(3)/2``). On
+these printed matrices the printed S (74) is an exact pure squeeze; the "tolerance trap" of
+REFERENCE_NUMBERS.md (§9.1.2, u ≈ 7e-7 per unit σ_r) appears with ``exact=True`` (geometry with
+sqrt(3)) or with ``PRECISION_S_EXACT`` on the printed matrices.
 """
 
 from __future__ import annotations

@@ -123,13 +123,11 @@ def test_G_Gt_J_definitions(hand, u_param):
     du, h = rng.normal(size=6), 1e-6
     rows = []
     for g_ac, B in zip(lin.meta["contact_poses"], lin.meta["B"]):
-        g_cb = inverse(g_ac) @ g_ab
         # body velocity of the object contact frame: log(g_ac^-1 g_ac(u)) / h
         g_ac_u = object_pose(g_ab, h * du, u_param) @ inverse(g_ab) @ g_ac
         g_ac_m = object_pose(g_ab, -h * du, u_param) @ inverse(g_ab) @ g_ac
         xi_c = (pin.log6(pin.SE3(inverse(g_ac) @ g_ac_u)).vector - pin.log6(pin.SE3(inverse(g_ac) @ g_ac_m)).vector) / (2 * h)
         rows.append(B.T @ xi_c)
-        assert g_cb.shape == (4, 4)
     np.testing.assert_allclose(lin.Gt.T @ du, np.concatenate(rows), atol=1e-7)
     np.testing.assert_allclose(lin.Gt.T, lin.G.T @ lin.meta["J_o"], atol=1e-14)
 

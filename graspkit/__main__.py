@@ -1,0 +1,5 @@
+"""``python -m graspkit`` = the ``graspkit`` command."""
+
+from .cli import app
+
+app(prog_name="graspkit")

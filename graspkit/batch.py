@@ -1,0 +1,971 @@
+"""Batch evaluation of many candidate synergy matrices on one or more grasps (``graspkit batch``).
+
+For every (candidate ``S``, grasp) pair a row of the output table holds:
+
+================== =================================================================================
+column             meaning
+================== =================================================================================
+candidate          index of the candidate in the synergy file (0-based)
+name               candidate name (only when the file gives names)
+grasp              grasp name (config ``name`` or the file stem)
+rank_S             numerical rank of ``S`` (relative tolerance ``rtol`` of its own largest singular value)
+internal_forces    dim of the controllable internal forces: ``d(w) - d(w,f)`` (= rank of ``R_f``) (§4.1)
+pure_squeeze       (51) ``d(w,u) - d(w,u,f)``
+kinematic          (53) ``d(w,f) - d(w,f,u)``
+spurious_squeeze   (52) ``d(w) - d(w,u) - d(w,f) + d(w,u,f)``
+redundant          (54) ``d(w,u,f) - d(w,u,f,q)``
+internal_other     (56) ``d(w,u,f,q)``
+external           (50) ``dim Γ - d(w)``
+external_structural (55) ``d(eta,sigma_r) - d(eta,sigma_r,w)``
+margin             smallest margin of the row's rank decisions (all closures above and ``rank_S``)
+near               ``margin < 100`` (a decision within a factor 100 of the tolerance)
+df_norm            ``|R_f|_F``: Frobenius norm of ``δf`` over the unit synergy inputs ``δσ_r = e_k`` (w = 0)
+du_norm            ``|R_u|_F``: the same for the object displacement ``δu``
+pass               the ``--require`` expression on this row (True when none is given)
+================== =================================================================================
+
+``d(Z)`` is the dimension of the solutions of the soft-synergy FGM (33) with every variable of ``Z``
+zero, decided exactly as :mod:`graspkit.subspaces` does (block-equilibrated FGM, orthonormal basis
+Γ̃ of its null space, blocks normalised to unit spectral norm, singular values ``<= rtol`` are zero).
+
+Two paths compute the same table:
+
+* the **full path** (:func:`evaluate_full`): per candidate ``build_fgm`` -> ``subspaces.decompose``
+  -> ``canonical_form`` (the reference);
+* the **fast path** (:func:`evaluate_fast`): per grasp the ``S``-independent part is precomputed
+  once (:func:`precompute`: the rigid canonical form ``W^f``, ``R^f`` (121)-(124),
+  ``H = (K_q - R_τ^f)^{-1}`` (130), the equilibration of the fixed FGM columns); per candidate only
+  ``ns x ns`` and ``(nw + ns)``-column matrices change, and they are evaluated for a whole chunk of
+  candidates at once with numpy batched matmul / solve / Cholesky / SVD over the candidate axis.
+
+Fast-path algebra (inputs ``x = (w, σ_r)``, ``k = nw + ns`` columns; ``dv = M_v x``):
+``M_σ = [L T, L K_σ]`` with ``L = (K_σ + Σ - S^T R_τ^f H K_q S)^{-1}``, ``T = S^T (I + R_τ^f H) W_τ^f``;
+``M_q = [H X, Y] = [H W_τ^f, 0] + H K_q S M_σ``; for ``v`` in f, τ, u, C_h, C_o:
+``M_v = -([W_v^f, 0] + R_v^f [H X, Y])``; ``M_η = K_σ([0, I] - M_σ)``; ``M_{q_r} = S M_σ``;
+``M_w = [I, 0]``; ``M_{σ_r} = [0, I]``. This is (130)-(132) with the erratum of (131). With
+``D`` the FGM column scales, ``K = Σ_v |A_v|^2 M_v^T M_v = L_K L_K^T`` (Cholesky) and
+``Γ̃_v = |A_v| M_v L_K^{-T}`` spans the same equilibrated null space as the full path's Γ̃ (an
+orthonormal basis, up to a rotation that does not change any singular value). ``K`` is formed from
+a precomputed Gram of the ``S``-independent blocks, so the cost per candidate does not depend on
+the number of contacts.
+"""
+
+from __future__ import annotations
+
+import ast
+import csv
+import io
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Iterable, Mapping, Sequence
+
+import numpy as np
+
+from .exceptions import BlockShapeError, ConfigError, GraspkitError, RankError
+from .fgm import build_fgm
+from .linearization import Linearization
+from .solve import DEFAULT_RTOL, NEAR_FACTOR, canonical_form, svd_rank
+
+__all__ = ["COLUMNS", "DIM_COLUMNS", "Candidates", "GraspPre", "precompute", "evaluate_fast", "evaluate_full",
+           "load_candidates", "align_candidates", "parse_require", "run_batch", "run_batch_dask", "BatchResult",
+           "cli_batch", "summary_table"]
+
+#: Integer dimension columns, in output order.
+DIM_COLUMNS: tuple[str, ...] = ("rank_S", "internal_forces", "pure_squeeze", "kinematic", "spurious_squeeze",
+                                "redundant", "internal_other", "external", "external_structural")
+#: Numeric result columns (one value per row), in output order (``candidate``, ``name``, ``grasp``
+#: come first, ``pass`` last).
+RESULT_COLUMNS: tuple[str, ...] = DIM_COLUMNS + ("margin", "near", "df_norm", "du_norm")
+COLUMNS: tuple[str, ...] = ("candidate", "grasp") + RESULT_COLUMNS + ("pass",)
+#: Names a ``--require`` expression may use.
+REQUIRE_NAMES: tuple[str, ...] = ("candidate",) + RESULT_COLUMNS
+
+#: Default number of candidates evaluated together by the fast path.
+DEFAULT_CHUNK: int = 5000
+
+
+# ================================================================================================
+# Batched linear-algebra helpers
+# ================================================================================================
+
+def _T(X: np.ndarray) -> np.ndarray:
+    return np.swapaxes(X, -1, -2)
+
+
+def _lmul(A: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """``A @ X[n]`` for every n, for a fixed ``A`` (m x p) and ``X`` (N x p x k), as one GEMM."""
+    N, p, k = X.shape
+    if A.shape[0] == 0 or N == 0:
+        return np.zeros((N, A.shape[0], k))
+    Y = A @ np.ascontiguousarray(np.moveaxis(X, 0, 1)).reshape(p, N * k)
+    return np.moveaxis(Y.reshape(A.shape[0], N, k), 0, 1)
+
+
+def _decide(s: np.ndarray, thr: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """Vectorised :func:`graspkit.solve.decide_rank`: ``(rank, margin)`` per row of ``s`` (descending).
+
+    ``thr`` is the absolute threshold (``rtol * scale``), a scalar or one per row; a row whose
+    reference magnitude is 0 has ``thr = 0`` and gets rank 0, margin inf (as ``decide_rank``).
+    """
+    s = np.asarray(s, dtype=float)
+    N, m = s.shape
+    thr = np.broadcast_to(np.asarray(thr, dtype=float), (N,))
+    valid = thr > 0
+    rank = np.where(valid, (s > thr[:, None]).sum(axis=1), 0)
+    idx = np.arange(N)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        kept = np.where(rank > 0, s[idx, np.clip(rank - 1, 0, max(m - 1, 0))] if m else np.inf, np.inf)
+        dropped = np.where(rank < m, s[idx, np.clip(rank, 0, max(m - 1, 0))] if m else 0.0, 0.0)
+        m_keep = np.where(rank > 0, kept / np.where(valid, thr, 1.0), np.inf)
+        m_drop = np.where(dropped > 0, thr / np.where(dropped > 0, dropped, 1.0), np.inf)
+    margin = np.where(valid, np.minimum(m_keep, m_drop), np.inf)
+    return rank.astype(np.int64), margin
+
+
+def _svals(M: np.ndarray) -> np.ndarray:
+    if M.shape[1] == 0 or M.shape[2] == 0:
+        return np.zeros((M.shape[0], 0))
+    return np.linalg.svd(M, compute_uv=False)
+
+
+# ================================================================================================
+# Per-grasp precomputation (everything that does not depend on S)
+# ================================================================================================
+
+#: Variables of the rigid canonical form (121)-(124), plus q (W_q^f = 0, R_q^f = -I).
+_RIGID = ("f", "tau", "u", "C_h", "C_o", "q")
+
+
+@dataclass
+class GraspPre:
+    """What the fast path keeps per grasp (independent of the candidate synergies).
+
+    Attributes:
+        name, joint_names: labels; nq, nw, c, ns: sizes; Ks, Sigma: synergy stiffness and Σ used
+            for every candidate (ns x ns).
+        Wr, Rr: rigid canonical-form blocks ``W_v^f``, ``R_v^f`` (v in f, τ, u, C_h, C_o; q with
+            ``W_q^f = 0``, ``R_q^f = -I``); H: ``(K_q - R_τ^f)^{-1}``; HW: ``H W_τ^f``;
+            MT: ``(I + R_τ^f H) W_τ^f``; KqT: ``K_q``; RtH: ``R_τ^f H``.
+        scale: FGM column-block norms ``|A_v|_2`` of the variables whose columns do not depend on S.
+        G_rest, G_tau: Grams of ``[W_v^f | R_v^f]`` scaled by ``|A_v|`` (v != τ) and of τ (unscaled).
+        rtol: tolerance of every rank decision.
+    """
+
+    name: str
+    joint_names: tuple
+    nq: int
+    nw: int
+    c: int
+    ns: int
+    Ks: np.ndarray
+    Sigma: np.ndarray
+    Wr: dict
+    Rr: dict
+    H: np.ndarray
+    HW: np.ndarray
+    MT: np.ndarray
+    RtH: np.ndarray
+    Kq: np.ndarray
+    scale: dict
+    G_rest: np.ndarray
+    G_tau: np.ndarray
+    rtol: float = DEFAULT_RTOL
+    lin: Linearization | None = field(default=None, repr=False)
+
+
+def _synergy_params(lin: Linearization, ns: int, Ks=None, Sigma=None) -> tuple[np.ndarray, np.ndarray]:
+    """``K_σ`` and ``Σ`` for candidates with ``ns`` synergies: given > the grasp's (same ns) > I / 0."""
+    if Ks is None:
+        Ks = lin.Ks if (lin.S is not None and lin.ns == ns) else np.eye(ns)
+    Ks = np.asarray(Ks, dtype=float)
+    Ks = Ks * np.eye(ns) if Ks.ndim == 0 else (np.diag(Ks) if Ks.ndim == 1 else Ks)
+    if Sigma is None:
+        Sigma = lin.Sigma if (lin.S is not None and lin.ns == ns) else np.zeros((ns, ns))
+    Sigma = np.asarray(Sigma, dtype=float)
+    Sigma = Sigma * np.eye(ns) if Sigma.ndim == 0 else Sigma
+    if Ks.shape != (ns, ns) or Sigma.shape != (ns, ns):
+        raise BlockShapeError(f"synergy stiffness / Sigma must be {ns}x{ns}, got {Ks.shape} and {Sigma.shape}")
+    return Ks, Sigma
+
+
+def precompute(lin: Linearization, ns: int, *, Ks=None, Sigma=None, name: str = "grasp",
+               rtol: float = DEFAULT_RTOL) -> GraspPre:
+    """The S-independent part of the soft-synergy analysis of ``lin`` (per grasp, once)."""
+    Ks, Sigma = _synergy_params(lin, ns, Ks, Sigma)
+    nq, nw, c = lin.nq, lin.nw, lin.c
+    rigid = build_fgm(lin, "rigid")
+    cf = canonical_form(rigid)                                   # W^f, R^f (122)-(124), by LU
+    Wr = {v: cf.coef[v]["w"] for v in _RIGID[:-1]}
+    Rr = {v: cf.coef[v]["q"] for v in _RIGID[:-1]}
+    Wr["q"], Rr["q"] = np.zeros((nq, nw)), -np.eye(nq)
+    Rt = Rr["tau"]
+    try:
+        H = np.linalg.solve(lin.Kq - Rt, np.eye(nq))            # (130)
+    except np.linalg.LinAlgError:
+        raise RankError(f"grasp {name}: K_q - R_tau^f is singular; the elastic-joint grasp is not determined") from None
+    HW = H @ Wr["tau"]
+    RtH = Rt @ H
+    MT = (np.eye(nq) + RtH) @ Wr["tau"]
+    # column-block norms |A_v|_2 of the soft-synergy FGM for the variables whose columns do not
+    # depend on S (taken from an FGM assembled with a dummy S); tau and sigma are per candidate
+    dummy = build_fgm(lin.with_synergies(np.ones((nq, ns)), Ks=Ks, Sigma=Sigma), "soft_synergy")
+    A = dummy.A
+    scale = {}
+    for v in dummy.variables:
+        nrm = float(np.linalg.norm(A[:, dummy.slice(v.name)], 2)) if v.size else 0.0
+        scale[v.name] = nrm if nrm > 0 else 1.0
+    E = {v: np.hstack([Wr[v], Rr[v]]) for v in _RIGID}
+    G_rest = sum(scale[v] ** 2 * E[v].T @ E[v] for v in _RIGID if v != "tau")
+    G_tau = E["tau"].T @ E["tau"]
+    return GraspPre(name, tuple(lin.joint_names), nq, nw, c, ns, Ks, Sigma, Wr, Rr, H, HW, MT, RtH, lin.Kq,
+                    scale, G_rest, G_tau, rtol, lin)
+
+
+# ================================================================================================
+# Fast path
+# ================================================================================================
+
+def evaluate_fast(pre: GraspPre, S: np.ndarray) -> dict:
+    """All result columns for a stack of candidates ``S`` (N x nq x ns), vectorised over N.
+
+    Returns ``dict column -> array (N,)`` with the columns of :data:`RESULT_COLUMNS`.
+    """
+    S = np.asarray(S, dtype=float)
+    if S.ndim == 2:
+        S = S[None]
+    N, nq, ns = S.shape
+    if nq != pre.nq or ns != pre.ns:
+        raise BlockShapeError(f"candidates are {nq}x{ns}, grasp {pre.name} expects {pre.nq}x{pre.ns}")
+    nw, rtol = pre.nw, pre.rtol
+    k = nw + ns
+    Ks, Sg = pre.Ks, pre.Sigma
+    if N == 0:
+        return {c: np.zeros(0, dtype=int if c in DIM_COLUMNS else (bool if c == "near" else float))
+                for c in RESULT_COLUMNS}
+    St = _T(S)
+    # --- rank of S (own scale) and the S-dependent FGM column norms |A_tau|, |A_sigma| --------------
+    sS = _svals(S)
+    rank_S, marg_S = _decide(sS, rtol * sS[:, 0])
+    d_tau = np.sqrt(2.0 + sS[:, 0] ** 2)                          # |[I; -S^T; I]|_2
+    Gs = St @ S + (Sg.T @ Sg + Ks.T @ Ks)[None]
+    d_sig = np.sqrt(np.linalg.eigvalsh(Gs)[:, -1])                # |[-Sigma; -S; K_sigma]|_2
+    # --- synergy level: M_sigma = [L T, L K_sigma] -----------------------------------------------
+    KqS = _lmul(pre.Kq, S)
+    HKqS = _lmul(pre.H, KqS)
+    P = St @ _lmul(pre.RtH, KqS)                                  # S^T R_tau H K_q S
+    Linv = (Ks + Sg)[None] - P
+    T = St @ pre.MT[None]                                         # (130)
+    rhs = np.concatenate([T, np.broadcast_to(Ks, (N, ns, ns))], axis=2)
+    Msig = np.linalg.solve(Linv, rhs)                             # (N, ns, k)
+    Zb = HKqS @ Msig                                              # [H X, Y] = [H W, 0] + H K_q S M_sigma
+    Zb[:, :, :nw] += pre.HW
+    Z = np.concatenate([np.broadcast_to(np.hstack([np.eye(nw), np.zeros((nw, ns))]), (N, nw, k)), Zb], axis=1)
+
+    def M_rigid(v):                                               # M_v = -([W_v, 0] + R_v [HX, Y])
+        out = -_lmul(pre.Rr[v], Zb)
+        out[:, :, :nw] -= pre.Wr[v]
+        return out
+
+    eye_sr = np.hstack([np.zeros((ns, nw)), np.eye(ns)])
+    M = {"f": M_rigid("f"), "u": M_rigid("u"), "q": Zb,
+         "eta": _lmul(Ks, eye_sr[None] - Msig),
+         "w": np.broadcast_to(np.hstack([np.eye(nw), np.zeros((nw, ns))]), (N, nw, k)),
+         "sigma_r": np.broadcast_to(eye_sr, (N, ns, k))}
+    # --- Gram of the equilibrated solution basis D M and its Cholesky factor ---------------------
+    sc = pre.scale
+    Kg = _T(Z) @ _lmul(pre.G_rest, Z) + (d_tau ** 2)[:, None, None] * (_T(Z) @ _lmul(pre.G_tau, Z))
+    Kg += sc["eta"] ** 2 * (_T(M["eta"]) @ M["eta"])
+    SM = S @ Msig                                                 # M_{q_r}
+    Kg += sc["q_r"] ** 2 * (_T(SM) @ SM) + (d_sig ** 2)[:, None, None] * (_T(Msig) @ Msig)
+    Kg[:, :nw, :nw] += sc["w"] ** 2 * np.eye(nw)
+    Kg[:, nw:, nw:] += sc["sigma_r"] ** 2 * np.eye(ns)
+    Lk = np.linalg.cholesky(Kg)
+    Rinv_T = _T(np.linalg.inv(Lk))                                # so that (D M) Rinv_T is orthonormal
+    # --- normalised blocks of Γ̃ and the closures (as subspaces.ScaledNullSpace) -----------------
+    blocks, svals = {}, {}
+    for v in ("f", "u", "q", "eta", "w", "sigma_r"):
+        B = sc[v] * (M[v] @ Rinv_T)
+        s = _svals(B)
+        nrm = s[:, 0] if s.shape[1] else np.zeros(N)
+        ok = nrm > rtol
+        div = np.where(ok, nrm, 1.0)
+        blocks[v] = B / div[:, None, None]
+        svals[v] = s / div[:, None]
+
+    def closure(names):
+        if len(names) == 1:
+            s = svals[names[0]]
+        else:
+            s = _svals(np.concatenate([blocks[n] for n in names], axis=1))
+        r, m = _decide(s, rtol)
+        return k - r, m
+
+    cw, cwu, cwf, cwuf, cwufq = (closure(z) for z in (("w",), ("u", "w"), ("f", "w"), ("f", "u", "w"),
+                                                       ("f", "u", "q", "w")))
+    ca, caw = closure(("eta", "sigma_r")), closure(("eta", "w", "sigma_r"))
+    out = {"rank_S": rank_S,
+           "internal_forces": cw[0] - cwf[0],
+           "pure_squeeze": cwu[0] - cwuf[0],
+           "kinematic": cwf[0] - cwuf[0],
+           "spurious_squeeze": np.maximum(cw[0] - cwu[0] - cwf[0] + cwuf[0], 0),
+           "redundant": cwuf[0] - cwufq[0],
+           "internal_other": cwufq[0],
+           "external": k - cw[0],
+           "external_structural": ca[0] - caw[0]}
+    margin = np.minimum.reduce([marg_S, cw[1], cwu[1], cwf[1], cwuf[1], cwufq[1], ca[1], caw[1]])
+    out["margin"] = margin
+    out["near"] = margin < NEAR_FACTOR
+    Y = Zb[:, :, nw:]
+    out["df_norm"] = np.sqrt((_lmul(pre.Rr["f"], Y) ** 2).sum(axis=(1, 2)))
+    out["du_norm"] = np.sqrt((_lmul(pre.Rr["u"], Y) ** 2).sum(axis=(1, 2)))
+    return {c: np.asarray(out[c]) for c in RESULT_COLUMNS}
+
+
+# ================================================================================================
+# Full (reference) path
+# ================================================================================================
+
+def evaluate_full(lin: Linearization, S: np.ndarray, *, Ks=None, Sigma=None, rtol: float = DEFAULT_RTOL) -> dict:
+    """The same row as :func:`evaluate_fast` for one candidate, by the full FGM machinery.
+
+    ``build_fgm(soft_synergy)`` -> :func:`graspkit.subspaces.decompose` (method ``svd``; its scaled
+    null space gives the closures) -> :func:`graspkit.solve.canonical_form` for ``R_f``, ``R_u``.
+    """
+    from .subspaces import decompose, scaled_null_space
+
+    S = np.asarray(S, dtype=float)
+    S = S.reshape(lin.nq, -1) if S.ndim == 1 else S
+    ns = S.shape[1]
+    Ks, Sigma = _synergy_params(lin, ns, Ks, Sigma)
+    system = build_fgm(lin.with_synergies(S, Ks=Ks, Sigma=Sigma), "soft_synergy")
+    space = scaled_null_space(system, rtol)
+    dec = decompose(system, "svd", rtol, space=space)
+    _, _, _, dS = svd_rank(S, rtol, label="rank S")
+    cw, cwf = space.closure(("w",)), space.closure(("w", "f"))
+    dims = dec.dims
+    margins = [d.margin for d in dec.closures[1:]] + [dS.margin]
+    cf = canonical_form(system)
+    row = {"rank_S": dS.rank, "internal_forces": cw.dim - cwf.dim}
+    for n in ("pure_squeeze", "kinematic", "spurious_squeeze", "redundant", "internal_other", "external",
+              "external_structural"):
+        row[n] = dims[n]
+    row["margin"] = float(min(margins))
+    row["near"] = bool(row["margin"] < NEAR_FACTOR)
+    row["df_norm"] = float(np.linalg.norm(cf.R("f")))
+    row["du_norm"] = float(np.linalg.norm(cf.R("u")))
+    return row
+
+
+def evaluate_full_batch(lin: Linearization, S: np.ndarray, **kw) -> dict:
+    """:func:`evaluate_full` over a stack (N x nq x ns), as column arrays like :func:`evaluate_fast`."""
+    rows = [evaluate_full(lin, s, **kw) for s in np.asarray(S, dtype=float)]
+    return {c: np.array([r[c] for r in rows]) for c in RESULT_COLUMNS}
+
+
+# ================================================================================================
+# Candidate files
+# ================================================================================================
+
+@dataclass
+class Candidates:
+    """N candidate synergy matrices: ``S`` (N x nq x ns), their joint order and optional names."""
+
+    S: np.ndarray
+    joint_names: tuple | None = None
+    names: tuple | None = None
+    Ks: np.ndarray | None = None
+    source: str = ""
+
+    @property
+    def n(self) -> int:
+        return self.S.shape[0]
+
+
+def _err(msg: str, file, field=None) -> ConfigError:
+    return ConfigError(msg, file=None if file is None else str(file), field=field)
+
+
+def _stack(arr, file) -> np.ndarray:
+    S = np.asarray(arr, dtype=float)
+    if S.ndim == 2:                      # N x nq: one synergy per candidate
+        S = S[:, :, None]
+    if S.ndim != 3:
+        raise _err(f"candidate stack must be N x n_q x n_sigma (or N x n_q for one synergy), got shape {S.shape}",
+                   file)
+    if not np.all(np.isfinite(S)):
+        bad = np.argwhere(~np.isfinite(S))[0]
+        raise _err(f"candidate {bad[0]}: entry [{bad[1]}, {bad[2]}] is not finite", file)
+    return S
+
+
+def _names_list(v, file, what) -> tuple:
+    names = tuple(str(x) for x in np.asarray(v).ravel().tolist())
+    if len(set(names)) != len(names):
+        dup = next(n for n in names if names.count(n) > 1)
+        raise _err(f"{what}: {dup!r} appears twice", file, what)
+    return names
+
+
+def load_candidates(path: str | os.PathLike) -> Candidates:
+    """Read candidate synergy matrices.
+
+    Formats:
+
+    * ``.npy``: an array N x n_q x n_σ (or N x n_q: one synergy each), rows in the grasp's joint order;
+    * ``.npz``: ``S`` (or the only array) as above; optional ``joint_names`` (n_q strings), ``names``
+      (N candidate names), ``Ks`` (synergy stiffness: number, diagonal or n_σ x n_σ);
+    * ``.csv``: a header of joint names; one row per synergy column; an optional ``candidate``
+      column groups rows into candidates (rows with the same value, in order, are its columns),
+      otherwise every row is one candidate with one synergy;
+    * ``.yaml``/``.yml``: ``joint_names: [...]`` (optional), ``Ks`` (optional) and
+      ``candidates: [ {name: ..., S: [[...] per joint]} | [[...] per joint] , ...]``.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise _err("synergy file not found", p)
+    suf = p.suffix.lower()
+    jn = names = Ks = None
+    try:
+        if suf == ".npy":
+            S = _stack(np.load(p, allow_pickle=False), p)
+        elif suf == ".npz":
+            with np.load(p, allow_pickle=False) as z:
+                keys = list(z.keys())
+                key = "S" if "S" in keys else None
+                if key is None:
+                    arrays = [k for k in keys if k not in ("joint_names", "names", "Ks")]
+                    if len(arrays) != 1:
+                        raise _err(f"npz must hold an array 'S' (found {', '.join(keys) or 'nothing'})", p)
+                    key = arrays[0]
+                S = _stack(z[key], p)
+                if "joint_names" in keys:
+                    jn = _names_list(z["joint_names"], p, "joint_names")
+                if "names" in keys:
+                    names = _names_list(z["names"], p, "names")
+                if "Ks" in keys:
+                    Ks = np.asarray(z["Ks"], dtype=float)
+        elif suf in (".csv", ".txt"):
+            S, jn, names = _read_csv(p)
+        elif suf in (".yaml", ".yml"):
+            S, jn, names, Ks = _read_yaml(p)
+        else:
+            raise _err(f"unknown synergy file type {suf!r} (use .npy, .npz, .csv or .yaml)", p)
+    except GraspkitError:
+        raise
+    except (OSError, ValueError, KeyError) as e:
+        raise _err(f"cannot read candidates: {e}", p) from None
+    if S.shape[0] == 0:
+        raise _err("the file holds no candidates", p)
+    if jn is not None and len(jn) != S.shape[1]:
+        raise _err(f"joint_names has {len(jn)} names but the candidates have {S.shape[1]} rows", p, "joint_names")
+    if names is not None and len(names) != S.shape[0]:
+        raise _err(f"names has {len(names)} entries for {S.shape[0]} candidates", p, "names")
+    return Candidates(S, jn, names, Ks, str(p))
+
+
+def _read_csv(p: Path):
+    with open(p, newline="", encoding="utf-8") as fh:
+        rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
+    if len(rows) < 2:
+        raise _err("CSV needs a header of joint names and at least one row", p)
+    header = [h.strip() for h in rows[0]]
+    try:
+        float(header[0])
+        raise _err("CSV needs a header row of joint names", p)
+    except ValueError:
+        pass
+    group_col = header.index("candidate") if "candidate" in header else None
+    joints = tuple(h for i, h in enumerate(header) if i != group_col)
+    groups: dict[str, list] = {}
+    for ln, r in enumerate(rows[1:], start=2):
+        if len(r) != len(header):
+            raise _err(f"line {ln}: {len(r)} fields, header has {len(header)}", p)
+        try:
+            vals = [float(x) for i, x in enumerate(r) if i != group_col]
+        except ValueError as e:
+            raise _err(f"line {ln}: {e}", p) from None
+        key = r[group_col].strip() if group_col is not None else str(len(groups))
+        groups.setdefault(key, []).append(vals)
+    ns = {len(v) for v in groups.values()}
+    if len(ns) != 1:
+        raise _err(f"candidates have different numbers of synergies ({sorted(ns)})", p)
+    S = _stack(np.array([np.array(v).T for v in groups.values()]), p)
+    names = tuple(groups) if group_col is not None else None
+    return S, joints, names
+
+
+def _read_yaml(p: Path):
+    from .config import read_yaml
+
+    data = read_yaml(p)
+    if not isinstance(data, dict) or "candidates" not in data:
+        raise _err("YAML must be a mapping with a 'candidates' list", p)
+    jn = _names_list(data["joint_names"], p, "joint_names") if "joint_names" in data else None
+    mats, names = [], []
+    for i, c in enumerate(data["candidates"]):
+        if isinstance(c, dict):
+            if "S" not in c:
+                raise _err("candidate needs an 'S' matrix", p, f"candidates[{i}]")
+            names.append(str(c.get("name", i)))
+            m = c["S"]
+        else:
+            names.append(str(i))
+            m = c
+        a = np.asarray(m, dtype=float)
+        mats.append(a[:, None] if a.ndim == 1 else a)
+    shapes = {m.shape for m in mats}
+    if len(shapes) != 1:
+        raise _err(f"candidates have different shapes {sorted(shapes)}", p, "candidates")
+    named = any(isinstance(c, dict) and "name" in c for c in data["candidates"])
+    Ks = np.asarray(data["Ks"], dtype=float) if "Ks" in data else None
+    return _stack(np.array(mats), p), jn, (tuple(names) if named else None), Ks
+
+
+def align_candidates(cands: Candidates, joint_names: Sequence[str], grasp: str = "grasp") -> np.ndarray:
+    """``S`` with its rows in the grasp's joint order (checked by name when the file names them)."""
+    joint_names = tuple(joint_names)
+    S = cands.S
+    if cands.joint_names is None:
+        if S.shape[1] != len(joint_names):
+            raise _err(f"candidates have {S.shape[1]} rows but grasp {grasp} has {len(joint_names)} joints "
+                       f"({', '.join(joint_names)}); add joint_names to the file", cands.source)
+        return S
+    unknown = [j for j in cands.joint_names if j not in joint_names]
+    if unknown:
+        import difflib
+        close = difflib.get_close_matches(unknown[0], joint_names, n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise _err(f"unknown joint {unknown[0]!r} for grasp {grasp} (joints: {', '.join(joint_names)}){hint}",
+                   cands.source, "joint_names")
+    missing = [j for j in joint_names if j not in cands.joint_names]
+    if missing:
+        raise _err(f"no rows for joint(s) {', '.join(missing)} of grasp {grasp}", cands.source, "joint_names")
+    order = [cands.joint_names.index(j) for j in joint_names]
+    return S[:, order, :]
+
+
+# ================================================================================================
+# --require expressions (safe: parsed with ast, evaluated on column arrays)
+# ================================================================================================
+
+_CMP = {ast.Eq: np.equal, ast.NotEq: np.not_equal, ast.Lt: np.less, ast.LtE: np.less_equal,
+        ast.Gt: np.greater, ast.GtE: np.greater_equal}
+
+
+class Requirement:
+    """A parsed ``--require`` expression: column names, numbers, comparisons, ``and``/``or``/``not``."""
+
+    def __init__(self, text: str, names: Iterable[str] = REQUIRE_NAMES):
+        self.text = text
+        self.allowed = tuple(names)
+        try:
+            tree = ast.parse(text.strip(), mode="eval")
+        except SyntaxError as e:
+            raise _err(f"--require {text!r}: syntax error at column {e.offset}", None) from None
+        self._check(tree.body)
+        self.tree = tree.body
+
+    def _bad(self, node, what):
+        raise _err(f"--require {self.text!r}: {what} is not allowed (only column names, numbers, comparisons "
+                   f"==, !=, <, <=, >, >=, and, or, not, parentheses)", None)
+
+    def _check(self, node):
+        if isinstance(node, ast.BoolOp):
+            for v in node.values:
+                self._check(v)
+        elif isinstance(node, ast.UnaryOp):
+            if not isinstance(node.op, (ast.Not, ast.USub, ast.UAdd)):
+                self._bad(node, type(node.op).__name__)
+            self._check(node.operand)
+        elif isinstance(node, ast.Compare):
+            for op in node.ops:
+                if type(op) not in _CMP:
+                    self._bad(node, f"operator {type(op).__name__}")
+            self._check(node.left)
+            for c in node.comparators:
+                self._check(c)
+        elif isinstance(node, ast.Name):
+            if node.id not in self.allowed:
+                import difflib
+                close = difflib.get_close_matches(node.id, self.allowed, n=1)
+                hint = f"; did you mean {close[0]!r}?" if close else ""
+                raise _err(f"--require {self.text!r}: unknown column {node.id!r}{hint} "
+                           f"(columns: {', '.join(self.allowed)})", None)
+        elif isinstance(node, ast.Constant):
+            if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
+                self._bad(node, f"constant {node.value!r}")
+        else:
+            self._bad(node, type(node).__name__)
+
+    def __call__(self, cols: Mapping[str, np.ndarray]) -> np.ndarray:
+        n = len(next(iter(cols.values())))
+        out = self._eval(self.tree, cols)
+        return np.broadcast_to(np.asarray(out, dtype=bool), (n,)).copy()
+
+    def _eval(self, node, cols):
+        if isinstance(node, ast.BoolOp):
+            vals = [np.asarray(self._eval(v, cols), dtype=bool) for v in node.values]
+            f = np.logical_and if isinstance(node.op, ast.And) else np.logical_or
+            return f.reduce(vals)
+        if isinstance(node, ast.UnaryOp):
+            v = self._eval(node.operand, cols)
+            if isinstance(node.op, ast.Not):
+                return np.logical_not(np.asarray(v, dtype=bool))
+            return -np.asarray(v) if isinstance(node.op, ast.USub) else np.asarray(v)
+        if isinstance(node, ast.Compare):
+            left = self._eval(node.left, cols)
+            res = True
+            for op, c in zip(node.ops, node.comparators):
+                right = self._eval(c, cols)
+                res = np.logical_and(res, _CMP[type(op)](left, right))
+                left = right
+            return res
+        if isinstance(node, ast.Name):
+            return np.asarray(cols[node.id])
+        return node.value                                       # checked numeric constant
+
+
+def parse_require(text: str | None) -> Requirement | None:
+    """Parse (and check) a ``--require`` expression; ``None`` for no requirement."""
+    if text is None or not str(text).strip():
+        return None
+    return Requirement(str(text))
+
+
+# ================================================================================================
+# Engine: chunks of candidates, all grasps, written as they finish
+# ================================================================================================
+
+def _chunk_table(pres: Sequence[GraspPre], S_list: Sequence[np.ndarray], start: int,
+                 names: Sequence[str] | None, requirement: Requirement | None) -> dict:
+    """Rows for candidates ``start .. start + n`` and every grasp (candidate-major order)."""
+    n = S_list[0].shape[0]
+    per = [evaluate_fast(p, S) for p, S in zip(pres, S_list)]
+    G = len(pres)
+    cols: dict = {"candidate": np.repeat(np.arange(start, start + n), G)}
+    if names is not None:
+        cols["name"] = np.repeat(np.asarray(names, dtype=object), G)
+    cols["grasp"] = np.tile(np.array([p.name for p in pres], dtype=object), n)
+    for c in RESULT_COLUMNS:
+        cols[c] = np.stack([r[c] for r in per], axis=1).reshape(-1)
+    cols["pass"] = requirement(cols) if requirement is not None else np.ones(n * G, dtype=bool)
+    return cols
+
+
+def _fmt(v) -> str:
+    if isinstance(v, (bool, np.bool_)):
+        return "true" if v else "false"
+    if isinstance(v, (float, np.floating)):
+        return repr(float(v))
+    return str(v)
+
+
+class TableWriter:
+    """Writes result chunks to ``.csv`` (appended and flushed per chunk) or ``.parquet`` (pyarrow)."""
+
+    def __init__(self, path: str | os.PathLike | None):
+        self.path = None if path is None else Path(path)
+        self.rows = 0
+        self._pq = None
+        self._header = None
+        if self.path is None:
+            return
+        suf = self.path.suffix.lower()
+        if suf == ".parquet":
+            try:
+                import pyarrow  # noqa: F401
+                import pyarrow.parquet  # noqa: F401
+            except ImportError:
+                raise _err("parquet output needs pyarrow (pip install pyarrow), or write .csv", self.path,
+                           "--out") from None
+            self.kind = "parquet"
+        elif suf in (".csv", ".txt"):
+            self.kind = "csv"
+        else:
+            raise _err(f"unknown output type {suf!r}; use .csv or .parquet", self.path, "--out")
+        if self.path.parent and not self.path.parent.exists():
+            raise _err("output folder does not exist", self.path.parent, "--out")
+        if self.kind == "csv":
+            self.path.write_text("", encoding="utf-8")          # truncate: a new run, a new table
+
+    def write(self, cols: Mapping[str, np.ndarray]) -> None:
+        if self.path is None:
+            self.rows += len(cols["candidate"])
+            return
+        n = len(cols["candidate"])
+        if self.kind == "csv":
+            buf = io.StringIO()
+            w = csv.writer(buf, lineterminator="\n")
+            if self._header is None:
+                self._header = list(cols)
+                w.writerow(self._header)
+            arrays = [cols[c] for c in self._header]
+            for i in range(n):
+                w.writerow([_fmt(a[i]) for a in arrays])
+            with open(self.path, "a", encoding="utf-8") as fh:
+                fh.write(buf.getvalue())
+                fh.flush()
+                os.fsync(fh.fileno())
+        else:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+            table = pa.table({c: (v.astype(str) if v.dtype == object else v) for c, v in cols.items()})
+            if self._pq is None:
+                self._pq = pq.ParquetWriter(str(self.path), table.schema)
+            self._pq.write_table(table)
+        self.rows += n
+
+    def close(self) -> None:
+        if self._pq is not None:
+            self._pq.close()
+            self._pq = None
+
+
+@dataclass
+class BatchResult:
+    """The whole table (column arrays, candidate-major rows) and run statistics."""
+
+    columns: dict
+    grasps: tuple
+    n_candidates: int
+    elapsed: float
+    engine: str
+    out: str | None = None
+    requirement: str | None = None
+
+    @property
+    def n_rows(self) -> int:
+        return len(self.columns["candidate"]) if self.columns else 0
+
+    def rows(self) -> list[dict]:
+        keys = list(self.columns)
+        return [{k: self.columns[k][i] for k in keys} for i in range(self.n_rows)]
+
+    def grasp_rows(self, grasp: str) -> dict:
+        sel = self.columns["grasp"] == grasp
+        return {k: v[sel] for k, v in self.columns.items()}
+
+
+def _concat(chunks: list[dict]) -> dict:
+    if not chunks:
+        return {}
+    return {k: np.concatenate([c[k] for c in chunks]) for k in chunks[0]}
+
+
+def _progress(total: int, enabled: bool | None):
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    console = Console(stderr=True)
+    disable = (not console.is_terminal) if enabled is None else (not enabled)
+    return Progress(TextColumn("[bold]batch"), BarColumn(), MofNCompleteColumn(), TextColumn("candidates"),
+                    TimeRemainingColumn(), console=console, disable=disable, transient=False)
+
+
+def _prepare(grasps, cands: Candidates, rtol: float | None):
+    """Per grasp: precompute + the candidates in its joint order."""
+    if isinstance(grasps, Mapping):
+        grasps = list(grasps.items())
+    pres, S_list, seen = [], [], set()
+    for item in grasps:
+        name, lin, g_rtol = (item + (None,))[:3] if len(item) == 2 else item
+        if name in seen:
+            raise _err(f"two grasps are named {name!r}", None)
+        seen.add(name)
+        S = align_candidates(cands, lin.joint_names, name)
+        pres.append(precompute(lin, S.shape[2], Ks=cands.Ks, name=name,
+                               rtol=rtol if rtol is not None else (g_rtol or DEFAULT_RTOL)))
+        S_list.append(np.ascontiguousarray(S))
+    return pres, S_list
+
+
+def run_batch(grasps, cands: Candidates | np.ndarray, *, out=None, require: str | Requirement | None = None,
+              chunk: int = DEFAULT_CHUNK, rtol: float | None = None, progress: bool | None = None,
+              client=None, keep: bool = True) -> BatchResult:
+    """Evaluate every candidate on every grasp with the fast path; write chunks as they finish.
+
+    Args:
+        grasps: ``{name: Linearization}`` or a sequence of ``(name, Linearization[, rtol])``.
+        cands: :class:`Candidates` (or a stack N x nq x ns in every grasp's joint order).
+        out: ``.csv`` / ``.parquet`` path, or None (table kept in memory only).
+        require: ``--require`` expression (string or parsed); sets the ``pass`` column.
+        chunk: candidates per chunk (one task per chunk with Dask).
+        client: a ``dask.distributed.Client``: chunks run on its cluster (same table).
+        progress: show a rich progress bar (default: when stderr is a terminal).
+        keep: keep the whole table in memory (``BatchResult.columns``).
+    """
+    t0 = time.perf_counter()
+    if not isinstance(cands, Candidates):
+        cands = Candidates(_stack(cands, None))
+    req = parse_require(require) if isinstance(require, (str, type(None))) else require
+    writer = TableWriter(out)
+    pres, S_list = _prepare(grasps, cands, rtol)
+    N = cands.n
+    chunk = max(1, int(chunk))
+    starts = list(range(0, N, chunk))
+    names = cands.names
+    done: list[dict] = []
+
+    def emit(cols, bar, task):
+        writer.write(cols)
+        if keep:
+            done.append(cols)
+        bar.advance(task, len(cols["candidate"]) // max(1, len(pres)))
+
+    try:
+        with _progress(N, progress) as bar:
+            task = bar.add_task("batch", total=N)
+            if client is None:
+                for s in starts:
+                    e = min(N, s + chunk)
+                    emit(_chunk_table(pres, [S[s:e] for S in S_list], s, None if names is None else names[s:e],
+                                      req), bar, task)
+            else:
+                from distributed import as_completed
+                pres_f = client.scatter(pres, broadcast=True)
+                futs = {}
+                for i, s in enumerate(starts):
+                    e = min(N, s + chunk)
+                    f = client.submit(_chunk_table, pres_f, [S[s:e] for S in S_list], s,
+                                      None if names is None else names[s:e], req, pure=False)
+                    futs[f] = i
+                pending, nxt = {}, 0
+                for f in as_completed(list(futs)):
+                    pending[futs[f]] = f.result()
+                    f.release()
+                    while nxt in pending:                      # write in order, as soon as contiguous
+                        emit(pending.pop(nxt), bar, task)
+                        nxt += 1
+    finally:
+        writer.close()
+    engine = "local" if client is None else "dask"
+    return BatchResult(_concat(done), tuple(p.name for p in pres), N, time.perf_counter() - t0, engine,
+                       None if out is None else str(out), None if req is None else req.text)
+
+
+def dask_client(workers: int | None = None, scheduler: str | None = None):
+    """A ``dask.distributed.Client``: to ``scheduler`` if given, else a LocalCluster of ``workers``
+    threads in this process (``processes=False``; fits a small machine). Close it after use."""
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise _err("the Dask engine needs dask[distributed]: pip install graspkit[dask]", None) from None
+    if scheduler:
+        return Client(scheduler)
+    n = max(1, int(workers or 1))
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=False, dashboard_address=None)
+    return Client(cluster)
+
+
+def close_client(client) -> None:
+    """Close a client made by :func:`dask_client` (and its LocalCluster, if it made one)."""
+    cluster = getattr(client, "cluster", None)
+    client.close()
+    if cluster is not None:
+        cluster.close()
+
+
+def run_batch_dask(grasps, cands, *, workers: int | None = None, scheduler: str | None = None, **kw) -> BatchResult:
+    """:func:`run_batch` on a Dask cluster (``scheduler`` address, or a LocalCluster of ``workers``)."""
+    client = dask_client(workers, scheduler)
+    try:
+        return run_batch(grasps, cands, client=client, **kw)
+    finally:
+        close_client(client)
+
+
+# ================================================================================================
+# Summary and CLI entry point
+# ================================================================================================
+
+def _range(v: np.ndarray) -> str:
+    if v.size == 0:
+        return "-"
+    lo, hi = int(v.min()), int(v.max())
+    return str(lo) if lo == hi else f"{lo}–{hi}"
+
+
+def summary_table(res: BatchResult):
+    """A rich Table: one line per grasp (candidates, pass, near decisions, smallest margin, dim ranges)."""
+    from rich.table import Table
+
+    t = Table(title=f"graspkit batch: {res.n_candidates} candidates x {len(res.grasps)} grasp(s)"
+                    + (f", require: {res.requirement}" if res.requirement else ""))
+    short = {"internal_forces": "int.f", "pure_squeeze": "pure", "kinematic": "kin", "spurious_squeeze": "spur",
+             "redundant": "red", "internal_other": "int.o", "external": "ext", "external_structural": "ext.str",
+             "rank_S": "rank S"}
+    for h in ("grasp", "candidates", "pass", "near", "min margin", *short.values()):
+        t.add_column(h, justify="left" if h == "grasp" else "right")
+    for g in res.grasps:
+        r = res.grasp_rows(g)
+        n = len(r["candidate"])
+        mm = float(np.min(r["margin"])) if n else float("inf")
+        t.add_row(g, str(n), str(int(r["pass"].sum())), str(int(r["near"].sum())),
+                  "inf" if not np.isfinite(mm) else f"{mm:.3g}", *(_range(r[c]) for c in short))
+    return t
+
+
+def _load_problem(path):
+    try:
+        from .api import load
+    except ImportError:                      # pragma: no cover - api.py is part of the package
+        raise _err("graspkit.api is not available", path) from None
+    g = load(path)
+    name = getattr(g.config, "name", None) or Path(path).stem
+    return name, g.linearization, getattr(g.config, "rtol", None)
+
+
+def cli_batch(configs: Sequence[str], synergies: str, out: str | None = None, require: str | None = None,
+              workers: int | None = None, scheduler: str | None = None, *, chunk: int = DEFAULT_CHUNK,
+              console=None, progress: bool | None = None) -> int:
+    """``graspkit batch CONFIG [CONFIG ...] --synergies FILE [--out F] [--require EXPR] [--workers N]
+    [--scheduler ADDRESS]``: evaluate all candidates on all grasps, write the table, print a summary.
+
+    Uses the Dask engine when ``workers`` or ``scheduler`` is given. Returns the exit status (0);
+    user errors raise :class:`~graspkit.exceptions.GraspkitError` (the CLI prints them, status 2).
+    """
+    from rich.console import Console
+
+    console = console or Console()
+    if not configs:
+        raise _err("give at least one grasp configuration", None)
+    req = parse_require(require)                     # fail fast on a bad expression
+    writer_check = TableWriter(None)                 # noqa: F841  (validated below, before the work)
+    if out is not None:
+        suf = Path(out).suffix.lower()
+        if suf == ".parquet":
+            TableWriter(out)                         # raises the pyarrow error before any work
+        elif suf not in (".csv", ".txt"):
+            raise _err(f"unknown output type {suf!r}; use .csv or .parquet", out, "--out")
+    cands = load_candidates(synergies)
+    grasps, names = [], set()
+    for p in configs:
+        name, lin, rtol = _load_problem(p)
+        base, k = name, 2
+        while name in names:
+            name, k = f"{base}#{k}", k + 1
+        names.add(name)
+        grasps.append((name, lin, rtol))
+    if workers is not None or scheduler is not None:
+        res = run_batch_dask(grasps, cands, workers=workers, scheduler=scheduler, out=out, require=req,
+                             chunk=chunk, progress=progress)
+    else:
+        res = run_batch(grasps, cands, out=out, require=req, chunk=chunk, progress=progress)
+    if res.n_rows <= 40:
+        from rich.table import Table
+        t = Table(title="rows")
+        cols = [c for c in res.columns]
+        for c in cols:
+            t.add_column(c)
+        for r in res.rows():
+            t.add_row(*(f"{v:.4g}" if isinstance(v, (float, np.floating)) else _fmt(v) for v in r.values()))
+        console.print(t)
+    console.print(summary_table(res))
+    rate = res.n_rows / res.elapsed if res.elapsed > 0 else float("inf")
+    console.print(f"{res.n_rows} rows in {res.elapsed:.2f} s ({rate:,.0f} rows/s, engine {res.engine})"
+                  + (f"; written to {res.out}" if res.out else ""))
+    return 0

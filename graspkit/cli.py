@@ -1,0 +1,360 @@
+"""The ``graspkit`` command (typer). Thin: every command calls one function of the library.
+
+Errors a user can cause (:class:`graspkit.exceptions.GraspkitError`) are printed as one line on
+stderr, ``<file>: <field path>: <problem>``, with exit status 2 and no traceback.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import os
+import sys
+from enum import Enum
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from .exceptions import ConfigError, GraspkitError
+
+app = typer.Typer(
+    name="graspkit",
+    help="Quasi-static grasp analysis for synergistic underactuated hands (Fundamental Grasp Matrix, "
+         "GEROME-B, task subspaces).",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+
+class Fmt(str, Enum):
+    text = "text"
+    json = "json"
+    markdown = "markdown"
+
+
+class TextJson(str, Enum):
+    text = "text"
+    json = "json"
+
+
+class SymFmt(str, Enum):
+    text = "text"
+    latex = "latex"
+    json = "json"
+
+
+class Model(str, Enum):
+    rigid = "rigid"
+    elastic = "elastic"
+    soft_synergy = "soft_synergy"
+    eigengrasp = "eigengrasp"
+
+
+EXIT_USER_ERROR = 2
+
+
+def _fail(msg: str) -> None:
+    typer.echo(" ".join(str(msg).split()), err=True)     # always one line
+    raise typer.Exit(EXIT_USER_ERROR)
+
+
+def _errors_as_one_line(fn):
+    """Turn GraspkitError into one stderr line + exit 2 (file/field named by ConfigError)."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        config = kwargs.get("config")
+        try:
+            return fn(*args, **kwargs)
+        except ConfigError as err:
+            msg = str(err)
+            if err.file is None and config is not None:
+                msg = f"{config}: {msg}"
+            _fail(msg)
+        except GraspkitError as err:
+            _fail(f"{config}: {err}" if config is not None else str(err))
+        except FileNotFoundError as err:
+            _fail(f"{err.filename or config}: file not found")
+
+    return wrapper
+
+
+def _write(text: str, out: Optional[Path], inputs: list[Path | None] = ()) -> None:
+    """Print ``text`` or write it to ``out`` (never onto one of the input files)."""
+    if out is None:
+        sys.stdout.write(text)
+        return
+    target = Path(out).expanduser().resolve()
+    for p in inputs:
+        if p is not None and Path(p).expanduser().resolve() == target:
+            raise ConfigError("refusing to overwrite the input config; choose another --out", file=str(out),
+                              field="--out")
+    if target.is_dir():
+        raise ConfigError("is a directory", file=str(out), field="--out")
+    if not target.parent.is_dir():
+        raise ConfigError(f"folder {target.parent} does not exist", file=str(out), field="--out")
+    tmp = target.with_name(f".{target.name}.tmp{os.getpid()}")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, target)
+    typer.echo(f"wrote {out}", err=True)
+
+
+def _split_names(s: Optional[str]) -> Optional[list[str]]:
+    if s is None:
+        return None
+    names = [x.strip() for x in s.split(",") if x.strip()]
+    return names or None
+
+
+# ----------------------------------------------------------------------------------------------
+@app.command()
+@_errors_as_one_line
+def analyze(
+    config: Path = typer.Argument(..., help="Grasp configuration (YAML)."),
+    format: Fmt = typer.Option(Fmt.text, "--format", "-f", help="Report format."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the report to FILE (not the config)."),
+    model: Optional[Model] = typer.Option(None, "--model", help="Actuation model (default: the config's)."),
+    inputs: Optional[str] = typer.Option(None, "--inputs", help="Comma-separated FGM inputs, e.g. u,sigma_r."),
+):
+    """Analyse a grasp: model summary, ranks, internal forces, compliance/stiffness, subspaces."""
+    from .api import load
+    from .report import render
+
+    if out is not None:
+        _write_guard(out, config)
+    g = load(config)
+    res = g.analyze(model=model.value if model else None, inputs=_split_names(inputs))
+    _write(render(res.to_dict(), format.value), out, [config])
+
+
+def _write_guard(out: Path, config: Path) -> None:
+    if Path(out).expanduser().resolve() == Path(config).expanduser().resolve():
+        raise ConfigError("refusing to overwrite the input config; choose another --out", file=str(out), field="--out")
+
+
+def _parse_set(items: list[str]) -> dict[str, list[float]]:
+    values: dict[str, list[float]] = {}
+    for item in items:
+        if "=" not in item:
+            raise ConfigError(f"expected NAME=V1,V2,..., got {item!r}", field="--set")
+        name, _, rhs = item.partition("=")
+        name = name.strip()
+        if not name:
+            raise ConfigError(f"missing variable name in {item!r}", field="--set")
+        if name in values:
+            raise ConfigError(f"{name} is set twice", field=f"--set {name}")
+        try:
+            vals = [float(x) for x in rhs.replace(" ", "").strip("[]").split(",") if x != ""]
+        except ValueError:
+            raise ConfigError(f"values of {name} must be numbers, got {rhs!r}", field=f"--set {name}") from None
+        if not vals:
+            raise ConfigError(f"no values for {name}", field=f"--set {name}")
+        if not all(v == v and abs(v) != float("inf") for v in vals):
+            raise ConfigError(f"values of {name} must be finite, got {rhs!r}", field=f"--set {name}")
+        values[name] = vals
+    return values
+
+
+@app.command()
+@_errors_as_one_line
+def respond(
+    config: Path = typer.Argument(..., help="Grasp configuration (YAML)."),
+    set_: List[str] = typer.Option([], "--set", "-s", help="Input value NAME=V1,V2,... (repeatable; unset inputs are 0)."),
+    inputs: Optional[str] = typer.Option(None, "--inputs", help="Comma-separated FGM inputs (default: the config's), "
+                                                                "e.g. w,sigma_r or u,sigma_r."),
+    model: Optional[Model] = typer.Option(None, "--model", help="Actuation model (default: the config's)."),
+    format: Fmt = typer.Option(Fmt.text, "--format", "-f", help="Output format (json: variable -> vector)."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write to FILE."),
+):
+    """Find-X: the response of every FGM variable to the given inputs."""
+    from .api import load
+    from .report import response_json, response_markdown, response_text
+
+    values = _parse_set(set_)
+    if out is not None:
+        _write_guard(out, config)
+    g = load(config)
+    r = g.respond(inputs=_split_names(inputs), model=model.value if model else None, **values)
+    text = {"json": response_json, "markdown": response_markdown, "text": response_text}[format.value](r)
+    _write(text, out, [config])
+
+
+@app.command()
+@_errors_as_one_line
+def validate(config: Path = typer.Argument(..., help="Grasp configuration (YAML).")):
+    """Check a configuration without analysing it: schema, hand/links/joints, preload balance."""
+    from .api import load
+
+    g = load(config)
+    b = g.built
+    system = g.system()                   # checks the actuation model and the inputs
+    c = sum(ct.size for ct in b.contacts)
+    typer.echo(f"ok: {config}: hand {g.hand.name} ({len(g.hand.joint_names)} joints), {len(b.contacts)} contacts "
+               f"(c = {c}), actuation {g.config.actuation}"
+               + (f" with {b.S.shape[1]} synergies" if b.S is not None and g.config.actuation in ("soft_synergy", "eigengrasp") else "")
+               + f", FGM {system.shape[0]}x{system.shape[1]} (inputs {', '.join(system.inputs)})"
+               + f", preload balance |G f + w| = {b.balance_error:.2g}")
+    for n in b.notes:
+        typer.echo(f"  note: {n}")
+
+
+@app.command()
+@_errors_as_one_line
+def schema(out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the JSON Schema to FILE.")):
+    """Print the JSON Schema of the configuration files (for editor completion)."""
+    from .config import json_schema
+
+    _write(json.dumps(json_schema(), indent=2) + "\n", out)
+
+
+@app.command()
+@_errors_as_one_line
+def symbolic(
+    model: Model = typer.Option(Model.soft_synergy, "--model", help="Actuation model."),
+    format: SymFmt = typer.Option(SymFmt.text, "--format", "-f", help="Output format."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write to FILE."),
+):
+    """Symbolic GEROME-B: the canonical form of the FGM of MODEL in block symbols."""
+    from .symbolic import symbolic_report
+
+    text = symbolic_report(model.value, format.value)
+    _write(text if text.endswith("\n") else text + "\n", out)
+
+
+@app.command()
+@_errors_as_one_line
+def modes(
+    config: Path = typer.Argument(..., help="Grasp configuration (YAML)."),
+    subspace: Optional[str] = typer.Option(None, "--subspace", help="Only this subspace (e.g. pure_squeeze)."),
+    format: TextJson = typer.Option(TextJson.text, "--format", "-f", help="Output format."),
+    method: str = typer.Option("svd", "--method", help="svd or rref."),
+):
+    """The task-subspace modes (bases and the inputs that produce them)."""
+    from .api import load
+    from .fgm import MODELS
+    from .subspaces import SUBSPACE_NAMES, modes_dict, modes_text
+
+    if subspace is not None and subspace not in SUBSPACE_NAMES:
+        import difflib
+
+        close = difflib.get_close_matches(subspace, SUBSPACE_NAMES, n=1)
+        raise ConfigError(f"unknown subspace {subspace!r}" + (f"; did you mean {close[0]!r}?" if close else "")
+                          + f" (choose one of {', '.join(SUBSPACE_NAMES)})", field="--subspace")
+    if method not in ("svd", "rref"):
+        raise ConfigError(f"method must be svd or rref, got {method!r}", field="--method")
+    g = load(config)
+    system = g.system()
+    if system.inputs != MODELS.get(system.model):
+        system = system.with_inputs(MODELS[system.model])
+    if format.value == "json":
+        from .api import _clean
+
+        _write(json.dumps(_clean(modes_dict(system, subspace, g.rtol, method)), indent=2, allow_nan=False) + "\n", None)
+    else:
+        _write(modes_text(system, subspace, g.rtol, method) + "\n", None)
+
+
+@app.command()
+@_errors_as_one_line
+def taxonomy(
+    config: Optional[Path] = typer.Argument(None, help="Grasp configuration (YAML); adds the census of that grasp."),
+    format: TextJson = typer.Option(TextJson.text, "--format", "-f", help="Output format."),
+    model: Model = typer.Option(Model.soft_synergy, "--model", help="Model of the generic sieve (without CONFIG)."),
+):
+    """Section 7: the generic sieve of nullity patterns, and the census of one grasp (with CONFIG)."""
+    from .taxonomy import taxonomy_report, taxonomy_text
+
+    system, rtol = None, None
+    if config is not None:
+        from .api import load
+
+        g = load(config)
+        system, rtol = g.system(), g.rtol
+    kw = {} if rtol is None else {"rtol": rtol}
+    if format.value == "json":
+        from .api import _clean
+
+        text = json.dumps(_clean(taxonomy_report(system, model=model.value, **kw)), indent=2, allow_nan=False)
+    else:
+        text = taxonomy_text(system, model=model.value, **kw)
+    _write(text if text.endswith("\n") else text + "\n", None)
+
+
+# hooks for the viewer and the batch engine (implemented in graspkit.viz / graspkit.batch) --------
+def _hook(module: str, name: str):
+    import importlib
+
+    try:
+        mod = importlib.import_module(module)
+    except ImportError as err:
+        if getattr(err, "name", None) in (module, module.rsplit(".", 1)[0]) or module in str(err):
+            raise ConfigError(f"{module} is not available in this installation ({err})", field=name) from None
+        raise
+    fn = getattr(mod, name, None)
+    if fn is None:
+        raise ConfigError(f"{module}.{name} is not available in this installation", field=name)
+    return fn
+
+
+@app.command()
+@_errors_as_one_line
+def view(
+    config: Path = typer.Argument(..., help="Grasp configuration (YAML)."),
+    mode: Optional[str] = typer.Option(None, "--mode", help="Animate this mode (e.g. pure_squeeze, kinematic:1)."),
+    scale: float = typer.Option(1.0, "--scale", help="Scale of the animated displacement."),
+    port: Optional[int] = typer.Option(None, "--port", help="MeshCat web server port (bound to 127.0.0.1)."),
+    html: Optional[Path] = typer.Option(None, "--html", help="Write a static HTML scene to FILE instead of serving."),
+):
+    """Show the grasp in the browser (MeshCat): hand, contacts, forces, modes."""
+    if html is not None:
+        _write_guard(html, config)
+    _hook("graspkit.viz", "cli_view")(config=config, mode=mode, scale=scale, port=port, html=html)
+
+
+@app.command()
+@_errors_as_one_line
+def plot(
+    config: Path = typer.Argument(..., help="Grasp configuration (YAML)."),
+    out: Path = typer.Option(..., "--out", "-o", help="Figure file (PNG)."),
+):
+    """Draw a planar grasp (matplotlib) to FILE.png."""
+    _write_guard(out, config)
+    _hook("graspkit.viz", "cli_plot")(config=config, out=out)
+
+
+@app.command()
+@_errors_as_one_line
+def batch(
+    configs: List[Path] = typer.Argument(..., help="One or more grasp configurations (YAML)."),
+    synergies: Path = typer.Option(..., "--synergies", help="Candidate synergy matrices (.npy stack or .csv)."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="results.csv or results.parquet."),
+    require: Optional[str] = typer.Option(None, "--require", help="Keep candidates satisfying EXPR "
+                                                                  "(e.g. 'pure_squeeze >= 1 and spurious_squeeze == 0')."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Number of local workers."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler ADDRESS."),
+):
+    """Evaluate many candidate synergy matrices on one or more grasps (vectorised; Dask)."""
+    if out is not None:
+        for c in configs:
+            _write_guard(out, c)
+    _hook("graspkit.batch", "cli_batch")(configs=configs, synergies=synergies, out=out, require=require,
+                                         workers=workers, scheduler=scheduler)
+
+
+@app.command()
+def version():
+    """Print the graspkit version."""
+    from . import __version__
+
+    typer.echo(__version__)
+
+
+def main() -> None:  # pragma: no cover
+    app()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,1169 @@
+"""Symbolic GEROME-B: the canonical form of the FGM with matrix-valued blocks (§3.2-3.3, App. D).
+
+The numeric canonical form (eq. 46) is ``A_d^{-1} A_i``; this module derives the same blocks as
+*formulas* in the named matrices of the grasp (``G``, ``Gt``, ``J``, ``Kc``, ``Kq``, ``Ks``, ``Q``,
+``U``, ``S``, ``Sigma``), by the paper's block Gauss-Jordan elimination:
+
+* the three block operations of eqs. (40)-(42) (exchange, pre-multiply a row by a full rank
+  ``Delta``, add ``Lambda`` times a row to another one) acting on rows whose blocks are
+  non-commutative polynomials in those matrices (:class:`Block`);
+* pivots chosen by Definition 1 (square, full rank by assumption, the only pivot in its row and
+  column, not multiplying an input) - :func:`select_pivots`;
+* the null-pivot fix of eq. (43) for a dependent variable that has no admissible pivot (``u`` in
+  the FGM: the row of (8) has a zero there) - :func:`null_pivot_fix`;
+* Algorithm 1 - :func:`eliminate`.
+
+Readability: the blocks of the fully actuated canonical form (122)-(124) are named ``Wf_nu`` /
+``Rf_nu`` when an elastic or synergistic model is reduced (the paper's route through (129)); the
+inverse of every pivot that is a sum (a Schur complement, invertible by the rank assumption of §3)
+gets a name (``H``, ``L``: eq. 130), and so does a compound coefficient of such a pivot row
+(``T``: eq. 130). With these names the results print as (127), (128), (131), (132).
+
+Sign convention (eq. 44): ``d nu + W_nu d w + R_nu d input = 0``; ``W`` is the coefficient of the
+first input, ``R`` of the second.
+
+Blocks are kept as dictionaries ``word -> rational coefficient`` (a word is a tuple of atomic
+matrices), so sums cancel exactly and nothing calls ``sympy.simplify``; sympy expressions are
+built only for printing, and every model reduces in milliseconds.
+
+Full-rank assumption (Definition 1): an atom is invertible when it is an identity, a stiffness
+(``Kc``, ``Kq``, ``Ks``), a name introduced for an inverse, or the inverse of anything; a product
+is invertible when it splits into invertible atoms and "assumed invertible" products (default
+``G Kc Gt^T``, the object-level stiffness of (121)); a zero or non-square block never is.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Iterable, Mapping, Sequence
+
+import numpy as np
+import sympy as sp
+from sympy import Identity, Inverse, MatAdd, MatMul, MatrixSymbol, Transpose, ZeroMatrix
+from sympy.matrices.expressions.matexpr import MatrixExpr
+from sympy.printing.latex import LatexPrinter
+from sympy.printing.str import StrPrinter
+
+from .exceptions import BlockShapeError, RankError, SingularPivotError
+
+__all__ = [
+    "SIZE_SYMBOLS", "block_symbols", "symbol_table", "Block", "SymbolicSystem", "symbolic_fgm",
+    "select_pivots", "null_pivot_fix", "eliminate", "gerome_b_symbolic", "SymbolicCanonicalForm",
+    "canonical_formulas", "evaluate", "compare_numeric", "numeric_coefficients", "symbolic_report",
+    "to_str", "to_latex", "parse_formula",
+]
+
+# ------------------------------------------------------------------------------------------------
+# symbols
+# ------------------------------------------------------------------------------------------------
+c, nq, nw, ns = sp.symbols("c nq nw ns", integer=True, positive=True)
+#: The size symbols: #f = c, #q = #tau = nq, #w = #u = nw, #sigma = ns.
+SIZE_SYMBOLS: dict[str, sp.Symbol] = {"c": c, "nq": nq, "nw": nw, "ns": ns}
+
+_SHAPES = {"G": (nw, c), "Gt": (nw, c), "J": (c, nq), "Kc": (c, c), "Kq": (nq, nq), "Ks": (ns, ns),
+           "Q": (nq, nq), "U": (nq, nw), "S": (nq, ns), "Sigma": (ns, ns)}
+#: Symmetric (stiffness) matrices: ``K^T = K``; they are also invertible (SPD).
+STIFFNESS = ("Kc", "Kq", "Ks")
+#: Variable sizes of the FGM (eq. 33, Table 1).
+VARIABLE_SIZES = {"f": c, "tau": nq, "eta": ns, "u": nw, "C_h": c, "C_o": c, "q": nq, "q_r": nq,
+                  "sigma": ns, "w": nw, "sigma_r": ns}
+
+
+def block_symbols() -> dict[str, MatrixSymbol]:
+    """The grasp matrices as sympy ``MatrixSymbol`` s with symbolic sizes (Linearization names)."""
+    return {name: MatrixSymbol(name, *shape) for name, shape in _SHAPES.items()}
+
+
+def symbol_table(extra: Mapping[str, tuple] | None = None) -> dict[str, object]:
+    """``local_dict`` for :func:`sympy.parse_expr`: block symbols, size symbols, and ``extra``
+    names (``name -> shape``), e.g. the definitions ``H``, ``L``, ``T`` of a report."""
+    table: dict[str, object] = dict(SIZE_SYMBOLS)
+    table.update(block_symbols())
+    table.update({"Identity": Identity, "ZeroMatrix": ZeroMatrix})
+    for name, shape in (extra or {}).items():
+        table[name] = MatrixSymbol(name, *shape)
+    return table
+
+
+def parse_formula(text: str, extra: Mapping[str, tuple] | None = None) -> MatrixExpr:
+    """Read back a formula string of :func:`to_str` / the JSON report."""
+    return sp.parse_expr(text, local_dict=symbol_table(extra))
+
+
+# ------------------------------------------------------------------------------------------------
+# blocks: non-commutative polynomials in atomic matrices
+# ------------------------------------------------------------------------------------------------
+def _eqdim(a, b) -> bool:
+    """Structural equality of two sizes (ints or symbols)."""
+    return sp.sympify(a) == sp.sympify(b)
+
+
+class Block:
+    """A matrix block ``sum_k coeff_k * (a_k1 a_k2 ...)``: a dict ``word -> Fraction``.
+
+    A word is a tuple of atoms (``MatrixSymbol``, its transpose, an ``Inverse``); the empty word is
+    the identity (square blocks only). The zero block has no terms. Operations check shapes.
+    """
+
+    __slots__ = ("rows", "cols", "terms")
+
+    def __init__(self, rows, cols, terms: Mapping[tuple, Fraction] | None = None):
+        self.rows, self.cols = sp.sympify(rows), sp.sympify(cols)
+        self.terms: dict[tuple, Fraction] = {w: Fraction(k) for w, k in (terms or {}).items() if k != 0}
+
+    # constructors -------------------------------------------------------------------------------
+    @classmethod
+    def identity(cls, n) -> "Block":
+        return cls(n, n, {(): Fraction(1)})
+
+    @classmethod
+    def zero(cls, rows, cols) -> "Block":
+        return cls(rows, cols)
+
+    @classmethod
+    def atom(cls, a: MatrixExpr, coeff=1) -> "Block":
+        return cls(a.shape[0], a.shape[1], {(a,): Fraction(coeff)})
+
+    # algebra --------------------------------------------------------------------------------------
+    def _check_same_shape(self, other: "Block", op: str):
+        if not (_eqdim(self.rows, other.rows) and _eqdim(self.cols, other.cols)):
+            raise BlockShapeError(f"cannot {op} blocks of shapes {self.shape} and {other.shape}")
+
+    def __add__(self, other: "Block") -> "Block":
+        self._check_same_shape(other, "add")
+        terms = dict(self.terms)
+        for w, k in other.terms.items():
+            terms[w] = terms.get(w, Fraction(0)) + k
+        return Block(self.rows, self.cols, terms)
+
+    def __neg__(self) -> "Block":
+        return self.scale(-1)
+
+    def __sub__(self, other: "Block") -> "Block":
+        return self + (-other)
+
+    def scale(self, k) -> "Block":
+        return Block(self.rows, self.cols, {w: v * Fraction(k) for w, v in self.terms.items()})
+
+    def __matmul__(self, other: "Block") -> "Block":
+        if not _eqdim(self.cols, other.rows):
+            raise BlockShapeError(f"cannot multiply blocks of shapes {self.shape} and {other.shape}")
+        terms: dict[tuple, Fraction] = {}
+        for w1, k1 in self.terms.items():
+            for w2, k2 in other.terms.items():
+                w = w1 + w2
+                terms[w] = terms.get(w, Fraction(0)) + k1 * k2
+        return Block(self.rows, other.cols, terms)
+
+    def transpose(self) -> "Block":
+        return Block(self.cols, self.rows,
+                     {tuple(_atom_T(a) for a in reversed(w)): k for w, k in self.terms.items()})
+
+    # predicates -------------------------------------------------------------------------------------
+    @property
+    def shape(self):
+        return (self.rows, self.cols)
+
+    @property
+    def is_zero(self) -> bool:
+        return not self.terms
+
+    @property
+    def is_square(self) -> bool:
+        return _eqdim(self.rows, self.cols)
+
+    @property
+    def is_monomial(self) -> bool:
+        return len(self.terms) == 1
+
+    def monomial(self) -> tuple[tuple, Fraction]:
+        (w, k), = self.terms.items()
+        return w, k
+
+    def ratio_to(self, other: "Block") -> Fraction | None:
+        """``k`` with ``self == k * other`` (both non-zero), else None."""
+        if self.is_zero or other.is_zero or set(self.terms) != set(other.terms):
+            return None
+        w0 = next(iter(other.terms))
+        k = self.terms[w0] / other.terms[w0]
+        return k if all(self.terms[w] == k * other.terms[w] for w in other.terms) else None
+
+    def atoms(self) -> set:
+        return {a for w in self.terms for a in w}
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Block) and self.shape == other.shape and self.terms == other.terms
+
+    def __hash__(self):
+        return hash((self.shape, frozenset(self.terms.items())))
+
+    def __repr__(self) -> str:
+        return f"Block({to_str(self.expr())})"
+
+    def expr(self, factor: bool = True) -> MatrixExpr:
+        """This block as a sympy matrix expression (common left/right factors pulled out)."""
+        return block_to_expr(self, factor=factor)
+
+
+def _is_symmetric(a) -> bool:
+    return isinstance(a, MatrixSymbol) and a.name in STIFFNESS
+
+
+def _atom_T(a: MatrixExpr) -> MatrixExpr:
+    """Transpose of an atom (stiffnesses are symmetric)."""
+    if isinstance(a, Transpose):
+        return a.arg
+    if isinstance(a, Inverse):
+        inner = a.arg
+        if isinstance(inner, MatrixSymbol):
+            return Inverse(_atom_T(inner))
+        return Inverse(block_to_expr(expr_to_block(inner).transpose(), factor=False))
+    return a if _is_symmetric(a) else Transpose(a)
+
+
+def _atom_inv(a: MatrixExpr) -> MatrixExpr:
+    return a.arg if isinstance(a, Inverse) else Inverse(a)
+
+
+def expr_to_block(e) -> Block:
+    """Convert a sympy matrix expression (MatrixSymbol, Identity, ZeroMatrix, MatAdd, MatMul,
+    scalar multiples, Transpose, Inverse, MatPow) to a :class:`Block`."""
+    if isinstance(e, Block):
+        return e
+    if isinstance(e, ZeroMatrix):
+        return Block.zero(*e.shape)
+    if isinstance(e, Identity):
+        return Block.identity(e.shape[0])
+    if isinstance(e, MatrixSymbol):
+        return Block.atom(e)
+    if isinstance(e, MatAdd):
+        parts = [expr_to_block(a) for a in e.args]
+        out = parts[0]
+        for p in parts[1:]:
+            out = out + p
+        return out
+    if isinstance(e, MatMul):
+        scalar, mats = Fraction(1), []
+        for a in e.args:
+            if isinstance(a, MatrixExpr):
+                mats.append(expr_to_block(a))
+            else:
+                scalar *= Fraction(str(sp.Rational(a)))
+        out = mats[0]
+        for m in mats[1:]:
+            out = out @ m
+        return out.scale(scalar)
+    if isinstance(e, Transpose):
+        return expr_to_block(e.arg).transpose()
+    if isinstance(e, (Inverse, sp.MatPow)):
+        base, exp = (e.arg, -1) if isinstance(e, Inverse) else (e.base, e.exp)
+        b = expr_to_block(base)
+        if exp == -1:
+            if b.is_monomial:
+                w, k = b.monomial()
+                if len(w) == 1:
+                    return Block(b.cols, b.rows, {(_atom_inv(w[0]),): 1 / k})
+                return Block(b.cols, b.rows, {(Inverse(block_to_expr(Block(b.rows, b.cols, {w: 1}), False)),): 1 / k})
+            return Block.atom(Inverse(block_to_expr(b, factor=False)))
+        if exp.is_Integer and exp > 0:
+            out = b
+            for _ in range(int(exp) - 1):
+                out = out @ b
+            return out
+    raise BlockShapeError(f"unsupported matrix expression {e!r} ({type(e).__name__})")
+
+
+# ------------------------------------------------------------------------------------------------
+# from blocks to readable sympy expressions
+# ------------------------------------------------------------------------------------------------
+def _word_expr(word: tuple, coeff: Fraction, n) -> MatrixExpr:
+    factors = list(word) if word else [Identity(n)]
+    k = sp.Rational(coeff.numerator, coeff.denominator)
+    if k == 1:
+        return factors[0] if len(factors) == 1 else MatMul(*factors)
+    return MatMul(k, *factors)
+
+
+def _common_prefix(a: tuple, b: tuple) -> int:
+    n = 0
+    while n < min(len(a), len(b)) and a[n] == b[n]:
+        n += 1
+    return n
+
+
+def _common_suffix(a: tuple, b: tuple) -> int:
+    n = 0
+    while n < min(len(a), len(b)) and a[-1 - n] == b[-1 - n]:
+        n += 1
+    return n
+
+
+def _factor_terms(terms: list[tuple[tuple, Fraction]], rows, cols) -> MatrixExpr:
+    """Greedy factoring of a sum of words: find the pair of terms sharing the longest common
+    prefix + suffix, pull these out of every term that has them, recurse on the middle and on the
+    rest. ``Kc Gt^T N G Kc J - Kc J`` -> ``Kc (Gt^T N G Kc - I) J`` (eq. 124)."""
+    if len(terms) == 1:
+        w, k = terms[0]
+        return _word_expr(w, k, rows)
+    best = (0, 0, 0)  # score, prefix, suffix
+    for i in range(len(terms)):
+        for j in range(i + 1, len(terms)):
+            a, b = terms[i][0], terms[j][0]
+            p = _common_prefix(a, b)
+            s = _common_suffix(a[p:], b[p:])
+            if p + s > best[0]:
+                best = (p + s, p, s)
+    score, p, s = best
+    if score == 0:
+        return _sum_positive_first([_word_expr(w, k, rows) for w, k in terms])
+    first = next(t for t in terms
+                 if len(t[0]) >= p + s and any(_common_prefix(t[0], u[0]) >= p and u is not t
+                                               and _common_suffix(t[0][p:], u[0][p:]) >= s for u in terms))
+    pre, suf = first[0][:p], first[0][len(first[0]) - s:]
+    group, rest, at = [], [], None
+    for idx, (w, k) in enumerate(terms):
+        if len(w) >= p + s and w[:p] == pre and w[len(w) - s:] == suf:
+            group.append((w[p:len(w) - s], k))
+            at = idx if at is None else at
+        else:
+            rest.append((idx, w, k))
+    sign = Fraction(-1) if all(k < 0 for _, k in group) else Fraction(1)
+    group = [(w, k * sign) for w, k in group]
+    mid_rows = pre[-1].shape[1] if pre else rows
+    mid_cols = suf[0].shape[0] if suf else cols
+    middle = _factor_terms(group, mid_rows, mid_cols)
+    factors = [*pre, middle, *suf]
+    grouped = MatMul(*factors) if sign == 1 else MatMul(-1, *factors)
+    before = [(w, k) for idx, w, k in rest if idx < at]
+    after = [(w, k) for idx, w, k in rest if idx > at]
+    parts = ([_factor_terms(before, rows, cols)] if before else []) + [grouped] + \
+            ([_factor_terms(after, rows, cols)] if after else [])
+    return parts[0] if len(parts) == 1 else _sum_positive_first(parts)
+
+
+def _sum_positive_first(parts: list) -> MatrixExpr:
+    """A sum with its positive terms first (``J^T Kc Gt^T - U``, as the paper writes it)."""
+    flat = []
+    for p in parts:
+        flat.extend(p.args if isinstance(p, MatAdd) else [p])
+    flat.sort(key=lambda t: _split_sign(t)[0])
+    return MatAdd(*flat)
+
+
+def block_to_expr(b: Block, factor: bool = True) -> MatrixExpr:
+    """A :class:`Block` as a sympy expression (``factor``: pull out common left/right factors)."""
+    if b.is_zero:
+        return ZeroMatrix(b.rows, b.cols)
+    terms = list(b.terms.items())
+    if not factor or len(terms) == 1:
+        parts = [_word_expr(w, k, b.rows) for w, k in terms]
+        return parts[0] if len(parts) == 1 else _sum_positive_first(parts)
+    return _factor_terms(terms, b.rows, b.cols)
+
+
+# ------------------------------------------------------------------------------------------------
+# printing
+# ------------------------------------------------------------------------------------------------
+def _split_sign(e):
+    """(negative?, expression without the sign) for a printed term."""
+    if isinstance(e, MatMul) and e.args and not isinstance(e.args[0], MatrixExpr) and e.args[0].is_negative:
+        k = -e.args[0]
+        rest = e.args[1:]
+        return True, (MatMul(*rest) if k == 1 and len(rest) > 1 else rest[0] if k == 1 else MatMul(k, *rest))
+    return False, e
+
+
+class _Str(StrPrinter):
+    """Plain-text printer readable back by ``sympy.parse_expr``: keeps the order of sums,
+    identities as ``Identity(n)``, transposes as ``X.T``, inverses as ``(...)**(-1)``."""
+
+    def _print_MatAdd(self, expr):
+        out = []
+        for i, t in enumerate(expr.args):
+            neg, body = _split_sign(t)
+            s = self.parenthesize(body, sp.printing.precedence.PRECEDENCE["Add"]) if isinstance(body, MatAdd) else self._print(body)
+            out.append(("- " if neg else "+ ") + s if i else ("-" if neg else "") + s)
+        return " ".join(out)
+
+    def _print_Identity(self, expr):
+        return f"Identity({self._print(expr.shape[0])})"
+
+    def _print_ZeroMatrix(self, expr):
+        return f"ZeroMatrix({self._print(expr.shape[0])}, {self._print(expr.shape[1])})"
+
+
+#: LaTeX names of the block symbols (paper notation) and of the named sub-expressions.
+LATEX_NAMES = {"G": r"{}^{b}G", "Gt": r"{}^{b}\bar{G}_{t}", "J": r"\bar{J}", "Kc": r"K_{c}",
+               "Kq": r"K_{q}", "Ks": r"K_{\sigma}", "Q": r"\bar{Q}", "U": r"\bar{U}", "S": r"\bar{S}",
+               "Sigma": r"\bar{\Sigma}"}
+_LATEX_VAR = {"f": "f", "tau": r"\tau", "eta": r"\eta", "u": "u", "C_h": "C^{h}", "C_o": "C^{o}",
+              "q": "q", "q_r": "q_{r}", "sigma": r"\sigma", "w": "w", "sigma_r": r"\sigma_{r}"}
+
+
+def _latex_name(name: str) -> str:
+    if name in LATEX_NAMES:
+        return LATEX_NAMES[name]
+    for kind in ("W", "R"):  # Wf_tau -> W^{f}_{\tau}
+        if name.startswith(kind) and "_" in name:
+            tag, var = name[1:].split("_", 1)
+            if var in _LATEX_VAR:
+                return f"{kind}^{{{tag}}}_{{{_LATEX_VAR[var]}}}"
+    return name
+
+
+class _Latex(LatexPrinter):
+    """sympy's LaTeX printer with the paper's symbol names, ``I`` for identities, sums kept in
+    order and transposes of symbols written ``X^{T}`` without parentheses."""
+
+    def _print_MatrixSymbol(self, expr):
+        return _latex_name(expr.name)
+
+    def _print_Identity(self, expr):
+        return "I"
+
+    def _print_ZeroMatrix(self, expr):
+        return "0"
+
+    def _print_Transpose(self, expr):
+        if isinstance(expr.arg, MatrixSymbol):
+            return f"{self._print(expr.arg)}^{{T}}"
+        return rf"\left({self._print(expr.arg)}\right)^{{T}}"
+
+    def _print_Inverse(self, expr):
+        if isinstance(expr.arg, MatrixSymbol) and "^" not in self._print(expr.arg):
+            return f"{self._print(expr.arg)}^{{-1}}"
+        return rf"\left({self._print(expr.arg)}\right)^{{-1}}"
+
+    def _print_MatAdd(self, expr):
+        out = []
+        for i, t in enumerate(expr.args):
+            neg, body = _split_sign(t)
+            s = self._print(body)
+            out.append(("- " if neg else "+ ") + s if i else ("-" if neg else "") + s)
+        return " ".join(out)
+
+    def _print_MatMul(self, expr):
+        neg, body = _split_sign(expr)
+        if neg:
+            return "-" + self._print(body)
+        parts = []
+        for a in body.args if isinstance(body, MatMul) else [body]:
+            s = self._print(a)
+            parts.append(rf"\left({s}\right)" if isinstance(a, MatAdd) else s)
+        return " ".join(parts)
+
+
+def to_str(e: MatrixExpr) -> str:
+    """Plain text of a formula (see :class:`_Str`)."""
+    return _Str().doprint(e)
+
+
+def to_latex(e: MatrixExpr) -> str:
+    """LaTeX of a formula with the paper's names (``{}^{b}G``, ``K_{c}``, ``\\bar{J}``, ...)."""
+    return _Latex().doprint(e)
+
+
+# ------------------------------------------------------------------------------------------------
+# the full-rank assumption (Definition 1)
+# ------------------------------------------------------------------------------------------------
+@dataclass
+class Assumptions:
+    """What GEROME-B may assume invertible (Definition 1's full-rank square blocks).
+
+    Attributes:
+        atoms: names of invertible square matrix symbols (stiffnesses, named inverses).
+        products: words assumed invertible (default ``G Kc Gt^T``).
+        blocks: other blocks (e.g. sums) declared invertible by the user.
+    """
+
+    atoms: set = field(default_factory=lambda: set(STIFFNESS))
+    products: set = field(default_factory=set)
+    blocks: list = field(default_factory=list)
+
+    @classmethod
+    def default(cls, extra: Iterable = ()) -> "Assumptions":
+        sym = block_symbols()
+        out = cls(products={(sym["G"], sym["Kc"], Transpose(sym["Gt"]))})
+        for e in extra:
+            out.declare(e)
+        return out
+
+    def declare(self, e) -> None:
+        """Declare a matrix symbol, product or sum invertible."""
+        if isinstance(e, str):
+            self.atoms.add(e)
+            return
+        if isinstance(e, MatrixSymbol):
+            self.atoms.add(e.name)
+            return
+        b = expr_to_block(e)
+        if b.is_monomial:
+            self.products.add(b.monomial()[0])
+        else:
+            self.blocks.append(b)
+
+    def atom_invertible(self, a) -> bool:
+        if not _eqdim(a.shape[0], a.shape[1]):
+            return False
+        if isinstance(a, Inverse):
+            return True
+        if isinstance(a, Transpose):
+            return self.atom_invertible(a.arg)
+        return isinstance(a, MatrixSymbol) and a.name in self.atoms
+
+    def segments(self, word: tuple) -> list[tuple] | None:
+        """Split ``word`` into invertible atoms and assumed-invertible products, or None."""
+        best: list = [None] * (len(word) + 1)
+        best[0] = []
+        for end in range(1, len(word) + 1):
+            for start in range(end):
+                if best[start] is None:
+                    continue
+                seg = word[start:end]
+                if (len(seg) == 1 and self.atom_invertible(seg[0])) or seg in self.products:
+                    best[end] = best[start] + [seg]
+                    break
+        return best[len(word)]
+
+    def admissible(self, b: Block) -> bool:
+        """Definition 1: a non-zero square block that is full rank by assumption."""
+        if b.is_zero or not b.is_square:
+            return False
+        if b.is_monomial:
+            return self.segments(b.monomial()[0]) is not None
+        return any(b.ratio_to(x) is not None for x in self.blocks)
+
+    def monomial_inverse(self, b: Block) -> Block | None:
+        """Inverse of an admissible monomial, factor by factor, or None."""
+        if not b.is_monomial:
+            return None
+        w, k = b.monomial()
+        segs = self.segments(w)
+        if segs is None:
+            return None
+        inv = []
+        for seg in reversed(segs):
+            inv.append(_atom_inv(seg[0]) if len(seg) == 1 else Inverse(MatMul(*seg)))
+        return Block(b.cols, b.rows, {tuple(inv): 1 / k})
+
+
+# ------------------------------------------------------------------------------------------------
+# symbolic block systems
+# ------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SymbolicEquation:
+    """A block row ``sum_v blocks[v] dv = 0`` (blocks are :class:`Block`)."""
+
+    name: str
+    blocks: Mapping[str, Block]
+    ref: str = ""
+
+
+@dataclass
+class SymbolicSystem:
+    """A block system with symbolic blocks: variables (name -> size), equations, inputs.
+
+    Build one for another actuation with :meth:`from_exprs`; the paper's models with
+    :func:`symbolic_fgm` (same equations, row order and names as :func:`graspkit.fgm.build_fgm`).
+    """
+
+    variables: dict
+    equations: list
+    inputs: tuple
+    model: str = "custom"
+    assumptions: Assumptions = field(default_factory=Assumptions.default)
+
+    @classmethod
+    def from_exprs(cls, variables: Mapping[str, object] | Sequence[tuple[str, object]],
+                   equations: Mapping[str, Mapping[str, object]] | Sequence[tuple[str, Mapping[str, object]]],
+                   inputs: Sequence[str], invertible: Iterable = (), refs: Mapping[str, str] | None = None,
+                   model: str = "custom") -> "SymbolicSystem":
+        """``variables``: name -> size (int or sympy symbol); ``equations``: name -> {variable:
+        sympy matrix expression}; ``inputs``: the independent variables; ``invertible``: extra
+        symbols / products / sums assumed full rank (stiffnesses Kc, Kq, Ks and ``G Kc Gt^T``
+        always are)."""
+        var = dict(variables.items() if isinstance(variables, Mapping) else variables)
+        eqs = equations.items() if isinstance(equations, Mapping) else equations
+        rows = [SymbolicEquation(n, {v: expr_to_block(e) for v, e in blocks.items()}, (refs or {}).get(n, ""))
+                for n, blocks in eqs]
+        return cls(var, rows, tuple(inputs), model, Assumptions.default(invertible))
+
+    def __post_init__(self):
+        for eq in self.equations:
+            if not eq.blocks:
+                raise BlockShapeError(f"equation {eq.name}: has no blocks")
+            r = next(iter(eq.blocks.values())).rows
+            for v, b in eq.blocks.items():
+                if v not in self.variables:
+                    raise BlockShapeError(f"equation {eq.name}: unknown variable {v!r}")
+                if not (_eqdim(b.rows, r) and _eqdim(b.cols, self.variables[v])):
+                    raise BlockShapeError(
+                        f"equation {eq.name}, block of {v}: shape {b.shape}, expected ({r}, {self.variables[v]})")
+        for n in self.inputs:
+            if n not in self.variables:
+                raise RankError(f"input {n!r} is not a variable (variables: {', '.join(self.variables)})")
+        n_rows = sp.Add(*[self.rows_of(eq) for eq in self.equations])
+        n_dep = sp.Add(*[self.variables[v] for v in self.dependent])
+        if sp.expand(n_rows - n_dep) != 0:
+            raise RankError(f"inputs {', '.join(self.inputs)} leave {n_dep} dependent unknowns for {n_rows} equations")
+
+    @staticmethod
+    def rows_of(eq: SymbolicEquation):
+        return next(iter(eq.blocks.values())).rows
+
+    @property
+    def dependent(self) -> tuple[str, ...]:
+        return tuple(v for v in self.variables if v not in self.inputs)
+
+    def block(self, eq: SymbolicEquation, v: str) -> Block:
+        return eq.blocks.get(v) or Block.zero(self.rows_of(eq), self.variables[v])
+
+
+def symbolic_fgm(model: str = "soft_synergy", inputs: Sequence[str] | None = None) -> SymbolicSystem:
+    """The FGM of a paper model with symbolic blocks - the rows, order and signs of
+    :func:`graspkit.fgm.build_fgm` (eqs. 33, 121, 125; eigengrasp 121 + 62)."""
+    from .fgm import MODELS, VARIABLE_ORDER
+
+    if model not in MODELS:
+        raise RankError(f"unknown actuation model {model!r}; choose one of {', '.join(MODELS)}")
+    m = block_symbols()
+    G, Gt, J, Q, U, Kc, Kq, Ks, S, Sg = (m[k] for k in ("G", "Gt", "J", "Q", "U", "Kc", "Kq", "Ks", "S", "Sigma"))
+    present = {"rigid": ("f", "tau", "u", "C_h", "C_o", "q", "w"),
+               "elastic": ("f", "tau", "u", "C_h", "C_o", "q", "q_r", "w"),
+               "soft_synergy": VARIABLE_ORDER,
+               "eigengrasp": ("f", "tau", "eta", "u", "C_h", "C_o", "q", "sigma", "w")}[model]
+    I = Identity  # noqa: E741
+    rows = [("f", {"f": I(c), "C_h": -Kc, "C_o": Kc}, "(25)"),
+            ("tau", {"f": -J.T, "tau": I(nq), "u": -U, "q": -Q}, "(23)")]
+    if model in ("soft_synergy", "eigengrasp"):
+        rows.append(("eta", {"tau": -S.T, "eta": I(ns), "sigma": -Sg}, "(31)"))
+    rows += [("w", {"f": G, "w": I(nw)}, "(8)"),
+             ("C_h", {"C_h": I(c), "q": -J}, "(19)"),
+             ("C_o", {"u": -Gt.T, "C_o": I(c)}, "(14)")]
+    if model in ("elastic", "soft_synergy"):
+        rows.append(("q", {"tau": I(nq), "q": Kq, "q_r": -Kq}, "(27)"))
+    if model == "soft_synergy":
+        rows.append(("q_r", {"q_r": I(nq), "sigma": -S}, "(29)"))
+        rows.append(("sigma", {"eta": I(ns), "sigma": Ks, "sigma_r": -Ks}, "(32)"))
+    if model == "eigengrasp":
+        rows.append(("q", {"q": I(nq), "sigma": -S}, "(62)"))
+    return SymbolicSystem.from_exprs([(v, VARIABLE_SIZES[v]) for v in present],
+                                     [(n, b) for n, b, _ in rows], MODELS[model] if inputs is None else inputs,
+                                     refs={n: r for n, _, r in rows}, model=model)
+
+
+# ------------------------------------------------------------------------------------------------
+# GEROME-B
+# ------------------------------------------------------------------------------------------------
+_INVERSE_NAMES = ("H", "L", "M", "N", "P", "V", "X", "Y", "Z")
+_ALIAS_NAMES = ("T", "E", "F", "K", "D")
+
+
+@dataclass
+class Definition:
+    """A named sub-expression: ``symbol = block`` (kind "alias") or ``symbol = block^{-1}``
+    (kind "inverse")."""
+
+    name: str
+    symbol: MatrixSymbol
+    kind: str
+    block: Block
+    ref: str = ""
+
+    def value(self) -> Block:
+        return self.block
+
+    def expr(self, factor=True) -> MatrixExpr:
+        e = block_to_expr(self.block, factor)
+        return Inverse(e) if self.kind == "inverse" else e
+
+
+class _Namer:
+    """Hands out the names of eq. (130) (``H``, ``L``; ``T``) and records the definitions."""
+
+    def __init__(self, taken: Iterable[str] = ()):
+        self.taken = set(taken) | set(_SHAPES) | set(SIZE_SYMBOLS)
+        self.definitions: list[Definition] = []
+
+    def _next(self, pool: Sequence[str]) -> str:
+        for n in pool:
+            if n not in self.taken:
+                self.taken.add(n)
+                return n
+        k = 1
+        while f"{pool[0]}{k}" in self.taken:
+            k += 1
+        self.taken.add(f"{pool[0]}{k}")
+        return f"{pool[0]}{k}"
+
+    def define(self, kind: str, block: Block, name: str | None = None, ref: str = "") -> MatrixSymbol:
+        name = name or self._next(_INVERSE_NAMES if kind == "inverse" else _ALIAS_NAMES)
+        self.taken.add(name)
+        shape = (block.cols, block.rows) if kind == "inverse" else block.shape
+        sym = MatrixSymbol(name, *shape)
+        self.definitions.append(Definition(name, sym, kind, block, ref))
+        return sym
+
+
+def select_pivots(system: SymbolicSystem) -> tuple[dict[str, str], list[str], list[str]]:
+    """Definition 1: a pivot for every dependent variable, at most one per row and column, on a
+    block that is square and full rank by assumption. Diagonal pivots (row named like the
+    variable, eq. 33) are preferred; the rest is a bipartite matching (augmenting paths).
+
+    Returns ``(pivot_row_of_variable, unmatched_variables, free_rows)``.
+    """
+    ok = {v: [eq.name for eq in system.equations
+              if system.assumptions.admissible(system.block(eq, v))] for v in system.dependent}
+    row_of: dict[str, str] = {}
+    var_of: dict[str, str] = {}
+    for v in system.dependent:  # diagonal first
+        if v in ok[v]:
+            row_of[v], var_of[v] = v, v
+
+    def augment(v, seen):
+        for r in ok[v]:
+            if r in seen:
+                continue
+            seen.add(r)
+            if r not in var_of or augment(var_of[r], seen):
+                row_of[v], var_of[r] = r, v
+                return True
+        return False
+
+    for v in system.dependent:
+        if v not in row_of:
+            augment(v, set())
+    unmatched = [v for v in system.dependent if v not in row_of]
+    free = [eq.name for eq in system.equations if eq.name not in var_of]
+    return row_of, unmatched, free
+
+
+def _row_add(target: dict, source: dict, left: Block) -> None:
+    """Third block operation (eq. 42): ``target += left @ source``."""
+    for v, b in source.items():
+        nb = (target[v] + left @ b) if v in target else left @ b
+        if nb.is_zero:
+            target.pop(v, None)
+        else:
+            target[v] = nb
+
+
+def _row_scale(row: dict, delta: Block) -> None:
+    """Second block operation (eq. 41): ``row := delta @ row``."""
+    for v in list(row):
+        row[v] = delta @ row[v]
+
+
+def null_pivot_fix(system: SymbolicSystem, rows: dict[str, dict], row_of: dict[str, str],
+                   variable: str, free_row: str, log: list[str]) -> bool:
+    """Eq. (43): fill ``free_row`` so that its block of ``variable`` becomes an admissible pivot,
+    by eliminating the blocks of the already pivoted variables with their pivot rows (in the FGM:
+    ``row w -= G row f``, ``-= G Kc row C_h``, ``+= G Kc row C_o``; the block of ``u`` becomes
+    ``-G Kc Gt^T``). Works on ``rows`` in place; returns False if it gets stuck."""
+    row = rows[free_row]
+    names = list(system.variables)
+    for _ in range(4 * len(names)):
+        if variable in row and system.assumptions.admissible(row[variable]):
+            log.append(f"null-pivot fix (43): row {free_row} now pivots {variable} on {to_str(row[variable].expr())}")
+            return True
+        candidates = [x for x in names if x in row and x != variable and x in row_of
+                      and x not in system.inputs]
+        if not candidates:
+            return False
+        x = candidates[0]
+        p = rows[row_of[x]]
+        inv = system.assumptions.monomial_inverse(p[x])
+        if inv is None:
+            return False
+        lam = -(row[x] @ inv)
+        _row_add(row, p, lam)
+        log.append(f"null-pivot fix (43): row {free_row} += ({to_str(lam.expr())}) * row {row_of[x]}  [removes {x}]")
+    return False
+
+
+def _substitute_alias(b: Block, d: Definition) -> Block:
+    """Replace ``k * d.block`` inside ``b`` by ``k * d.symbol`` (exact sub-sum match)."""
+    w0, k0 = next(iter(d.block.terms.items()))
+    if w0 not in b.terms:
+        return b
+    k = b.terms[w0] / k0
+    if not all(b.terms.get(w) == k * kw for w, kw in d.block.terms.items()):
+        return b
+    terms = {w: v for w, v in b.terms.items() if w not in d.block.terms}
+    terms[(d.symbol,)] = terms.get((d.symbol,), Fraction(0)) + k
+    return Block(b.rows, b.cols, terms)
+
+
+def eliminate(system: SymbolicSystem, rows: dict[str, dict], row_of: dict[str, str],
+              namer: _Namer, log: list[str]) -> None:
+    """Algorithm 1 on the pivot rows, in the order of the equations: scale the pivot row by
+    ``Delta = P_hh^{-1}`` (eq. 41), then clear the pivot column in every other row with
+    ``Lambda = -P_kh`` (eq. 42). A pivot that is a sum (Schur complement) is invertible by the rank
+    assumption of §3; its inverse is named (H, L, ...), and so is every compound block of its row
+    (T, ...), as in eq. (130)."""
+    var_of = {r: v for v, r in row_of.items()}
+    for eq in system.equations:
+        h = eq.name
+        v = var_of[h]
+        row = rows[h]
+        P = row.get(v)
+        if P is None or P.is_zero:
+            raise SingularPivotError(f"GEROME-B: the pivot of {v} in row {h} {eq.ref} became zero during elimination")
+        delta = system.assumptions.monomial_inverse(P)
+        if delta is None:
+            if P.is_monomial:
+                w, k = P.monomial()
+                delta = Block(P.cols, P.rows, {(Inverse(block_to_expr(Block(P.rows, P.cols, {w: 1}), False)),): 1 / k})
+            else:
+                sym = namer.define("inverse", P)
+                system.assumptions.atoms.add(sym.name)
+                log.append(f"pivot {v} in row {h}: {sym.name} = ({to_str(P.expr())})**(-1)  (assumed invertible)")
+                for x in list(row):
+                    if x != v and len(row[x].terms) > 1:
+                        b = row[x]
+                        sign = -1 if next(iter(b.terms.values())) < 0 else 1
+                        alias = namer.define("alias", b.scale(sign))
+                        row[x] = Block.atom(alias, sign)
+                        log.append(f"  name {alias.name} = {to_str(b.scale(sign).expr())}")
+                delta = Block.atom(sym)
+        _row_scale(row, delta)
+        row[v] = Block.identity(system.variables[v])
+        for other in system.equations:
+            k = other.name
+            if k != h and v in rows[k]:
+                _row_add(rows[k], row, -rows[k][v])
+
+
+def gerome_b_symbolic(system: SymbolicSystem, namer: _Namer | None = None,
+                      log: list[str] | None = None) -> dict[str, dict[str, Block]]:
+    """GEROME-B on a symbolic block system: pivots (Definition 1), null-pivot fix (eq. 43),
+    Algorithm 1. Returns ``coef[var][input]`` with ``d var + sum coef d input = 0`` (eq. 44).
+
+    Raises :class:`SingularPivotError` when a dependent variable has no admissible pivot and no
+    free row can be filled to give one.
+    """
+    return _gerome_b(system, namer, log)[0]
+
+
+def _gerome_b(system: SymbolicSystem, namer: _Namer | None = None,
+              log: list[str] | None = None) -> tuple[dict[str, dict[str, Block]], dict[str, str]]:
+    """:func:`gerome_b_symbolic`, also returning the pivot row of every variable."""
+    namer = namer or _Namer(system.variables)
+    log = [] if log is None else log
+    rows = {eq.name: dict(eq.blocks) for eq in system.equations}
+    row_of, unmatched, free = select_pivots(system)
+    for v in unmatched:
+        for r in list(free):
+            trial = {k: dict(b) for k, b in rows.items()}
+            steps: list[str] = []
+            if null_pivot_fix(system, trial, row_of, v, r, steps):
+                rows, row_of[v] = trial, r
+                free.remove(r)
+                log.extend(steps)
+                break
+        else:
+            raise SingularPivotError(
+                f"GEROME-B: no admissible pivot (square, full rank, Definition 1) for variable {v!r}"
+                + (f"; rows {', '.join(free)} cannot be filled to give one (eq. 43)" if free else ""))
+    log.append("pivots: " + ", ".join(f"{v}<-row {row_of[v]}" for v in system.dependent))
+    eliminate(system, rows, row_of, namer, log)
+    coef = {}
+    for v in system.dependent:
+        row = rows[row_of[v]]
+        stray = [x for x in row if x != v and x not in system.inputs]
+        if stray:
+            raise SingularPivotError(f"GEROME-B: row {row_of[v]} still couples {v} with {stray}")
+        coef[v] = {i: row.get(i, Block.zero(system.variables[v], system.variables[i])) for i in system.inputs}
+    return coef, row_of
+
+
+def reduce_subsystem(system: SymbolicSystem, equations: Sequence[str], dependent: Sequence[str],
+                     namer: _Namer, log: list[str], tag: str = "f", refs: tuple[str, str] = ("", "")) -> SymbolicSystem:
+    """Replace some rows by their own canonical form with named blocks (the route of (129)):
+    GEROME-B on the sub-system of ``equations`` with unknowns ``dependent`` (the other variables in
+    those rows are its inputs); each non-trivial block gets the name ``W{tag}_v`` (first input) or
+    ``R{tag}_v`` (second), e.g. ``Wf_tau`` = W_tau^f of (123)."""
+    eqs = [e for e in system.equations if e.name in equations]
+    present = [v for v in system.variables if any(v in e.blocks for e in eqs)]
+    others = [v for v in present if v not in dependent]
+    sub_inputs = tuple(sorted(others, key=lambda v: (v not in system.inputs, others.index(v))))
+    sub = SymbolicSystem({v: system.variables[v] for v in present}, eqs, sub_inputs, "sub", system.assumptions)
+    log.append(f"reduce rows {', '.join(equations)} first (fully actuated part, eqs. 121-124):")
+    coef, row_of = _gerome_b(sub, namer, log)
+    new_rows = {}
+    for v in dependent:
+        blocks = {v: Block.identity(system.variables[v])}
+        for j, i in enumerate(sub_inputs):
+            b = coef[v][i]
+            if b.is_zero:
+                continue
+            trivial = b.is_monomial and len(b.monomial()[0]) == 1 and isinstance(
+                b.monomial()[0][0], (MatrixSymbol, Transpose)) and b.monomial()[0][0].free_symbols.isdisjoint(
+                {d.symbol for d in namer.definitions})
+            if trivial:
+                blocks[i] = b
+            else:
+                kind = "W" if j == 0 else "R" if j == 1 else ""
+                name = f"{kind}{tag}_{v}" if kind else f"{tag}_{v}_{i}"
+                blocks[i] = Block.atom(namer.define("alias", b, name, refs[min(j, 1)]))
+        new_rows[v] = blocks
+    var_of = {r: v for v, r in row_of.items()}
+    out = []
+    for e in system.equations:  # keep the row order: the reduced row of u stays in place of (8)
+        if e.name in equations:
+            out.append(SymbolicEquation(e.name, new_rows[var_of[e.name]], e.ref))
+        else:
+            out.append(e)
+    return SymbolicSystem(system.variables, out, system.inputs, system.model, system.assumptions)
+
+
+# ------------------------------------------------------------------------------------------------
+# results
+# ------------------------------------------------------------------------------------------------
+_PAPER_REFS = {"rigid": ("(123)", "(124)"), "elastic": ("(127)", "(128)"), "soft_synergy": ("(131)", "(132)"),
+               "eigengrasp": ("(121)+(62)", "(121)+(62)")}
+_FULLY_ACTUATED = (("f", "tau", "w", "C_h", "C_o"), ("f", "tau", "u", "C_h", "C_o"))
+
+
+@dataclass
+class SymbolicCanonicalForm:
+    """Symbolic canonical form (eq. 44): ``coef[var][input]`` blocks, the named definitions they
+    use (in dependency order), and a log of the block operations."""
+
+    system: SymbolicSystem
+    coef: dict
+    definitions: list
+    log: list
+
+    @property
+    def inputs(self) -> tuple[str, ...]:
+        return self.system.inputs
+
+    @property
+    def dependent(self) -> tuple[str, ...]:
+        return self.system.dependent
+
+    def W(self, var: str) -> MatrixExpr:
+        """Coefficient of the first input (``w`` for the paper's models), factored, with names."""
+        return self.coef[var][self.inputs[0]].expr()
+
+    def R(self, var: str) -> MatrixExpr:
+        """Coefficient of the second input (q, q_r, sigma_r or sigma)."""
+        return self.coef[var][self.inputs[1]].expr()
+
+    def raw(self, e: MatrixExpr) -> MatrixExpr:
+        """``e`` with every named definition replaced by its value (only block symbols left)."""
+        subs = {}
+        for d in self.definitions:
+            subs[d.symbol] = d.expr().xreplace(subs)
+        return e.xreplace(subs)
+
+    def refs(self) -> tuple[str, str]:
+        return _PAPER_REFS.get(self.system.model, ("", ""))
+
+    def to_dict(self) -> dict:
+        """JSON-ready: ``definitions`` (raw block symbols only, readable by parse_expr),
+        ``nested_definitions`` (in terms of earlier names), ``W``/``R`` (may use the names)."""
+        out = {"model": self.system.model, "inputs": list(self.inputs),
+               "convention": f"d nu + W_nu d {self.inputs[0]} + R_nu d {self.inputs[1] if len(self.inputs) > 1 else ''} = 0",
+               "definitions": {d.name: to_str(self.raw(d.expr())) for d in self.definitions},
+               "nested_definitions": {d.name: to_str(d.expr()) for d in self.definitions},
+               "shapes": {d.name: [str(x) for x in d.symbol.shape] for d in self.definitions},
+               "W": {v: to_str(self.W(v)) for v in self.dependent}}
+        if len(self.inputs) > 1:
+            out["R"] = {v: to_str(self.R(v)) for v in self.dependent}
+        return out
+
+
+def canonical_formulas(model: str | SymbolicSystem = "soft_synergy", staged: bool = True) -> SymbolicCanonicalForm:
+    """GEROME-B on a paper model (name) or on a :class:`SymbolicSystem`.
+
+    ``staged`` (paper models other than ``rigid``): reduce the fully actuated rows first and name
+    their blocks ``Wf_*``/``Rf_*`` (eqs. 122-124, 129), then run GEROME-B on (129) - this gives
+    the forms (127)-(128), (130)-(132).
+    """
+    system = symbolic_fgm(model) if isinstance(model, str) else model
+    namer, log = _Namer(system.variables), []
+    work = system
+    fa_rows, fa_dep = _FULLY_ACTUATED
+    if (staged and system.model in ("elastic", "soft_synergy", "eigengrasp")
+            and tuple(system.inputs) == tuple(__import__("graspkit.fgm", fromlist=["MODELS"]).MODELS[system.model])):
+        work = reduce_subsystem(system, fa_rows, fa_dep, namer, log, "f", ("(123)", "(124)"))
+    coef = gerome_b_symbolic(work, namer, log)
+    for d in namer.definitions:  # name the compound coefficients (T) wherever they occur
+        if d.kind == "alias" and len(d.block.terms) > 1:
+            for v in coef:
+                for i in coef[v]:
+                    coef[v][i] = _substitute_alias(coef[v][i], d)
+    return SymbolicCanonicalForm(system, coef, namer.definitions, log)
+
+
+# ------------------------------------------------------------------------------------------------
+# numbers
+# ------------------------------------------------------------------------------------------------
+def _matrices(m) -> dict[str, np.ndarray]:
+    if isinstance(m, Mapping):
+        return {k: np.asarray(v, dtype=float) for k, v in m.items() if v is not None}
+    return {k: np.asarray(getattr(m, k), dtype=float) for k in _SHAPES if getattr(m, k, None) is not None}
+
+
+def _sizes(mats: Mapping[str, np.ndarray]) -> dict:
+    out = {}
+    if "G" in mats:
+        out[nw], out[c] = mats["G"].shape
+    if "J" in mats:
+        out[c], out[nq] = mats["J"].shape
+    if "S" in mats:
+        out[nq], out[ns] = mats["S"].shape
+    elif "Ks" in mats:
+        out[ns] = mats["Ks"].shape[0]
+    return out
+
+
+def _num(e, env: Mapping[str, np.ndarray], sizes: Mapping) -> np.ndarray:
+    """Evaluate a sympy matrix expression with numpy."""
+    dim = lambda x: int(sp.sympify(x).xreplace(sizes))  # noqa: E731
+    if isinstance(e, MatrixSymbol):
+        if e.name not in env:
+            raise KeyError(f"no numeric value for matrix {e.name!r}")
+        return env[e.name]
+    if isinstance(e, Identity):
+        return np.eye(dim(e.shape[0]))
+    if isinstance(e, ZeroMatrix):
+        return np.zeros((dim(e.shape[0]), dim(e.shape[1])))
+    if isinstance(e, MatAdd):
+        return sum(_num(a, env, sizes) for a in e.args)
+    if isinstance(e, MatMul):
+        k, out = 1.0, None
+        for a in e.args:
+            if isinstance(a, MatrixExpr):
+                x = _num(a, env, sizes)
+                out = x if out is None else out @ x
+            else:
+                k *= float(a)
+        return k * out
+    if isinstance(e, Transpose):
+        return _num(e.arg, env, sizes).T
+    if isinstance(e, Inverse):
+        return np.linalg.inv(_num(e.arg, env, sizes))
+    if isinstance(e, sp.MatPow):
+        return np.linalg.matrix_power(_num(e.base, env, sizes), int(e.exp))
+    raise TypeError(f"cannot evaluate {e!r}")
+
+
+def evaluate(formulas, matrices) -> dict:
+    """Substitute numbers: ``formulas`` is a :class:`SymbolicCanonicalForm`, its ``to_dict()``
+    or that JSON text; ``matrices`` a dict name -> array or a Linearization (attributes G, Gt, J,
+    Q, U, Kc, Kq, S, Ks, Sigma). Returns ``{"definitions": {...}, "W": {var: array}, "R": {...},
+    "coef": {var: {input: array}}}``."""
+    env = _matrices(matrices)
+    sizes = _sizes(env)
+    out = {"definitions": {}, "W": {}, "R": {}, "coef": {}}
+    if isinstance(formulas, SymbolicCanonicalForm):
+        for d in formulas.definitions:
+            env[d.name] = out["definitions"][d.name] = _num(d.expr(), env, sizes)
+        for v, row in formulas.coef.items():
+            out["coef"][v] = {i: _num(b.expr(), env, sizes) for i, b in row.items()}
+        inputs = formulas.inputs
+    else:
+        data = json.loads(formulas) if isinstance(formulas, str) else formulas
+        shapes = {n: tuple(sp.sympify(x, locals=SIZE_SYMBOLS) for x in s) for n, s in data.get("shapes", {}).items()}
+        for name, text in data.get("definitions", {}).items():
+            env[name] = out["definitions"][name] = _num(parse_formula(text), env, sizes)
+        inputs = tuple(data["inputs"])
+        for key, inp in (("W", inputs[0]), ("R", inputs[1] if len(inputs) > 1 else None)):
+            for v, text in data.get(key, {}).items():
+                out["coef"].setdefault(v, {})[inp] = _num(parse_formula(text, shapes), env, sizes)
+    for v, row in out["coef"].items():
+        out["W"][v] = row[inputs[0]]
+        if len(inputs) > 1:
+            out["R"][v] = row[inputs[1]]
+    return out
+
+
+def numeric_coefficients(system) -> dict[str, dict[str, np.ndarray]]:
+    """Numeric canonical form ``coef[var][input]`` of a numeric :class:`graspkit.fgm.BlockSystem`
+    (eq. 46): :func:`graspkit.solve.canonical_form` when available, else ``A_d^{-1} A_i``."""
+    try:
+        from .solve import canonical_form
+        cf = canonical_form(system)
+        return {v: {i: np.asarray(cf.coef[v][i]) for i in system.inputs} for v in system.dependent}
+    except ImportError:
+        pass
+    A = system.A
+    dep = np.concatenate([np.arange(system.shape[1])[system.slice(v)] for v in system.dependent])
+    ind = np.concatenate([np.arange(system.shape[1])[system.slice(v)] for v in system.inputs])
+    X = np.linalg.solve(A[:, dep], A[:, ind])
+    out, r = {}, 0
+    for v in system.dependent:
+        n = system.sizes[v]
+        k = 0
+        out[v] = {}
+        for i in system.inputs:
+            m = system.sizes[i]
+            out[v][i] = X[r:r + n, k:k + m]
+            k += m
+        r += n
+    return out
+
+
+def compare_numeric(formulas, system) -> dict[tuple[str, str], float]:
+    """Relative error ``|symbolic - numeric| / |numeric|`` of every block, the symbolic formulas
+    evaluated with ``system.lin`` against :func:`numeric_coefficients` of the numeric system.
+    Blocks that are zero numerically (norm below 1e-9 of the largest) are compared to the
+    largest block instead."""
+    sym = evaluate(formulas, system.lin)["coef"]
+    num = numeric_coefficients(system)
+    scale = max(np.linalg.norm(b) for row in num.values() for b in row.values())
+    out = {}
+    for v, row in num.items():
+        for i, b in row.items():
+            nb = np.linalg.norm(b)
+            den = nb if nb > 1e-9 * scale else scale
+            out[(v, i)] = float(np.linalg.norm(sym[v][i] - b) / den)
+    return out
+
+
+# ------------------------------------------------------------------------------------------------
+# report (CLI: graspkit symbolic --model M --format text|latex|json)
+# ------------------------------------------------------------------------------------------------
+def _latex_coef(kind: str, v: str) -> str:
+    return f"{kind}_{{{_LATEX_VAR.get(v, v)}}}"
+
+
+def symbolic_report(model: str = "soft_synergy", fmt: str = "text") -> str:
+    """The symbolic canonical form of ``model`` as text, LaTeX lines (``W_{f} = ...``) or JSON."""
+    if fmt not in ("text", "latex", "json"):
+        raise ValueError(f"unknown format {fmt!r}; choose text, latex or json")
+    cf = canonical_formulas(model)
+    inputs = cf.inputs
+    if fmt == "json":
+        return json.dumps(cf.to_dict(), indent=2)
+    wref, rref = cf.refs()
+    if fmt == "latex":
+        lines = [f"% GEROME-B canonical form, model {cf.system.model}: "
+                 f"d nu + W_nu d {inputs[0]} + R_nu d {inputs[1]} = 0 (eq. 44)"]
+        for d in cf.definitions:
+            lhs = _latex_name(d.name)
+            lines.append(f"{lhs} = {to_latex(d.expr())}" + (f" \\quad {d.ref}" if d.ref else ""))
+        for v in cf.dependent:
+            lines.append(f"{_latex_coef('W', v)} = {to_latex(cf.W(v))}")
+        for v in cf.dependent:
+            lines.append(f"{_latex_coef('R', v)} = {to_latex(cf.R(v))}")
+        return "\n".join(lines)
+    lines = [f"GEROME-B symbolic canonical form, model {cf.system.model} (Algorithm 1, eqs. 40-44)",
+             f"convention: d nu + W_nu d{inputs[0]} + R_nu d{inputs[1]} = 0",
+             "block operations:"] + [f"  {s}" for s in cf.log]
+    if cf.definitions:
+        lines.append("definitions:")
+        for d in cf.definitions:
+            lines.append(f"  {d.name} = {to_str(d.expr())}" + (f"    {d.ref}" if d.ref else ""))
+    lines.append(f"W (coefficient of d{inputs[0]}) {wref}:")
+    lines += [f"  W_{v} = {to_str(cf.W(v))}" for v in cf.dependent]
+    lines.append(f"R (coefficient of d{inputs[1]}) {rref}:")
+    lines += [f"  R_{v} = {to_str(cf.R(v))}" for v in cf.dependent]
+    if cf.system.model == "soft_synergy":
+        lines.append("note: (131) W_u uses + K_q S L T (the paper prints a minus: erratum, REFERENCE_NUMBERS.md)")
+    return "\n".join(lines)

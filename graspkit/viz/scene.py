@@ -1,0 +1,605 @@
+"""The MeshCat scene of a grasp: hand URDF visuals, object, contact frames, preload arrows, modes.
+
+>>> import graspkit
+>>> from graspkit.viz import GraspScene
+>>> sc = GraspScene(graspkit.load("configs/paper_power.yaml"))   # starts a viewer on 127.0.0.1
+>>> sc.show_mode("pure_squeeze_1"); print(sc.url)
+>>> sc.vis["my/extra"].set_object(...)                           # add your own objects
+>>> sc.save_html("power.html"); sc.close()
+
+Scene tree (MeshCat paths below ``/meshcat``; ``.`` in URDF names becomes ``_``):
+
+* ``hand/<link>/visual_<k>`` the link's URDF visuals (``hand/<link>`` carries the link pose);
+* ``object/shape``, ``object/frame``  the object at pose ``g_ab`` (``object`` carries it);
+* ``contacts/<name>``  contact frame triads; ``preload/<name>``  preload force arrows;
+* ``modes/<mode>/forces/<name>``  the mode's δf arrows, ``modes/<mode>/twist``  its object twist
+  (screw axis + velocity arrow); one ``modes/<mode>`` group per mode, toggled visible;
+* ``legend/text``, ``legend/force_bar``  the scale legend (also printed and overlaid in HTML).
+
+Visuals are read from the URDF (box, cylinder, sphere, mesh: STL/OBJ/DAE directly, other formats
+via trimesh); link poses come from Pinocchio (so a ``base_placement`` of the hand applies). A
+missing or unreadable mesh is a warning, never a failure.
+
+The viewer server is MeshCat's own ZMQ/tornado bridge, started by :class:`ViewerServer` with both
+its sockets bound to 127.0.0.1 (MeshCat's web server listens on every interface by default).
+"""
+
+from __future__ import annotations
+
+import atexit
+import math
+import re
+import subprocess
+import sys
+import time
+import warnings
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import meshcat
+import meshcat.geometry as mg
+import meshcat.animation as manim
+
+from .animate import Mode, compute_modes, contact_forces_world, mode_amplitude, object_pose_at, resolve_mode, u_to_twist
+from .primitives import (TINY, ArrowStyle, animate_arrow, draw_arrow, draw_screw, draw_triad, set_arrow, text_label,
+                         _T)
+
+__all__ = ["ViewerServer", "GraspScene", "urdf_visuals", "scene_paths_in_html"]
+
+PRELOAD_COLOR = 0xE07020
+DF_COLOR = 0x20A040
+OBJECT_COLOR = 0x4A90D9
+
+
+# ----------------------------------------------------------------------------------------------
+# server on 127.0.0.1
+def _serve(port: int | None) -> None:   # runs in the subprocess
+    import tornado.web
+    from meshcat.servers.zmqserver import ZMQWebSocketBridge
+
+    orig = tornado.web.Application.listen
+
+    def listen(self, p, address="127.0.0.1", **kw):
+        return orig(self, p, address="127.0.0.1", **kw)
+
+    tornado.web.Application.listen = listen
+    bridge = ZMQWebSocketBridge(host="127.0.0.1", port=port)
+    print(f"zmq_url={bridge.zmq_url}", flush=True)
+    print(f"web_url={bridge.web_url}", flush=True)
+    try:
+        bridge.run()
+    except KeyboardInterrupt:
+        pass
+
+
+class ViewerServer:
+    """A MeshCat server subprocess bound to 127.0.0.1 (web server on ``port`` or the first free
+    port from 7000). ``stop()`` (also at exit) terminates it and waits for it."""
+
+    def __init__(self, port: int | None = None, timeout: float = 20.0):
+        code = f"from graspkit.viz.scene import _serve; _serve({port!r})"
+        self.proc = subprocess.Popen([sys.executable, "-u", "-c", code], stdout=subprocess.PIPE,
+                                     stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL, start_new_session=True)
+        self.pid = self.proc.pid
+        self.zmq_url = self.web_url = None
+        t0 = time.monotonic()
+        while self.web_url is None:
+            line = self.proc.stdout.readline().decode("utf-8", "replace").strip()
+            if line.startswith("zmq_url="):
+                self.zmq_url = line.split("=", 1)[1]
+            elif line.startswith("web_url="):
+                self.web_url = line.split("=", 1)[1]
+            elif self.proc.poll() is not None:
+                raise RuntimeError(f"the MeshCat server exited with code {self.proc.returncode}"
+                                   + (f" (port {port} busy?)" if port else ""))
+            if time.monotonic() - t0 > timeout:
+                self.stop()
+                raise RuntimeError("the MeshCat server did not start")
+        atexit.register(self.stop)
+
+    @property
+    def running(self) -> bool:
+        return self.proc.poll() is None
+
+    def stop(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(5)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(5)
+        if self.proc.stdout:
+            self.proc.stdout.close()
+
+
+# ----------------------------------------------------------------------------------------------
+# URDF visuals
+def _rpy(r, p, y) -> np.ndarray:
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return (np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]]) @ np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+            @ np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]]))
+
+
+def _floats(s, n, default):
+    if s is None:
+        return list(default)
+    v = [float(x) for x in s.split()]
+    return v if len(v) == n else list(default)
+
+
+def _resolve_mesh(fn: str, urdf_dir: Path, package_dirs) -> Path | None:
+    if fn.startswith("package://"):
+        rel = fn[len("package://"):]
+        for d in package_dirs:
+            if (Path(d) / rel).is_file():
+                return Path(d) / rel
+        return None
+    if fn.startswith("file://"):
+        p = Path(fn[len("file://"):])
+    else:
+        p = Path(fn) if Path(fn).is_absolute() else urdf_dir / fn
+    return p if p.is_file() else None
+
+
+def urdf_visuals(urdf_path, package_dirs=()) -> tuple[dict, list[str]]:
+    """``{link: [(kind, params, origin 4x4, rgba)]}`` from a URDF's ``<visual>`` tags, and warnings.
+
+    kind: box (size), cylinder (radius, length), sphere (radius), mesh (path, scale).
+    """
+    urdf_path = Path(urdf_path)
+    root = ET.parse(urdf_path).getroot()
+    mats = {}
+    for m in root.findall("material"):
+        c = m.find("color")
+        if c is not None:
+            mats[m.get("name")] = _floats(c.get("rgba"), 4, (0.7, 0.7, 0.7, 1))
+    out, notes = {}, []
+    for link in root.findall("link"):
+        items = []
+        for vis in link.findall("visual"):
+            o = vis.find("origin")
+            T = _T(_rpy(*_floats(o.get("rpy") if o is not None else None, 3, (0, 0, 0))),
+                   _floats(o.get("xyz") if o is not None else None, 3, (0, 0, 0)))
+            rgba = (0.7, 0.7, 0.72, 1.0)
+            m = vis.find("material")
+            if m is not None:
+                c = m.find("color")
+                if c is not None:
+                    rgba = _floats(c.get("rgba"), 4, rgba)
+                    if m.get("name"):
+                        mats.setdefault(m.get("name"), rgba)
+                elif m.get("name") in mats:
+                    rgba = mats[m.get("name")]
+            g = vis.find("geometry")
+            if g is None or len(g) == 0:
+                continue
+            e = g[0]
+            if e.tag == "box":
+                items.append(("box", {"size": _floats(e.get("size"), 3, (0.01,) * 3)}, T, rgba))
+            elif e.tag == "cylinder":
+                items.append(("cylinder", {"radius": float(e.get("radius", 0.01)),
+                                           "length": float(e.get("length", 0.01))}, T, rgba))
+            elif e.tag == "sphere":
+                items.append(("sphere", {"radius": float(e.get("radius", 0.01))}, T, rgba))
+            elif e.tag == "mesh":
+                fn = e.get("filename", "")
+                p = _resolve_mesh(fn, urdf_path.parent, package_dirs)
+                if p is None:
+                    notes.append(f"mesh not found (link {link.get('name')!r} not drawn): {fn}")
+                    continue
+                items.append(("mesh", {"path": p, "scale": _floats(e.get("scale"), 3, (1, 1, 1))}, T, rgba))
+        if items:
+            out[link.get("name")] = items
+    return out, notes
+
+
+def _mesh_geometry(path: Path):
+    suf = path.suffix.lower()
+    if suf == ".stl":
+        return mg.StlMeshGeometry.from_file(str(path))
+    if suf == ".obj":
+        return mg.ObjMeshGeometry.from_file(str(path))
+    if suf == ".dae":
+        return mg.DaeMeshGeometry.from_file(str(path))
+    import trimesh   # other formats: convert
+
+    m = trimesh.load(str(path), force="mesh")
+    return mg.StlMeshGeometry(m.export(file_type="stl"))
+
+
+def _safe(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_\-]", "_", str(name))
+
+
+def _nice(x: float) -> float:
+    """1, 2 or 5 times a power of ten, close to ``x``."""
+    if x <= 0 or not np.isfinite(x):
+        return 1.0
+    e = math.floor(math.log10(x))
+    m = x / 10 ** e
+    return (1 if m < 1.5 else 2 if m < 3.5 else 5 if m < 7.5 else 10) * 10 ** e
+
+
+# ----------------------------------------------------------------------------------------------
+def _problem_parts(problem, lin=None, grasp=None, system=None):
+    """(grasp, lin, system) from a GraspProblem-like object or the explicit pieces."""
+    if problem is not None:
+        grasp = grasp or problem.grasp
+        lin = lin or problem.linearization
+        if system is None:
+            system = problem.system()
+    if grasp is None or lin is None:
+        raise ValueError("GraspScene needs a problem (graspkit.load(...)) or grasp= and lin=")
+    if system is None:
+        from ..fgm import build_fgm
+
+        system = build_fgm(lin, model="elastic" if lin.S is None else "soft_synergy")
+    return grasp, lin, system
+
+
+class GraspScene:
+    """A grasp drawn in MeshCat, with its modes. Attributes a notebook user can build on:
+
+    ``vis`` (the ``meshcat.Visualizer``), ``server`` (:class:`ViewerServer` or None when ``vis``
+    was given), ``paths`` (logical name -> MeshCat path, e.g. ``paths["hand"]["link_3.0"]``,
+    ``paths["object"]``, ``paths["preload"]["c1"]``, ``paths["modes"]["pure_squeeze_1"]``),
+    ``modes`` (name -> :class:`~graspkit.viz.animate.Mode`), ``legend`` (text), ``url``.
+    """
+
+    def __init__(self, problem=None, *, grasp=None, lin=None, system=None, vis=None, port: int | None = None,
+                 scale: float = 1.0, modes: dict | None = None, fps: int = 20, seconds_per_mode: float = 2.0,
+                 rtol: float | None = None):
+        self.grasp, self.lin, self.system = _problem_parts(problem, lin, grasp, system)
+        self.hand = self.grasp.hand
+        self.planar = bool(self.lin.planar)
+        self.scale = float(scale)
+        self.fps, self.seconds_per_mode = int(fps), float(seconds_per_mode)
+        self.warnings: list[str] = []
+        if rtol is None and problem is not None:
+            rtol = getattr(problem, "rtol", None)
+        self.modes: dict[str, Mode] = modes if modes is not None else compute_modes(self.system, self.lin, rtol=rtol)
+        self.server = None
+        if vis is None:
+            self.server = ViewerServer(port)
+            with _quiet():
+                vis = meshcat.Visualizer(zmq_url=self.server.zmq_url)
+        self.vis = vis
+        self.paths: dict = {"hand": {}, "contacts": {}, "preload": {}, "modes": {}, "mode_forces": {}}
+        self.current_mode: str | None = None
+        self._build()
+
+    # geometry of the grasp ------------------------------------------------------------------------
+    @property
+    def url(self) -> str | None:
+        return self.vis.url() if self.server is not None else None
+
+    def _link_poses(self, dq=None) -> dict:
+        import pinocchio as pin
+
+        hand = self.hand
+        z = hand.z.copy() if dq is None else hand.z + np.asarray(dq, dtype=float)
+        q = hand.full_q(z)
+        model, data = hand.model, hand.data
+        pin.forwardKinematics(model, data, q)
+        pin.updateFramePlacements(model, data)
+        out = {}
+        for link in self._link_frames:
+            out[link] = data.oMf[self._link_frames[link]].homogeneous.copy()
+        return out
+
+    def _contact_state(self, link_poses, du=None):
+        """World contact poses (hand side, moving with their links) and the object pose."""
+        poses = [link_poses[lk] @ loc for lk, loc in zip(self._contact_links, self._contact_local)]
+        g_ab = self.lin.meta["object_pose"]
+        g = g_ab if du is None else object_pose_at(g_ab, du, self.planar, self.lin.meta.get("u_param", "world"))
+        return poses, g
+
+    def _build(self):
+        import pinocchio as pin
+
+        lin, hand = self.lin, self.hand
+        meta = lin.meta
+        model = hand.model
+        visuals, notes = ({}, []) if hand.urdf_path is None else urdf_visuals(hand.urdf_path, hand.package_dirs)
+        for n in notes:
+            warnings.warn(f"{hand.name}: {n}", stacklevel=3)
+        self.warnings += notes
+        self._link_frames = {}
+        for f in model.frames:
+            if f.type == pin.FrameType.BODY:
+                self._link_frames[f.name] = model.getFrameId(f.name, pin.FrameType.BODY)
+        self._contact_links = list(meta["contact_links"])
+        poses0 = self._link_poses()
+        self._contact_local = [np.linalg.inv(poses0[lk]) @ g for lk, g in zip(self._contact_links, meta["contact_poses"])]
+        P = np.asarray(meta["contact_positions_world"], dtype=float)
+        g_ab = np.asarray(meta["object_pose"], dtype=float)
+        pts = np.vstack([P, g_ab[:3, 3]] + [T[:3, 3] for lk, T in poses0.items() if lk in visuals or lk in self._contact_links])
+        self.center = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+        self.L = L = max(float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0))), 1e-3)
+        vis = self.vis
+        vis.delete()
+
+        # hand
+        for link, items in visuals.items():
+            if link not in self._link_frames:
+                continue
+            p = f"hand/{_safe(link)}"
+            self.paths["hand"][link] = p
+            for k, (kind, prm, T, rgba) in enumerate(items):
+                mat = mg.MeshLambertMaterial(color=_hex(rgba), opacity=float(rgba[3]), transparent=rgba[3] < 1)
+                node = vis[p][f"visual_{k}"]
+                Tv = T.copy()
+                try:
+                    if kind == "box":
+                        node.set_object(mg.Box(prm["size"]), mat)
+                    elif kind == "sphere":
+                        node.set_object(mg.Sphere(prm["radius"]), mat)
+                    elif kind == "cylinder":
+                        node.set_object(mg.Cylinder(prm["length"], prm["radius"]), mat)
+                        Tv = T @ _T(np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]]))   # MeshCat y axis -> URDF z
+                    else:
+                        node.set_object(_mesh_geometry(prm["path"]), mat)
+                        Tv = T @ np.diag(list(prm["scale"]) + [1.0])
+                except Exception as err:  # noqa: BLE001 (unreadable mesh: warn, draw the rest)
+                    msg = f"{hand.name}: cannot draw visual {k} of link {link!r}: {err}"
+                    warnings.warn(msg, stacklevel=3)
+                    self.warnings.append(msg)
+                    continue
+                node.set_transform(Tv)
+            vis[p].set_transform(poses0[link])
+
+        # object
+        self.paths["object"] = "object"
+        self._draw_object(g_ab, P, L)
+
+        # contacts and preload
+        self.style_preload = ArrowStyle.for_size(L, PRELOAD_COLOR)
+        self.style_df = ArrowStyle.for_size(L, DF_COLOR, weight=1.25)
+        F0 = contact_forces_world(lin, lin.preload if lin.preload is not None else np.zeros(lin.c))
+        self._F0 = F0
+        fmax = float(np.linalg.norm(F0, axis=1).max(initial=0.0))
+        self.force_scale = 0.3 * L / fmax if fmax > 0 else 0.3 * L     # m per N
+        cposes, _ = self._contact_state(poses0)
+        for name, T, F in zip(lin.contact_names, cposes, F0):
+            pc = f"contacts/{_safe(name)}"
+            self.paths["contacts"][name] = pc
+            draw_triad(vis[pc], T, 0.08 * L)
+            pp = f"preload/{_safe(name)}"
+            self.paths["preload"][name] = pp
+            draw_arrow(vis[pp], T[:3, 3], self.force_scale * F, self.style_preload)
+
+        # modes
+        self._mode_amp, self._df_scale = {}, {}
+        for name, m in self.modes.items():
+            mp = f"modes/{_safe(name)}"
+            self.paths["modes"][name] = mp
+            amp = mode_amplitude(m, L, self.scale, self.planar)
+            self._mode_amp[name] = amp
+            dF = contact_forces_world(lin, m.get("f", lin.c))
+            dmax = float(np.linalg.norm(dF, axis=1).max(initial=0.0))
+            self._df_scale[name] = 0.3 * L / dmax if dmax > 1e-12 else 0.0
+            self.paths["mode_forces"][name] = {}
+            for cname, T, d in zip(lin.contact_names, cposes, dF):
+                fp = f"{mp}/forces/{_safe(cname)}"
+                self.paths["mode_forces"][name][cname] = fp
+                draw_arrow(vis[fp], T[:3, 3], self._df_scale[name] * d, self.style_df)
+            if "u" in m.values:
+                v, w = u_to_twist(m.get("u"), self.planar)
+                if max(np.linalg.norm(v), np.linalg.norm(w)) > 1e-9 * max(1.0, np.abs(m.get("q")).max(initial=0.0)):
+                    # display the twist with w normalised by L so rotations and translations compare
+                    draw_screw(vis[f"{mp}/twist"], v, w, g_ab[:3, 3], L=0.6 * L)
+            vis[mp].set_property("visible", False)
+
+        self._draw_legend(L)
+        self._set_camera()
+
+    def _draw_object(self, g_ab, P, L):
+        vis = self.vis
+        shape = self.lin.meta.get("object_shape") or None
+        mat = mg.MeshLambertMaterial(color=OBJECT_COLOR, opacity=0.55, transparent=True)
+        t = shape.get("type") if shape else None
+        thick = 0.1 * L if self.planar else None
+        Rz = np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]])      # MeshCat cylinder y axis -> {B} z
+        Ts = np.eye(4)
+        if t == "sphere":
+            geo = mg.Sphere(shape["radius"])
+        elif t == "box":
+            geo = mg.Box(shape["size"])
+        elif t == "square":
+            s = list(shape["size"]) * (2 if len(shape["size"]) == 1 else 1)
+            geo = mg.Box([s[0], s[1], thick or 0.1 * s[0]])
+        elif t in ("cylinder", "circle"):
+            geo = mg.Cylinder(shape.get("length") or thick or shape["radius"], shape["radius"])
+            Ts = _T(Rz)
+        else:   # no shape given: a sphere through the nearest contact
+            r = max(float(np.min(np.linalg.norm(P - g_ab[:3, 3], axis=1))), 0.02 * L)
+            geo = mg.Cylinder(thick, r) if self.planar else mg.Sphere(r)
+            Ts = _T(Rz) if self.planar else Ts
+        vis["object/shape"].set_object(geo, mat)
+        vis["object/shape"].set_transform(Ts)
+        draw_triad(vis["object/frame"], np.eye(4), 0.12 * L)
+        vis["object"].set_transform(g_ab)
+
+    def _draw_legend(self, L):
+        fref = _nice(0.3 * L / self.force_scale)
+        lines = [f"preload arrows (orange): {fref:g} N = {fref * self.force_scale:.3g} m (bar)",
+                 "mode force arrows (green): δf normalised, largest = %.3g m" % (0.3 * L),
+                 f"displacements: ×{self.scale:g} of the display amplitude (max 0.3 rad / 0.15 L, L = {L:.3g} m)",
+                 "screw axis (magenta), object velocity (blue); frames x/y/z = red/green/blue"]
+        self.legend = "\n".join(lines)
+        lo = self.center - 0.5 * L * np.array([1.0, 1.0, 0.0 if self.planar else 1.0])
+        base = lo + np.array([0.0, -0.12 * L, 0.0])
+        draw_arrow(self.vis["legend/force_bar"], base, [fref * self.force_scale, 0, 0], self.style_preload)
+        try:
+            text_label(self.vis["legend/text"], self.legend, position=base + [0, -0.2 * L, 0], height=0.22 * L)
+        except Exception:  # noqa: BLE001 (PIL missing a font: keep the printed legend)
+            pass
+        self.paths["legend"] = "legend"
+
+    def _set_camera(self):
+        # OrbitControls aims at the world origin (Object3D.lookAt takes world coordinates), so the
+        # content is centred there: /meshcat carries the translation -center.
+        vis, L, c = self.vis, self.L, self.center
+        vis["/meshcat"].set_transform(_T(p=-c))
+        d = 1.25 * L
+        if self.planar:   # top view: rotated frame (x, y, z) -> world (x, -z, y)
+            pos = [0.0, d, 0.02 * d]
+        else:
+            v = np.array([0.9, -1.0, 0.7])
+            v = d * v / np.linalg.norm(v)
+            pos = [v[0], v[2], -v[1]]
+        vis["/Cameras/default/rotated/<object>"].set_property("position", [float(x) for x in pos])
+        vis["/Cameras/default/rotated/<object>"].set_property("far", float(50 * L))
+        vis["/Cameras/default/rotated/<object>"].set_property("near", float(0.01 * L))
+        if self.planar:
+            vis["/Grid"].set_property("visible", False)
+            vis["/Axes"].set_property("visible", False)
+
+    # posing -------------------------------------------------------------------------------------
+    def _state(self, name: str | None, s: float):
+        """Link poses, contact poses, object pose and force arrows of mode ``name`` at phase ``s``."""
+        m = self.modes.get(name) if name else None
+        amp = self._mode_amp.get(name, 0.0) * s if m else 0.0
+        dq = amp * m.get("q", self.hand.nz) if m and "q" in m.values else None
+        du = amp * m.get("u") if m and "u" in m.values else None
+        links = self._link_poses(dq)
+        cposes, g = self._contact_state(links, du)
+        R = g[:3, :3] @ self.lin.meta["object_pose"][:3, :3].T
+        return links, cposes, g, R, m
+
+    def set_phase(self, name: str | None, s: float) -> None:
+        """Pose the scene statically at ``s`` (in [-1, 1]) of mode ``name``'s displayed amplitude."""
+        links, cposes, g, R, m = self._state(name, s)
+        vis = self.vis
+        for link, p in self.paths["hand"].items():
+            vis[p].set_transform(links[link])
+        vis["object"].set_transform(g)
+        for (cname, pc), T, F in zip(self.paths["contacts"].items(), cposes, self._F0):
+            vis[pc].set_transform(T)
+            set_arrow(vis[self.paths["preload"][cname]], T[:3, 3], self.force_scale * (R @ F), self.style_preload)
+        if m is not None:
+            dF = contact_forces_world(self.lin, m.get("f", self.lin.c))
+            for (cname, fp), T, d in zip(self.paths["mode_forces"][name].items(), cposes, dF):
+                set_arrow(vis[fp], T[:3, 3], self._df_scale[name] * s * (R @ d), self.style_df)
+
+    def show_mode(self, name: str | None = None, *, animate: bool = True, phase: float | None = None,
+                  repetitions: int = 1000) -> str | None:
+        """Make mode ``name`` visible (others hidden; None or "all": every mode, animated in turn)
+        and start its animation (or pose it at ``phase``). Returns the resolved mode name."""
+        name = resolve_mode(self.modes, name)
+        self.current_mode = name
+        for n, p in self.paths["modes"].items():
+            self.vis[p].set_property("visible", name is None or n == name)
+        if phase is not None:
+            self.set_phase(name, phase)
+        elif name is not None:
+            self.set_phase(name, 0.0)
+        if animate and self.modes:
+            self.vis.set_animation(self.animation(name), play=True, repetitions=repetitions)
+        return name
+
+    def animation(self, name: str | None = None) -> manim.Animation:
+        """A MeshCat animation of mode ``name`` (None: all modes in sequence): joints and object
+        move by ``s(t) δq``, ``s(t) δu`` with ``s = amplitude sin(2 pi t / T)``; δf arrows grow and
+        shrink with ``s``; in the sequence, each mode's group is shrunk to nothing outside its turn."""
+        names = list(self.modes) if name is None else [name]
+        anim = manim.Animation(default_framerate=self.fps)
+        n = max(int(round(self.fps * self.seconds_per_mode)), 4)
+        frame = 0
+        for nm in names:
+            for i in range(n + 1):
+                s = math.sin(2 * math.pi * i / n)
+                links, cposes, g, R, m = self._state(nm, s)
+                with anim.at_frame(self.vis, frame + i) as fr:
+                    for link, p in self.paths["hand"].items():
+                        fr[p].set_transform(links[link])
+                    fr["object"].set_transform(g)
+                    for (cname, pc), T, F in zip(self.paths["contacts"].items(), cposes, self._F0):
+                        fr[pc].set_transform(T)
+                        animate_arrow(fr[self.paths["preload"][cname]], T[:3, 3], self.force_scale * (R @ F),
+                                      self.style_preload)
+                    dF = contact_forces_world(self.lin, m.get("f", self.lin.c))
+                    for (cname, fp), T, d in zip(self.paths["mode_forces"][nm].items(), cposes, dF):
+                        animate_arrow(fr[fp], T[:3, 3], self._df_scale[nm] * s * (R @ d), self.style_df)
+                    if name is None:
+                        for other, mp in self.paths["modes"].items():
+                            k = 1.0 if other == nm else TINY
+                            fr[mp].set_property("scale", "vector3", [k, k, k])
+            frame += n + 1
+        return anim
+
+    # output -------------------------------------------------------------------------------------
+    def static_html(self, *, legend: bool = True) -> str:
+        """A standalone HTML page of the current scene (renders offline)."""
+        html = self.vis.static_html()
+        if legend:
+            mode = self.modes[self.current_mode].label if self.current_mode in self.modes else "all modes in sequence"
+            text = (f"graspkit: {self.grasp.name or self.hand.name} — mode: {mode}\n" + self.legend)
+            div = ('<div id="graspkit-legend" style="position:fixed;left:8px;bottom:8px;background:rgba(255,255,255,.85);'
+                   'font:12px sans-serif;padding:6px 8px;border-radius:4px;white-space:pre;z-index:10">'
+                   + _html_escape(text) + "</div>")
+            html = html.replace("</body>", div + "\n</body>", 1)
+        return html
+
+    def save_html(self, path, **kw) -> Path:
+        path = Path(path)
+        path.write_text(self.static_html(**kw), encoding="utf-8")
+        return path
+
+    def close(self) -> None:
+        """Stop the viewer server (if this scene started it) and close the ZMQ socket."""
+        try:
+            self.vis.window.zmq_socket.close(linger=0)
+        except Exception:  # noqa: BLE001
+            pass
+        if self.server is not None:
+            self.server.stop()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _hex(rgba) -> int:
+    r, g, b = (int(round(255 * max(0.0, min(1.0, float(x))))) for x in rgba[:3])
+    return (r << 16) | (g << 8) | b
+
+
+def _html_escape(s: str) -> str:
+    return s.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+
+
+class _quiet:
+    """Silence MeshCat's 'You can open the visualizer...' print."""
+
+    def __enter__(self):
+        import io
+        import contextlib
+
+        self._cm = contextlib.redirect_stdout(io.StringIO())
+        self._cm.__enter__()
+
+    def __exit__(self, *exc):
+        self._cm.__exit__(*exc)
+
+
+def scene_paths_in_html(html: str) -> set[str]:
+    """MeshCat paths of the drawing commands embedded in a static page (decodes the msgpack
+    payloads): an independent check of what the page holds."""
+    import base64
+
+    import umsgpack
+
+    out = set()
+    for b64 in re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", html):
+        try:
+            cmd = umsgpack.unpackb(base64.b64decode(b64))
+        except Exception:  # noqa: BLE001
+            continue
+        if isinstance(cmd, dict) and "path" in cmd:
+            out.add(str(cmd["path"]))
+    return out

@@ -1,0 +1,2 @@
+- hand: x
+- contacts: []

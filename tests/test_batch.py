@@ -1,0 +1,306 @@
+"""Batch evaluation of candidate synergies (issue #8): fast path == full FGM path, I/O, --require, Dask.
+
+The full path (build_fgm -> subspaces.decompose -> canonical_form per candidate) is the reference;
+the fast path (graspkit.batch.evaluate_fast) must give the same dims on every row and the same
+margins and response norms to rounding. Margins above 1e6 are rounding noise in both paths (a
+singular value that is exactly zero in exact arithmetic), so there both must only be large.
+"""
+
+import io
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from graspkit import batch
+from graspkit.batch import (DIM_COLUMNS, RESULT_COLUMNS, Candidates, align_candidates, evaluate_fast,
+                            evaluate_full, evaluate_full_batch, load_candidates, parse_require, precompute,
+                            run_batch)
+from graspkit.exceptions import ConfigError
+from graspkit.solve import decide_rank
+from paper_cases import (POWER_S, PRECISION_S, power_linearization, precision_linearization,
+                         random_linearization)
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def assert_agree(A, B):
+    for c in DIM_COLUMNS + ("near",):
+        bad = np.flatnonzero(A[c] != B[c])
+        assert bad.size == 0, f"{c}: fast {A[c][bad[:5]]} vs full {B[c][bad[:5]]} at rows {bad[:5]}"
+    small = (A["margin"] < 1e6) | (B["margin"] < 1e6)
+    np.testing.assert_allclose(A["margin"][small], B["margin"][small], rtol=1e-6)
+    assert np.all(A["margin"][~small] >= 1e6) and np.all(B["margin"][~small] >= 1e6)
+    for c in ("df_norm", "du_norm"):
+        scale = max(float(np.max(np.abs(B[c]))), 1e-300)
+        np.testing.assert_allclose(A[c], B[c], rtol=1e-8, atol=1e-10 * scale)
+
+
+def structured(rng, N, nq, ns):
+    """Random candidates, every 4th with zero rows (undriven joints), some with repeated columns."""
+    S = rng.standard_normal((N, nq, ns))
+    for i in range(0, N, 4):
+        S[i][rng.random(nq) < 0.5] = 0.0
+        if ns > 1 and i % 8 == 0:
+            S[i][:, 1] = S[i][:, 0]
+    return S
+
+
+# ------------------------------------------------------------------------------------------------
+# the rank decision helper
+# ------------------------------------------------------------------------------------------------
+
+def test_vectorised_decision_matches_decide_rank():
+    rng = np.random.default_rng(0)
+    s = np.sort(10.0 ** rng.uniform(-9, 1, size=(200, 4)), axis=1)[:, ::-1]
+    s[:20, 2:] = 0.0
+    s[20:30] = 0.0
+    thr = 1e-5 * rng.uniform(0.1, 10, 200)
+    thr[30:35] = 0.0
+    rank, margin = batch._decide(s, thr)
+    for i in range(200):
+        d = decide_rank(s[i], 1e-5, scale=thr[i] / 1e-5)
+        assert rank[i] == d.rank
+        assert margin[i] == pytest.approx(d.margin, rel=1e-12) or (np.isinf(margin[i]) and np.isinf(d.margin))
+
+
+# ------------------------------------------------------------------------------------------------
+# fast path == full path
+# ------------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("shape", [dict(c=4, nq=4, ns=1, nw=3), dict(c=6, nq=5, ns=2, nw=3),
+                                   dict(c=9, nq=7, ns=3, nw=6, planar=False), dict(c=12, nq=6, ns=2, nw=6, planar=False)])
+def test_fast_matches_full_random_grasps(shape):
+    rng = np.random.default_rng(sum(shape.values()) if all(isinstance(v, int) for v in shape.values()) else 7)
+    lin = random_linearization(rng, **shape)
+    S = structured(rng, 24, lin.nq, shape["ns"])
+    S[1] = lin.S                                   # the grasp's own synergies (own Ks, Sigma)
+    pre = precompute(lin, shape["ns"])
+    assert_agree(evaluate_fast(pre, S), evaluate_full_batch(lin, S))
+
+
+def test_fast_matches_full_with_given_stiffness():
+    rng = np.random.default_rng(3)
+    lin = random_linearization(rng, c=6, nq=5, ns=2, nw=3)
+    Ks = np.array([[3.0, 0.5], [0.5, 2.0]])
+    Sigma = np.array([[0.2, 0.0], [0.1, -0.3]])
+    S = structured(rng, 12, 5, 2)
+    pre = precompute(lin, 2, Ks=Ks, Sigma=Sigma)
+    assert_agree(evaluate_fast(pre, S), evaluate_full_batch(lin, S, Ks=Ks, Sigma=Sigma))
+
+
+@pytest.mark.parametrize("case", ["precision", "power"])
+@pytest.mark.parametrize("ns", [1, 2])
+def test_fast_matches_full_paper_grasps(case, ns):
+    lin = precision_linearization(S="paper") if case == "precision" else power_linearization(S="paper")
+    rng = np.random.default_rng(ns)
+    S = structured(rng, 30, lin.nq, ns)
+    Ks = lin.Ks if ns == 1 else None
+    assert_agree(evaluate_fast(precompute(lin, ns, Ks=Ks), S), evaluate_full_batch(lin, S, Ks=Ks))
+
+
+def test_paper_synergies_reference_numbers():
+    """REFERENCE_NUMBERS.md: precision + S(74): pure squeeze 1, external 3, external structural 2;
+    power + S(83): pure squeeze 1 (and 3 external)."""
+    prec, powr = precision_linearization(S="paper"), power_linearization(S="paper")
+    for lin, S in ((prec, PRECISION_S), (powr, POWER_S)):
+        fast = {k: v[0] for k, v in evaluate_fast(precompute(lin, 1), S[None]).items()}
+        full = evaluate_full(lin, S)
+        for row in (fast, full):
+            assert row["pure_squeeze"] == 1 and row["external"] == 3 and row["rank_S"] == 1
+            assert row["kinematic"] == 0 and row["spurious_squeeze"] == 0 and row["internal_forces"] == 1
+        assert fast["margin"] == pytest.approx(full["margin"], rel=1e-8)
+    assert evaluate_full(prec, PRECISION_S)["external_structural"] == 2
+    assert evaluate_fast(precompute(prec, 1), PRECISION_S[None])["external_structural"][0] == 2
+    # δσ_r = 1 gives δf = 0.9039 [1, 0, -1, 0] (REFERENCE_NUMBERS.md): |R_f|_F = 0.9039 sqrt(2)
+    assert evaluate_fast(precompute(prec, 1), PRECISION_S[None])["df_norm"][0] == pytest.approx(0.9039 * 2 ** 0.5, abs=2e-4)
+    assert evaluate_fast(precompute(powr, 1), POWER_S[None])["df_norm"][0] == pytest.approx(0.5043 * 8 ** 0.5, abs=5e-4)
+
+
+@pytest.fixture(scope="module")
+def allegro():
+    pytest.importorskip("pinocchio")
+    from graspkit.api import load
+    path = ROOT / "configs" / "allegro_tripod.yaml"
+    if not path.is_file():
+        pytest.skip("configs/allegro_tripod.yaml not present")
+    return load(path).linearization
+
+
+def test_fast_matches_full_allegro_tripod(allegro):
+    rng = np.random.default_rng(8)
+    S = structured(rng, 12, allegro.nq, 2)
+    S[0] = allegro.S
+    ring = [allegro.joint_names.index(j) for j in ("joint_8.0", "joint_9.0", "joint_10.0", "joint_11.0")]
+    S[1] = 0.0
+    S[1][ring] = rng.standard_normal((4, 2))       # the ring finger touches nothing: redundant motion
+    pre = precompute(allegro, 2)
+    A, B = evaluate_fast(pre, S), evaluate_full_batch(allegro, S)
+    assert_agree(A, B)
+    assert A["redundant"][1] == 2 and A["internal_forces"][1] == 0 and A["df_norm"][1] < 1e-12
+
+
+# ------------------------------------------------------------------------------------------------
+# --require
+# ------------------------------------------------------------------------------------------------
+
+def test_require_evaluates_on_columns():
+    cols = {"pure_squeeze": np.array([0, 1, 2, 1]), "kinematic": np.array([0, 0, 1, 0]),
+            "margin": np.array([5.0, 1e3, 1e4, 50.0]), "near": np.array([True, False, False, True])}
+    assert parse_require("pure_squeeze>=1 and kinematic==0")(cols).tolist() == [False, True, False, True]
+    assert parse_require("not near or 1 < pure_squeeze <= 2")(cols).tolist() == [False, True, True, False]
+    assert parse_require("(margin > 100) and -1 < kinematic")(cols).tolist() == [False, True, True, False]
+    assert parse_require(None) is None and parse_require("  ") is None
+
+
+@pytest.mark.parametrize("expr", ["__import__('os').system('true')", "pure_squeeze.real > 0", "pure_squeeze + 1 > 2",
+                                  "open('x')", "pure_squeeze in [1]", "pure_squeez >= 1", "grasp == 'a'",
+                                  "[x for x in ()]", "lambda: 1", "pure_squeeze >= ", "True"])
+def test_require_rejects_everything_else(expr):
+    with pytest.raises(ConfigError):
+        parse_require(expr)
+
+
+# ------------------------------------------------------------------------------------------------
+# candidate files
+# ------------------------------------------------------------------------------------------------
+
+JOINTS = ("q1", "q2", "q3", "q4")
+
+
+def test_candidate_formats_and_reordering(tmp_path):
+    rng = np.random.default_rng(1)
+    S = rng.standard_normal((3, 4, 2))
+    perm = [2, 0, 3, 1]                                      # file order of the joints
+    np.save(tmp_path / "c.npy", S)
+    np.savez(tmp_path / "c.npz", S=S[:, perm], joint_names=np.array([JOINTS[i] for i in perm]),
+             names=np.array(["a", "b", "c"]))
+    lines = ["candidate," + ",".join(JOINTS[i] for i in perm)]
+    for n in range(3):
+        for k in range(2):
+            lines.append(f"cand{n}," + ",".join(repr(float(S[n, i, k])) for i in perm))
+    (tmp_path / "c.csv").write_text("\n".join(lines) + "\n")
+    (tmp_path / "c.yaml").write_text(
+        "joint_names: [" + ", ".join(JOINTS[i] for i in perm) + "]\nKs: 4.0\ncandidates:\n" +
+        "".join(f"  - name: y{n}\n    S: {S[n][perm].tolist()}\n" for n in range(3)))
+    for f in ("c.npy", "c.npz", "c.csv", "c.yaml"):
+        c = load_candidates(tmp_path / f)
+        np.testing.assert_array_equal(align_candidates(c, JOINTS), S)
+    assert load_candidates(tmp_path / "c.npz").names == ("a", "b", "c")
+    assert load_candidates(tmp_path / "c.csv").names == ("cand0", "cand1", "cand2")
+    assert float(load_candidates(tmp_path / "c.yaml").Ks) == 4.0
+    (tmp_path / "one.csv").write_text("q1,q2,q3,q4\n1,0,0,0\n0,1,0,0\n")
+    assert load_candidates(tmp_path / "one.csv").S.shape == (2, 4, 1)
+
+
+def test_candidate_joint_errors(tmp_path):
+    np.savez(tmp_path / "bad.npz", S=np.zeros((2, 4, 1)), joint_names=np.array(["q1", "q2", "q3", "qX"]))
+    with pytest.raises(ConfigError, match="unknown joint 'qX'"):
+        align_candidates(load_candidates(tmp_path / "bad.npz"), JOINTS)
+    with pytest.raises(ConfigError, match="no rows for joint"):
+        align_candidates(load_candidates(tmp_path / "bad.npz"), ("q1", "q2", "q3", "qX", "q5"))
+    np.save(tmp_path / "short.npy", np.zeros((2, 3, 1)))
+    with pytest.raises(ConfigError, match="3 rows but grasp"):
+        align_candidates(load_candidates(tmp_path / "short.npy"), JOINTS)
+    with pytest.raises(ConfigError, match="not found"):
+        load_candidates(tmp_path / "missing.npy")
+    (tmp_path / "x.json").write_text("{}")
+    with pytest.raises(ConfigError, match="unknown synergy file type"):
+        load_candidates(tmp_path / "x.json")
+
+
+# ------------------------------------------------------------------------------------------------
+# engine: chunks, output, interruption, Dask
+# ------------------------------------------------------------------------------------------------
+
+def _grasps():
+    return {"precision": precision_linearization(S="paper"), "precision_b": precision_linearization(S="paper")}
+
+
+def test_run_batch_writes_csv_in_chunks(tmp_path):
+    rng = np.random.default_rng(5)
+    S = rng.standard_normal((57, 4, 1))
+    S[3] = PRECISION_S
+    out = tmp_path / "r.csv"
+    res = run_batch(_grasps(), Candidates(S), out=out, require="pure_squeeze>=1 and kinematic==0", chunk=10)
+    lines = out.read_text().splitlines()
+    header = lines[0].split(",")
+    for c in ("candidate", "grasp", "rank_S", "internal_forces", "pure_squeeze", "kinematic", "spurious_squeeze",
+              "redundant", "external_structural", "margin", "df_norm", "du_norm", "pass"):
+        assert c in header
+    assert len(lines) == 1 + 2 * 57 and res.n_rows == 114
+    rows = [dict(zip(header, ln.split(","))) for ln in lines[1:]]
+    assert [r["candidate"] for r in rows[:4]] == ["0", "0", "1", "1"]            # candidate-major
+    assert rows[6]["pass"] == "true" and rows[6]["pure_squeeze"] == "1"          # candidate 3 = S(74)
+    ref = evaluate_fast(precompute(precision_linearization(S="paper"), 1), S)
+    np.testing.assert_array_equal(res.columns["pure_squeeze"][::2], ref["pure_squeeze"])
+    assert [float(r["margin"]) for r in rows[::2]] == ref["margin"].tolist()    # repr round trip
+
+
+def test_interrupted_run_keeps_finished_chunks(tmp_path, monkeypatch):
+    calls = {"n": 0}
+    real = batch.evaluate_fast
+
+    def flaky(pre, S):
+        calls["n"] += 1
+        if calls["n"] == 5:                            # third chunk, first grasp
+            raise KeyboardInterrupt
+        return real(pre, S)
+
+    monkeypatch.setattr(batch, "evaluate_fast", flaky)
+    out = tmp_path / "r.csv"
+    with pytest.raises(KeyboardInterrupt):
+        run_batch(_grasps(), Candidates(np.random.default_rng(0).standard_normal((50, 4, 1))), out=out, chunk=10)
+    assert len(out.read_text().splitlines()) == 1 + 2 * 20
+
+
+def test_parquet_needs_pyarrow(tmp_path):
+    try:
+        import pyarrow  # noqa: F401
+        pytest.skip("pyarrow installed")
+    except ImportError:
+        pass
+    with pytest.raises(ConfigError, match="pyarrow"):
+        run_batch(_grasps(), Candidates(np.ones((2, 4, 1))), out=tmp_path / "r.parquet")
+
+
+def test_dask_local_cluster_same_table(tmp_path):
+    pytest.importorskip("distributed")
+    rng = np.random.default_rng(9)
+    S = rng.standard_normal((230, 4, 2))
+    kw = dict(require="internal_forces >= 1", chunk=40)
+    local = run_batch(_grasps(), Candidates(S), out=tmp_path / "a.csv", **kw)
+    client = batch.dask_client(workers=2)
+    try:
+        remote = run_batch(_grasps(), Candidates(S), out=tmp_path / "b.csv", client=client, **kw)
+    finally:
+        batch.close_client(client)
+    assert remote.engine == "dask"
+    for c in local.columns:
+        np.testing.assert_array_equal(local.columns[c], remote.columns[c])
+    assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
+
+
+def test_cli_batch_end_to_end(tmp_path):
+    pytest.importorskip("pinocchio")
+    from rich.console import Console
+    cfg = ROOT / "configs" / "paper_precision_synergy.yaml"
+    if not cfg.is_file():
+        pytest.skip("configs/paper_precision_synergy.yaml not present")
+    from graspkit.api import load
+    joints = load(cfg).linearization.joint_names
+    S = np.stack([PRECISION_S, -PRECISION_S, np.array([[1.0], [0], [0], [0]])])
+    np.savez(tmp_path / "s.npz", S=S[:, ::-1], joint_names=np.array(joints[::-1]))
+    buf = io.StringIO()
+    rc = batch.cli_batch([str(cfg)], str(tmp_path / "s.npz"), out=str(tmp_path / "o.csv"),
+                         require="pure_squeeze>=1 and kinematic==0", workers=None, scheduler=None,
+                         console=Console(file=buf, width=200))
+    assert rc == 0
+    lines = (tmp_path / "o.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    rows = [dict(zip(header, ln.split(","))) for ln in lines[1:]]
+    assert [r["pass"] for r in rows] == ["true", "true", "false"]
+    assert rows[0]["pure_squeeze"] == "1" and rows[0]["external_structural"] == "2"
+    assert "graspkit batch" in buf.getvalue()
+    with pytest.raises(ConfigError):
+        batch.cli_batch([str(cfg)], str(tmp_path / "s.npz"), require="import os")

@@ -1,0 +1,280 @@
+"""Task subspaces (§5-6) and input recovery (§9) on the paper's grasps and on random grasps."""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, os.path.dirname(__file__))
+from paper_cases import (PRECISION_S, PRECISION_S_EXACT, power_linearization,  # noqa: E402
+                         precision_linearization, random_linearization)
+
+from graspkit.fgm import build_fgm  # noqa: E402
+from graspkit.solve import DEFAULT_RTOL, find_x  # noqa: E402
+from graspkit.subspaces import (SUBSPACE_NAMES, compare_methods, decompose,  # noqa: E402
+                                kinematic_displacement, modes_dict, modes_text, realize,
+                                rref_split, scaled_null_space, squeeze, subspace_report)
+
+PAPER = {
+    # case -> (system factory, expected dims) (REFERENCE_NUMBERS.md §9)
+    "precision_elastic": (lambda: build_fgm(precision_linearization(), "elastic"),
+                          dict(kinematic=3, pure_squeeze=1, spurious_squeeze=0, redundant=0, external=3,
+                               external_structural=0, internal_other=0)),
+    "precision_synergy": (lambda: build_fgm(precision_linearization("paper"), "soft_synergy"),
+                          dict(kinematic=0, pure_squeeze=1, spurious_squeeze=0, redundant=0, external=3,
+                               external_structural=2, internal_other=0)),
+    "power_elastic": (lambda: build_fgm(power_linearization(), "elastic"),
+                      dict(kinematic=3, pure_squeeze=5, spurious_squeeze=0, redundant=0, external=3,
+                           external_structural=0, internal_other=0)),
+    "power_synergy": (lambda: build_fgm(power_linearization("paper"), "soft_synergy"),
+                      dict(kinematic=0, pure_squeeze=1, spurious_squeeze=0, redundant=0, external=3,
+                           internal_other=0)),
+}
+
+
+@pytest.mark.parametrize("case", list(PAPER))
+@pytest.mark.parametrize("method", ["svd", "rref"])
+def test_paper_dimensions(case, method):
+    make, expected = PAPER[case]
+    system = make()
+    dec = decompose(system, method)
+    for name, dim in expected.items():
+        assert dec.dims[name] == dim, (case, method, name, dec.dims)
+    assert sum(dec.dims[n] for n in SUBSPACE_NAMES if n != "external_structural") == dec.null_dim
+    # each basis vector satisfies A dy = 0 and its defining conditions
+    A = system.A
+    for sub in dec.subspaces.values():
+        assert sub.basis.shape == (A.shape[1], sub.dim)
+        if sub.dim:
+            assert np.abs(A @ sub.basis).max() < 1e-9
+    for i in range(dec["pure_squeeze"].dim):
+        m = dec["pure_squeeze"].mode(i)
+        assert np.abs(m["w"]).max() < 1e-9 and np.abs(m["u"]).max() < 1e-9 and np.abs(m["f"]).max() == pytest.approx(1.0)
+    for i in range(dec["kinematic"].dim):
+        m = dec["kinematic"].mode(i)
+        assert np.abs(m["w"]).max() < 1e-9 and np.abs(m["f"]).max() < 1e-9
+
+
+def test_paper_null_dims_and_inputs():
+    assert decompose(build_fgm(precision_linearization(), "elastic")).null_dim == 7
+    dec = decompose(build_fgm(power_linearization(), "elastic"))
+    assert dec.null_dim == 11 and build_fgm(power_linearization(), "elastic").shape == (43, 54)
+    # inputs of every basis vector reproduce it through Find-X
+    system = build_fgm(precision_linearization("paper"), "soft_synergy")
+    dec = decompose(system)
+    for sub in dec.subspaces.values():
+        for i in range(sub.dim):
+            r = find_x(system, {n: sub.inputs[n][:, i] for n in system.inputs})
+            assert np.allclose(r.y, sub.basis[:, i], atol=1e-9)
+
+
+def test_precision_synergy_squeeze_direction():
+    """§9.1.2: the pure squeeze of S (74) is f ∝ [0.9039, 0, -0.9039, 0] per unit sigma_r."""
+    system = build_fgm(precision_linearization("paper"), "soft_synergy")
+    ps = decompose(system)["pure_squeeze"]
+    m = ps.mode(0)
+    assert np.allclose(m["f"] / m["f"][0], [1, 0, -1, 0], atol=1e-6)
+    assert np.allclose(m["f"] / m["sigma_r"][0], [0.9039, 0, -0.9039, 0], atol=1e-4)
+
+
+def test_tolerance_trap():
+    """REFERENCE_NUMBERS.md §9.1.2: the printed S (74) on the exact geometry leaves u ~ 7e-7."""
+    system = build_fgm(precision_linearization("paper", exact=True), "soft_synergy")
+    u = find_x(system, {"sigma_r": [1.0]})["u"]
+    assert 3e-7 < np.abs(u).max() < 2e-6
+    dec = decompose(system)                                    # DEFAULT_RTOL = 1e-5
+    assert dec.dims["pure_squeeze"] == 1 and dec.dims["spurious_squeeze"] == 0
+    assert dec["pure_squeeze"].near and 2 < dec["pure_squeeze"].margin < 100
+    assert any("pure_squeeze" in w for w in dec.warnings)
+    for rtol in (1e-7, 1e-9):                                  # exact-zero-like test: spurious
+        for method in ("svd", "rref"):
+            tight = decompose(system, method, rtol=rtol)
+            assert tight.dims["pure_squeeze"] == 0 and tight.dims["spurious_squeeze"] == 1, (rtol, method)
+    rref = decompose(system, "rref")
+    assert rref.dims == dec.dims and rref["pure_squeeze"].near
+    # the same trap with printed matrices and the unrounded S; printed S on printed matrices is exact
+    assert decompose(build_fgm(precision_linearization(PRECISION_S_EXACT), "soft_synergy"))["pure_squeeze"].near
+    clean = decompose(build_fgm(precision_linearization(PRECISION_S), "soft_synergy"))
+    assert clean.dims["pure_squeeze"] == 1 and not clean["pure_squeeze"].near
+    assert clean["pure_squeeze"].margin > 1e3
+
+
+# --- kinematic displacements (70)-(72), (80)-(82) and the squeeze (73) -------------------------
+
+PRECISION_KINEMATIC = [
+    # du, dtau, dq  (REFERENCE_NUMBERS.md; (71) with its sign erratum)
+    ((0.001, 0, 0), [0.001, 0, 0.001, 0], [-0.001, 0.001, -0.001, 0.001]),
+    ((0, -0.001, 0), [0.0010, 0.0027, -0.0010, -0.0027], [0.0017, -0.0037, -0.0017, 0.0037]),
+    ((0, 0, 0.001), [0.003366, 0.0041, 0.003366, 0.0041], [0.0017, -0.0037, 0.0017, -0.0037]),
+]
+
+
+@pytest.mark.parametrize("du,tau,q", PRECISION_KINEMATIC)
+def test_precision_kinematic_displacements(du, tau, q):
+    system = build_fgm(precision_linearization(), "elastic")
+    r = kinematic_displacement(system, du)
+    assert r.feasible and r.free_dim == 0 and r.relative_residual < 1e-10
+    assert np.allclose(r["tau"], tau, atol=6e-5), r["tau"]
+    assert np.allclose(r["q"], q, atol=6e-5), r["q"]
+    assert np.allclose(r["f"], 0) and np.allclose(r["w"], 0) and np.allclose(r["u"], du)
+    # the input q_r that produces it, and (23) by hand: tau = U du + Q dq (f = 0)
+    L = precision_linearization()
+    assert np.allclose(r["tau"], L.U @ np.asarray(du) + L.Q @ r["q"], atol=1e-12)
+    assert np.allclose(r.inputs["q_r"], r["q"] + r["tau"] / 10.0)
+
+
+def test_precision_eq72_digits():
+    """(72): paper prints 0.0033, 0.0040 (truncated). From the printed matrices dtau_2 = 2.366e-3 +
+    dq_1 = 4.098e-3 (REFERENCE_NUMBERS.md gives 4.066e-3, i.e. 2.366e-3 + the rounded 1.7e-3)."""
+    r = kinematic_displacement(build_fgm(precision_linearization(), "elastic"), (0, 0, 0.001))
+    assert np.floor(r["tau"] * 1e4) / 1e4 == pytest.approx([0.0033, 0.0040, 0.0033, 0.0040])
+    assert r["tau"][1] == pytest.approx(0.002366 + 0.001 * np.sqrt(3), abs=1e-6)
+
+
+POWER_KINEMATIC = [
+    ((0.001, 0, 0), [0] * 8, [-1, 1, 0, 0, -1, 1, 0, 0]),
+    ((0, 0.001, 0), [-2, -2, 0, 0, 2, 2, 0, 0], [0, 1, -1, 0, 0, -1, 1, 0]),
+    ((0, 0, 0.001), [3, 3, 0, 0, 3, 3, 0, 0], [-1.5, 1, 1.5, 0, -1.5, 1, 1.5, 0]),
+]
+
+
+@pytest.mark.parametrize("du,tau,q", POWER_KINEMATIC)
+def test_power_kinematic_displacements(du, tau, q):
+    r = kinematic_displacement(build_fgm(power_linearization(), "elastic"), du)
+    assert r.feasible and r.free_dim == 0
+    assert np.allclose(r["tau"], 1e-3 * np.asarray(tau), atol=1e-9)
+    assert np.allclose(r["q"], 1e-3 * np.asarray(q), atol=1e-9)
+
+
+def test_precision_squeeze_eq73_and_infeasible():
+    system = build_fgm(precision_linearization(), "elastic")
+    r = squeeze(system, [0.001, 0, -0.001, 0])
+    assert r.feasible
+    # (73): -0.0018 -0.0010 0.0018 0.0010 (first digits truncated) ; q = 1e-4 [-1, 1, 1, -1]
+    assert np.allclose(r["tau"], [-0.001866, -0.000966, 0.001866, 0.000966], atol=1e-6)
+    assert np.allclose(r["q"], [-1e-4, 1e-4, 1e-4, -1e-4], atol=1e-9)
+    bad = squeeze(system, [0.001, 0.001, 0, 0])                  # only one squeeze direction exists
+    assert not bad.feasible and bad.relative_residual > 0.1 and "residual" in bad.reason
+    json.dumps(bad.to_dict())
+    # a du that no kinematic displacement of the synergy hand can produce
+    syn = build_fgm(precision_linearization("paper"), "soft_synergy")
+    k = kinematic_displacement(syn, (0.001, 0, 0))
+    assert not k.feasible
+
+
+# --- RREF vs SVD, invariances -------------------------------------------------------------------
+
+def test_rref_split_basic():
+    M = np.array([[1.0, 2.0, 3.0], [2.0, 4.0, 6.0]])            # rank 1, 3 basis vectors
+    sp = rref_split(M, 1e-10)
+    assert sp.rank == 1 and sp.int.shape == (3, 2)
+    assert np.abs(M @ sp.int).max() < 1e-12
+    assert np.linalg.matrix_rank(sp.Pi) == 3
+
+
+RANDOM_SHAPES = [  # (model, c, nq, ns, nw)
+    ("soft_synergy", 4, 4, 1, 3), ("soft_synergy", 6, 4, 2, 3), ("soft_synergy", 9, 6, 2, 6),
+    ("elastic", 4, 4, 1, 3), ("elastic", 6, 3, 1, 3), ("rigid", 6, 5, 1, 3), ("eigengrasp", 6, 6, 2, 3),
+    ("soft_synergy", 4, 6, 3, 3), ("elastic", 4, 6, 1, 3),
+]
+
+
+@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("model,c,nq,ns,nw", RANDOM_SHAPES)
+def test_rref_agrees_with_svd_on_random_grasps(seed, model, c, nq, ns, nw):
+    rng = np.random.default_rng(100 * seed + c + 7 * nq)
+    lin = random_linearization(rng, c=c, nq=nq, ns=ns, nw=nw, planar=nw == 3)
+    cmp = compare_methods(build_fgm(lin, model))
+    assert cmp["agree"], cmp
+    d = cmp["svd"]
+    assert sum(d[n] for n in SUBSPACE_NAMES if n != "external_structural") == \
+        scaled_null_space(build_fgm(lin, model)).dim
+
+
+@pytest.mark.parametrize("case", list(PAPER))
+def test_rref_agrees_with_svd_on_paper(case):
+    assert compare_methods(PAPER[case][0]())["agree"]
+
+
+def _rotated(lin, T, P):
+    """Scene rotated by T (acting on u and w) and contacts permuted by P (acting on f)."""
+    return replace(lin, G=T @ lin.G @ P.T, Gt=T @ lin.Gt @ P.T, J=P @ lin.J, U=lin.U @ T.T,
+                   Kc=P @ lin.Kc @ P.T, f_labels=(), contact_names=())
+
+
+def _planar_rotation(theta):
+    c, s = np.cos(theta), np.sin(theta)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+
+
+@pytest.mark.parametrize("case", ["precision", "power", "random"])
+def test_rotation_and_contact_order_invariance(case):
+    rng = np.random.default_rng(5)
+    if case == "precision":
+        lin, model = precision_linearization("paper"), "soft_synergy"
+        P = np.eye(4)[[2, 3, 0, 1]]                           # swap the two contacts
+    elif case == "power":
+        lin, model = power_linearization(), "elastic"
+        P = np.eye(8)[[6, 7, 2, 3, 0, 1, 4, 5]]
+    else:
+        lin, model = random_linearization(rng, c=6, nq=5, ns=2), "soft_synergy"
+        P = np.eye(6)[rng.permutation(6)]
+    base = decompose(build_fgm(lin, model))
+    for theta in (0.3, 2.0):
+        T = _planar_rotation(theta)
+        moved = decompose(build_fgm(_rotated(lin, T, P), model))
+        assert moved.dims == base.dims
+        for n in SUBSPACE_NAMES:
+            a, b = base[n].margin, moved[n].margin
+            assert (not np.isfinite(a) and not np.isfinite(b)) or b == pytest.approx(a, rel=1e-3) or min(a, b) > 1e8
+
+
+def _rescaled(lin, D, E):
+    """u' = D u and w' = E w (other units)."""
+    Di = np.linalg.inv(D)
+    return replace(lin, G=E @ lin.G, Gt=Di.T @ lin.Gt, U=lin.U @ Di)
+
+
+def test_unit_change_invariance():
+    """A change of unit of a whole variable block (u in mm, also rad -> mrad) leaves every
+    decision and margin unchanged (column-block equilibration). Changes that also rescale an
+    equation (w in kN rescales (8)) or mix units inside a block (u in mm and rad) keep the
+    dimensions here but move the margins."""
+    lin = precision_linearization("paper", exact=True)
+    a = decompose(build_fgm(lin, "soft_synergy"))
+    b = decompose(build_fgm(_rescaled(lin, 1e3 * np.eye(3), np.eye(3)), "soft_synergy"))
+    assert a.dims == b.dims
+    for n in SUBSPACE_NAMES:
+        assert b[n].margin == pytest.approx(a[n].margin, rel=1e-6) or min(a[n].margin, b[n].margin) > 1e8
+    c = decompose(build_fgm(_rescaled(lin, np.diag([1e3, 1e3, 1.0]), 1e-3 * np.eye(3)), "soft_synergy"))
+    assert c.dims == a.dims
+
+
+# --- reports ------------------------------------------------------------------------------------
+
+def test_report_helpers_are_json():
+    system = build_fgm(precision_linearization("paper"), "soft_synergy")
+    rep = subspace_report(system)
+    assert rep["methods_agree"] and rep["dims"]["pure_squeeze"] == 1 and rep["rtol"] == DEFAULT_RTOL
+    json.dumps(rep)
+    md = modes_dict(build_fgm(precision_linearization(), "elastic"), "kinematic")
+    assert md["subspaces"]["kinematic"]["dim"] == 3 and len(md["subspaces"]["kinematic"]["modes"]) == 3
+    json.dumps(md)
+    txt = modes_text(build_fgm(precision_linearization(), "elastic"))
+    assert "pure_squeeze" in txt and "mode 1" in txt
+    assert "pure_squeeze" in str(decompose(system))
+    with pytest.raises(KeyError):
+        modes_dict(system, "nonsense")
+
+
+def test_realize_checks_arguments():
+    system = build_fgm(precision_linearization(), "elastic")
+    with pytest.raises(Exception):
+        realize(system, {"u": [1, 2]})
+    with pytest.raises(Exception):
+        realize(system, {"f": [0, 0, 0, 0]}, zero=("w", "f"))
