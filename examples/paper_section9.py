@@ -21,7 +21,8 @@ FAILURES: list[str] = []
 
 
 def vec(v, digits: int = 4) -> str:
-    v = np.ravel(v)
+    v = np.ravel(np.asarray(v, dtype=float))
+    v = np.where(np.abs(v) < 0.5 * 10.0 ** -digits, 0.0, v)
     if np.all(np.abs(v - np.round(v)) == 0):
         return "[" + ", ".join(str(int(x)) for x in v) + "]"
     return "[" + ", ".join(f"{x:+.{digits}f}" for x in v) + "]"
@@ -61,7 +62,7 @@ def section(name: str, cfg: str, paper: dict) -> None:
         check("compliance C_g", a["compliance"], paper["compliance"])
     for du, (tau, q, note) in paper.get("kinematic", {}).items():
         r = kinematic_displacement(g.system(), du, rtol=g.rtol)
-        check(f"du = {du}: dtau", r["tau"], tau, 5e-5, note)
+        check(f"du = {du}: dtau", r["tau"], tau, 2e-6 if len(str(tau[0])) > 6 else 5e-5, note)
         check(f"du = {du}: dq", r["q"], q, 5e-5)
     if "squeeze" in paper:
         r = g.respond(sigma_r=[1.0])
@@ -83,8 +84,9 @@ def main() -> int:
             (0.001, 0, 0): ([0.001, 0, 0.001, 0], [-0.001, 0.001, -0.001, 0.001], "(70)"),
             (0, -0.001, 0): ([0.0010, 0.0027, -0.0010, -0.0027], [0.0017, -0.0037, -0.0017, 0.0037],
                              "ERRATUM (71): the paper prints dtau = [-0.0010, -0.0027, +0.0010, +0.0027] (opposite sign)"),
-            (0, 0, 0.001): ([0.003366, 0.004066, 0.003366, 0.004066], [0.0017, -0.0037, 0.0017, -0.0037],
-                            "ERRATUM (72): the paper prints 0.0033 / 0.0040 (truncated, not rounded)"),
+            (0, 0, 0.001): ([0.003366, 0.004098, 0.003366, 0.004098], [0.0017, -0.0037, 0.0017, -0.0037],
+                            "ERRATUM (72): the paper prints 0.0033 / 0.0040 (truncated, not rounded); exact "
+                            "tau_2 = 2.366e-3 + sqrt(3)e-3 (REFERENCE_NUMBERS.md's 0.004066 adds the rounded 1.7e-3)"),
         },
     })
     section("§9.1 precision grasp, soft synergy S (74) (eq. 33)", "paper_precision_synergy.yaml", {

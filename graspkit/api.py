@@ -27,7 +27,10 @@ from .fgm import MODELS, BlockSystem, build_fgm
 from .linearization import Linearization
 from .solve import RankDecision, find_x, null_space, solution_space, svd_rank
 
-__all__ = ["load", "GraspProblem", "Analysis", "ResponseResult"]
+__all__ = ["load", "GraspProblem", "Analysis", "ResponseResult", "REPORT_VERSION"]
+
+#: Version of the JSON report layout (docs/report.md); bumped on incompatible changes.
+REPORT_VERSION = 1
 
 
 def load(path: str | os.PathLike) -> "GraspProblem":
@@ -189,6 +192,10 @@ class ResponseResult:
             return list(lin.f_labels)
         if name in ("tau", "q", "q_r"):
             return list(lin.joint_names)
+        if name in ("eta", "sigma", "sigma_r") and self.problem is not None and self.problem.built.synergy_names:
+            names = self.problem.built.synergy_names
+            if len(names) == n:
+                return [f"{name}.{s}" for s in names]
         if name in ("u", "w"):
             comp = ("x", "y", "rz") if lin.planar else ("x", "y", "z", "rx", "ry", "rz")
             return [f"{name}.{c}" for c in comp]
@@ -309,6 +316,7 @@ class Analysis:
         from . import __version__
 
         report = {
+            "report_version": REPORT_VERSION,
             "graspkit_version": __version__,
             "config": problem.path,
             "name": cfg.name,
@@ -348,7 +356,6 @@ class Analysis:
             "subspaces": sub_dict,
             "subspaces_info": sub_info,
             "rtol": rtol,
-            "timings": {},
             "warnings": [],
         }
         if props is not None:
@@ -363,7 +370,6 @@ class Analysis:
                 seen.add(w)
                 uniq.append(w)
         report["warnings"] = uniq
-        report["timings"] = {k: float(v) for k, v in t.items()}
         return cls(problem, system, _clean(report), props, sub_obj)
 
     def to_dict(self) -> dict:

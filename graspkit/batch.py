@@ -333,7 +333,8 @@ def evaluate_full(lin: Linearization, S: np.ndarray, *, Ks=None, Sigma=None, rto
     """The same row as :func:`evaluate_fast` for one candidate, by the full FGM machinery.
 
     ``build_fgm(soft_synergy)`` -> :func:`graspkit.subspaces.decompose` (method ``svd``; its scaled
-    null space gives the closures) -> :func:`graspkit.solve.canonical_form` for ``R_f``, ``R_u``.
+    null space gives the closures) -> Find-X on that basis for the unit synergy responses
+    (``R_f``, ``R_u`` of the canonical form).
     """
     from .subspaces import decompose, scaled_null_space
 
@@ -348,15 +349,22 @@ def evaluate_full(lin: Linearization, S: np.ndarray, *, Ks=None, Sigma=None, rto
     cw, cwf = space.closure(("w",)), space.closure(("w", "f"))
     dims = dec.dims
     margins = [d.margin for d in dec.closures[1:]] + [dS.margin]
-    cf = canonical_form(system)
+    # response to the unit synergy inputs (w = 0, δσ_r = e_k): y = Y Y_i^{-1} [0; e_k] on the basis
+    # Y of the solution space (original units); the same as canonical_form's -R_f, -R_u, without its
+    # unscaled A_d rank check (which refuses badly scaled but well-posed grasps)
+    Y = space.to_y(np.eye(space.dim))
+    rows_in = np.concatenate([np.arange(system.shape[1])[system.slice(n)] for n in system.inputs])
+    E = np.zeros((len(rows_in), ns))
+    E[len(rows_in) - ns:] = np.eye(ns)                        # inputs are (w, sigma_r)
+    resp = Y @ np.linalg.solve(Y[rows_in], E)
     row = {"rank_S": dS.rank, "internal_forces": cw.dim - cwf.dim}
     for n in ("pure_squeeze", "kinematic", "spurious_squeeze", "redundant", "internal_other", "external",
               "external_structural"):
         row[n] = dims[n]
     row["margin"] = float(min(margins))
     row["near"] = bool(row["margin"] < NEAR_FACTOR)
-    row["df_norm"] = float(np.linalg.norm(cf.R("f")))
-    row["du_norm"] = float(np.linalg.norm(cf.R("u")))
+    row["df_norm"] = float(np.linalg.norm(resp[system.slice("f")]))
+    row["du_norm"] = float(np.linalg.norm(resp[system.slice("u")]))
     return row
 
 
@@ -891,15 +899,17 @@ def _range(v: np.ndarray) -> str:
 
 def summary_table(res: BatchResult):
     """A rich Table: one line per grasp (candidates, pass, near decisions, smallest margin, dim ranges)."""
+    from rich import box
     from rich.table import Table
 
     t = Table(title=f"graspkit batch: {res.n_candidates} candidates x {len(res.grasps)} grasp(s)"
-                    + (f", require: {res.requirement}" if res.requirement else ""))
+                    + (f", require: {res.requirement}" if res.requirement else ""),
+              box=box.SIMPLE_HEAD, padding=(0, 1), caption="dims: min–max over the candidates; near: margin < 100")
     short = {"internal_forces": "int.f", "pure_squeeze": "pure", "kinematic": "kin", "spurious_squeeze": "spur",
              "redundant": "red", "internal_other": "int.o", "external": "ext", "external_structural": "ext.str",
              "rank_S": "rank S"}
-    for h in ("grasp", "candidates", "pass", "near", "min margin", *short.values()):
-        t.add_column(h, justify="left" if h == "grasp" else "right")
+    for h in ("grasp", "cand.", "pass", "near", "min margin", *short.values()):
+        t.add_column(h, justify="left" if h == "grasp" else "right", overflow="fold")
     for g in res.grasps:
         r = res.grasp_rows(g)
         n = len(r["candidate"])
@@ -934,7 +944,6 @@ def cli_batch(configs: Sequence[str], synergies: str, out: str | None = None, re
     if not configs:
         raise _err("give at least one grasp configuration", None)
     req = parse_require(require)                     # fail fast on a bad expression
-    writer_check = TableWriter(None)                 # noqa: F841  (validated below, before the work)
     if out is not None:
         suf = Path(out).suffix.lower()
         if suf == ".parquet":

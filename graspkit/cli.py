@@ -194,7 +194,7 @@ def validate(config: Path = typer.Argument(..., help="Grasp configuration (YAML)
     c = sum(ct.size for ct in b.contacts)
     typer.echo(f"ok: {config}: hand {g.hand.name} ({len(g.hand.joint_names)} joints), {len(b.contacts)} contacts "
                f"(c = {c}), actuation {g.config.actuation}"
-               + (f" with {b.S.shape[1]} synergies" if b.S is not None and g.config.actuation in ("soft_synergy", "eigengrasp") else "")
+               + (f" with {b.S.shape[1]} synerg{'y' if b.S.shape[1] == 1 else 'ies'}" if b.S is not None and g.config.actuation in ("soft_synergy", "eigengrasp") else "")
                + f", FGM {system.shape[0]}x{system.shape[1]} (inputs {', '.join(system.inputs)})"
                + f", preload balance |G f + w| = {b.balance_error:.2g}")
     for n in b.notes:

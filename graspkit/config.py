@@ -37,28 +37,25 @@ __all__ = ["GraspConfig", "load_config", "read_yaml", "json_schema", "build_gras
 
 # ------------------------------------------------------------------------------------------------
 # YAML reading
-class _SafeUniqueLoader(yaml.SafeLoader):
-    """``yaml.SafeLoader`` that rejects duplicate mapping keys (a silent overwrite otherwise)."""
+def _duplicate_key(node) -> tuple | None:
+    """First duplicate mapping key in a composed YAML node tree: ``(key, mark)`` or None.
 
-
-def _construct_mapping(loader, node, deep=False):
-    loader.flatten_mapping(node)
-    seen = {}
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        try:
-            hash(key)
-        except TypeError:
-            raise yaml.constructor.ConstructorError(None, None, f"unhashable mapping key {key!r}",
-                                                    key_node.start_mark) from None
-        if key in seen:
-            raise yaml.constructor.ConstructorError(
-                "while reading a mapping", node.start_mark, f"duplicate key {key!r}", key_node.start_mark)
-        seen[key] = True
-    return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
-
-
-_SafeUniqueLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+    Works on ``yaml.compose`` nodes (no object is constructed), so it adds no unsafe parsing."""
+    stack = [node]
+    while stack:
+        n = stack.pop()
+        if isinstance(n, yaml.MappingNode):
+            seen = set()
+            for k, v in n.value:
+                key = (k.tag, k.value) if isinstance(k, yaml.ScalarNode) else None
+                if key is not None:
+                    if key in seen:
+                        return k.value, k.start_mark
+                    seen.add(key)
+                stack.append(v)
+        elif isinstance(n, yaml.SequenceNode):
+            stack.extend(n.value)
+    return None
 
 
 def read_yaml(path: str | os.PathLike) -> dict:
@@ -71,7 +68,8 @@ def read_yaml(path: str | os.PathLike) -> dict:
     except (OSError, UnicodeDecodeError) as err:
         raise ConfigError(f"cannot read: {err}", file=str(path)) from None
     try:
-        data = yaml.load(text, Loader=_SafeUniqueLoader)  # noqa: S506 (a SafeLoader subclass)
+        data = yaml.safe_load(text)              # the only parser of config files: no Python tags
+        dup = _duplicate_key(yaml.compose(text, Loader=yaml.SafeLoader)) if isinstance(data, dict) else None
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark is not None else "YAML"
@@ -81,6 +79,10 @@ def read_yaml(path: str | os.PathLike) -> dict:
         raise ConfigError(f"YAML syntax error: {problem}", file=str(path), field=where) from None
     except yaml.YAMLError as err:
         raise ConfigError(f"YAML error: {err}", file=str(path)) from None
+    if dup is not None:
+        key, mark = dup
+        raise ConfigError(f"YAML error: duplicate key {key!r} (a later value would silently replace the first)",
+                          file=str(path), field=f"line {mark.line + 1}, column {mark.column + 1}")
     if data is None:
         raise ConfigError("the file is empty (expected a mapping with at least 'hand' and 'contacts')", file=str(path))
     if not isinstance(data, dict):

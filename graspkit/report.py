@@ -119,7 +119,8 @@ def _text(r: dict, width: int = 110) -> str:
     head.add_column()
     head.add_row("config", str(r.get("config") or "—"))
     head.add_row("hand", f"{m['hand']} ({m['sizes']['nq']} joints{', planar xy' if m['planar'] else ''})")
-    head.add_row("actuation", m["actuation"] + (f" ({m['sizes']['ns']} synergies: {', '.join(m['synergies'])})"
+    head.add_row("actuation", m["actuation"] + (f" ({m['sizes']['ns']} synerg{'y' if m['sizes']['ns'] == 1 else 'ies'}: "
+                                                 f"{', '.join(m['synergies'])})"
                                                  if m["synergies"] else ""))
     head.add_row("contacts", f"{len(m['contacts'])} (c = {m['sizes']['c']} force components)")
     head.add_row("FGM", f"{f['shape'][0]} × {f['shape'][1]}, nullity {f['nullity']}, rank margin "

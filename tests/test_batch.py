@@ -6,6 +6,7 @@ margins and response norms to rounding. Margins above 1e6 are rounding noise in 
 singular value that is exactly zero in exact arithmetic), so there both must only be large.
 """
 
+import csv
 import io
 from pathlib import Path
 
@@ -296,9 +297,8 @@ def test_cli_batch_end_to_end(tmp_path):
                          require="pure_squeeze>=1 and kinematic==0", workers=None, scheduler=None,
                          console=Console(file=buf, width=200))
     assert rc == 0
-    lines = (tmp_path / "o.csv").read_text().splitlines()
-    header = lines[0].split(",")
-    rows = [dict(zip(header, ln.split(","))) for ln in lines[1:]]
+    with open(tmp_path / "o.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))              # the grasp name holds a comma: quoted
     assert [r["pass"] for r in rows] == ["true", "true", "false"]
     assert rows[0]["pure_squeeze"] == "1" and rows[0]["external_structural"] == "2"
     assert "graspkit batch" in buf.getvalue()

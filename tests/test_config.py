@@ -196,3 +196,19 @@ def test_allegro_tripod_config():
         assert R[:, 2] @ (-p[k] / np.linalg.norm(p[k])) > 0.999
     assert g.built.balance_error < 1e-9
     assert g.hand.configuration()["joint_12.0"] >= g.hand.lower[g.hand.joint_names.index("joint_12.0")]
+
+
+def test_docs_cover_every_field():
+    """docs/config.md documents every field of the schema (kept in sync)."""
+    from graspkit.config import ContactConfig, ObjectConfig, PoseConfig, PreloadConfig, ShapeConfig, SynergyConfig
+
+    text = (ROOT / "docs" / "config.md").read_text()
+    for cls, prefix in [(GraspConfig, ""), (ContactConfig, "contacts[i]."), (ObjectConfig, "object."),
+                        (PoseConfig, "object.pose."), (ShapeConfig, "object.shape."), (PreloadConfig, "preload."),
+                        (SynergyConfig, "synergies.")]:
+        for name in cls.model_fields:
+            assert f"`{prefix}{name}`" in text, f"{prefix}{name} missing from docs/config.md"
+    report = (ROOT / "docs" / "report.md").read_text()
+    d = graspkit.load(CONFIGS / "paper_precision.yaml").analyze().to_dict()
+    for key in d:
+        assert f"`{key}`" in report, f"report key {key} missing from docs/report.md"

@@ -16,6 +16,7 @@ import pytest
 import graspkit
 from graspkit.fgm import build_fgm
 from graspkit.properties import grasp_properties
+from graspkit.subspaces import decompose
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT.parent / "shared" / "reference" / "syngrasp_paradigmatic" / "paradigmatic_demo_case.json"
@@ -89,12 +90,17 @@ def test_case_b_nonuniform_stiffness(case, problem):
     assert np.abs(props.compliance - C_si).max() / np.abs(C_si).max() < 1e-6
 
 
-def test_synergy_sweep_internal_forces(case, problem):
-    """Internal forces = min(n_sigma, 9) for n_sigma = 1..15 (SynGrasp's sweep table, column nh)."""
+def test_synergy_sweep(case, problem):
+    """SynGrasp's sweep over n_sigma = 1..15: internal forces nh = min(n_sigma, 9) (column 3), and its
+    rigid-body motion count nrb = cols(ker P) (column 4) equals our kinematic + redundant dimensions."""
     table = _m(case["sweep"]["table"])
     santello = np.loadtxt(ROOT / "models" / "human_paradigmatic" / "santello_synergies.csv", delimiter=",")
     lin = problem.linearization
     for row in table[:15]:
         k = int(row[0])
-        props = grasp_properties(build_fgm(lin.with_synergies(santello[:, :k], Ks=1e-3 * np.eye(k)), "soft_synergy"))
+        system = build_fgm(lin.with_synergies(santello[:, :k], Ks=1e-3 * np.eye(k)), "soft_synergy")
+        props = grasp_properties(system)
         assert props.internal_forces.shape[1] == int(row[2]) == min(k, 9), k
+        dims = decompose(system).dims
+        assert dims["pure_squeeze"] + dims["spurious_squeeze"] == int(row[2]), k
+        assert dims["kinematic"] + dims["redundant"] == int(row[3]), k

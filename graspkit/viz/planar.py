@@ -137,7 +137,7 @@ def plot_grasp(problem=None, *, grasp=None, lin=None, out=None, modes=None, scal
     nrows = math.ceil(n / ncols)
     fig = Figure(figsize=(3.6 * ncols, 3.6 * nrows + 0.5), dpi=110)
     fig.suptitle(f"{grasp.name or hand.name}: modes of the fully actuated grasp "
-                 f"(orange: preload, {fmax:g} N = {0.12 * L:.2g} m; green: δf; blue: δu)", fontsize=10)
+                 f"(orange: preload, {fmax:.3g} N = {0.12 * L:.2g} m; green: δf; blue: δu)", fontsize=10)
     pad = 0.18 * L
     for k in range(n):
         ax = fig.add_subplot(nrows, ncols, k + 1)

@@ -37,9 +37,12 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
-import meshcat
-import meshcat.geometry as mg
-import meshcat.animation as manim
+
+with warnings.catch_warnings():      # meshcat 0.3.2 imports zmq.eventloop.ioloop (deprecated)
+    warnings.simplefilter("ignore", DeprecationWarning)
+    import meshcat
+    import meshcat.geometry as mg
+    import meshcat.animation as manim
 
 from .animate import Mode, compute_modes, contact_forces_world, mode_amplitude, object_pose_at, resolve_mode, u_to_twist
 from .primitives import (TINY, ArrowStyle, animate_arrow, draw_arrow, draw_screw, draw_triad, set_arrow, text_label,
@@ -360,7 +363,7 @@ class GraspScene:
         F0 = contact_forces_world(lin, lin.preload if lin.preload is not None else np.zeros(lin.c))
         self._F0 = F0
         fmax = float(np.linalg.norm(F0, axis=1).max(initial=0.0))
-        self.force_scale = 0.3 * L / fmax if fmax > 0 else 0.3 * L     # m per N
+        self.force_scale = 0.18 * L / fmax if fmax > 0 else 0.18 * L   # m per N
         cposes, _ = self._contact_state(poses0)
         for name, T, F in zip(lin.contact_names, cposes, F0):
             pc = f"contacts/{_safe(name)}"
@@ -400,7 +403,7 @@ class GraspScene:
         shape = self.lin.meta.get("object_shape") or None
         mat = mg.MeshLambertMaterial(color=OBJECT_COLOR, opacity=0.55, transparent=True)
         t = shape.get("type") if shape else None
-        thick = 0.1 * L if self.planar else None
+        thick = 0.03 * L if self.planar else None
         Rz = np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]])      # MeshCat cylinder y axis -> {B} z
         Ts = np.eye(4)
         if t == "sphere":
@@ -417,13 +420,15 @@ class GraspScene:
             r = max(float(np.min(np.linalg.norm(P - g_ab[:3, 3], axis=1))), 0.02 * L)
             geo = mg.Cylinder(thick, r) if self.planar else mg.Sphere(r)
             Ts = _T(Rz) if self.planar else Ts
+        if self.planar:      # slab just below the plane z = 0, so arrows and links stay visible
+            Ts = _T(p=[0.0, 0.0, -0.6 * thick]) @ Ts
         vis["object/shape"].set_object(geo, mat)
         vis["object/shape"].set_transform(Ts)
         draw_triad(vis["object/frame"], np.eye(4), 0.12 * L)
         vis["object"].set_transform(g_ab)
 
     def _draw_legend(self, L):
-        fref = _nice(0.3 * L / self.force_scale)
+        fref = _nice(0.18 * L / self.force_scale)
         lines = [f"preload arrows (orange): {fref:g} N = {fref * self.force_scale:.3g} m (bar)",
                  "mode force arrows (green): δf normalised, largest = %.3g m" % (0.3 * L),
                  f"displacements: ×{self.scale:g} of the display amplitude (max 0.3 rad / 0.15 L, L = {L:.3g} m)",
@@ -433,7 +438,10 @@ class GraspScene:
         base = lo + np.array([0.0, -0.12 * L, 0.0])
         draw_arrow(self.vis["legend/force_bar"], base, [fref * self.force_scale, 0, 0], self.style_preload)
         try:
-            text_label(self.vis["legend/text"], self.legend, position=base + [0, -0.2 * L, 0], height=0.22 * L)
+            if not self.planar:      # a flat label reads well only in the top view of planar scenes
+                raise RuntimeError
+            text_label(self.vis["legend/text"], f"preload {fref:g} N", position=base + [fref * self.force_scale + 0.03 * L,
+                       0, 0], height=0.05 * L)
         except Exception:  # noqa: BLE001 (PIL missing a font: keep the printed legend)
             pass
         self.paths["legend"] = "legend"
@@ -443,7 +451,7 @@ class GraspScene:
         # content is centred there: /meshcat carries the translation -center.
         vis, L, c = self.vis, self.L, self.center
         vis["/meshcat"].set_transform(_T(p=-c))
-        d = 1.25 * L
+        d = (1.25 if self.planar else 0.9) * L
         if self.planar:   # top view: rotated frame (x, y, z) -> world (x, -z, y)
             pos = [0.0, d, 0.02 * d]
         else:

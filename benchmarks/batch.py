@@ -1,0 +1,100 @@
+"""Benchmark of ``graspkit batch``: fast path vs the full FGM path per candidate.
+
+Allegro tripod (configs/allegro_tripod.yaml), n_sigma = 2, N random candidates (default 100,000)
+through the fast path (graspkit.batch.run_batch, chunks of 5000, table kept in memory, no file),
+and the full path (build_fgm -> subspaces.decompose -> Find-X per candidate) on a subset (default
+200). The two are checked to agree on that subset. The LAST line is ``speedup: X`` (throughput
+ratio fast / full).
+
+    python3 benchmarks/batch.py [--n 100000] [--full 200] [--chunk 5000] [--dask-workers 0]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=100_000, help="candidates for the fast path")
+    ap.add_argument("--full", type=int, default=200, help="candidates for the full path (subset)")
+    ap.add_argument("--chunk", type=int, default=5000)
+    ap.add_argument("--dask-workers", type=int, default=0, help="also time the Dask engine (LocalCluster)")
+    ap.add_argument("--config", default=str(ROOT / "configs" / "allegro_tripod.yaml"))
+    args = ap.parse_args()
+
+    from graspkit import batch
+    from graspkit.api import load
+    from graspkit.fgm import build_fgm
+    from graspkit.subspaces import decompose, scaled_null_space
+
+    t = time.perf_counter()
+    lin = load(args.config).linearization
+    print(f"grasp: {args.config} (c={lin.c}, nq={lin.nq}, nw={lin.nw}); loaded in {time.perf_counter() - t:.2f} s")
+    rng = np.random.default_rng(0)
+    S = rng.standard_normal((args.n, lin.nq, 2))
+    cands = batch.Candidates(S)
+
+    t = time.perf_counter()
+    pre = batch.precompute(lin, 2)
+    t_pre = time.perf_counter() - t
+    # stage timing of the fast path on one chunk
+    n1 = min(args.chunk, args.n)
+    t = time.perf_counter()
+    batch.evaluate_fast(pre, S[:n1])
+    t_chunk = time.perf_counter() - t
+    t = time.perf_counter()
+    res = batch.run_batch([("allegro_tripod", lin)], cands, chunk=args.chunk, progress=False)
+    t_fast = time.perf_counter() - t
+    rate_fast = args.n / t_fast
+    print(f"fast path: precompute {t_pre * 1e3:.1f} ms; {args.n} candidates in {t_fast:.2f} s "
+          f"({rate_fast:,.0f} candidates/s, {t_fast / args.n * 1e6:.1f} us each; one chunk of {n1}: {t_chunk:.3f} s)")
+
+    if args.dask_workers:
+        t = time.perf_counter()
+        rd = batch.run_batch_dask([("allegro_tripod", lin)], cands, workers=args.dask_workers, chunk=args.chunk,
+                                  progress=False)
+        td = time.perf_counter() - t
+        same = all(np.array_equal(res.columns[c], rd.columns[c]) for c in res.columns)
+        print(f"dask ({args.dask_workers} workers, LocalCluster, incl. start): {td:.2f} s "
+              f"({args.n / td:,.0f} candidates/s); same table: {same}")
+
+    m = min(args.full, args.n)
+    stages = {"build_fgm": 0.0, "scaled_null_space": 0.0, "decompose": 0.0}
+    t = time.perf_counter()
+    full = batch.evaluate_full_batch(lin, S[:m])
+    t_full = time.perf_counter() - t
+    rate_full = m / t_full
+    for s in S[:min(m, 20)]:                                   # where the full path spends its time
+        t0 = time.perf_counter()
+        system = build_fgm(lin.with_synergies(s, Ks=pre.Ks, Sigma=pre.Sigma), "soft_synergy")
+        t1 = time.perf_counter()
+        space = scaled_null_space(system)
+        t2 = time.perf_counter()
+        decompose(system, "svd", space=space)
+        t3 = time.perf_counter()
+        stages["build_fgm"] += t1 - t0
+        stages["scaled_null_space"] += t2 - t1
+        stages["decompose"] += t3 - t2
+    k = min(m, 20)
+    print(f"full path: {m} candidates in {t_full:.2f} s ({rate_full:,.1f} candidates/s, "
+          f"{t_full / m * 1e3:.1f} ms each; build_fgm {stages['build_fgm'] / k * 1e3:.2f} ms, "
+          f"scaled_null_space {stages['scaled_null_space'] / k * 1e3:.2f} ms, "
+          f"decompose {stages['decompose'] / k * 1e3:.2f} ms)")
+    fast = {c: v[:m] for c, v in res.columns.items()}
+    dims_ok = all(np.array_equal(fast[c], full[c]) for c in batch.DIM_COLUMNS)
+    small = (fast["margin"] < 1e6) | (full["margin"] < 1e6)
+    merr = float(np.max(np.abs(fast["margin"][small] / full["margin"][small] - 1))) if small.any() else 0.0
+    nerr = max(float(np.max(np.abs(fast[c] - full[c]) / np.abs(full[c]))) for c in ("df_norm", "du_norm"))
+    print(f"agreement on {m}: dims identical {dims_ok}; margin max rel err {merr:.2e}; norms max rel err {nerr:.2e}")
+    print(f"speedup: {rate_fast / rate_full:.0f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,215 @@
+"""The viewer without a browser: scene tree, modes, animation, server lifetime, planar figures."""
+
+import shutil
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import graspkit
+from graspkit.viz import GraspScene, ViewerServer, cli_plot, cli_view, scene_paths_in_html
+from graspkit.viz.animate import compute_modes, resolve_mode
+
+ROOT = Path(__file__).resolve().parents[1]
+CFG = ROOT / "configs"
+
+
+@pytest.fixture(scope="module")
+def power():
+    return graspkit.load(CFG / "paper_power.yaml")
+
+
+@pytest.fixture(scope="module")
+def power_scene(power):
+    with GraspScene(power) as sc:
+        yield sc
+
+
+@pytest.fixture(scope="module")
+def allegro_scene():
+    with GraspScene(graspkit.load(CFG / "allegro_tripod.yaml")) as sc:
+        yield sc
+
+
+def _pid_gone(pid: int) -> bool:
+    psutil = pytest.importorskip("psutil")
+    if not psutil.pid_exists(pid):
+        return True
+    try:
+        return psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
+    except psutil.NoSuchProcess:
+        return True
+
+
+def test_power_scene_tree(power_scene):
+    sc = power_scene
+    html = sc.static_html()
+    paths = scene_paths_in_html(html)
+    links = {"palm", "f1_link1", "f1_link4", "f2_link3", "c1", "c4"}
+    assert links <= set(sc.paths["hand"])
+    for lk in links:
+        assert f"/meshcat/hand/{lk}/visual_0" in paths
+    assert "/meshcat/object/shape" in paths
+    for c in ("c1", "c2", "c3", "c4"):         # one preload arrow (shaft + head) and frame per contact
+        assert {f"/meshcat/preload/{c}/shaft", f"/meshcat/preload/{c}/head", f"/meshcat/contacts/{c}/z"} <= paths
+    assert len([p for p in paths if p.startswith("/meshcat/preload/") and p.endswith("/shaft")]) == 4
+    assert set(sc.modes) == {"kinematic_1", "kinematic_2", "kinematic_3"} | {f"pure_squeeze_{k}" for k in range(1, 6)}
+    for name in sc.modes:                     # one group per mode, δf arrow per contact
+        assert f"/meshcat/modes/{name}/forces/c1/shaft" in paths
+    assert "/meshcat/modes/kinematic_1/twist/velocity/shaft" in paths      # translation: velocity arrow
+    assert "/meshcat/modes/kinematic_3/twist/axis/shaft" in paths          # rotation: screw axis
+    assert "/meshcat/legend/force_bar/shaft" in paths and 'id="graspkit-legend"' in html
+    assert "1 N" in sc.legend
+
+
+def test_allegro_scene_has_meshes(allegro_scene):
+    sc = allegro_scene
+    assert not [w for w in sc.warnings if "mesh" in w]
+    paths = scene_paths_in_html(sc.static_html())
+    for lk in ("palm_link", "link_3.0_tip", "link_7.0_tip", "link_15.0_tip", "link_11.0"):
+        assert f"/meshcat/hand/{lk.replace('.', '_')}/visual_0" in paths
+    assert "/meshcat/object/shape" in paths
+    for c in ("thumb", "index", "middle"):
+        assert f"/meshcat/preload/{c}/shaft" in paths
+    assert any(n.startswith("response_sigma_r") for n in sc.modes)
+
+
+def test_power_modes_match_paper(power):
+    """Kinematic displacement (80): δu_x with δq ∝ [-1, 1, 0, 0, -1, 1, 0, 0]; five squeeze pairs."""
+    modes = compute_modes(power.system(), power.linearization)
+    k1 = modes["kinematic_1"]
+    np.testing.assert_allclose(k1.values["u"], [1, 0, 0], atol=1e-8)
+    np.testing.assert_allclose(k1.values["q"], [-1, 1, 0, 0, -1, 1, 0, 0], atol=1e-6)
+    np.testing.assert_allclose(k1.values["f"], 0, atol=1e-8)
+    pairs = [modes[f"pure_squeeze_{k}"].label for k in range(1, 6)]
+    assert not any("c2-c4" in p for p in pairs)          # Figure 6(d): not the top side
+    for k in range(1, 6):
+        np.testing.assert_allclose(modes[f"pure_squeeze_{k}"].values["u"], 0, atol=1e-8)
+    assert resolve_mode(modes, "pure_squeeze") == "pure_squeeze_1"
+    assert resolve_mode(modes, "kinematic:2") == "kinematic_2"
+    with pytest.raises(KeyError):
+        resolve_mode(modes, "nope")
+
+
+def test_animation_moves_hand_object_and_arrows(power_scene):
+    sc = power_scene
+    anim = sc.animation("kinematic_1")
+    clips = {p.lower(): c for p, c in anim.clips.items()}
+    obj = clips["/meshcat/object"].tracks["position"].values
+    assert np.ptp(np.array(obj)[:, 0]) > 0.1 * sc.L * 0.5          # the object moves along x
+    link = clips["/meshcat/hand/f1_link1"].tracks["quaternion"].values
+    assert np.ptp(np.array(link), axis=0).max() > 1e-3             # a link rotates
+    sq = sc.animation("pure_squeeze_1").clips
+    head = {p.lower(): c for p, c in sq.items()}["/meshcat/modes/pure_squeeze_1/forces/c1/shaft"]
+    lengths = np.array(head.tracks["scale"].values)[:, 1]
+    assert lengths.max() > 0.1 * sc.L and lengths.min() < 1e-3     # δf arrow grows and shrinks
+    seq = sc.animation(None)                                        # every mode in turn
+    assert len(seq.clips) > len(anim.clips)
+
+
+def test_server_binds_localhost_and_stops(tmp_path):
+    psutil = pytest.importorskip("psutil")
+    srv = ViewerServer()
+    pid = srv.pid
+    try:
+        assert srv.web_url.startswith("http://127.0.0.1:") and srv.zmq_url.startswith("tcp://127.0.0.1:")
+        listening = []
+        for _ in range(20):
+            try:
+                listening = [c.laddr for c in psutil.Process(pid).net_connections(kind="inet")
+                             if c.status == psutil.CONN_LISTEN]
+            except psutil.AccessDenied:
+                pytest.skip("cannot inspect the server's sockets")
+            if len(listening) >= 2:
+                break
+            time.sleep(0.1)
+        assert listening and all(a.ip == "127.0.0.1" for a in listening), listening
+    finally:
+        srv.stop()
+    assert _pid_gone(pid)
+
+
+def test_scene_close_leaves_no_process(power):
+    sc = GraspScene(power, modes={})
+    pid = sc.server.pid
+    assert sc.url.startswith("http://127.0.0.1:")
+    sc.close()
+    assert _pid_gone(pid)
+    import psutil
+
+    me = psutil.Process()
+    assert not [p for p in me.children(recursive=True) if p.pid == pid]
+
+
+def test_cli_view_html(tmp_path, capsys):
+    out = tmp_path / "power.html"
+    sc = cli_view(CFG / "paper_power.yaml", mode="kinematic_3", scale=2.0, html=out)
+    text = capsys.readouterr().out
+    assert out.is_file() and out.stat().st_size > 100_000
+    html = out.read_text()
+    assert "MeshCat.Viewer" in html and "kinematic grasp displacement" in html
+    assert "preload arrows" in text and "kinematic_3" in text
+    assert not sc.server.running
+
+
+def test_missing_mesh_is_a_warning(tmp_path):
+    from graspkit.contacts import Contact
+    from graspkit.grasp import Grasp, ObjectFrame, linearize
+    from graspkit.hand import Hand
+
+    src = (ROOT / "models" / "paper_precision" / "hand.urdf").read_text()
+    bad = src.replace("<link name=\"palm\">", "<link name=\"palm\"><visual><geometry><mesh filename=\"nowhere.stl\"/>"
+                      "</geometry></visual>", 1)
+    (tmp_path / "hand.urdf").write_text(bad)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        hand = Hand.load(tmp_path / "hand.urdf")
+    cts = [Contact("c1", "f1_tip", (0, 0, 0), model="planar_hard_finger", stiffness=10),
+           Contact("c2", "f2_tip", (0, 0, 0), model="planar_hard_finger", stiffness=10)]
+    grasp = Grasp(hand, cts, ObjectFrame(shape={"type": "circle", "radius": 1.0}), preload=[1, 1, -1, 1], Kq=10,
+                  planar=True)
+    with pytest.warns(UserWarning, match="mesh not found"):
+        sc = GraspScene(grasp=grasp, lin=linearize(grasp))
+    try:
+        assert "palm" in sc.paths["hand"] and len(sc.modes) == 4        # 3 kinematic + 1 squeeze
+    finally:
+        sc.close()
+
+
+def test_plot_power(tmp_path, capsys):
+    out = tmp_path / "power.png"
+    fig = cli_plot(CFG / "paper_power.yaml", out)
+    assert out.is_file() and out.stat().st_size > 30_000
+    from PIL import Image
+
+    w, h = Image.open(out).size
+    assert w > 800 and h > 400
+    assert len(fig.graspkit_panels) == 8
+    assert [m.split("_")[0] for m in fig.graspkit_modes].count("kinematic") == 3
+    assert sum(m.startswith("pure_squeeze") for m in fig.graspkit_modes) == 5
+
+
+def test_plot_precision(tmp_path):
+    fig = cli_plot(CFG / "paper_precision.yaml", tmp_path / "precision.png")
+    assert sum(m.startswith("kinematic") for m in fig.graspkit_modes) == 3
+    assert sum(m.startswith("pure_squeeze") for m in fig.graspkit_modes) == 1
+    assert len(fig.graspkit_panels) == 4
+
+
+def test_plot_cli_command(tmp_path):
+    typer_testing = pytest.importorskip("typer.testing")
+    from graspkit.cli import app
+
+    out = tmp_path / "p.png"
+    res = typer_testing.CliRunner().invoke(app, ["plot", str(CFG / "paper_power.yaml"), "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert out.is_file()
+
+
+def test_plot_refuses_spatial(tmp_path):
+    from graspkit.exceptions import ConfigError
+
+    with pytest.raises(ConfigError, match="planar"):
+        cli_plot(CFG / "allegro_tripod.yaml", tmp_path / "x.png")
