@@ -793,7 +793,7 @@ def _prepare(grasps, cands: Candidates, rtol: float | None):
 
 def run_batch(grasps, cands: Candidates | np.ndarray, *, out=None, require: str | Requirement | None = None,
               chunk: int = DEFAULT_CHUNK, rtol: float | None = None, progress: bool | None = None,
-              client=None, keep: bool = True) -> BatchResult:
+              client=None, keep: bool = True, threads: int | None = None) -> BatchResult:
     """Evaluate every candidate on every grasp with the fast path; write chunks as they finish.
 
     Args:
@@ -805,6 +805,8 @@ def run_batch(grasps, cands: Candidates | np.ndarray, *, out=None, require: str 
         client: a ``dask.distributed.Client``: chunks run on its cluster (same table).
         progress: show a rich progress bar (default: when stderr is a terminal).
         keep: keep the whole table in memory (``BatchResult.columns``).
+        threads: local engine only: chunks evaluated by this many threads (default: CPU count, at
+            most 4; the batched LAPACK calls release the GIL). Rows are written in order either way.
     """
     t0 = time.perf_counter()
     if not isinstance(cands, Candidates):
@@ -828,10 +830,22 @@ def run_batch(grasps, cands: Candidates | np.ndarray, *, out=None, require: str 
         with _progress(N, progress) as bar:
             task = bar.add_task("batch", total=N)
             if client is None:
-                for s in starts:
-                    e = min(N, s + chunk)
-                    emit(_chunk_table(pres, [S[s:e] for S in S_list], s, None if names is None else names[s:e],
-                                      req), bar, task)
+                job = lambda s: _chunk_table(pres, [S[s:s + chunk] for S in S_list], s,  # noqa: E731
+                                             None if names is None else names[s:s + chunk], req)
+                nthreads = max(1, int(threads if threads is not None else min(os.cpu_count() or 1, 4)))
+                if nthreads == 1 or len(starts) == 1:
+                    for s in starts:
+                        emit(job(s), bar, task)
+                else:                                       # numpy's LAPACK loops release the GIL
+                    from concurrent.futures import ThreadPoolExecutor
+                    with ThreadPoolExecutor(nthreads) as ex:
+                        window = []
+                        for s in starts:                    # bounded look-ahead, written in order
+                            window.append(ex.submit(job, s))
+                            if len(window) > 2 * nthreads:
+                                emit(window.pop(0).result(), bar, task)
+                        for f in window:
+                            emit(f.result(), bar, task)
             else:
                 from distributed import as_completed
                 pres_f = client.scatter(pres, broadcast=True)

@@ -299,6 +299,12 @@ def _hook(module: str, name: str):
     return fn
 
 
+def _exit(rc) -> None:
+    """Hooks may return an exit status (int); anything else means success."""
+    if isinstance(rc, int) and not isinstance(rc, bool) and rc != 0:
+        raise typer.Exit(rc)
+
+
 @app.command()
 @_errors_as_one_line
 def view(
@@ -311,7 +317,7 @@ def view(
     """Show the grasp in the browser (MeshCat): hand, contacts, forces, modes."""
     if html is not None:
         _write_guard(html, config)
-    _hook("graspkit.viz", "cli_view")(config=config, mode=mode, scale=scale, port=port, html=html)
+    _exit(_hook("graspkit.viz", "cli_view")(config=config, mode=mode, scale=scale, port=port, html=html))
 
 
 @app.command()
@@ -322,7 +328,7 @@ def plot(
 ):
     """Draw a planar grasp (matplotlib) to FILE.png."""
     _write_guard(out, config)
-    _hook("graspkit.viz", "cli_plot")(config=config, out=out)
+    _exit(_hook("graspkit.viz", "cli_plot")(config=config, out=out))
 
 
 @app.command()
@@ -340,8 +346,8 @@ def batch(
     if out is not None:
         for c in configs:
             _write_guard(out, c)
-    _hook("graspkit.batch", "cli_batch")(configs=configs, synergies=synergies, out=out, require=require,
-                                         workers=workers, scheduler=scheduler)
+    _exit(_hook("graspkit.batch", "cli_batch")(configs=configs, synergies=synergies, out=out, require=require,
+                                               workers=workers, scheduler=scheduler))
 
 
 @app.command()

@@ -136,10 +136,12 @@ def range_basis(M: np.ndarray, rtol: float = DEFAULT_RTOL, *, label: str = "rang
     return U[:, :dec.rank].copy(), dec
 
 
-def equilibrate(A: np.ndarray, iters: int = 12) -> tuple[np.ndarray, np.ndarray]:
+def equilibrate(A: np.ndarray, iters: int = 200, tol: float = 1e-13) -> tuple[np.ndarray, np.ndarray]:
     """Ruiz equilibration: positive ``dr``, ``dc`` with ``diag(dr) A diag(dc)`` of unit row/column max-norms.
 
-    Scales are powers of two, so scaling is exact in floating point. Zero rows/columns keep scale 1.
+    Iterated to convergence, so the result does not depend on the units the user chose: scaling a
+    column (a change of unit of one component) changes only its ``dc`` entry, by the inverse factor.
+    Zero rows/columns keep scale 1.
     """
     A = np.abs(np.asarray(A, dtype=float))
     dr, dc = np.ones(A.shape[0]), np.ones(A.shape[1])
@@ -149,11 +151,11 @@ def equilibrate(A: np.ndarray, iters: int = 12) -> tuple[np.ndarray, np.ndarray]
         c = M.max(axis=0, initial=0.0)
         r[r == 0] = 1.0
         c[c == 0] = 1.0
-        if np.all(np.abs(np.log2(r)) < 0.5) and np.all(np.abs(np.log2(c)) < 0.5):
+        if max(np.abs(np.log(r)).max(initial=0.0), np.abs(np.log(c)).max(initial=0.0)) < tol:
             break
         dr /= np.sqrt(r)
         dc /= np.sqrt(c)
-    return np.exp2(np.round(np.log2(dr))), np.exp2(np.round(np.log2(dc)))
+    return dr, dc
 
 
 # ----------------------------------------------------------------------------------------------

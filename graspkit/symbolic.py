@@ -22,6 +22,11 @@ gets a name (``H``, ``L``: eq. 130), and so does a compound coefficient of such 
 Sign convention (eq. 44): ``d nu + W_nu d w + R_nu d input = 0``; ``W`` is the coefficient of the
 first input, ``R`` of the second.
 
+Errata found by the derivation (tests/test_symbolic.py checks both numerically): (131)
+``W_u^s = W_u^f + R_u^f H (W_tau^f + K_q S L T)`` (the paper prints ``-``), and
+``W_eta^s = S^T W_tau^f - Sigma L T + S^T R_tau^f H (W_tau^f + K_q S L T)`` (the paper prints
+``+ Sigma L T``; the two agree only for ``Sigma = 0``, the Linearization default).
+
 Blocks are kept as dictionaries ``word -> rational coefficient`` (a word is a tuple of atomic
 matrices), so sums cancel exactly and nothing calls ``sympy.simplify``; sympy expressions are
 built only for printing, and every model reduces in milliseconds.
@@ -47,11 +52,12 @@ from sympy.printing.latex import LatexPrinter
 from sympy.printing.str import StrPrinter
 
 from .exceptions import BlockShapeError, RankError, SingularPivotError
+from .fgm import MODELS, VARIABLE_ORDER
 
 __all__ = [
     "SIZE_SYMBOLS", "block_symbols", "symbol_table", "Block", "SymbolicSystem", "symbolic_fgm",
     "select_pivots", "null_pivot_fix", "eliminate", "gerome_b_symbolic", "SymbolicCanonicalForm",
-    "canonical_formulas", "evaluate", "compare_numeric", "numeric_coefficients", "symbolic_report",
+    "canonical_formulas", "evaluate", "compare_numeric", "numeric_coefficients", "ad_inverse_ai", "symbolic_report",
     "to_str", "to_latex", "parse_formula",
 ]
 
@@ -624,8 +630,6 @@ class SymbolicSystem:
 def symbolic_fgm(model: str = "soft_synergy", inputs: Sequence[str] | None = None) -> SymbolicSystem:
     """The FGM of a paper model with symbolic blocks - the rows, order and signs of
     :func:`graspkit.fgm.build_fgm` (eqs. 33, 121, 125; eigengrasp 121 + 62)."""
-    from .fgm import MODELS, VARIABLE_ORDER
-
     if model not in MODELS:
         raise RankError(f"unknown actuation model {model!r}; choose one of {', '.join(MODELS)}")
     m = block_symbols()
@@ -671,9 +675,6 @@ class Definition:
     kind: str
     block: Block
     ref: str = ""
-
-    def value(self) -> Block:
-        return self.block
 
     def expr(self, factor=True) -> MatrixExpr:
         e = block_to_expr(self.block, factor)
@@ -764,15 +765,17 @@ def null_pivot_fix(system: SymbolicSystem, rows: dict[str, dict], row_of: dict[s
     ``-G Kc Gt^T``). Works on ``rows`` in place; returns False if it gets stuck."""
     row = rows[free_row]
     names = list(system.variables)
-    for _ in range(4 * len(names)):
+    done: set[str] = set()  # each pivot row is used once: the fix terminates (no tau <-> q cycles)
+    while True:
         if variable in row and system.assumptions.admissible(row[variable]):
             log.append(f"null-pivot fix (43): row {free_row} now pivots {variable} on {to_str(row[variable].expr())}")
             return True
         candidates = [x for x in names if x in row and x != variable and x in row_of
-                      and x not in system.inputs]
+                      and x not in system.inputs and x not in done]
         if not candidates:
             return False
         x = candidates[0]
+        done.add(x)
         p = rows[row_of[x]]
         inv = system.assumptions.monomial_inverse(p[x])
         if inv is None:
@@ -780,7 +783,6 @@ def null_pivot_fix(system: SymbolicSystem, rows: dict[str, dict], row_of: dict[s
         lam = -(row[x] @ inv)
         _row_add(row, p, lam)
         log.append(f"null-pivot fix (43): row {free_row} += ({to_str(lam.expr())}) * row {row_of[x]}  [removes {x}]")
-    return False
 
 
 def _substitute_alias(b: Block, d: Definition) -> Block:
@@ -879,6 +881,15 @@ def _gerome_b(system: SymbolicSystem, namer: _Namer | None = None,
     return coef, row_of
 
 
+def _is_plain(b: Block) -> bool:
+    """A signed single block symbol or its transpose (not worth a name)."""
+    if not b.is_monomial:
+        return False
+    w, _ = b.monomial()
+    return len(w) == 1 and (isinstance(w[0], MatrixSymbol) and w[0].name in _SHAPES
+                            or isinstance(w[0], Transpose) and getattr(w[0].arg, "name", None) in _SHAPES)
+
+
 def reduce_subsystem(system: SymbolicSystem, equations: Sequence[str], dependent: Sequence[str],
                      namer: _Namer, log: list[str], tag: str = "f", refs: tuple[str, str] = ("", "")) -> SymbolicSystem:
     """Replace some rows by their own canonical form with named blocks (the route of (129)):
@@ -899,10 +910,7 @@ def reduce_subsystem(system: SymbolicSystem, equations: Sequence[str], dependent
             b = coef[v][i]
             if b.is_zero:
                 continue
-            trivial = b.is_monomial and len(b.monomial()[0]) == 1 and isinstance(
-                b.monomial()[0][0], (MatrixSymbol, Transpose)) and b.monomial()[0][0].free_symbols.isdisjoint(
-                {d.symbol for d in namer.definitions})
-            if trivial:
+            if _is_plain(b):  # e.g. R_{C^h}^f = -J stays inline
                 blocks[i] = b
             else:
                 kind = "W" if j == 0 else "R" if j == 1 else ""
@@ -989,7 +997,7 @@ def canonical_formulas(model: str | SymbolicSystem = "soft_synergy", staged: boo
     work = system
     fa_rows, fa_dep = _FULLY_ACTUATED
     if (staged and system.model in ("elastic", "soft_synergy", "eigengrasp")
-            and tuple(system.inputs) == tuple(__import__("graspkit.fgm", fromlist=["MODELS"]).MODELS[system.model])):
+            and tuple(system.inputs) == MODELS[system.model]):
         work = reduce_subsystem(system, fa_rows, fa_dep, namer, log, "f", ("(123)", "(124)"))
     coef = gerome_b_symbolic(work, namer, log)
     for d in namer.definitions:  # name the compound coefficients (T) wherever they occur
@@ -1020,6 +1028,16 @@ def _sizes(mats: Mapping[str, np.ndarray]) -> dict:
     elif "Ks" in mats:
         out[ns] = mats["Ks"].shape[0]
     return out
+
+
+def _eval(e, env: Mapping[str, np.ndarray], sizes: dict) -> np.ndarray:
+    """Evaluate ``e`` with numpy, first binding the size symbols of its matrices to numbers."""
+    for a in e.atoms(MatrixSymbol):
+        if a.name in env:
+            for dim, n in zip(a.shape, np.shape(env[a.name])):
+                if isinstance(dim, sp.Symbol):
+                    sizes.setdefault(dim, n)
+    return _num(e, env, sizes)
 
 
 def _num(e, env: Mapping[str, np.ndarray], sizes: Mapping) -> np.ndarray:
@@ -1063,19 +1081,19 @@ def evaluate(formulas, matrices) -> dict:
     out = {"definitions": {}, "W": {}, "R": {}, "coef": {}}
     if isinstance(formulas, SymbolicCanonicalForm):
         for d in formulas.definitions:
-            env[d.name] = out["definitions"][d.name] = _num(d.expr(), env, sizes)
+            env[d.name] = out["definitions"][d.name] = _eval(d.expr(), env, sizes)
         for v, row in formulas.coef.items():
-            out["coef"][v] = {i: _num(b.expr(), env, sizes) for i, b in row.items()}
+            out["coef"][v] = {i: _eval(b.expr(), env, sizes) for i, b in row.items()}
         inputs = formulas.inputs
     else:
         data = json.loads(formulas) if isinstance(formulas, str) else formulas
         shapes = {n: tuple(sp.sympify(x, locals=SIZE_SYMBOLS) for x in s) for n, s in data.get("shapes", {}).items()}
         for name, text in data.get("definitions", {}).items():
-            env[name] = out["definitions"][name] = _num(parse_formula(text), env, sizes)
+            env[name] = out["definitions"][name] = _eval(parse_formula(text), env, sizes)
         inputs = tuple(data["inputs"])
         for key, inp in (("W", inputs[0]), ("R", inputs[1] if len(inputs) > 1 else None)):
             for v, text in data.get(key, {}).items():
-                out["coef"].setdefault(v, {})[inp] = _num(parse_formula(text, shapes), env, sizes)
+                out["coef"].setdefault(v, {})[inp] = _eval(parse_formula(text, shapes), env, sizes)
     for v, row in out["coef"].items():
         out["W"][v] = row[inputs[0]]
         if len(inputs) > 1:
@@ -1088,10 +1106,14 @@ def numeric_coefficients(system) -> dict[str, dict[str, np.ndarray]]:
     (eq. 46): :func:`graspkit.solve.canonical_form` when available, else ``A_d^{-1} A_i``."""
     try:
         from .solve import canonical_form
-        cf = canonical_form(system)
-        return {v: {i: np.asarray(cf.coef[v][i]) for i in system.inputs} for v in system.dependent}
     except ImportError:
-        pass
+        return ad_inverse_ai(system)
+    cf = canonical_form(system)
+    return {v: {i: np.asarray(cf.coef[v][i]) for i in system.inputs} for v in system.dependent}
+
+
+def ad_inverse_ai(system) -> dict[str, dict[str, np.ndarray]]:
+    """``A_d^{-1} A_i`` (eq. 46) by a plain dense solve, split into ``coef[var][input]``."""
     A = system.A
     dep = np.concatenate([np.arange(system.shape[1])[system.slice(v)] for v in system.dependent])
     ind = np.concatenate([np.arange(system.shape[1])[system.slice(v)] for v in system.inputs])
@@ -1165,5 +1187,6 @@ def symbolic_report(model: str = "soft_synergy", fmt: str = "text") -> str:
     lines.append(f"R (coefficient of d{inputs[1]}) {rref}:")
     lines += [f"  R_{v} = {to_str(cf.R(v))}" for v in cf.dependent]
     if cf.system.model == "soft_synergy":
-        lines.append("note: (131) W_u uses + K_q S L T (the paper prints a minus: erratum, REFERENCE_NUMBERS.md)")
+        lines.append("notes: (131) W_u has + K_q S L T (the paper prints a minus: erratum in REFERENCE_NUMBERS.md);")
+        lines.append("       (131) W_eta has - Sigma L T (the paper prints + Sigma L T; equal only when Sigma = 0).")
     return "\n".join(lines)

@@ -3,7 +3,8 @@
 The full path (build_fgm -> subspaces.decompose -> canonical_form per candidate) is the reference;
 the fast path (graspkit.batch.evaluate_fast) must give the same dims on every row and the same
 margins and response norms to rounding. Margins above 1e6 are rounding noise in both paths (a
-singular value that is exactly zero in exact arithmetic), so there both must only be large.
+singular value that is exactly zero in exact arithmetic), so there both must only be large; below,
+the relative tolerance is 1e-8 + 1e-11 * margin (a margin m is a singular value thr / m).
 """
 
 import csv
@@ -30,7 +31,9 @@ def assert_agree(A, B):
         bad = np.flatnonzero(A[c] != B[c])
         assert bad.size == 0, f"{c}: fast {A[c][bad[:5]]} vs full {B[c][bad[:5]]} at rows {bad[:5]}"
     small = (A["margin"] < 1e6) | (B["margin"] < 1e6)
-    np.testing.assert_allclose(A["margin"][small], B["margin"][small], rtol=1e-6)
+    a, b = A["margin"][small], B["margin"][small]
+    # a margin m means a singular value thr / m: its rounding error grows with m
+    assert np.all(np.abs(a - b) <= (1e-8 + 1e-11 * b) * b), np.max(np.abs(a / b - 1))
     assert np.all(A["margin"][~small] >= 1e6) and np.all(B["margin"][~small] >= 1e6)
     for c in ("df_norm", "du_norm"):
         scale = max(float(np.max(np.abs(B[c]))), 1e-300)
