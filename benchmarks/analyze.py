@@ -6,18 +6,33 @@ Stages: load (YAML + schema + hand URDF + contacts + preload check), linearize (
 Pinocchio Hessians), fgm (assembly + equilibrated rank decision), canonical (A_d^-1 A_i, eq. 46),
 properties (§4: internal forces, compliance, stiffness), subspaces (decomposition (56), SVD and
 RREF). Prints a plain table (milliseconds).
+
+Then the SynGrasp comparison (issue #9): SynGrasp 2.2's recorded Octave timings for its example
+grasp on the paradigmatic hand (benchmarks/data/syngrasp_timings.json) beside graspkit's median on
+the same grasp (configs/human_syngrasp_example.yaml), "from a loaded model": the URDF is parsed
+once; each run linearises (contacts, G, J, Q, U), assembles the FGM, and computes what SynGrasp's
+analysis gives (the input-output maps of the canonical form, grasp compliance and stiffness, the
+controllable internal forces, and the rigid-body motions = kinematic + redundant subspaces).
+
+BLAS threads are limited to one (the matrices are small: threads only add overhead on 2 cores).
 """
 
 from __future__ import annotations
 
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")   # before numpy is imported
+
 import argparse
+import json
 import statistics
 import time
 import warnings
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-CASES = ["paper_precision", "paper_precision_synergy", "paper_power", "paper_power_synergy", "allegro_tripod"]
+CASES = ["paper_precision", "paper_precision_synergy", "paper_power", "paper_power_synergy", "allegro_tripod",
+         "human_syngrasp_example", "human_tripod"]
 STAGES = ["load", "linearize", "fgm", "canonical", "properties", "subspaces", "total"]
 
 
@@ -64,6 +79,40 @@ def main() -> None:
         runs = [one(ROOT / "configs" / f"{case}.yaml") for _ in range(args.repeat)]
         med = {s: statistics.median(r[s] for r in runs) * 1e3 for s in STAGES}
         print(f"{case:26s}" + "".join(f"{med[s]:11.2f}" for s in STAGES))
+    syngrasp_comparison(args.repeat)
+
+
+def syngrasp_analysis(problem) -> float:
+    """Seconds for SynGrasp's analysis of a loaded model: linearize, FGM, §4 properties, rigid-body motions."""
+    from graspkit.fgm import build_fgm
+    from graspkit.grasp import linearize
+    from graspkit.properties import grasp_properties
+    from graspkit.subspaces import decompose
+
+    t0 = time.perf_counter()
+    lin = linearize(problem.grasp)
+    system = build_fgm(lin, "soft_synergy")
+    props = grasp_properties(system, rtol=problem.rtol)
+    dims = decompose(system, rtol=problem.rtol).dims
+    t1 = time.perf_counter()
+    assert props.internal_forces.shape[1] == 4 and dims["kinematic"] + dims["redundant"] == 0
+    return t1 - t0
+
+
+def syngrasp_comparison(repeat: int) -> None:
+    from graspkit.api import load
+
+    ref = json.loads((ROOT / "benchmarks" / "data" / "syngrasp_timings.json").read_text())["timings"]
+    problem = load(ROOT / "configs" / "human_syngrasp_example.yaml")
+    syngrasp_analysis(problem)                                  # warm-up
+    ours = statistics.median(syngrasp_analysis(problem) for _ in range(max(repeat, 25)))
+    full, analysis = ref["full"][1], ref["analysis"][1]
+    print()
+    print("SynGrasp paradigmatic-hand example (median seconds; SynGrasp 2.2 in Octave, recorded)")
+    print(f"  SynGrasp full (build grasp + analysis):          {full * 1e3:8.2f} ms")
+    print(f"  SynGrasp analysis only (maps, K, E, rb):         {analysis * 1e3:8.2f} ms")
+    print(f"  graspkit from the loaded model (linearize + FGM + properties + subspaces): {ours * 1e3:8.2f} ms")
+    print(f"  ratio SynGrasp full / graspkit:                  {full / ours:8.2f}x")
 
 
 if __name__ == "__main__":

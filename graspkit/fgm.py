@@ -43,6 +43,7 @@ paper's (33) and (121)/(125) are reproduced by :func:`graspkit.solve.gerome_b` i
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Iterable, Mapping, Sequence
 
 import numpy as np
@@ -157,7 +158,7 @@ class BlockSystem:
     def names(self) -> tuple[str, ...]:
         return tuple(v.name for v in self.variables)
 
-    @property
+    @cached_property
     def sizes(self) -> dict[str, int]:
         return {v.name: v.size for v in self.variables}
 
@@ -170,6 +171,10 @@ class BlockSystem:
         return sum(eq.rows for eq in self.equations), sum(v.size for v in self.variables)
 
     def offsets(self) -> dict[str, int]:
+        return dict(self._offsets)
+
+    @cached_property
+    def _offsets(self) -> dict[str, int]:
         out, k = {}, 0
         for v in self.variables:
             out[v.name] = k
@@ -180,7 +185,7 @@ class BlockSystem:
         """Columns of variable ``name`` in ``A`` (entries of ``y``)."""
         if name not in self.sizes:
             raise KeyError(f"no variable {name!r} in this system (variables: {', '.join(self.names)})")
-        k = self.offsets()[name]
+        k = self._offsets[name]
         return slice(k, k + self.sizes[name])
 
     def row_slices(self) -> list[slice]:
@@ -195,15 +200,23 @@ class BlockSystem:
         y = np.asarray(y)
         return {n: y[self.slice(n)] for n in self.names}
 
-    @property
+    @cached_property
     def A(self) -> np.ndarray:
-        """The dense FGM (rows: equations in order; columns: variables in order)."""
+        """The dense FGM (rows: equations in order; columns: variables in order). Read-only."""
         r, c = self.shape
         A = np.zeros((r, c))
         for rs, eq in zip(self.row_slices(), self.equations):
             for vname, block in eq.blocks.items():
                 A[rs, self.slice(vname)] = block
+        A.setflags(write=False)
         return A
+
+    @cached_property
+    def equilibration(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(D_r, D_c)`` of :func:`graspkit.solve.equilibrate` for ``A`` (computed once)."""
+        from .solve import equilibrate
+
+        return equilibrate(self.A)
 
     def block(self, equation: str, variable: str) -> np.ndarray:
         """The block of ``variable`` in the equation named ``equation`` (zeros if absent)."""
@@ -221,7 +234,11 @@ class BlockSystem:
     # variants -----------------------------------------------------------------------------------
     def with_inputs(self, inputs: Sequence[str]) -> "BlockSystem":
         """The same equations with other independent variables (same total size)."""
-        return BlockSystem(self.variables, self.equations, tuple(inputs), self.model, self.lin)
+        other = BlockSystem(self.variables, self.equations, tuple(inputs), self.model, self.lin)
+        for key in ("A", "equilibration"):               # same matrix: share what was computed
+            if key in self.__dict__:
+                other.__dict__[key] = self.__dict__[key]
+        return other
 
     def extended(self, variables: Iterable[Variable] = (), equations: Iterable[Equation] = (),
                  inputs: Sequence[str] | None = None, model: str = "custom") -> "BlockSystem":

@@ -136,26 +136,35 @@ def range_basis(M: np.ndarray, rtol: float = DEFAULT_RTOL, *, label: str = "rang
     return U[:, :dec.rank].copy(), dec
 
 
-def equilibrate(A: np.ndarray, iters: int = 200, tol: float = 1e-13) -> tuple[np.ndarray, np.ndarray]:
+def equilibrate(A: np.ndarray, iters: int = 200, tol: float = 1e-10) -> tuple[np.ndarray, np.ndarray]:
     """Ruiz equilibration: positive ``dr``, ``dc`` with ``diag(dr) A diag(dc)`` of unit row/column max-norms.
 
     Iterated to convergence, so the result does not depend on the units the user chose: scaling a
     column (a change of unit of one component) changes only its ``dc`` entry, by the inverse factor.
-    Zero rows/columns keep scale 1.
+    Works on the non-zero entries only (the FGM is mostly zeros). Zero rows/columns keep scale 1.
     """
-    A = np.abs(np.asarray(A, dtype=float))
-    dr, dc = np.ones(A.shape[0]), np.ones(A.shape[1])
+    A = np.asarray(A, dtype=float)
+    rows, cols = np.nonzero(A)
+    logv = np.log(np.abs(A[rows, cols]))
+    lr, lc = np.zeros(A.shape[0]), np.zeros(A.shape[1])     # log dr, log dc
+    by_row = np.argsort(rows, kind="stable")
+    by_col = np.argsort(cols, kind="stable")
+    r_start = np.searchsorted(rows[by_row], np.arange(A.shape[0]))
+    c_start = np.searchsorted(cols[by_col], np.arange(A.shape[1]))
+    r_has = np.bincount(rows, minlength=A.shape[0]) > 0
+    c_has = np.bincount(cols, minlength=A.shape[1]) > 0
     for _ in range(iters):
-        M = A * dr[:, None] * dc[None, :]
-        r = M.max(axis=1, initial=0.0)
-        c = M.max(axis=0, initial=0.0)
-        r[r == 0] = 1.0
-        c[c == 0] = 1.0
-        if max(np.abs(np.log(r)).max(initial=0.0), np.abs(np.log(c)).max(initial=0.0)) < tol:
+        e = logv + lr[rows] + lc[cols]
+        rmax = np.zeros(A.shape[0])
+        rmax[r_has] = np.maximum.reduceat(e[by_row], r_start[r_has])
+        lr -= 0.5 * rmax
+        e = logv + lr[rows] + lc[cols]
+        cmax = np.zeros(A.shape[1])
+        cmax[c_has] = np.maximum.reduceat(e[by_col], c_start[c_has])
+        lc -= 0.5 * cmax
+        if max(np.abs(rmax).max(initial=0.0), np.abs(cmax).max(initial=0.0)) < tol:
             break
-        dr /= np.sqrt(r)
-        dc /= np.sqrt(c)
-    return dr, dc
+    return np.exp(lr), np.exp(lc)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -195,7 +204,7 @@ class NullSpace:
 def solution_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> NullSpace:
     """Γ, an orthonormal basis of ``N(A)`` (eq. 36). Raises :class:`RankError` if ``A`` is rank deficient."""
     A = system.A
-    dr, dc = equilibrate(A)
+    dr, dc = system.equilibration
     scaled, dec = null_space(A * dr[:, None] * dc[None, :], rtol, label="rank A (FGM, equilibrated)")
     r, c = A.shape
     if dec.rank < r:
@@ -292,12 +301,17 @@ class CanonicalForm:
     coef: dict
     method: str
     condition: float
-    col_scale: np.ndarray | None = None
+    _col_scale: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def col_scale(self) -> np.ndarray:
+        """``D_c`` of :func:`equilibrate` for this system's FGM (computed once)."""
+        if self._col_scale is None:
+            object.__setattr__(self, "_col_scale", self.system.equilibration[1])
+        return self._col_scale
 
     def scaled_coef(self, var: str, inp: str) -> np.ndarray:
         """``coef[var][inp]`` in the equilibrated units of :func:`equilibrate` (for rank decisions)."""
-        if self.col_scale is None:
-            return self.coef[var][inp]
         d = self.col_scale
         return self.coef[var][inp] * (d[self.system.slice(inp)][None, :] / d[self.system.slice(var)][:, None])
 
@@ -345,14 +359,36 @@ def _dep_ind_columns(system: BlockSystem):
     return dep, ind
 
 
-def canonical_form(system: BlockSystem) -> CanonicalForm:
-    """Numeric canonical form ``C = A_d^{-1} A_i`` (eq. 46), by an LU solve (no inverse)."""
+def canonical_form(system: BlockSystem, method: str = "auto") -> CanonicalForm:
+    """The canonical form ``C`` (eqs. 44, 46), ``d var + sum_inp coef[var][inp] d inp = 0``.
+
+    Methods:
+        ``"lu"``: ``C = A_d^{-1} A_i`` (eq. 46) by an LU solve, after a rank check of the
+            equilibrated ``A_d``; ``condition`` is cond(equilibrated ``A_d``).
+        ``"closed_form"``: App. D evaluated with small solves (:mod:`graspkit.closed_form`), for a
+            paper model with its default inputs; ``condition`` is the largest condition number of
+            the blocks it inverts (``G K_c G_t^T``, ``K_q - R_τ^f``, ``L^{-1}``).
+        ``"auto"`` (default): ``closed_form`` when it applies, else ``lu``.
+    """
+    from .closed_form import closed_form_coefficients
+    from .fgm import MODELS
+
+    applies = system.lin is not None and system.model in MODELS and system.inputs == MODELS[system.model]
+    if method == "closed_form" and not applies:
+        raise RankError(f"no closed form for model {system.model!r} with inputs {system.inputs}")
+    if method in ("auto", "closed_form") and applies:
+        coef, log = closed_form_coefficients(system.lin, system.model)
+        C = np.vstack([np.hstack([coef[v][i] for i in system.inputs]) for v in system.dependent])
+        cond = max(b.condition for b in log)
+        return CanonicalForm(system, C, _coef_dict(system, C), "closed form (App. D)", cond)
+    if method not in ("auto", "lu", "closed_form"):
+        raise ValueError(f"unknown method {method!r}: choose auto, lu or closed_form")
     A = system.A
     dep, ind = _dep_ind_columns(system)
     Ad, Ai = A[:, dep], A[:, ind]
     if Ad.shape[0] != Ad.shape[1]:
         raise RankError(f"A_d is {Ad.shape[0]}x{Ad.shape[1]}: the inputs leave the system under/over-determined")
-    dr, dc = equilibrate(A)
+    dr, dc = system.equilibration
     s = np.linalg.svd(Ad * dr[:, None] * dc[None, dep], compute_uv=False)   # unit-free decision
     cond = float(s[0] / s[-1]) if s[-1] > 0 else np.inf
     dec = decide_rank(s, label="rank A_d (equilibrated)")

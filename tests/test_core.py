@@ -64,10 +64,10 @@ def test_find_x_solves_and_matches_canonical_form(model, case):
     values = {n: rng.normal(size=system.sizes[n]) for n in system.inputs}
     r = find_x(system, values)
     assert np.linalg.norm(system.A @ r.y) < 1e-10 * max(1.0, np.linalg.norm(r.y))
-    cf = canonical_form(system)
-    via_cf = cf.response(values)
-    for name in system.names:
-        np.testing.assert_allclose(r[name], via_cf[name], atol=1e-9)
+    for method in ("lu", "auto"):
+        via_cf = canonical_form(system, method).response(values)
+        for name in system.names:
+            np.testing.assert_allclose(r[name], via_cf[name], atol=1e-9, err_msg=f"{method} {name}")
 
 
 @pytest.mark.parametrize("model", list(MODELS))
@@ -76,19 +76,23 @@ def test_gerome_b_equals_numeric_canonical_form(model):
     lin = Linearization(**m)
     system = build_fgm(lin, model)
     cg, trace = gerome_b(system, return_trace=True)
-    np.testing.assert_allclose(cg.C, canonical_form(system).C, rtol=1e-9, atol=1e-9)
+    lu = canonical_form(system, "lu")
+    np.testing.assert_allclose(cg.C, lu.C, rtol=1e-9, atol=1e-9)
+    # the closed form of App. D (graspkit.closed_form) is a third route to the same blocks
+    np.testing.assert_allclose(canonical_form(system, "closed_form").C, lu.C, rtol=1e-9, atol=1e-9)
     # the null pivot of u is fixed by the paper's three steps (eq. 43): rows (25), (19), (14)
     assert [(t, s) for t, s, _ in trace.fixes] == [("w", "f"), ("w", "C_h"), ("w", "C_o")]
     assert trace.pivots["u"] == "w"
 
 
+@pytest.mark.parametrize("method", ["lu", "closed_form"])
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_appendix_d_closed_forms(seed):
+def test_appendix_d_closed_forms(seed, method):
     m = appendix_d.random_matrices(np.random.default_rng(seed))
     lin = Linearization(**m)
     for model, oracle in (("rigid", appendix_d.fully_actuated), ("elastic", appendix_d.elastic),
                           ("soft_synergy", appendix_d.soft_synergy)):
-        cf = canonical_form(build_fgm(lin, model))
+        cf = canonical_form(build_fgm(lin, model), method)
         W, R = oracle(m)
         for v in W:
             scale = max(1.0, np.abs(W[v]).max(), np.abs(R[v]).max())
@@ -161,6 +165,17 @@ def test_inputs_that_do_not_determine_the_system():
         find_x(system, {})
     with pytest.raises(RankError, match="do not determine the system"):
         canonical_form(system)
+
+
+def test_closed_form_names_the_singular_block():
+    # one contact with a single normal force cannot restrain a planar object: G K_c G_t^T singular
+    lin = precision_linearization()
+    one = Linearization(G=lin.G[:, :1], Gt=lin.Gt[:, :1], J=lin.J[:1], Q=lin.Q, U=lin.U, Kc=10 * np.eye(1),
+                        Kq=lin.Kq, planar=True)
+    with pytest.raises(RankError, match=r"G K_c G_t\^T \(123\) is singular"):
+        canonical_form(build_fgm(one, "elastic"), "closed_form")
+    with pytest.raises(RankError, match="do not determine the system"):
+        canonical_form(build_fgm(one, "elastic"), "lu")
 
 
 def test_singular_pivot_is_reported():
