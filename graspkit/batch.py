@@ -25,8 +25,17 @@ pass               the ``--require`` expression on this row (True when none is g
 ================== =================================================================================
 
 ``d(Z)`` is the dimension of the solutions of the soft-synergy FGM (33) with every variable of ``Z``
-zero, decided exactly as :mod:`graspkit.subspaces` does (block-equilibrated FGM, orthonormal basis
-Γ̃ of its null space, blocks normalised to unit spectral norm, singular values ``<= rtol`` are zero).
+zero, decided exactly as :mod:`graspkit.subspaces` does (Curtis–Reid scaling of the unit groups of
+the FGM, orthonormal basis Γ̃ of its null space, unit groups normalised to unit spectral norm,
+singular values ``<= rtol`` are zero; see "Scaling" there).
+
+Candidate files (:func:`load_candidates`) may mix numbers of synergies: a YAML ``candidates`` list
+of matrices of different widths, or an ``.npz`` with arrays ``s1, s2, ...`` (one n_q x n_σ matrix
+or a stack each, in numeric order). Candidates are grouped by n_σ internally (one precompute per
+grasp and n_σ); rows keep the file's order. Synergy stiffness and Σ for n_σ columns: the file's
+``Ks`` (a number: ``k I``), else the grasp's when it has n_σ synergies, else derived from the
+grasp's when it is a multiple of the identity (the config's ``stiffness: 0.001`` per synergy gives
+``0.001 I_{n_σ}``; Σ = 0 gives 0), else ``I`` and ``0``.
 
 Two paths compute the same table:
 
@@ -45,9 +54,10 @@ Fast-path algebra (inputs ``x = (w, σ_r)``, ``k = nw + ns`` columns; ``dv = M_v
 ``M_w = [I, 0]``; ``M_{σ_r} = [0, I]``. This is (130)-(132) with the erratum of (131). With
 ``D`` the FGM column scales, ``K = Σ_v |A_v|^2 M_v^T M_v = L_K L_K^T`` (Cholesky) and
 ``Γ̃_v = |A_v| M_v L_K^{-T}`` spans the same equilibrated null space as the full path's Γ̃ (an
-orthonormal basis, up to a rotation that does not change any singular value). ``K`` is formed from
-a precomputed Gram of the ``S``-independent blocks, so the cost per candidate does not depend on
-the number of contacts.
+orthonormal basis, up to a rotation that does not change any singular value). The group scales
+are ``d_g = exp(γ0_g + b_g log|S|_2)`` (the Curtis–Reid solution is linear in the log block norms and
+only the ``S`` blocks depend on the candidate). ``K`` is formed from precomputed per-group Grams of
+the ``S``-independent blocks, so the cost per candidate does not depend on the number of contacts.
 """
 
 from __future__ import annotations
@@ -149,9 +159,12 @@ class GraspPre:
             for every candidate (ns x ns).
         Wr, Rr: rigid canonical-form blocks ``W_v^f``, ``R_v^f`` (v in f, τ, u, C_h, C_o; q with
             ``W_q^f = 0``, ``R_q^f = -I``); H: ``(K_q - R_τ^f)^{-1}``; HW: ``H W_τ^f``;
-            MT: ``(I + R_τ^f H) W_τ^f``; KqT: ``K_q``; RtH: ``R_τ^f H``.
-        scale: FGM column-block norms ``|A_v|_2`` of the variables whose columns do not depend on S.
-        G_rest, G_tau: Grams of ``[W_v^f | R_v^f]`` scaled by ``|A_v|`` (v != τ) and of τ (unscaled).
+            MT: ``(I + R_τ^f H) W_τ^f``; Kq: ``K_q``; RtH: ``R_τ^f H``.
+        groups: ``(variable, row indices in the variable)`` of every column unit group of the FGM
+            (:func:`graspkit.subspaces.scaling_groups`), in order; gamma0, gamma0_zero, gamma_b:
+            its log scale is ``gamma0 + gamma_b log|S|_2`` (``gamma0_zero`` when ``S = 0``).
+        G_groups: per rigid-variable group, the Gram ``E_g^T E_g`` of ``E = [W_v^f | R_v^f]``
+            (rows of the group) and its index in ``groups``.
         rtol: tolerance of every rank decision.
     """
 
@@ -170,26 +183,91 @@ class GraspPre:
     MT: np.ndarray
     RtH: np.ndarray
     Kq: np.ndarray
-    scale: dict
-    G_rest: np.ndarray
-    G_tau: np.ndarray
+    groups: tuple
+    gamma0: np.ndarray
+    gamma0_zero: np.ndarray
+    gamma_b: np.ndarray
+    G_groups: np.ndarray
+    G_index: np.ndarray
     rtol: float = DEFAULT_RTOL
     lin: Linearization | None = field(default=None, repr=False)
 
 
 def _synergy_params(lin: Linearization, ns: int, Ks=None, Sigma=None) -> tuple[np.ndarray, np.ndarray]:
-    """``K_σ`` and ``Σ`` for candidates with ``ns`` synergies: given > the grasp's (same ns) > I / 0."""
+    """``K_σ`` and ``Σ`` for candidates with ``ns`` synergies.
+
+    Given > the grasp's (same ``ns``) > derived from the grasp's: a scalar, or a grasp ``K_σ`` /
+    ``Σ`` that is a multiple of the identity (``k I``, e.g. the config's ``0.001`` per synergy),
+    gives ``k I_ns`` for any ``ns``; otherwise ``I`` and ``0``.
+    """
+    def derive(M, default):
+        if M is None or lin.S is None:
+            return default
+        M = np.asarray(M, dtype=float)
+        if M.ndim == 0:
+            return float(M)
+        if lin.ns == ns:
+            return M
+        d = np.diag(M) if M.ndim == 2 else M
+        if M.ndim == 2 and np.allclose(M, d[0] * np.eye(M.shape[0]), rtol=0, atol=0):
+            return float(d[0])
+        if M.ndim == 1 and np.all(M == M[0]):
+            return float(M[0])
+        return default
+
     if Ks is None:
-        Ks = lin.Ks if (lin.S is not None and lin.ns == ns) else np.eye(ns)
+        Ks = derive(lin.Ks, np.eye(ns))
     Ks = np.asarray(Ks, dtype=float)
     Ks = Ks * np.eye(ns) if Ks.ndim == 0 else (np.diag(Ks) if Ks.ndim == 1 else Ks)
     if Sigma is None:
-        Sigma = lin.Sigma if (lin.S is not None and lin.ns == ns) else np.zeros((ns, ns))
+        Sigma = derive(lin.Sigma, np.zeros((ns, ns)))
     Sigma = np.asarray(Sigma, dtype=float)
     Sigma = Sigma * np.eye(ns) if Sigma.ndim == 0 else Sigma
     if Ks.shape != (ns, ns) or Sigma.shape != (ns, ns):
         raise BlockShapeError(f"synergy stiffness / Sigma must be {ns}x{ns}, got {Ks.shape} and {Sigma.shape}")
     return Ks, Sigma
+
+
+def _scale_model(system) -> tuple:
+    """Curtis–Reid log scales of ``system``'s column groups as ``gamma0 + b log|S|_2`` (and for S = 0).
+
+    Only the blocks ``-S^T`` (row group of (31), columns τ) and ``-S`` (row group of (29), columns
+    σ) depend on S; both have norm ``|S|_2``. The least-squares solution is linear in the log norms.
+    """
+    from .subspaces import block_entries, scaling_groups
+
+    rows, cols = scaling_groups(system)
+    entries = block_entries(system.A, rows, cols)
+    row_of = {}
+    for rs, eq in zip(system.row_slices(), system.equations):
+        for h, r in enumerate(rows):
+            if r.size and rs.start <= r[0] < rs.stop:
+                row_of[h] = eq.name
+    col_of = {}
+    for g, c in enumerate(cols):
+        for v in system.variables:
+            sl = system.slice(v.name)
+            if c.size and sl.start <= c[0] < sl.stop:
+                col_of[g] = (v.name, c - sl.start)
+    dep = [i for i, (h, g, _) in enumerate(entries) if (row_of[h], col_of[g][0]) in (("eta", "tau"), ("q_r", "sigma"))]
+    H, G = len(rows), len(cols)
+
+    def design(ents):
+        M = np.zeros((len(ents), H + G))
+        for i, (h, g, _) in enumerate(ents):
+            M[i, h] = 1.0
+            M[i, H + g] = 1.0
+        return np.linalg.pinv(M)[H:] if len(ents) else np.zeros((G, 0))
+
+    P = design(entries)
+    b = np.array([e[2] for e in entries])
+    fixed = np.ones(len(entries), dtype=bool)
+    fixed[dep] = False
+    gamma0 = P[:, fixed] @ b[fixed]
+    gamma_b = P[:, ~fixed].sum(axis=1)
+    kept = [e for i, e in enumerate(entries) if fixed[i]]
+    gamma0_zero = design(kept) @ np.array([e[2] for e in kept]) if kept else np.zeros(G)
+    return tuple(col_of[g] for g in range(G)), gamma0, gamma0_zero, gamma_b
 
 
 def precompute(lin: Linearization, ns: int, *, Ks=None, Sigma=None, name: str = "grasp",
@@ -210,24 +288,38 @@ def precompute(lin: Linearization, ns: int, *, Ks=None, Sigma=None, name: str = 
     HW = H @ Wr["tau"]
     RtH = Rt @ H
     MT = (np.eye(nq) + RtH) @ Wr["tau"]
-    # column-block norms |A_v|_2 of the soft-synergy FGM for the variables whose columns do not
-    # depend on S (taken from an FGM assembled with a dummy S); tau and sigma are per candidate
+    # group scales of the soft-synergy FGM (subspaces.column_scales) as a function of |S|_2, from
+    # an FGM assembled with a dummy S (only the pattern and the S-independent blocks are used)
     dummy = build_fgm(lin.with_synergies(np.ones((nq, ns)), Ks=Ks, Sigma=Sigma), "soft_synergy")
-    A = dummy.A
-    scale = {}
-    for v in dummy.variables:
-        nrm = float(np.linalg.norm(A[:, dummy.slice(v.name)], 2)) if v.size else 0.0
-        scale[v.name] = nrm if nrm > 0 else 1.0
+    groups, gamma0, gamma0_zero, gamma_b = _scale_model(dummy)
     E = {v: np.hstack([Wr[v], Rr[v]]) for v in _RIGID}
-    G_rest = sum(scale[v] ** 2 * E[v].T @ E[v] for v in _RIGID if v != "tau")
-    G_tau = E["tau"].T @ E["tau"]
+    Gg, Gi = [], []
+    for g, (v, idx) in enumerate(groups):
+        if v in E:
+            Gg.append(E[v][idx].T @ E[v][idx])
+            Gi.append(g)
     return GraspPre(name, tuple(lin.joint_names), nq, nw, c, ns, Ks, Sigma, Wr, Rr, H, HW, MT, RtH, lin.Kq,
-                    scale, G_rest, G_tau, rtol, lin)
+                    groups, gamma0, gamma0_zero, gamma_b, np.array(Gg), np.array(Gi, dtype=int), rtol, lin)
 
 
 # ================================================================================================
 # Fast path
 # ================================================================================================
+
+def _norm2(B: np.ndarray) -> np.ndarray:
+    """Spectral norm of each matrix of the stack ``B`` (N x r x k), from the smaller Gram."""
+    if B.shape[1] == 0 or B.shape[2] == 0:
+        return np.zeros(B.shape[0])
+    Gm = B @ _T(B) if B.shape[1] <= B.shape[2] else _T(B) @ B
+    if Gm.shape[1] == 1:
+        return np.sqrt(np.maximum(Gm[:, 0, 0], 0.0))
+    return np.sqrt(np.maximum(np.linalg.eigvalsh(Gm)[:, -1], 0.0))
+
+
+#: The closures of the decomposition (zero sets), as in subspaces._decompose_svd.
+_CLOSURES = (("w",), ("u", "w"), ("f", "w"), ("f", "u", "w"), ("f", "u", "q", "w"),
+             ("eta", "sigma_r"), ("eta", "w", "sigma_r"))
+
 
 def evaluate_fast(pre: GraspPre, S: np.ndarray) -> dict:
     """All result columns for a stack of candidates ``S`` (N x nq x ns), vectorised over N.
@@ -247,12 +339,14 @@ def evaluate_fast(pre: GraspPre, S: np.ndarray) -> dict:
         return {c: np.zeros(0, dtype=int if c in DIM_COLUMNS else (bool if c == "near" else float))
                 for c in RESULT_COLUMNS}
     St = _T(S)
-    # --- rank of S (own scale) and the S-dependent FGM column norms |A_tau|, |A_sigma| --------------
+    # --- rank of S (own scale) and the group scales d_g = exp(gamma0 + b log|S|_2) -----------------
     sS = _svals(S)
     rank_S, marg_S = _decide(sS, rtol * sS[:, 0])
-    d_tau = np.sqrt(2.0 + sS[:, 0] ** 2)                          # |[I; -S^T; I]|_2
-    Gs = St @ S + (Sg.T @ Sg + Ks.T @ Ks)[None]
-    d_sig = np.sqrt(np.linalg.eigvalsh(Gs)[:, -1])                # |[-Sigma; -S; K_sigma]|_2
+    s0 = sS[:, 0]
+    with np.errstate(divide="ignore"):
+        logs = np.where(s0 > 0, np.log(np.where(s0 > 0, s0, 1.0)), 0.0)
+    gam = np.where((s0 > 0)[:, None], pre.gamma0[None] + logs[:, None] * pre.gamma_b[None], pre.gamma0_zero[None])
+    d = np.exp(gam)                                               # (N, groups)
     # --- synergy level: M_sigma = [L T, L K_sigma] -----------------------------------------------
     KqS = _lmul(pre.Kq, S)
     HKqS = _lmul(pre.H, KqS)
@@ -263,7 +357,8 @@ def evaluate_fast(pre: GraspPre, S: np.ndarray) -> dict:
     Msig = np.linalg.solve(Linv, rhs)                             # (N, ns, k)
     Zb = HKqS @ Msig                                              # [H X, Y] = [H W, 0] + H K_q S M_sigma
     Zb[:, :, :nw] += pre.HW
-    Z = np.concatenate([np.broadcast_to(np.hstack([np.eye(nw), np.zeros((nw, ns))]), (N, nw, k)), Zb], axis=1)
+    Iw = np.hstack([np.eye(nw), np.zeros((nw, ns))])
+    Z = np.concatenate([np.broadcast_to(Iw, (N, nw, k)), Zb], axis=1)
 
     def M_rigid(v):                                               # M_v = -([W_v, 0] + R_v [HX, Y])
         out = -_lmul(pre.Rr[v], Zb)
@@ -272,41 +367,34 @@ def evaluate_fast(pre: GraspPre, S: np.ndarray) -> dict:
 
     eye_sr = np.hstack([np.zeros((ns, nw)), np.eye(ns)])
     M = {"f": M_rigid("f"), "u": M_rigid("u"), "q": Zb,
-         "eta": _lmul(Ks, eye_sr[None] - Msig),
-         "w": np.broadcast_to(np.hstack([np.eye(nw), np.zeros((nw, ns))]), (N, nw, k)),
-         "sigma_r": np.broadcast_to(eye_sr, (N, ns, k))}
-    # --- Gram of the equilibrated solution basis D M and its Cholesky factor ---------------------
-    sc = pre.scale
-    Kg = _T(Z) @ _lmul(pre.G_rest, Z) + (d_tau ** 2)[:, None, None] * (_T(Z) @ _lmul(pre.G_tau, Z))
-    Kg += sc["eta"] ** 2 * (_T(M["eta"]) @ M["eta"])
-    SM = S @ Msig                                                 # M_{q_r}
-    Kg += sc["q_r"] ** 2 * (_T(SM) @ SM) + (d_sig ** 2)[:, None, None] * (_T(Msig) @ Msig)
-    Kg[:, :nw, :nw] += sc["w"] ** 2 * np.eye(nw)
-    Kg[:, nw:, nw:] += sc["sigma_r"] ** 2 * np.eye(ns)
+         "eta": _lmul(Ks, eye_sr[None] - Msig), "q_r": S @ Msig, "sigma": Msig,
+         "w": np.broadcast_to(Iw, (N, nw, k)), "sigma_r": np.broadcast_to(eye_sr, (N, ns, k))}
+    # --- Gram of the scaled solution basis D M and its Cholesky factor ----------------------------
+    Grig = np.einsum("ng,gij->nij", d[:, pre.G_index] ** 2, pre.G_groups)
+    Kg = _T(Z) @ (Grig @ Z)
+    for g, (v, idx) in enumerate(pre.groups):
+        if v in M and v not in _RIGID:
+            Mg = M[v][:, idx]
+            Kg += (d[:, g] ** 2)[:, None, None] * (_T(Mg) @ Mg)
     Lk = np.linalg.cholesky(Kg)
     Rinv_T = _T(np.linalg.inv(Lk))                                # so that (D M) Rinv_T is orthonormal
-    # --- normalised blocks of Γ̃ and the closures (as subspaces.ScaledNullSpace) -----------------
-    blocks, svals = {}, {}
-    for v in ("f", "u", "q", "eta", "w", "sigma_r"):
-        B = sc[v] * (M[v] @ Rinv_T)
-        s = _svals(B)
-        nrm = s[:, 0] if s.shape[1] else np.zeros(N)
+    # --- normalised group blocks of Γ̃ and the closures (as subspaces.ScaledNullSpace) -----------
+    parts: dict = {}
+    for g, (v, idx) in enumerate(pre.groups):
+        if v not in ("f", "u", "q", "eta", "w", "sigma_r"):
+            continue
+        B = d[:, g][:, None, None] * (M[v][:, idx] @ Rinv_T)
+        nrm = _norm2(B)
         ok = nrm > rtol
-        div = np.where(ok, nrm, 1.0)
-        blocks[v] = B / div[:, None, None]
-        svals[v] = s / div[:, None]
+        parts.setdefault(v, []).append(B / np.where(ok, nrm, 1.0)[:, None, None])
+    blocks = {v: np.concatenate(p, axis=1) for v, p in parts.items()}
 
     def closure(names):
-        if len(names) == 1:
-            s = svals[names[0]]
-        else:
-            s = _svals(np.concatenate([blocks[n] for n in names], axis=1))
+        s = _svals(np.concatenate([blocks[n] for n in names], axis=1))
         r, m = _decide(s, rtol)
         return k - r, m
 
-    cw, cwu, cwf, cwuf, cwufq = (closure(z) for z in (("w",), ("u", "w"), ("f", "w"), ("f", "u", "w"),
-                                                       ("f", "u", "q", "w")))
-    ca, caw = closure(("eta", "sigma_r")), closure(("eta", "w", "sigma_r"))
+    cw, cwu, cwf, cwuf, cwufq, ca, caw = (closure(z) for z in _CLOSURES)
     out = {"rank_S": rank_S,
            "internal_forces": cw[0] - cwf[0],
            "pure_squeeze": cwu[0] - cwuf[0],
@@ -380,9 +468,14 @@ def evaluate_full_batch(lin: Linearization, S: np.ndarray, **kw) -> dict:
 
 @dataclass
 class Candidates:
-    """N candidate synergy matrices: ``S`` (N x nq x ns), their joint order and optional names."""
+    """N candidate synergy matrices, their joint order and optional names.
 
-    S: np.ndarray
+    ``S`` is a stack N x nq x ns when every candidate has the same number of synergies; with
+    different widths ``S`` is a tuple of N matrices (nq x ns_i), evaluated grouped by ``ns``
+    (:meth:`by_width`).
+    """
+
+    S: np.ndarray | tuple
     joint_names: tuple | None = None
     names: tuple | None = None
     Ks: np.ndarray | None = None
@@ -390,7 +483,27 @@ class Candidates:
 
     @property
     def n(self) -> int:
-        return self.S.shape[0]
+        return len(self.S) if isinstance(self.S, tuple) else self.S.shape[0]
+
+    @property
+    def mixed(self) -> bool:
+        return isinstance(self.S, tuple)
+
+    @property
+    def n_rows(self) -> int:
+        """Rows (joints) of every candidate."""
+        return self.S[0].shape[0] if self.mixed else self.S.shape[1]
+
+    def by_width(self) -> dict:
+        """``ns -> (indices, stack len(indices) x nq x ns)``, in increasing ``ns``."""
+        if not self.mixed:
+            return {self.S.shape[2]: (np.arange(self.n), self.S)}
+        widths = np.array([m.shape[1] for m in self.S])
+        out = {}
+        for ns in sorted(set(widths.tolist())):
+            idx = np.flatnonzero(widths == ns)
+            out[ns] = (idx, np.stack([self.S[i] for i in idx]))
+        return out
 
 
 def _err(msg: str, file, field=None) -> ConfigError:
@@ -430,7 +543,10 @@ def load_candidates(path: str | os.PathLike) -> Candidates:
       column groups rows into candidates (rows with the same value, in order, are its columns),
       otherwise every row is one candidate with one synergy;
     * ``.yaml``/``.yml``: ``joint_names: [...]`` (optional), ``Ks`` (optional) and
-      ``candidates: [ {name: ..., S: [[...] per joint]} | [[...] per joint] , ...]``.
+      ``candidates: [ {name: ..., S: [[...] per joint]} | [[...] per joint] , ...]``; the matrices
+      may have different numbers of columns (n_σ);
+    * ``.npz`` with arrays ``s1, s2, ...`` instead of ``S``: one candidate (n_q x n_σ) or a stack
+      each, any n_σ (with the optional ``joint_names``, ``names``, ``Ks`` as above).
     """
     p = Path(path)
     if not p.is_file():
@@ -444,12 +560,18 @@ def load_candidates(path: str | os.PathLike) -> Candidates:
             with np.load(p, allow_pickle=False) as z:
                 keys = list(z.keys())
                 key = "S" if "S" in keys else None
+                numbered = sorted((k for k in keys if k[:1] in "sS" and k[1:].isdigit()), key=lambda k: int(k[1:]))
+                if key is None and numbered:
+                    S = _mixed_or_stack([m for k in numbered for m in (z[k] if z[k].ndim == 3 else [z[k]])],
+                                        p, "npz")
+                    key = "numbered"
                 if key is None:
                     arrays = [k for k in keys if k not in ("joint_names", "names", "Ks")]
                     if len(arrays) != 1:
                         raise _err(f"npz must hold an array 'S' (found {', '.join(keys) or 'nothing'})", p)
                     key = arrays[0]
-                S = _stack(z[key], p)
+                if key != "numbered":
+                    S = _stack(z[key], p)
                 if "joint_names" in keys:
                     jn = _names_list(z["joint_names"], p, "joint_names")
                 if "names" in keys:
@@ -466,13 +588,14 @@ def load_candidates(path: str | os.PathLike) -> Candidates:
         raise
     except (OSError, ValueError, KeyError) as e:
         raise _err(f"cannot read candidates: {e}", p) from None
-    if S.shape[0] == 0:
+    c = Candidates(S, jn, names, Ks, str(p))
+    if c.n == 0:
         raise _err("the file holds no candidates", p)
-    if jn is not None and len(jn) != S.shape[1]:
-        raise _err(f"joint_names has {len(jn)} names but the candidates have {S.shape[1]} rows", p, "joint_names")
-    if names is not None and len(names) != S.shape[0]:
-        raise _err(f"names has {len(names)} entries for {S.shape[0]} candidates", p, "names")
-    return Candidates(S, jn, names, Ks, str(p))
+    if jn is not None and len(jn) != c.n_rows:
+        raise _err(f"joint_names has {len(jn)} names but the candidates have {c.n_rows} rows", p, "joint_names")
+    if names is not None and len(names) != c.n:
+        raise _err(f"names has {len(names)} entries for {c.n} candidates", p, "names")
+    return c
 
 
 def _read_csv(p: Path):
@@ -525,18 +648,39 @@ def _read_yaml(p: Path):
             m = c
         a = np.asarray(m, dtype=float)
         mats.append(a[:, None] if a.ndim == 1 else a)
-    shapes = {m.shape for m in mats}
-    if len(shapes) != 1:
-        raise _err(f"candidates have different shapes {sorted(shapes)}", p, "candidates")
     named = any(isinstance(c, dict) and "name" in c for c in data["candidates"])
     Ks = np.asarray(data["Ks"], dtype=float) if "Ks" in data else None
-    return _stack(np.array(mats), p), jn, (tuple(names) if named else None), Ks
+    return _mixed_or_stack(mats, p, "candidates"), jn, (tuple(names) if named else None), Ks
+
+
+def _mixed_or_stack(mats: Sequence[np.ndarray], p, what: str):
+    """One stack when all candidates are nq x ns, else a tuple of matrices (same nq, any ns)."""
+    if not mats:
+        return np.zeros((0, 0, 0))
+    mats = [np.asarray(m, dtype=float) for m in mats]
+    mats = [m[:, None] if m.ndim == 1 else m for m in mats]
+    if any(m.ndim != 2 for m in mats):
+        raise _err("every candidate must be an n_q x n_sigma matrix", p, what)
+    rows = {m.shape[0] for m in mats}
+    if len(rows) != 1:
+        raise _err(f"candidates have different numbers of joint rows ({sorted(rows)})", p, what)
+    if len({m.shape for m in mats}) == 1:
+        return _stack(np.array(mats), p)
+    for i, m in enumerate(mats):
+        if not np.all(np.isfinite(m)):
+            raise _err(f"candidate {i}: an entry is not finite", p, what)
+        if m.shape[1] == 0:
+            raise _err(f"candidate {i}: no synergy columns", p, what)
+    return tuple(mats)
 
 
 def align_candidates(cands: Candidates, joint_names: Sequence[str], grasp: str = "grasp") -> np.ndarray:
     """``S`` with its rows in the grasp's joint order (checked by name when the file names them)."""
     joint_names = tuple(joint_names)
     S = cands.S
+    if isinstance(S, tuple):
+        return tuple(align_candidates(Candidates(m[None], cands.joint_names, source=cands.source), joint_names,
+                                      grasp)[0] for m in S)
     if cands.joint_names is None:
         if S.shape[1] != len(joint_names):
             raise _err(f"candidates have {S.shape[1]} rows but grasp {grasp} has {len(joint_names)} joints "
@@ -648,16 +792,41 @@ def parse_require(text: str | None) -> Requirement | None:
 # Engine: chunks of candidates, all grasps, written as they finish
 # ================================================================================================
 
-def _chunk_table(pres: Sequence[GraspPre], S_list: Sequence[np.ndarray], start: int,
+def _chunk_data(S_list: Sequence[dict], start: int, end: int) -> list:
+    """The candidates ``start .. end`` of every grasp: ``[{ns: (positions in the chunk, stack)}]``."""
+    out = []
+    for per in S_list:
+        d = {}
+        for ns, (idx, S) in per.items():
+            lo, hi = np.searchsorted(idx, [start, end])
+            if hi > lo:
+                d[ns] = (idx[lo:hi] - start, S[lo:hi])
+        out.append(d)
+    return out
+
+
+def _chunk_table(pres: Sequence[dict], data: Sequence[dict], start: int, n: int,
                  names: Sequence[str] | None, requirement: Requirement | None) -> dict:
-    """Rows for candidates ``start .. start + n`` and every grasp (candidate-major order)."""
-    n = S_list[0].shape[0]
-    per = [evaluate_fast(p, S) for p, S in zip(pres, S_list)]
+    """Rows for candidates ``start .. start + n`` and every grasp (candidate-major order).
+
+    ``pres[g]``: ``ns -> GraspPre`` of grasp g; ``data[g]``: ``ns -> (positions, stack)`` from
+    :func:`_chunk_data` (candidates grouped by their number of synergies).
+    """
+    per = []
+    for pg, dg in zip(pres, data):
+        cols = {}
+        for ns, (pos, S) in dg.items():
+            r = evaluate_fast(pg[ns], S)
+            for c in RESULT_COLUMNS:
+                if c not in cols:
+                    cols[c] = np.zeros(n, dtype=r[c].dtype)
+                cols[c][pos] = r[c]
+        per.append(cols)
     G = len(pres)
     cols: dict = {"candidate": np.repeat(np.arange(start, start + n), G)}
     if names is not None:
         cols["name"] = np.repeat(np.asarray(names, dtype=object), G)
-    cols["grasp"] = np.tile(np.array([p.name for p in pres], dtype=object), n)
+    cols["grasp"] = np.tile(np.array([next(iter(p.values())).name for p in pres], dtype=object), n)
     for c in RESULT_COLUMNS:
         cols[c] = np.stack([r[c] for r in per], axis=1).reshape(-1)
     cols["pass"] = requirement(cols) if requirement is not None else np.ones(n * G, dtype=bool)
@@ -775,19 +944,24 @@ def _progress(total: int, enabled: bool | None):
 
 
 def _prepare(grasps, cands: Candidates, rtol: float | None):
-    """Per grasp: precompute + the candidates in its joint order."""
+    """Per grasp: ``{ns: precompute}`` and ``{ns: (candidate indices, stack in its joint order)}``."""
     if isinstance(grasps, Mapping):
         grasps = list(grasps.items())
     pres, S_list, seen = [], [], set()
+    widths = cands.by_width()
     for item in grasps:
         name, lin, g_rtol = (item + (None,))[:3] if len(item) == 2 else item
         if name in seen:
             raise _err(f"two grasps are named {name!r}", None)
         seen.add(name)
-        S = align_candidates(cands, lin.joint_names, name)
-        pres.append(precompute(lin, S.shape[2], Ks=cands.Ks, name=name,
-                               rtol=rtol if rtol is not None else (g_rtol or DEFAULT_RTOL)))
-        S_list.append(np.ascontiguousarray(S))
+        p, d = {}, {}
+        for ns, (idx, S) in widths.items():
+            A = align_candidates(Candidates(S, cands.joint_names, source=cands.source), lin.joint_names, name)
+            p[ns] = precompute(lin, ns, Ks=cands.Ks, name=name,
+                               rtol=rtol if rtol is not None else (g_rtol or DEFAULT_RTOL))
+            d[ns] = (idx, np.ascontiguousarray(A))
+        pres.append(p)
+        S_list.append(d)
     return pres, S_list
 
 
@@ -830,8 +1004,9 @@ def run_batch(grasps, cands: Candidates | np.ndarray, *, out=None, require: str 
         with _progress(N, progress) as bar:
             task = bar.add_task("batch", total=N)
             if client is None:
-                job = lambda s: _chunk_table(pres, [S[s:s + chunk] for S in S_list], s,  # noqa: E731
-                                             None if names is None else names[s:s + chunk], req)
+                job = lambda s: _chunk_table(pres, _chunk_data(S_list, s, min(N, s + chunk)), s,  # noqa: E731
+                                             min(N, s + chunk) - s, None if names is None else names[s:s + chunk],
+                                             req)
                 nthreads = max(1, int(threads if threads is not None else min(os.cpu_count() or 1, 4)))
                 if nthreads == 1 or len(starts) == 1:
                     for s in starts:
@@ -852,7 +1027,7 @@ def run_batch(grasps, cands: Candidates | np.ndarray, *, out=None, require: str 
                 futs = {}
                 for i, s in enumerate(starts):
                     e = min(N, s + chunk)
-                    f = client.submit(_chunk_table, pres_f, [S[s:e] for S in S_list], s,
+                    f = client.submit(_chunk_table, pres_f, _chunk_data(S_list, s, e), s, e - s,
                                       None if names is None else names[s:e], req, pure=False)
                     futs[f] = i
                 pending, nxt = {}, 0
@@ -865,7 +1040,8 @@ def run_batch(grasps, cands: Candidates | np.ndarray, *, out=None, require: str 
     finally:
         writer.close()
     engine = "local" if client is None else "dask"
-    return BatchResult(_concat(done), tuple(p.name for p in pres), N, time.perf_counter() - t0, engine,
+    return BatchResult(_concat(done), tuple(next(iter(p.values())).name for p in pres), N,
+                       time.perf_counter() - t0, engine,
                        None if out is None else str(out), None if req is None else req.text)
 
 

@@ -31,25 +31,41 @@ this is the same subspace as (τ, q_r), because (27) ``τ + K_q q − K_q q_r = 
 nonsingular makes any two of (τ, q, q_r) zero imply the third. The subspace is a *part of* the
 external one, not a further term of the direct sum. For another actuation pass ``actuation=``.
 
-**Scaling.** The variables have different units (N, m, rad, N·m). Rank decisions are made on
-dimensionless quantities: (i) the columns of ``A`` are equilibrated per variable block
-(``A_v / |A_v|_2``), which makes Γ independent of the units of each variable; (ii) Γ̃, an
-orthonormal basis of the equilibrated null space, is cut into blocks ``Γ̃_v`` and each block is
-divided by its spectral norm, so ``|Γ̃_v x| / |x| ≤ 1`` with equality for the null-space direction
-along which ``v`` responds most; (iii) a stacked block matrix has a direction counted as zero when
-its singular value is below ``rtol`` (absolute, i.e. relative to that largest response), with
-``rtol = DEFAULT_RTOL`` of :mod:`graspkit.solve`. Rotating the scene or permuting contacts is an
-orthogonal change of variables and leaves every decision unchanged. Bases and inputs are reported
-back in the original units.
+**Scaling.** The variables have different units (N, m, rad, N·m), and some mix units *inside*
+one variable: ``u`` and ``w`` are ``[x, y, z | rx, ry, rz]`` (planar ``[x, y | θz]``), ``f``,
+``C_h``, ``C_o`` hold forces (translations) and, for soft-finger / complete contacts, moments
+(rotations) (read from ``lin.f_labels``, e.g. ``"thumb.fx"``, ``"c1.mz"``). On a hand-sized grasp
+(lever arms ~0.03 m) moments and forces differ by ~30x, and a scaling per whole variable reports
+false near decisions (``rank Γ[w]`` of an input). So every scale is per *unit group*
+(:func:`unit_groups`): the translation/rotation or force/moment components of a variable; one
+group for the others (τ, q, q_r, η, σ, σ_r: joint and synergy spaces).
+
+Rank decisions are made on dimensionless quantities: (i) the columns of ``A`` are scaled per
+column group by **Curtis–Reid scaling of the block norms** (:func:`column_scales`): with row groups
+(each equation split like the variable it is named after: (8) into force and moment rows, (25),
+(19), (14) like f) and the non-zero block norms ``N_hg = |A_hg|_2``, ``(ρ, γ)`` minimise
+``Σ (log N_hg − ρ_h − γ_g)^2`` (least squares, minimum norm), and ``ỹ_g = e^{γ_g} dy_g``. A
+change of unit of any group — also one that rescales an equation, such as w's moments in N·mm,
+which multiplies the moment rows of (8) — shifts ``ρ``/``γ`` by exactly the log of the factor, so
+Γ̃ and every decision are unchanged (the common shift of ρ against γ is a global factor). (ii) Γ̃,
+an orthonormal basis of the scaled null space, is cut into group blocks ``Γ̃_g`` and each is
+divided by its spectral norm, so ``|Γ̃_g x| / |x| ≤ 1`` with equality for the null-space direction
+along which the group responds most; (iii) a stacked block matrix has a direction counted as zero
+when its singular value is below ``rtol`` (absolute, i.e. relative to that largest response),
+``rtol = DEFAULT_RTOL`` of :mod:`graspkit.solve`. Block norms are invariant under rotations
+within a group and permutations of contacts, so rotating the scene or reordering contacts leaves
+every decision unchanged. Bases and inputs are reported back in the original units. The scales
+depend on ``S`` only through ``|S|_2`` (the blocks ``-S^T`` of (31) and ``-S`` of (29)):
+``γ = γ_0 + b log|S|_2``, which the batch fast path (:mod:`graspkit.batch`) uses.
 
 **The tolerance trap** (REFERENCE_NUMBERS.md §9.1): the printed synergy (74) leaves ``u`` of
 relative size ≈ 1e-6 per unit ``σ_r`` (with the exact geometry); with ``DEFAULT_RTOL = 1e-5`` it is a
-pure squeeze with a margin of ≈ 10 (flagged ``near``), with ``rtol < 1e-6`` a spurious squeeze.
+pure squeeze with a margin of ≈ 14 (flagged ``near``), with ``rtol < 1e-6`` a spurious squeeze.
 (On the *printed* matrices (68)-(69) the printed S is an exact pure squeeze.)
 
-Limits of the scaling: it is per variable block, so a change of units *inside* a block (u in mm
-and rad) or a rescaled equation (w in kN rescales (8)) can move margins (not, in the tests, the
-dimensions).
+Limits of the scaling: a change of units that is not diagonal per group (e.g. a non-uniform
+change inside one group: x in mm, y in m) can move margins; so can a group that is not
+unit-homogeneous (a hand with prismatic and revolute joints shares one τ/q group).
 
 Two methods give the same decomposition: ``method="svd"`` (default: closures as null spaces of
 stacked normalised blocks, dimensions from :func:`graspkit.solve.null_space` decisions) and
@@ -110,15 +126,124 @@ def actuation_variables(system: BlockSystem, actuation: Sequence[str] | None = N
 # The scaled null space and the closures N(Z)
 # ----------------------------------------------------------------------------------------------
 
+#: Unit-homogeneous component groups of the spatial (6) and planar (3) object twists / wrenches.
+_OBJECT_GROUPS = {6: (slice(0, 3), slice(3, 6)), 3: (slice(0, 2), slice(2, 3))}
+
+
+def _contact_groups(labels: Sequence[str], n: int) -> tuple[np.ndarray, ...]:
+    """Force (fx, fy, fz) and moment (mx, my, mz) components of the contact constraints, from the
+    labels ``"<contact>.<component>"``; one group when the labels do not name components."""
+    if len(labels) != n:
+        return (np.arange(n),)
+    kinds = []
+    for lab in labels:
+        comp = str(lab).rsplit(".", 1)[-1]
+        if comp not in ("fx", "fy", "fz", "mx", "my", "mz"):
+            return (np.arange(n),)
+        kinds.append(comp[0])
+    out = tuple(np.array([i for i, k in enumerate(kinds) if k == kind], dtype=int) for kind in ("f", "m"))
+    return tuple(g for g in out if g.size)
+
+
+def unit_groups(system: BlockSystem) -> dict:
+    """variable -> tuple of index arrays (into the variable's block): its unit-homogeneous components.
+
+    ``u``, ``w``: ``(x, y, z | rx, ry, rz)`` spatial, ``(x, y | θz)`` planar (by size 6 / 3);
+    ``f``, ``C_h``, ``C_o``: force / moment components (translation / rotation for the contact
+    frame displacements) from ``lin.f_labels`` (``"thumb.fx"``, ``"c1.mz"``; see
+    :func:`graspkit.contacts.component_labels`); every other variable is one group.
+    """
+    lin = system.lin
+    labels = tuple(getattr(lin, "f_labels", ()) or ()) if lin is not None else ()
+    out = {}
+    for v in system.variables:
+        n = v.size
+        if v.name in ("u", "w") and n in _OBJECT_GROUPS:
+            out[v.name] = tuple(np.arange(n)[s] for s in _OBJECT_GROUPS[n])
+        elif v.name in ("f", "C_h", "C_o") and n:
+            out[v.name] = _contact_groups(labels, n)
+        else:
+            out[v.name] = (np.arange(n),)
+    return out
+
+
+def scaling_groups(system: BlockSystem) -> tuple[list, list]:
+    """Row groups and column groups (absolute index arrays into ``A``) of the group scaling.
+
+    Columns: the :func:`unit_groups` of every variable, in variable order. Rows: an equation named
+    after a variable of the same size (its pivot: (25) ``f``, (8) ``w``, (19) ``C_h``, (14)
+    ``C_o``, ...) is split like that variable; other equations are one group.
+    """
+    groups = unit_groups(system)
+    cols = []
+    for v in system.variables:
+        s = system.slice(v.name)
+        base = np.arange(s.start, s.stop)
+        cols += [base[g] for g in groups[v.name] if g.size]
+    rows = []
+    sizes = system.sizes
+    for rs, eq in zip(system.row_slices(), system.equations):
+        base = np.arange(rs.start, rs.stop)
+        if eq.name in groups and sizes[eq.name] == base.size:
+            rows += [base[g] for g in groups[eq.name] if g.size]
+        else:
+            rows.append(base)
+    return rows, cols
+
+
+def curtis_reid(entries: Sequence[tuple[int, int, float]], n_rows: int, n_cols: int) -> tuple[np.ndarray, np.ndarray]:
+    """Curtis–Reid scaling on block norms: ``(ρ, γ)`` minimising ``Σ (log N_hg − ρ_h − γ_g)^2`` over
+    the non-zero blocks ``entries = [(h, g, log N_hg), ...]`` (minimum-norm least squares).
+
+    ``exp(ρ_h + γ_g)`` is the typical size of block (h, g); a change of unit of a column group
+    (or a rescaled row group) shifts its ``γ`` (``ρ``) by exactly the log of the factor, up to a
+    common shift of ρ against γ, which does not change any decision.
+    """
+    M = np.zeros((len(entries), n_rows + n_cols))
+    b = np.zeros(len(entries))
+    for i, (h, g, val) in enumerate(entries):
+        M[i, h] = 1.0
+        M[i, n_rows + g] = 1.0
+        b[i] = val
+    x = np.linalg.lstsq(M, b, rcond=None)[0] if len(entries) else np.zeros(n_rows + n_cols)
+    return x[:n_rows], x[n_rows:]
+
+
+def block_entries(A: np.ndarray, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]) -> list:
+    """``[(h, g, log |A[rows_h, cols_g]|_2)]`` for the non-zero blocks."""
+    out = []
+    for h, r in enumerate(rows):
+        Ar = A[r]
+        for g, c in enumerate(cols):
+            B = Ar[:, c]
+            if B.size and np.any(B):
+                out.append((h, g, float(np.log(np.linalg.norm(B, 2)))))
+    return out
+
+
+def column_scales(system: BlockSystem) -> np.ndarray:
+    """``d`` (one per component of ``y``): ``exp(γ_g)`` of the component's column group (Curtis–Reid
+    on the unit-homogeneous block norms of ``A``, :func:`curtis_reid`); ``ỹ = dy * d``."""
+    A = system.A
+    rows, cols = scaling_groups(system)
+    _, gamma = curtis_reid(block_entries(A, rows, cols), len(rows), len(cols))
+    d = np.ones(A.shape[1])
+    for g, c in enumerate(cols):
+        d[c] = np.exp(gamma[g])
+    return d
+
+
 @dataclass
 class ScaledNullSpace:
-    """Γ̃: orthonormal basis of the null space of the block-equilibrated FGM (see "Scaling").
+    """Γ̃: orthonormal basis of the null space of the group-equilibrated FGM (see "Scaling").
 
     Attributes:
         system: the :class:`BlockSystem`.
-        Gamma_scaled: Γ̃ (n x k), orthonormal, in equilibrated units ``ỹ_v = |A_v| dy_v``.
-        col_scale: variable -> ``|A_v|_2`` (so ``dy_v = ỹ_v / col_scale[v]``).
-        block_norm: variable -> ``|Γ̃_v|_2`` (0 if the variable vanishes on the whole null space).
+        Gamma_scaled: Γ̃ (n x k), orthonormal, in equilibrated units ``ỹ = d * dy``.
+        col_scale: variable -> per-component scales ``d_v`` (so ``dy_v = ỹ_v / col_scale[v]``).
+        groups: variable -> its unit-homogeneous component groups (:func:`unit_groups`).
+        block_norm: variable -> ``|Γ̃_g|_2`` of each of its groups (0 if the group vanishes on
+            the whole null space).
         decision: rank decision of the FGM (from :func:`graspkit.solve.solution_space`).
         rtol: tolerance of every later rank decision.
     """
@@ -129,17 +254,24 @@ class ScaledNullSpace:
     block_norm: dict
     decision: RankDecision
     rtol: float
+    groups: dict = field(default_factory=dict)
     _closures: dict = field(default_factory=dict, repr=False)
+    _blocks: dict = field(default_factory=dict, repr=False)
 
     @property
     def dim(self) -> int:
         return self.Gamma_scaled.shape[1]
 
     def block(self, name: str) -> np.ndarray:
-        """Normalised block ``Γ̃_v / |Γ̃_v|_2`` (rows of variable ``name``, k columns)."""
-        b = self.Gamma_scaled[self.system.slice(name)]
-        nrm = self.block_norm[name]
-        return b / nrm if nrm > 0 else b
+        """Normalised block of ``name``: each unit group ``Γ̃_g`` divided by ``|Γ̃_g|_2`` (k columns)."""
+        if name not in self._blocks:
+            b = self.Gamma_scaled[self.system.slice(name)].copy()
+            groups = self.groups.get(name) or (np.arange(b.shape[0]),)
+            for g, nrm in zip(groups, self.block_norm[name]):
+                if nrm > 0:
+                    b[g] /= nrm
+            self._blocks[name] = b
+        return self._blocks[name]
 
     def stacked(self, names: Iterable[str]) -> np.ndarray:
         names = list(names)
@@ -149,7 +281,7 @@ class ScaledNullSpace:
 
     def to_y(self, X: np.ndarray) -> np.ndarray:
         """``dy`` (original units) of the null-space coordinates ``X`` (k x m)."""
-        d = np.concatenate([np.full(v.size, self.col_scale[v.name]) for v in self.system.variables])
+        d = np.concatenate([self.col_scale[v.name] for v in self.system.variables])
         return (self.Gamma_scaled @ X) / d[:, None]
 
     def closure(self, zero: Iterable[str]) -> "Closure":
@@ -190,19 +322,20 @@ class Closure:
 def scaled_null_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> ScaledNullSpace:
     """Γ̃ for ``system``: FGM rank check by :func:`graspkit.solve.solution_space`, then scaling."""
     space = solution_space(system, rtol)
-    A = system.A
-    col_scale = {}
-    for v in system.variables:
-        nrm = float(np.linalg.norm(A[:, system.slice(v.name)], 2)) if v.size else 0.0
-        col_scale[v.name] = nrm if nrm > 0 else 1.0
-    d = np.concatenate([np.full(v.size, col_scale[v.name]) for v in system.variables])
+    d = column_scales(system)
     Gs, _ = np.linalg.qr(d[:, None] * space.Gamma)       # span(D Γ) = N(A D^-1), orthonormal
-    block_norm = {}
+    groups = unit_groups(system)
+    col_scale, block_norm = {}, {}
     for v in system.variables:
-        b = Gs[system.slice(v.name)]
-        nrm = float(np.linalg.norm(b, 2)) if b.size else 0.0
-        block_norm[v.name] = nrm if nrm > rtol else 0.0
-    return ScaledNullSpace(system, Gs, col_scale, block_norm, space.decision, rtol)
+        s = system.slice(v.name)
+        col_scale[v.name] = d[s].copy()
+        b = Gs[s]
+        norms = []
+        for g in groups[v.name]:
+            nrm = float(np.linalg.norm(b[g], 2)) if b[g].size else 0.0
+            norms.append(nrm if nrm > rtol else 0.0)
+        block_norm[v.name] = tuple(norms)
+    return ScaledNullSpace(system, Gs, col_scale, block_norm, space.decision, rtol, groups)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -363,7 +496,7 @@ class Decomposition:
         """Plain dict for JSON reports (``graspkit analyze``): dims, margins, warnings."""
         return {"model": self.system.model, "inputs": list(self.system.inputs), "method": self.method,
                 "rtol": self.rtol, "null_dim": self.null_dim, "actuation_level": list(self.actuation),
-                "scaling": "A column blocks equilibrated; Γ blocks normalised to unit spectral norm",
+                "scaling": "Curtis-Reid scaling of the unit-homogeneous blocks of A; Γ unit groups normalised to unit spectral norm",
                 "dims": self.dims,
                 "subspaces": {n: s.to_dict(basis=bases) for n, s in self.subspaces.items()},
                 "near": self.near, "warnings": list(self.warnings)}

@@ -242,9 +242,9 @@ def _rescaled(lin, D, E):
 
 def test_unit_change_invariance():
     """A change of unit of a whole variable block (u in mm, also rad -> mrad) leaves every
-    decision and margin unchanged (column-block equilibration). Changes that also rescale an
-    equation (w in kN rescales (8)) or mix units inside a block (u in mm and rad) keep the
-    dimensions here but move the margins."""
+    decision and margin unchanged; since the scaling is per unit group with Curtis-Reid row and
+    column scales, so do changes that rescale an equation (w in kN rescales (8)) or that differ
+    inside a block (u in mm and rad)."""
     lin = precision_linearization("paper", exact=True)
     a = decompose(build_fgm(lin, "soft_synergy"))
     b = decompose(build_fgm(_rescaled(lin, 1e3 * np.eye(3), np.eye(3)), "soft_synergy"))
@@ -253,6 +253,8 @@ def test_unit_change_invariance():
         assert b[n].margin == pytest.approx(a[n].margin, rel=1e-6) or min(a[n].margin, b[n].margin) > 1e8
     c = decompose(build_fgm(_rescaled(lin, np.diag([1e3, 1e3, 1.0]), 1e-3 * np.eye(3)), "soft_synergy"))
     assert c.dims == a.dims
+    for n in SUBSPACE_NAMES:
+        assert c[n].margin == pytest.approx(a[n].margin, rel=1e-6) or min(a[n].margin, c[n].margin) > 1e8
 
 
 # --- reports ------------------------------------------------------------------------------------
@@ -278,3 +280,67 @@ def test_realize_checks_arguments():
         realize(system, {"u": [1, 2]})
     with pytest.raises(Exception):
         realize(system, {"f": [0, 0, 0, 0]}, zero=("w", "f"))
+
+
+# --- mixed units inside one variable (force / moment, translation / rotation groups) -------------
+
+def _margins(dec):
+    return {n: dec[n].margin for n in SUBSPACE_NAMES}
+
+
+def _same_margins(a, b, rel=1e-6):
+    assert a.dims == b.dims
+    for n in SUBSPACE_NAMES:
+        x, y = a[n].margin, b[n].margin
+        assert (not np.isfinite(x) and not np.isfinite(y)) or y == pytest.approx(x, rel=rel) or min(x, y) > 1e8, n
+
+
+@pytest.mark.parametrize("case", ["precision", "random_spatial"])
+def test_moment_unit_change_invariance(case):
+    """w's moments in N·mm (eq. (8) moment rows x 1000), u's translations in mm (rotations in rad),
+    and both: every dimension and margin unchanged (Curtis-Reid scaling of the unit groups)."""
+    if case == "precision":
+        lin = precision_linearization("paper", exact=True)
+        Em, Dm = np.diag([1.0, 1.0, 1e3]), np.diag([1e3, 1e3, 1.0])
+    else:
+        rng = np.random.default_rng(11)
+        lin = random_linearization(rng, c=9, nq=7, ns=2, nw=6, planar=False)
+        lin = replace(lin, f_labels=tuple(f"c{i}.{a}" for i in range(3) for a in ("fx", "fy", "fz")))
+        Em, Dm = np.diag([1.0, 1, 1, 1e3, 1e3, 1e3]), np.diag([1e3, 1e3, 1e3, 1, 1, 1])
+    base = decompose(build_fgm(lin, "soft_synergy"))
+    for D, E in ((np.eye(lin.nw), Em), (Dm, np.eye(lin.nw)), (Dm, Em), (Dm, 1e-3 * Em)):
+        _same_margins(base, decompose(build_fgm(_rescaled(lin, D, E), "soft_synergy")))
+
+
+def test_soft_finger_torsion_unit_change_invariance():
+    """f with moments (soft finger: fx, fy, fz, mz): the torsional moment in N·mm changes nothing."""
+    rng = np.random.default_rng(4)
+    lin = random_linearization(rng, c=8, nq=6, ns=2, nw=6, planar=False)
+    lin = replace(lin, f_labels=tuple(f"c{i}.{a}" for i in range(2) for a in ("fx", "fy", "fz", "mz")))
+    P = np.diag([1.0, 1, 1, 1e3] * 2)                # f' = P f, C' = P^-1 C (so Kc' = P Kc P stays SPD)
+    Pi = np.linalg.inv(P)
+    moved = replace(lin, G=lin.G @ Pi, Gt=lin.Gt @ Pi, J=Pi @ lin.J, Kc=P @ lin.Kc @ P)
+    _same_margins(decompose(build_fgm(lin, "soft_synergy")), decompose(build_fgm(moved, "soft_synergy")))
+
+
+@pytest.fixture(scope="module")
+def human_tripod():
+    pytest.importorskip("pinocchio")
+    from pathlib import Path
+    from graspkit.api import load
+    path = Path(__file__).resolve().parents[1] / "configs" / "human_tripod.yaml"
+    if not path.is_file():
+        pytest.skip("configs/human_tripod.yaml not present")
+    return load(path).linearization
+
+
+def test_human_tripod_no_false_near(human_tripod):
+    """Lever arms ~0.03 m: moments and forces of w differ by ~30x; w is an input, so rank Γ[w] is
+    full by construction and must not be reported near the tolerance (it was, x34.9)."""
+    system = build_fgm(human_tripod, "soft_synergy")
+    dec = decompose(system)
+    assert dec.dims["external"] == 6 and dec.dims["external_structural"] == 4
+    assert not dec["external"].near and not dec["external_structural"].near
+    assert not any(w.startswith(("external", "spurious")) for w in dec.warnings), dec.warnings
+    E = np.diag([1.0, 1, 1, 1e3, 1e3, 1e3])                    # w moments in N·mm
+    _same_margins(dec, decompose(build_fgm(replace(human_tripod, G=E @ human_tripod.G), "soft_synergy")))

@@ -104,7 +104,7 @@ def test_animation_moves_hand_object_and_arrows(power_scene):
     sq = sc.animation("pure_squeeze_1").clips
     head = {p.lower(): c for p, c in sq.items()}["/meshcat/modes/pure_squeeze_1/forces/c1/shaft"]
     lengths = np.array(head.tracks["scale"].values)[:, 1]
-    assert lengths.max() > 0.1 * sc.L and lengths.min() < 1e-3     # δf arrow grows and shrinks
+    assert lengths.max() > 0.1 * sc.object_size and lengths.min() < 1e-3     # δf arrow grows and shrinks
     seq = sc.animation(None)                                        # every mode in turn
     assert len(seq.clips) > len(anim.clips)
 
@@ -213,3 +213,82 @@ def test_plot_refuses_spatial(tmp_path):
 
     with pytest.raises(ConfigError, match="planar"):
         cli_plot(CFG / "allegro_tripod.yaml", tmp_path / "x.png")
+
+
+# the SynGrasp paradigmatic human hand (issue #9) ---------------------------------------------------
+FINGERS = ("thumb", "index", "middle", "ring", "little")
+
+
+@pytest.fixture(scope="module")
+def human_scene():
+    with GraspScene(graspkit.load(CFG / "human_tripod.yaml"), extra_models=("elastic",)) as sc:
+        yield sc
+
+
+def test_human_tripod_scene_tree(human_scene):
+    sc = human_scene
+    paths = scene_paths_in_html(sc.static_html())
+    assert "/meshcat/hand/palm/visual_0" in paths                   # palm box
+    for finger in FINGERS:                                          # every phalanx of every finger
+        for k in (2, 3, 4):
+            assert f"/meshcat/hand/{finger}_link_{k}/visual_0" in paths, (finger, k)
+    assert "/meshcat/object/shape" in paths
+    for c in ("thumb", "index", "middle"):                          # frame + one preload arrow per contact
+        assert {f"/meshcat/contacts/{c}/z", f"/meshcat/preload/{c}/shaft", f"/meshcat/preload/{c}/head"} <= paths
+    assert len([p for p in paths if p.startswith("/meshcat/preload/") and p.endswith("/shaft")]) == 3
+    assert not sc.warnings
+
+
+def test_human_tripod_sizes_follow_the_object(human_scene):
+    sc = human_scene
+    D = sc.object_size
+    assert D == pytest.approx(2 * 0.0271)                           # sphere diameter, not the 0.2 m scene
+    # 2 N squeeze: the largest preload arrow is 40% of D; the legend states N per m of arrow
+    F = np.linalg.norm(sc._F0, axis=1).max()
+    assert F == pytest.approx(2.0, rel=0.3)
+    assert F * sc.force_scale == pytest.approx(0.4 * D)
+    assert f"1 m of arrow = {1 / sc.force_scale:.3g} N" in sc.legend
+    assert sc.style_preload.radius < 0.05 * D
+
+
+def test_human_modes_amplitude_and_animation(human_scene):
+    sc = human_scene
+    assert {"response_sigma_r_1", "response_sigma_r_2"} <= set(sc.modes)
+    for name, info in sc.mode_info.items():
+        if info["basis"] == "points":     # the largest contact / object point moves by 20% of D
+            assert info["point_displacement"] == pytest.approx(0.2 * sc.object_size, rel=1e-3), name
+    info = sc.mode_info["response_sigma_r_1"]
+    assert info["basis"] == "points" and info["force_max"] > 0
+    assert "% of D" in sc.mode_legend("response_sigma_r_1") and "δf arrows 1 m =" in sc.mode_legend("response_sigma_r_1")
+    clips = {p.lower(): c for p, c in sc.animation("response_sigma_r_1").clips.items()}
+    obj = np.array(clips["/meshcat/object"].tracks["position"].values)
+    assert np.ptp(obj, axis=0).max() > 1e-4                        # the sphere moves
+    for finger in FINGERS:                                          # every finger is animated
+        q = np.array(clips[f"/meshcat/hand/{finger}_link_4"].tracks["quaternion"].values)
+        assert np.ptp(q, axis=0).max() > 1e-3, finger
+    assert "/meshcat/modes/response_sigma_r_1/forces/thumb/shaft" in clips
+
+
+def test_human_elastic_modes_alongside(human_scene):
+    sc = human_scene
+    el = [n for n in sc.modes if n.startswith("elastic_")]
+    assert "elastic_kinematic_1" in el and any(n.startswith("elastic_pure_squeeze") for n in el)
+    assert sc.modes["elastic_kinematic_1"].label.startswith("[elastic]")
+    assert resolve_mode(sc.modes, "elastic:kinematic") == "elastic_kinematic_1"
+    # a free-finger (ring / little) redundant motion: no contact moves, joints at 0.3 rad
+    red = sc.mode_info["elastic_redundant_1"]
+    assert red["basis"] == "joints" and red["joint_displacement"] == pytest.approx(0.3)
+
+
+def test_cli_view_human_configs(tmp_path, capsys):
+    out = tmp_path / "tripod.html"
+    cli_view(CFG / "human_tripod.yaml", mode="elastic:kinematic", html=out)
+    text = capsys.readouterr().out
+    assert "elastic_kinematic_1" in text and "1 m of arrow" in text and "% of D" in text
+    assert 'id="graspkit-legend"' in out.read_text()
+    out5 = tmp_path / "five.html"
+    sc = cli_view(CFG / "human_syngrasp_example.yaml", html=out5)
+    paths = scene_paths_in_html(out5.read_text())
+    for finger in FINGERS:                                          # five hard-finger tips
+        assert f"/meshcat/contacts/{finger}/z" in paths and f"/meshcat/preload/{finger}/shaft" in paths
+    assert "no preload" in sc.legend

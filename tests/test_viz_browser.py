@@ -3,6 +3,8 @@
 Each scene is exported at two phases of one mode (static pages, no animation), both pages are
 screenshot in parallel, and the test asserts that the picture is not blank (pixel spread and
 fraction of non-background pixels) and that the two frames differ (joints and object moved).
+Scenes: the Allegro tripod (meshes), the paper's planar power grasp, and the SynGrasp human hand
+tripod (issue #9: capsule / box visuals, 0.1 m scale, the first synergy's Find-X response).
 """
 
 import shutil
@@ -62,20 +64,21 @@ def shots(tmp_path_factory):
 
     out = tmp_path_factory.mktemp("viz_browser")
     jobs, info = [], {}
-    for key, cfg in (("allegro", "configs/allegro_tripod.yaml"), ("power", "configs/paper_power.yaml")):
+    for key, cfg, mode in (("allegro", "configs/allegro_tripod.yaml", None), ("power", "configs/paper_power.yaml", None),
+                           ("human", "configs/human_tripod.yaml", "response_sigma_r_1")):
         with GraspScene(graspkit.load(ROOT / cfg)) as sc:
-            mode = _moving_mode(sc)
+            mode = mode or _moving_mode(sc)
             info[key] = (sc, mode)
             for k, phase in enumerate((0.0, 1.0)):
                 sc.show_mode(mode, animate=False, phase=phase)
                 html = sc.save_html(out / f"{key}_{k}.html")
                 jobs.append((key, k, html, out / f"{key}_{k}.png"))
-    with ThreadPoolExecutor(max_workers=4) as ex:
+    with ThreadPoolExecutor(max_workers=len(jobs)) as ex:
         imgs = list(ex.map(lambda j: screenshot(j[2], j[3]), jobs))
     return {(key, k): img for (key, k, _, _), img in zip(jobs, imgs)}, info, out
 
 
-@pytest.mark.parametrize("key", ["allegro", "power"])
+@pytest.mark.parametrize("key", ["allegro", "power", "human"])
 def test_scene_is_not_blank(shots, key):
     imgs, _, _ = shots
     for k in (0, 1):
@@ -86,9 +89,20 @@ def test_scene_is_not_blank(shots, key):
         assert frac > 0.02, f"{key} frame {k}: only {frac:.2%} of the pixels differ from the background"
 
 
-@pytest.mark.parametrize("key", ["allegro", "power"])
+@pytest.mark.parametrize("key", ["allegro", "power", "human"])
 def test_two_animation_frames_differ(shots, key):
     imgs, info, _ = shots
     a, b = imgs[key, 0], imgs[key, 1]
     changed = float((np.abs(a - b).max(axis=2) > 40).mean())
     assert changed > 0.003, f"{key} ({info[key][1]}): frames at phase 0 and 1 differ in only {changed:.3%} of pixels"
+
+
+def test_human_hand_colours_present(shots):
+    """The human tripod shows skin-coloured phalanges / palm and the blue sphere, not just background."""
+    imgs, _, out = shots
+    img = imgs["human", 0]
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    skin = (r > 150) & (r > g + 15) & (g > b + 15)              # URDF skin / palm colours (0.87 0.72 0.6)
+    assert skin.mean() > 0.01, f"only {skin.mean():.2%} skin-coloured pixels ({out})"
+    orange = (r > 150) & (g > 50) & (g < 160) & (b < 90) & (r > g + 50)   # preload legend bar / arrows
+    assert orange.sum() > 300

@@ -19,6 +19,10 @@ __all__ = ["GraspScene", "ViewerServer", "Mode", "compute_modes", "plot_grasp", 
            "scene_paths_in_html"]
 
 
+#: actuation models whose modes ``--mode <model>:<mode>`` adds to the scene (next to the config's own)
+EXTRA_MODELS = ("elastic", "rigid")
+
+
 def _load(config):
     from ..api import load
 
@@ -28,11 +32,20 @@ def _load(config):
 def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | None = None, html=None,
              *, wait: bool = True) -> GraspScene:
     """``graspkit view``: serve the scene on 127.0.0.1 and print its URL (blocks until Ctrl-C when
-    ``wait``), or with ``html`` write a static page that renders offline and return."""
+    ``wait``), or with ``html`` write a static page that renders offline and return.
+
+    ``mode``: a mode name, kind or ``kind:k`` of the config's actuation model; ``elastic:<mode>``
+    (or ``rigid:<mode>``, or just ``elastic``) adds that model's modes to the scene (named
+    ``elastic_<mode>``) and shows the one asked for, e.g. the fully actuated kinematic
+    displacements next to a synergy model's."""
     from .animate import resolve_mode
 
     problem = _load(config)
-    scene = GraspScene(problem, port=port, scale=scale)
+    extra = ()
+    head = (mode or "").replace("-", "_").split(":")[0].split("_")[0]
+    if head in EXTRA_MODELS and head != problem.config.actuation:
+        extra = (head,)          # e.g. --mode elastic:kinematic: the fully actuated modes as well
+    scene = GraspScene(problem, port=port, scale=scale, extra_models=extra)
     try:
         name = resolve_mode(scene.modes, mode)
     except KeyError as err:
@@ -49,10 +62,12 @@ def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | No
         scene.close()
         print(f"wrote {out} (mode: {name or 'all, in sequence'}; modes: {modes})")
         print(scene.legend)
+        print(scene.modes_legend(name))
         return scene
     print(f"MeshCat viewer: {scene.url}")
     print(f"mode: {name or 'all, in sequence'}; modes: {modes} (toggle /meshcat/modes/<name> in the scene tree)")
     print(scene.legend)
+    print(scene.modes_legend(name))
     if wait:
         import time
 

@@ -11,8 +11,14 @@ pairs of opposite forces along the line joining two contacts (Figure 6(d), via
 :func:`graspkit.subspaces.squeeze`), longest pairs first; directions these do not reach are
 filled from the decomposition's basis.
 
-Display amplitude: a mode is scaled so that its largest joint / object rotation is 0.3 rad or its
-object translation is 0.15 L (L the scene size), times the user's ``scale``.
+Display amplitude (3D scenes, :func:`display_amplitude`): a mode is scaled so that the largest
+displacement of a contact point (hand or object side) or of an object "corner" is 20% of the
+object size D, times the user's ``scale``; joints the contacts do not constrain (a free finger) are
+shown saturated at ±1 rad (:func:`saturate`) instead of setting the amplitude. A mode that moves
+no contact or object point is scaled so its largest joint rotation is 0.3 rad; one that moves
+nothing at all so its largest contact force equals the largest preload force (1 N without one).
+Planar figures (``planar.py``) keep :func:`mode_amplitude`: largest joint / object rotation 0.3 rad
+or object translation 0.15 L (L the scene size).
 """
 
 from __future__ import annotations
@@ -22,7 +28,8 @@ from itertools import combinations
 
 import numpy as np
 
-__all__ = ["Mode", "compute_modes", "resolve_mode", "mode_amplitude", "object_pose_at", "u_to_twist",
+__all__ = ["Mode", "compute_modes", "resolve_mode", "mode_amplitude", "display_amplitude", "saturate",
+           "object_pose_at", "u_to_twist",
            "contact_forces_world", "world_forces_to_f"]
 
 
@@ -228,3 +235,29 @@ def mode_amplitude(mode: Mode, L: float, scale: float = 1.0, planar: bool = Fals
     m = max(np.abs(q).max(initial=0.0) / 0.3, np.abs(w).max(initial=0.0) / 0.3,
             np.abs(v).max(initial=0.0) / (0.15 * L))
     return scale / m if m > 1e-15 else 0.0
+
+
+#: display targets of :func:`display_amplitude`
+POINT_TARGET = 0.2       # largest contact / object point displacement, fraction of the object size
+JOINT_CAP = 1.0          # rad: displayed joint displacements saturate here (free fingers)
+JOINT_FALLBACK = 0.3     # rad: largest joint rotation of a mode that moves no contact / object point
+
+
+def saturate(dq, cap: float = JOINT_CAP) -> np.ndarray:
+    """Displayed joint displacement: ``cap tanh(dq / cap)`` (linear below ~cap/2, never beyond cap)."""
+    dq = np.asarray(dq, dtype=float)
+    return cap * np.tanh(dq / cap)
+
+
+def display_amplitude(point_disp: float, qmax: float, size: float, scale: float = 1.0, fmax: float = 0.0,
+                      fref: float = 1.0) -> tuple[float, str]:
+    """``(amplitude, basis)`` for a mode whose unit vector moves contact / object points by at most
+    ``point_disp`` (m), joints by at most ``qmax`` (rad), contact forces by at most ``fmax`` (N);
+    ``size`` is the object size. ``basis`` says which rule set it: "points", "joints" or "forces"."""
+    if point_disp > 1e-3 * qmax * size and point_disp > 1e-12 * size:
+        return scale * POINT_TARGET * size / point_disp, "points"
+    if qmax > 1e-12:
+        return scale * JOINT_FALLBACK / qmax, "joints"
+    if fmax > 1e-12:
+        return scale * fref / fmax, "forces"
+    return 0.0, "none"

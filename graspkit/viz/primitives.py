@@ -166,10 +166,14 @@ def draw_triad(vis, T, size: float, radius: float | None = None) -> None:
     vis.set_transform(np.asarray(T, dtype=float))
 
 
-def text_label(vis, text: str, *, position, height: float, color=(0, 0, 0)) -> None:
-    """A flat text label (PNG texture on a thin box, facing +z then tilted toward the viewer).
+def text_label(vis, text: str, *, position, height: float, color=(0, 0, 0), R=None) -> None:
+    """A flat text label: PNG texture on a thin box whose local x runs along the text, y up the
+    text, and +z toward the reader; ``R`` (3x3, columns x, y, z in the parent frame) orients it
+    (default: facing +z). ``position`` is the left end of the label's middle line.
 
-    MeshCat 0.3.2 has no text geometry; PIL renders the text into an image.
+    MeshCat 0.3.2 has no text geometry; PIL renders the text into an image. The box's -z face
+    shows the texture mirrored, so ``R`` must turn +z toward the camera (GraspScene uses the
+    default camera's screen axes); read from behind, the label is mirrored.
     """
     import io
 
@@ -191,4 +195,5 @@ def text_label(vis, text: str, *, position, height: float, color=(0, 0, 0)) -> N
     w = height * wpx / hpx
     tex = mg.ImageTexture(image=mg.PngImage(buf.getvalue()))
     vis.set_object(mg.Box([w, height, 1e-4]), mg.MeshBasicMaterial(map=tex))
-    vis.set_transform(_T(p=np.asarray(position, dtype=float) + [w / 2, 0, 0]))
+    R = np.eye(3) if R is None else np.asarray(R, dtype=float)
+    vis.set_transform(_T(R, np.asarray(position, dtype=float) + R[:, 0] * (w / 2)))

@@ -14,7 +14,12 @@ Scene tree (MeshCat paths below ``/meshcat``; ``.`` in URDF names becomes ``_``)
 * ``contacts/<name>``  contact frame triads; ``preload/<name>``  preload force arrows;
 * ``modes/<mode>/forces/<name>``  the mode's δf arrows, ``modes/<mode>/twist``  its object twist
   (screw axis + velocity arrow); one ``modes/<mode>`` group per mode, toggled visible;
-* ``legend/text``, ``legend/force_bar``  the scale legend (also printed and overlaid in HTML).
+* ``legend/text``, ``legend/force_bar``  the scale legend (also printed and overlaid in HTML);
+  the label faces the default camera (read from behind it is mirrored).
+
+Sizes follow the object size D (largest preload arrow 0.4 D); 3D mode amplitudes put the largest
+contact / object point displacement at 0.2 D (see :mod:`graspkit.viz.animate`). ``extra_models``
+adds other actuation models' modes (``elastic_kinematic_1``). Full guide: ``docs/viewer.md``.
 
 Visuals are read from the URDF (box, cylinder, sphere, mesh: STL/OBJ/DAE directly, other formats
 via trimesh); link poses come from Pinocchio (so a ``base_placement`` of the hand applies). A
@@ -44,15 +49,18 @@ with warnings.catch_warnings():      # meshcat 0.3.2 imports zmq.eventloop.ioloo
     import meshcat.geometry as mg
     import meshcat.animation as manim
 
-from .animate import Mode, compute_modes, contact_forces_world, mode_amplitude, object_pose_at, resolve_mode, u_to_twist
+from .animate import (JOINT_CAP, POINT_TARGET, Mode, compute_modes, contact_forces_world, display_amplitude, mode_amplitude,
+                      object_pose_at, resolve_mode, saturate, u_to_twist)
 from .primitives import (TINY, ArrowStyle, animate_arrow, draw_arrow, draw_screw, draw_triad, set_arrow, text_label,
                          _T)
 
-__all__ = ["ViewerServer", "GraspScene", "urdf_visuals", "scene_paths_in_html"]
+__all__ = ["ViewerServer", "GraspScene", "urdf_visuals", "scene_paths_in_html", "extra_model_modes"]
 
 PRELOAD_COLOR = 0xE07020
 DF_COLOR = 0x20A040
 OBJECT_COLOR = 0x4A90D9
+VIEW_TURN = (0.7, -0.5)  # default 3D camera: palm->object direction + these multiples of its side / up axes
+ARROW_FRACTION = 0.4     # the largest preload (and each mode's largest δf) arrow: this fraction of the object size
 
 
 # ----------------------------------------------------------------------------------------------
@@ -248,12 +256,18 @@ class GraspScene:
     ``vis`` (the ``meshcat.Visualizer``), ``server`` (:class:`ViewerServer` or None when ``vis``
     was given), ``paths`` (logical name -> MeshCat path, e.g. ``paths["hand"]["link_3.0"]``,
     ``paths["object"]``, ``paths["preload"]["c1"]``, ``paths["modes"]["pure_squeeze_1"]``),
-    ``modes`` (name -> :class:`~graspkit.viz.animate.Mode`), ``legend`` (text), ``url``.
+    ``modes`` (name -> :class:`~graspkit.viz.animate.Mode`), ``legend`` (text), ``url``,
+    ``object_size`` (D, m), ``force_scale`` (m of arrow per N of preload), ``mode_info[name]``
+    (amplitude, its basis, largest point displacement (m), largest joint displacement (rad), δf
+    arrow scale (m per N), largest displayed δf (N)), ``mode_legend(name)`` (one line per mode).
+
+    ``extra_models`` (e.g. ``("elastic",)``) adds the modes of other actuation models of the same
+    linearisation, named ``<model>_<mode>`` (``elastic_kinematic_1``) and labelled ``[<model>] ...``.
     """
 
     def __init__(self, problem=None, *, grasp=None, lin=None, system=None, vis=None, port: int | None = None,
                  scale: float = 1.0, modes: dict | None = None, fps: int = 20, seconds_per_mode: float = 2.0,
-                 rtol: float | None = None):
+                 rtol: float | None = None, extra_models=()):
         self.grasp, self.lin, self.system = _problem_parts(problem, lin, grasp, system)
         self.hand = self.grasp.hand
         self.planar = bool(self.lin.planar)
@@ -263,6 +277,9 @@ class GraspScene:
         if rtol is None and problem is not None:
             rtol = getattr(problem, "rtol", None)
         self.modes: dict[str, Mode] = modes if modes is not None else compute_modes(self.system, self.lin, rtol=rtol)
+        self.extra_models = tuple(m for m in (extra_models or ()) if m != getattr(self.system, "model", None))
+        for model in self.extra_models:         # e.g. the fully actuated (elastic) modes next to a synergy model
+            self.modes.update(extra_model_modes(model, self.lin, problem=problem, rtol=rtol))
         self.server = None
         if vis is None:
             self.server = ViewerServer(port)
@@ -318,9 +335,18 @@ class GraspScene:
         self._contact_local = [np.linalg.inv(poses0[lk]) @ g for lk, g in zip(self._contact_links, meta["contact_poses"])]
         P = np.asarray(meta["contact_positions_world"], dtype=float)
         g_ab = np.asarray(meta["object_pose"], dtype=float)
-        pts = np.vstack([P, g_ab[:3, 3]] + [T[:3, 3] for lk, T in poses0.items() if lk in visuals or lk in self._contact_links])
+        pts = [P, g_ab[:3, 3][None]] + [T[:3, 3][None] for lk, T in poses0.items() if lk in visuals or lk in self._contact_links]
+        for lk, items in visuals.items():      # visual extents (box corners, sphere / cylinder radius)
+            if lk in poses0:
+                pts += [_visual_extent(poses0[lk], kind, prm, T) for kind, prm, T, _ in items]
+        self._obj_points = self._object_points(P, g_ab)
+        pts.append((g_ab[:3, :3] @ self._obj_points.T).T + g_ab[:3, 3])
+        pts = np.vstack(pts)
         self.center = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
         self.L = L = max(float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0))), 1e-3)
+        shape_pts = self._obj_points[:self._n_shape_points] if self._n_shape_points else self._obj_points
+        D = self.object_size = max(float(np.ptp(shape_pts, axis=0).max()), 0.02 * L)
+        self._hand_center = self._palm_center(poses0, visuals)
         vis = self.vis
         vis.delete()
 
@@ -358,31 +384,42 @@ class GraspScene:
         self._draw_object(g_ab, P, L)
 
         # contacts and preload
-        self.style_preload = ArrowStyle.for_size(L, PRELOAD_COLOR)
-        self.style_df = ArrowStyle.for_size(L, DF_COLOR, weight=1.25)
+        # arrows are sized by the object (a 0.1 m hand and a 2 m planar hand read alike)
+        La = min(L, 2.5 * D)
+        self.style_preload = ArrowStyle.for_size(La, PRELOAD_COLOR)
+        self.style_df = ArrowStyle.for_size(La, DF_COLOR, weight=1.25)
         F0 = contact_forces_world(lin, lin.preload if lin.preload is not None else np.zeros(lin.c))
         self._F0 = F0
         fmax = float(np.linalg.norm(F0, axis=1).max(initial=0.0))
-        self.force_scale = 0.18 * L / fmax if fmax > 0 else 0.18 * L   # m per N
+        self._fref = fmax if fmax > 0 else 1.0
+        self.force_scale = ARROW_FRACTION * D / self._fref     # m of arrow per N
         cposes, _ = self._contact_state(poses0)
         for name, T, F in zip(lin.contact_names, cposes, F0):
             pc = f"contacts/{_safe(name)}"
             self.paths["contacts"][name] = pc
-            draw_triad(vis[pc], T, 0.08 * L)
+            draw_triad(vis[pc], T, min(0.08 * L, 0.35 * D))
             pp = f"preload/{_safe(name)}"
             self.paths["preload"][name] = pp
             draw_arrow(vis[pp], T[:3, 3], self.force_scale * F, self.style_preload)
 
         # modes
-        self._mode_amp, self._df_scale = {}, {}
+        self._mode_amp, self._df_scale, self.mode_info = {}, {}, {}
         for name, m in self.modes.items():
             mp = f"modes/{_safe(name)}"
             self.paths["modes"][name] = mp
-            amp = mode_amplitude(m, L, self.scale, self.planar)
-            self._mode_amp[name] = amp
             dF = contact_forces_world(lin, m.get("f", lin.c))
             dmax = float(np.linalg.norm(dF, axis=1).max(initial=0.0))
-            self._df_scale[name] = 0.3 * L / dmax if dmax > 1e-12 else 0.0
+            if dmax <= 1e-9 * self._fref:       # round-off forces (kinematic modes): no arrows
+                dmax = 0.0
+            if self.planar:
+                amp, basis = mode_amplitude(m, L, self.scale, self.planar), "planar"
+            else:
+                amp, basis = display_amplitude(self._point_displacement(m, poses0), float(np.abs(m.get("q")).max(initial=0.0)),
+                                               D, self.scale, dmax, self._fref)
+            self._mode_amp[name] = amp
+            # δf arrows: the force at full displayed amplitude, largest drawn ARROW_FRACTION * D long
+            self._df_scale[name] = ARROW_FRACTION * D / dmax if dmax > 0 else 0.0
+            self.mode_info[name] = self._mode_info(m, amp, basis, dmax, poses0)
             self.paths["mode_forces"][name] = {}
             for cname, T, d in zip(lin.contact_names, cposes, dF):
                 fp = f"{mp}/forces/{_safe(cname)}"
@@ -397,6 +434,86 @@ class GraspScene:
 
         self._draw_legend(L)
         self._set_camera()
+
+    def _object_points(self, P, g_ab) -> np.ndarray:
+        """Points of the object in {B} whose displacement sets the mode amplitude: the shape's
+        extreme points (box / square corners, sphere / circle / cylinder axis points) and the contacts."""
+        shape = self.lin.meta.get("object_shape") or {}
+        t = shape.get("type")
+        Pb = (np.asarray(P, dtype=float) - g_ab[:3, 3]) @ g_ab[:3, :3]
+        if t in ("box", "square"):
+            sz = list(shape["size"]) * (2 if len(shape["size"]) == 1 else 1)
+            h = np.array((sz + [0.0])[:3], dtype=float) / 2
+            pts = np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)]) * h
+        else:
+            if t in ("sphere", "circle", "cylinder"):
+                r = float(shape["radius"])
+            else:
+                r = max(float(np.min(np.linalg.norm(Pb, axis=1))), 1e-6)
+            hz = 0.0 if self.planar else (float(shape.get("length") or 0.0) / 2 if t == "cylinder" else r)
+            pts = np.array([[r, 0, 0], [-r, 0, 0], [0, r, 0], [0, -r, 0], [0, 0, hz], [0, 0, -hz]])
+        self._n_shape_points = len(pts) if t else 0
+        return np.vstack([pts, Pb])
+
+    def _palm_center(self, poses0, visuals) -> np.ndarray:
+        """World centre of the root link's visuals (its origin without visuals)."""
+        root = next(iter(self._link_frames), None)
+        if root is None:
+            return np.zeros(3)
+        T = poses0[root]
+        items = visuals.get(root) or []
+        if not items:
+            return T[:3, 3].copy()
+        return np.mean([(T @ Tv)[:3, 3] for _, _, Tv, _ in items], axis=0)
+
+    def _point_displacement(self, m: Mode, poses0, q_disp: bool = False):
+        """Largest displacement (m) of a hand contact point or an object point per unit of mode ``m``
+        (finite difference of the forward kinematics and of the object pose)."""
+        q = m.get("q", self.hand.nz) if "q" in m.values else None
+        u = m.get("u") if "u" in m.values else None
+        size = max(np.abs(q).max(initial=0.0) if q is not None else 0.0,
+                   np.abs(u).max(initial=0.0) if u is not None else 0.0)
+        if size < 1e-15:
+            return 0.0
+        t = 1e-6 / size
+        g_ab = self.lin.meta["object_pose"]
+        c0, _ = self._contact_state(poses0)
+        links = self._link_poses(t * q) if q is not None else poses0
+        c1, g1 = self._contact_state(links, t * u if u is not None else None)
+        d = [np.linalg.norm(a[:3, 3] - b[:3, 3]) for a, b in zip(c0, c1)]
+        w0 = (g_ab[:3, :3] @ self._obj_points.T).T + g_ab[:3, 3]
+        w1 = (g1[:3, :3] @ self._obj_points.T).T + g1[:3, 3]
+        d += list(np.linalg.norm(w1 - w0, axis=1))
+        return float(max(d, default=0.0)) / t
+
+    def _mode_info(self, m: Mode, amp: float, basis: str, dmax: float, poses0) -> dict:
+        q = m.get("q")
+        pd = self._point_displacement(m, poses0) * amp
+        qd = amp * np.abs(q).max(initial=0.0)
+        return {"amplitude": amp, "basis": basis, "point_displacement": pd, "joint_displacement": qd,
+                "joint_saturated": (not self.planar) and qd > 0.8 * JOINT_CAP,
+                "force_scale": self._df_scale[m.name] / amp if amp > 0 and dmax > 0 else 0.0,
+                "force_max": amp * dmax if amp > 0 and dmax > 0 else 0.0}
+
+    def modes_legend(self, name: str | None = None) -> str:
+        """:meth:`mode_legend` of mode ``name``, or of every mode (None)."""
+        names = [name] if name in self.modes else list(self.modes)
+        return "\n".join(self.mode_legend(n) for n in names)
+
+    def mode_legend(self, name: str) -> str:
+        """One line: what the displayed amplitude and the δf arrows of mode ``name`` mean."""
+        i, m = self.mode_info[name], self.modes[name]
+        parts = [f"{name} ({m.label}): ×{i['amplitude']:.3g} of the mode vector"]
+        if i["point_displacement"] > 0:
+            parts.append(f"contact/object points move ≤ {_length(i['point_displacement'])} "
+                         f"({100 * i['point_displacement'] / self.object_size:.0f}% of D)")
+        if i["joint_displacement"] > 0:
+            parts.append(f"joints ≤ {i['joint_displacement']:.2g} rad"
+                         + (f" (shown saturated at {JOINT_CAP:g} rad)" if i["joint_saturated"] else ""))
+        if i["force_max"] > 0:
+            parts.append(f"δf arrows 1 m = {1 / i['force_scale']:.3g} N (largest {i['force_max']:.3g} N "
+                         f"= {_length(i['force_max'] * i['force_scale'])})")
+        return "; ".join(parts)
 
     def _draw_object(self, g_ab, P, L):
         vis = self.vis
@@ -427,21 +544,55 @@ class GraspScene:
         draw_triad(vis["object/frame"], np.eye(4), 0.12 * L)
         vis["object"].set_transform(g_ab)
 
+    def _view(self):
+        """Default camera: offset ``v`` from the scene centre (world, z up) and the screen's right
+        and up axes. 3D: looking from the object's side of the palm (palm centre -> object
+        centre), turned 35° sideways and raised, so the palm never hides the grasp."""
+        L = self.L
+        if self.planar:
+            d = 1.25 * L
+            return np.array([0.0, -0.02 * d, d]), np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
+        n = self.lin.meta["object_pose"][:3, 3] - self._hand_center
+        n = n / np.linalg.norm(n) if np.linalg.norm(n) > 1e-9 else np.array([0.9, -1.0, 0.7]) / np.linalg.norm([0.9, -1.0, 0.7])
+        z = np.array([0.0, 0.0, 1.0])
+        up = z - n * (n @ z)
+        up = up / np.linalg.norm(up) if np.linalg.norm(up) > 0.3 else np.array([0.0, 1.0, 0.0])
+        side = np.cross(n, up)
+        a, b = VIEW_TURN
+        v = n + a * side + b * up
+        v = 0.75 * L * v / np.linalg.norm(v)
+        f = -v / np.linalg.norm(v)
+        right = np.cross(f, z)
+        right = right / np.linalg.norm(right) if np.linalg.norm(right) > 1e-6 else np.array([1.0, 0.0, 0.0])
+        return v, right, np.cross(right, f)
+
     def _draw_legend(self, L):
-        fref = _nice(0.18 * L / self.force_scale)
-        lines = [f"preload arrows (orange): {fref:g} N = {fref * self.force_scale:.3g} m (bar)",
-                 "mode force arrows (green): δf normalised, largest = %.3g m" % (0.3 * L),
-                 f"displacements: ×{self.scale:g} of the display amplitude (max 0.3 rad / 0.15 L, L = {L:.3g} m)",
+        D = self.object_size
+        fref = _nice(self._fref)
+        bar = fref * self.force_scale
+        head = f"object size D = {_length(D)} (scene {_length(L)})"
+        lines = [head,
+                 f"preload arrows (orange): 1 m of arrow = {1 / self.force_scale:.3g} N; bar = {fref:g} N = {_length(bar)}"
+                 + ("" if np.any(self._F0) else " (this grasp has no preload)"),
+                 ("mode amplitude: largest contact/object point displacement = "
+                  f"{100 * POINT_TARGET * self.scale:.0f}% of D (joints shown saturated at ±{JOINT_CAP:g} rad)"
+                  if not self.planar else
+                  f"mode amplitude: ×{self.scale:g} of max 0.3 rad / 0.15 L"),
+                 f"mode force arrows (green): δf at full amplitude, largest = {_length(ARROW_FRACTION * D)} (scale per mode below)",
                  "screw axis (magenta), object velocity (blue); frames x/y/z = red/green/blue"]
         self.legend = "\n".join(lines)
-        lo = self.center - 0.5 * L * np.array([1.0, 1.0, 0.0 if self.planar else 1.0])
-        base = lo + np.array([0.0, -0.12 * L, 0.0])
-        draw_arrow(self.vis["legend/force_bar"], base, [fref * self.force_scale, 0, 0], self.style_preload)
-        try:
-            if not self.planar:      # a flat label reads well only in the top view of planar scenes
-                raise RuntimeError
-            text_label(self.vis["legend/text"], f"preload {fref:g} N", position=base + [fref * self.force_scale + 0.03 * L,
-                       0, 0], height=0.05 * L)
+        v, right, up = self._view()
+        self._screen = (right, up)
+        if self.planar:
+            lo = self.center - 0.5 * L * np.array([1.0, 1.0, 0.0])
+            base = lo + np.array([0.0, -0.12 * L, 0.0])
+        else:      # bottom left of the default view, in the screen plane through the centre
+            base = self.center - 0.5 * L * right - 0.45 * L * up
+        draw_arrow(self.vis["legend/force_bar"], base, bar * right, self.style_preload)
+        try:       # a textured plane facing the default camera (+z of the label toward the viewer)
+            R = np.column_stack([right, up, np.cross(right, up)])
+            text_label(self.vis["legend/text"], f"preload {fref:g} N", position=base + (bar + 0.03 * L) * right,
+                       height=0.05 * L if self.planar else 0.035 * L, R=R)
         except Exception:  # noqa: BLE001 (PIL missing a font: keep the printed legend)
             pass
         self.paths["legend"] = "legend"
@@ -450,20 +601,15 @@ class GraspScene:
         # OrbitControls aims at the world origin (Object3D.lookAt takes world coordinates), so the
         # content is centred there: /meshcat carries the translation -center.
         vis, L, c = self.vis, self.L, self.center
+        v, _, _ = self._view()
         vis["/meshcat"].set_transform(_T(p=-c))
-        d = (1.25 if self.planar else 0.9) * L
-        if self.planar:   # top view: rotated frame (x, y, z) -> world (x, -z, y)
-            pos = [0.0, d, 0.02 * d]
-        else:
-            v = np.array([0.9, -1.0, 0.7])
-            v = d * v / np.linalg.norm(v)
-            pos = [v[0], v[2], -v[1]]
+        pos = [v[0], v[2], -v[1]]          # rotated frame (x, y, z) -> world (x, -z, y)
         vis["/Cameras/default/rotated/<object>"].set_property("position", [float(x) for x in pos])
         vis["/Cameras/default/rotated/<object>"].set_property("far", float(50 * L))
         vis["/Cameras/default/rotated/<object>"].set_property("near", float(0.01 * L))
-        if self.planar:
-            vis["/Grid"].set_property("visible", False)
-            vis["/Axes"].set_property("visible", False)
+        # MeshCat's 1 m grid and world axes cut through a hand-sized scene (the palm plane is z = 0)
+        vis["/Grid"].set_property("visible", False)
+        vis["/Axes"].set_property("visible", False)
 
     # posing -------------------------------------------------------------------------------------
     def _state(self, name: str | None, s: float):
@@ -471,6 +617,8 @@ class GraspScene:
         m = self.modes.get(name) if name else None
         amp = self._mode_amp.get(name, 0.0) * s if m else 0.0
         dq = amp * m.get("q", self.hand.nz) if m and "q" in m.values else None
+        if dq is not None and not self.planar:
+            dq = saturate(dq)         # free fingers: at most ±1 rad (see animate.display_amplitude)
         du = amp * m.get("u") if m and "u" in m.values else None
         links = self._link_poses(dq)
         cposes, g = self._contact_state(links, du)
@@ -544,9 +692,10 @@ class GraspScene:
         html = self.vis.static_html()
         if legend:
             mode = self.modes[self.current_mode].label if self.current_mode in self.modes else "all modes in sequence"
-            text = (f"graspkit: {self.grasp.name or self.hand.name} — mode: {mode}\n" + self.legend)
-            div = ('<div id="graspkit-legend" style="position:fixed;left:8px;bottom:8px;background:rgba(255,255,255,.85);'
-                   'font:12px sans-serif;padding:6px 8px;border-radius:4px;white-space:pre;z-index:10">'
+            text = (f"graspkit: {self.grasp.name or self.hand.name} — mode: {mode}\n" + self.legend + "\n"
+                    + self.modes_legend(self.current_mode))
+            div = ('<div id="graspkit-legend" style="position:fixed;left:8px;top:8px;background:rgba(255,255,255,.85);'
+                   'font:11px sans-serif;padding:5px 7px;border-radius:4px;white-space:pre-wrap;max-width:62em;z-index:10">'
                    + _html_escape(text) + "</div>")
             html = html.replace("</body>", div + "\n</body>", 1)
         return html
@@ -570,6 +719,36 @@ class GraspScene:
 
     def __exit__(self, *exc):
         self.close()
+
+
+def _length(x: float) -> str:
+    return f"{1000 * x:.3g} mm" if abs(x) < 0.1 else f"{x:.3g} m"
+
+
+def _visual_extent(T_link, kind, prm, T_vis) -> np.ndarray:
+    """World points bounding one URDF visual (box corners; sphere / cylinder / mesh: centre ± radius)."""
+    T = T_link @ T_vis
+    if kind == "box":
+        h = np.asarray(prm["size"], dtype=float) / 2
+        c = np.array([[a, b, e] for a in (-1, 1) for b in (-1, 1) for e in (-1, 1)]) * h
+        return (T[:3, :3] @ c.T).T + T[:3, 3]
+    r = prm.get("radius", 0.0) + (0.5 * prm.get("length", 0.0) if kind == "cylinder" else 0.0)
+    return T[:3, 3] + np.vstack([np.eye(3) * r, -np.eye(3) * r])
+
+
+def extra_model_modes(model: str, lin, *, problem=None, rtol=None) -> dict:
+    """The modes of actuation ``model`` (e.g. "elastic"), renamed ``<model>_<name>``, labelled ``[<model>]``."""
+    if problem is not None:
+        system = problem.system(model)
+    else:
+        from ..fgm import build_fgm
+
+        system = build_fgm(lin, model=model)
+    out = {}
+    for name, m in compute_modes(system, lin, rtol=rtol).items():
+        n = f"{model}_{name}"
+        out[n] = Mode(n, m.kind, f"[{model}] {m.label}", m.values)
+    return out
 
 
 def _hex(rgba) -> int:
