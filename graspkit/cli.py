@@ -335,7 +335,8 @@ def plot(
 @_errors_as_one_line
 def batch(
     configs: List[Path] = typer.Argument(..., help="One or more grasp configurations (YAML)."),
-    synergies: Path = typer.Option(..., "--synergies", help="Candidate synergy matrices (.npy stack or .csv)."),
+    synergies: Path = typer.Option(..., "--synergies", help="Candidate synergy matrices: .npy stack (N x nq x ns), .npz (S, or s1, s2, ... of mixed widths), "
+                                   ".csv (one matrix, joint names in the first column) or .yaml (candidates: list)."),
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="results.csv or results.parquet."),
     require: Optional[str] = typer.Option(None, "--require", help="Keep candidates satisfying EXPR "
                                                                   "(e.g. 'pure_squeeze >= 1 and spurious_squeeze == 0')."),

@@ -93,8 +93,8 @@ def _arrow(ax, p, v, color, width, zorder=5, label=None):
     ax.annotate("", xy=(p[0] + v[0], p[1] + v[1]), xytext=(p[0], p[1]),
                 arrowprops=dict(arrowstyle="-|>", color=color, lw=width, mutation_scale=10 + 3 * width),
                 zorder=zorder)
-    if label:
-        ax.text(p[0] + 1.12 * v[0], p[1] + 1.12 * v[1], label, color=color, fontsize=8, ha="center", va="center",
+    if label:                         # behind the tail (outside the object), as in the paper's Fig. 6(d)
+        ax.text(p[0] - 0.45 * v[0], p[1] - 0.45 * v[1], label, color=color, fontsize=8, ha="center", va="center",
                 zorder=zorder)
 
 
