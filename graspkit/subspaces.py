@@ -217,8 +217,16 @@ def block_entries(A: np.ndarray, rows: Sequence[np.ndarray], cols: Sequence[np.n
         for g, c in enumerate(cols):
             B = Ar[:, c]
             if B.size and np.any(B):
-                out.append((h, g, float(np.log(np.linalg.norm(B, 2)))))
+                out.append((h, g, float(np.log(_spectral_norm(B)))))
     return out
+
+
+def _spectral_norm(B: np.ndarray) -> float:
+    """``|B|_2``; exact shortcut for (rectangular-)diagonal blocks such as identities and stiffnesses."""
+    d = np.diagonal(B)
+    if np.count_nonzero(B) == np.count_nonzero(d):
+        return float(np.abs(d).max())
+    return float(np.linalg.norm(B, 2))
 
 
 def column_scales(system: BlockSystem) -> np.ndarray:
