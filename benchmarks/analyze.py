@@ -82,8 +82,11 @@ def main() -> None:
     syngrasp_comparison(args.repeat)
 
 
-def syngrasp_analysis(problem) -> float:
-    """Seconds for SynGrasp's analysis of a loaded model: linearize, FGM, §4 properties, rigid-body motions."""
+def syngrasp_analysis(problem, *, subspaces: bool) -> float:
+    """Seconds for SynGrasp's analysis of a loaded model: linearize, FGM, canonical form (the maps
+    V, P, Q, T, Y of SGquasistaticMaps), grasp compliance and stiffness (SGgraspStiffness), the
+    controllable internal forces (ima P) and the rigid-body motions (ker P = n_sigma - rank R_f);
+    with ``subspaces`` also graspkit's full decomposition (56), which SynGrasp does not have."""
     from graspkit.fgm import build_fgm
     from graspkit.grasp import linearize
     from graspkit.properties import grasp_properties
@@ -93,9 +96,12 @@ def syngrasp_analysis(problem) -> float:
     lin = linearize(problem.grasp)
     system = build_fgm(lin, "soft_synergy")
     props = grasp_properties(system, rtol=problem.rtol)
-    dims = decompose(system, rtol=problem.rtol).dims
+    rigid_body = lin.ns - props.internal_decision.rank
+    if subspaces:
+        dims = decompose(system, rtol=problem.rtol).dims
+        rigid_body = dims["kinematic"] + dims["redundant"]
     t1 = time.perf_counter()
-    assert props.internal_forces.shape[1] == 4 and dims["kinematic"] + dims["redundant"] == 0
+    assert props.internal_forces.shape[1] == 4 and rigid_body == 0
     return t1 - t0
 
 
@@ -104,15 +110,21 @@ def syngrasp_comparison(repeat: int) -> None:
 
     ref = json.loads((ROOT / "benchmarks" / "data" / "syngrasp_timings.json").read_text())["timings"]
     problem = load(ROOT / "configs" / "human_syngrasp_example.yaml")
-    syngrasp_analysis(problem)                                  # warm-up
-    ours = statistics.median(syngrasp_analysis(problem) for _ in range(max(repeat, 25)))
+    n = max(repeat, 25)
+    same, rich = [], []
+    for flag, acc in ((False, same), (True, rich)):
+        syngrasp_analysis(problem, subspaces=flag)                       # warm-up
+        acc.extend(syngrasp_analysis(problem, subspaces=flag) for _ in range(n))
+    same, rich = statistics.median(same), statistics.median(rich)
     full, analysis = ref["full"][1], ref["analysis"][1]
     print()
-    print("SynGrasp paradigmatic-hand example (median seconds; SynGrasp 2.2 in Octave, recorded)")
-    print(f"  SynGrasp full (build grasp + analysis):          {full * 1e3:8.2f} ms")
-    print(f"  SynGrasp analysis only (maps, K, E, rb):         {analysis * 1e3:8.2f} ms")
-    print(f"  graspkit from the loaded model (linearize + FGM + properties + subspaces): {ours * 1e3:8.2f} ms")
-    print(f"  ratio SynGrasp full / graspkit:                  {full / ours:8.2f}x")
+    print("SynGrasp paradigmatic-hand example, median times (SynGrasp 2.2 in Octave: recorded; graspkit: measured)")
+    print(f"  SynGrasp full (build the grasp + analysis)                    {full * 1e3:8.2f} ms")
+    print(f"  SynGrasp analysis only (maps, stiffness, internal forces, rb) {analysis * 1e3:8.2f} ms")
+    print(f"  graspkit, same analysis from the loaded model (linearize + FGM + canonical form + properties)"
+          f" {same * 1e3:8.2f} ms  -> SynGrasp full / graspkit = {full / same:.1f}x")
+    print(f"  graspkit, with the task-subspace decomposition as well                                     "
+          f" {rich * 1e3:8.2f} ms  -> SynGrasp full / graspkit = {full / rich:.1f}x")
 
 
 if __name__ == "__main__":

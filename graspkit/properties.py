@@ -22,7 +22,7 @@ import numpy as np
 
 from .exceptions import RankError
 from .fgm import BlockSystem
-from .solve import DEFAULT_RTOL, COND_WARN, CanonicalForm, RankDecision, canonical_form, range_basis
+from .solve import DEFAULT_RTOL, COND_WARN, CanonicalForm, RankDecision, canonical_form, range_basis, svd_rank
 
 
 @dataclass(frozen=True)
@@ -95,17 +95,19 @@ class GraspProperties:
         }
 
 
-def grasp_stiffness(system: BlockSystem) -> np.ndarray:
+def grasp_stiffness(system: BlockSystem, *, rank_decided: bool = False) -> np.ndarray:
     """``K_g``: the wrench needed per unit object displacement, hand input held (§4.4).
 
     The FGM is solved with ``u`` in place of the first input (``w``); the canonical row of ``w``
-    reads ``dw + coef[w][u] du + ... = 0``, so ``K_g = -coef[w][u]``.
+    reads ``dw + coef[w][u] du + ... = 0``, so ``K_g = -coef[w][u]``. ``rank_decided=True`` when
+    the caller has already decided that ``C_g`` is invertible (then so is the swapped ``A_d``, by
+    the Schur complement of the exchanged columns), to skip a second rank decision.
     """
     ext, hand_in = system.inputs[0], system.inputs[1:]
     if ext != "w":
         raise RankError(f"grasp stiffness needs w as the first input, got {system.inputs}")
     swapped = system.with_inputs(("u", *hand_in))
-    return -canonical_form(swapped).coef["w"]["u"]
+    return -canonical_form(swapped, "lu", check_rank=not rank_decided).coef["w"]["u"]
 
 
 def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspProperties:
@@ -130,14 +132,18 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
     for d in (dec_f, dec_u):
         if d.near:
             warnings.append(f"{d.label} is decided within a factor {d.margin:.3g} of the tolerance")
-    try:
-        Kg = grasp_stiffness(system)
+    # K_g exists iff C_g is invertible (decided in equilibrated units)
+    _, _, _, dec_c = svd_rank(cf.scaled_coef("u", "w"), rtol, label="rank C_g (grasp compliance)")
+    if dec_c.rank == len(Cg):
+        Kg = grasp_stiffness(system, rank_decided=True)
         check = float(np.abs(Kg @ Cg - np.eye(len(Cg))).max())
         if check > 1e-6:
             warnings.append(f"K_g C_g differs from I by {check:.2g}")
-    except RankError as err:
+    else:
         Kg, check = None, float("nan")
-        warnings.append(f"grasp stiffness undefined: {err}")
+        warnings.append(f"grasp stiffness undefined: {dec_c} (the grasp does not resist every object motion)")
+    if dec_c.near:
+        warnings.append(f"{dec_c.label} is decided within a factor {dec_c.margin:.3g} of the tolerance")
     norm = np.linalg.norm(Cg)
     asym = float(np.linalg.norm(Cg - Cg.T) / norm) if norm > 0 else 0.0
     return GraspProperties(cf, internal, dec_f, -Wf, disp, dec_u, Cg, Kg, check, asym, cf.condition, tuple(warnings))

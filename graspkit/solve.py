@@ -359,7 +359,7 @@ def _dep_ind_columns(system: BlockSystem):
     return dep, ind
 
 
-def canonical_form(system: BlockSystem, method: str = "auto") -> CanonicalForm:
+def canonical_form(system: BlockSystem, method: str = "auto", *, check_rank: bool = True) -> CanonicalForm:
     """The canonical form ``C`` (eqs. 44, 46), ``d var + sum_inp coef[var][inp] d inp = 0``.
 
     Methods:
@@ -369,6 +369,9 @@ def canonical_form(system: BlockSystem, method: str = "auto") -> CanonicalForm:
             paper model with its default inputs; ``condition`` is the largest condition number of
             the blocks it inverts (``G K_c G_t^T``, ``K_q - R_τ^f``, ``L^{-1}``).
         ``"auto"`` (default): ``closed_form`` when it applies, else ``lu``.
+
+    ``check_rank=False`` skips the SVD rank decision of ``A_d`` in the ``lu`` method, for callers
+    that have already decided it another way (``condition`` is then NaN).
     """
     from .closed_form import closed_form_coefficients
     from .fgm import MODELS
@@ -389,10 +392,12 @@ def canonical_form(system: BlockSystem, method: str = "auto") -> CanonicalForm:
     if Ad.shape[0] != Ad.shape[1]:
         raise RankError(f"A_d is {Ad.shape[0]}x{Ad.shape[1]}: the inputs leave the system under/over-determined")
     dr, dc = system.equilibration
-    s = np.linalg.svd(Ad * dr[:, None] * dc[None, dep], compute_uv=False)   # unit-free decision
-    cond = float(s[0] / s[-1]) if s[-1] > 0 else np.inf
-    dec = decide_rank(s, label="rank A_d (equilibrated)")
-    if dec.rank < Ad.shape[0]:
+    cond = float("nan")
+    if check_rank:
+        s = np.linalg.svd(Ad * dr[:, None] * dc[None, dep], compute_uv=False)   # unit-free decision
+        cond = float(s[0] / s[-1]) if s[-1] > 0 else np.inf
+        dec = decide_rank(s, label="rank A_d (equilibrated)")
+    if check_rank and dec.rank < Ad.shape[0]:
         raise RankError(
             f"inputs {', '.join(system.inputs)} do not determine the system: A_d has rank {dec.rank} < {Ad.shape[0]} "
             f"(smallest singular value {dec.sigma_dropped:.3g}, threshold {dec.threshold:.3g})")
