@@ -252,6 +252,37 @@ class BlockSystem:
                 f"inputs={list(self.inputs)})")
 
 
+def match_pivots(dependent: Sequence[str], candidates: Mapping[str, Sequence[str]]) -> dict[str, str]:
+    """Definition 1's pivot assignment as a bipartite matching: variable -> equation name.
+
+    ``candidates[v]`` lists the equations whose block of ``v`` is an admissible pivot (square and
+    full rank, numerically or by assumption). The paper's diagonal (the equation named after the
+    variable, eq. 33) is taken first where admissible, then augmenting paths match the rest, one
+    pivot per equation. Unmatched variables are absent from the result (null pivots, eq. 43).
+    Shared by the numeric (:func:`graspkit.solve.gerome_b`) and symbolic GEROME-B.
+    """
+    row_of: dict[str, str] = {}
+    var_of: dict[str, str] = {}
+    for v in dependent:
+        if v in candidates.get(v, ()):
+            row_of[v], var_of[v] = v, v
+
+    def augment(v, seen):
+        for r in candidates.get(v, ()):
+            if r in seen:
+                continue
+            seen.add(r)
+            if r not in var_of or augment(var_of[r], seen):
+                row_of[v], var_of[r] = r, v
+                return True
+        return False
+
+    for v in dependent:
+        if v not in row_of:
+            augment(v, set())
+    return row_of
+
+
 def _eye(n: int) -> np.ndarray:
     return np.eye(n)
 

@@ -29,7 +29,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from .exceptions import RankError, SingularPivotError
-from .fgm import BlockSystem
+from .fgm import BlockSystem, match_pivots
 
 #: Default relative tolerance of every rank decision (singular values below ``rtol * s_max`` are 0).
 #: Looser than the rounding of the paper's printed synergy (74) (≈5e-7 relative), tight enough for
@@ -433,27 +433,10 @@ def _assign_pivots(system: BlockSystem, P: np.ndarray, rs: list, rtol: float) ->
     block is zero: the null pivot, fixed later as in eq. (43).
     """
     eq_names = [e.name for e in system.equations]
-    cand = {}
-    for v in system.dependent:
-        cs = system.slice(v)
-        opts = [k for k, r in enumerate(rs) if _admissible(P[r, cs], rtol)]
-        diag = [k for k in opts if eq_names[k] == v]
-        cand[v] = diag + [k for k in opts if k not in diag]
-    match_eq: dict[int, str] = {}
-
-    def augment(v, seen):
-        for k in cand[v]:
-            if k in seen:
-                continue
-            seen.add(k)
-            if k not in match_eq or augment(match_eq[k], seen):
-                match_eq[k] = v
-                return True
-        return False
-
-    for v in system.dependent:
-        augment(v, set())
-    pivots = {v: k for k, v in match_eq.items()}
+    cand = {v: [eq_names[k] for k, r in enumerate(rs) if _admissible(P[r, system.slice(v)], rtol)]
+            for v in system.dependent}
+    pivots = {v: eq_names.index(e) for v, e in match_pivots(system.dependent, cand).items()}
+    match_eq = {k: v for v, k in pivots.items()}
     free = [k for k in range(len(rs)) if k not in match_eq]
     for v in system.dependent:
         if v in pivots:

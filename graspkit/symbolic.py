@@ -52,12 +52,12 @@ from sympy.printing.latex import LatexPrinter
 from sympy.printing.str import StrPrinter
 
 from .exceptions import BlockShapeError, RankError, SingularPivotError
-from .fgm import MODELS, VARIABLE_ORDER
+from .fgm import MODELS, VARIABLE_ORDER, match_pivots
 
 __all__ = [
     "SIZE_SYMBOLS", "block_symbols", "symbol_table", "Block", "SymbolicSystem", "symbolic_fgm",
     "select_pivots", "null_pivot_fix", "eliminate", "gerome_b_symbolic", "SymbolicCanonicalForm",
-    "canonical_formulas", "evaluate", "compare_numeric", "numeric_coefficients", "ad_inverse_ai", "symbolic_report",
+    "canonical_formulas", "evaluate", "compare_numeric", "numeric_coefficients", "symbolic_report",
     "to_str", "to_latex", "parse_formula",
 ]
 
@@ -717,25 +717,8 @@ def select_pivots(system: SymbolicSystem) -> tuple[dict[str, str], list[str], li
     """
     ok = {v: [eq.name for eq in system.equations
               if system.assumptions.admissible(system.block(eq, v))] for v in system.dependent}
-    row_of: dict[str, str] = {}
-    var_of: dict[str, str] = {}
-    for v in system.dependent:  # diagonal first
-        if v in ok[v]:
-            row_of[v], var_of[v] = v, v
-
-    def augment(v, seen):
-        for r in ok[v]:
-            if r in seen:
-                continue
-            seen.add(r)
-            if r not in var_of or augment(var_of[r], seen):
-                row_of[v], var_of[r] = r, v
-                return True
-        return False
-
-    for v in system.dependent:
-        if v not in row_of:
-            augment(v, set())
+    row_of = match_pivots(system.dependent, ok)
+    var_of = {r: v for v, r in row_of.items()}
     unmatched = [v for v in system.dependent if v not in row_of]
     free = [eq.name for eq in system.equations if eq.name not in var_of]
     return row_of, unmatched, free
@@ -1101,34 +1084,14 @@ def evaluate(formulas, matrices) -> dict:
     return out
 
 
-def numeric_coefficients(system) -> dict[str, dict[str, np.ndarray]]:
+def numeric_coefficients(system, method: str = "lu") -> dict[str, dict[str, np.ndarray]]:
     """Numeric canonical form ``coef[var][input]`` of a numeric :class:`graspkit.fgm.BlockSystem`
-    (eq. 46): :func:`graspkit.solve.canonical_form` when available, else ``A_d^{-1} A_i``."""
-    try:
-        from .solve import canonical_form
-    except ImportError:
-        return ad_inverse_ai(system)
-    cf = canonical_form(system)
+    (eq. 46) from :func:`graspkit.solve.canonical_form`; the default ``"lu"`` (``A_d^{-1} A_i``) is
+    independent of the closed forms the symbolic derivation reproduces."""
+    from .solve import canonical_form
+
+    cf = canonical_form(system, method)
     return {v: {i: np.asarray(cf.coef[v][i]) for i in system.inputs} for v in system.dependent}
-
-
-def ad_inverse_ai(system) -> dict[str, dict[str, np.ndarray]]:
-    """``A_d^{-1} A_i`` (eq. 46) by a plain dense solve, split into ``coef[var][input]``."""
-    A = system.A
-    dep = np.concatenate([np.arange(system.shape[1])[system.slice(v)] for v in system.dependent])
-    ind = np.concatenate([np.arange(system.shape[1])[system.slice(v)] for v in system.inputs])
-    X = np.linalg.solve(A[:, dep], A[:, ind])
-    out, r = {}, 0
-    for v in system.dependent:
-        n = system.sizes[v]
-        k = 0
-        out[v] = {}
-        for i in system.inputs:
-            m = system.sizes[i]
-            out[v][i] = X[r:r + n, k:k + m]
-            k += m
-        r += n
-    return out
 
 
 def compare_numeric(formulas, system) -> dict[tuple[str, str], float]:

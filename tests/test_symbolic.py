@@ -18,7 +18,7 @@ from graspkit.exceptions import SingularPivotError
 from graspkit.fgm import build_fgm
 from graspkit.linearization import Linearization
 from graspkit.symbolic import (Assumptions, Block, SymbolicSystem, block_symbols, canonical_formulas,
-                               ad_inverse_ai, compare_numeric, evaluate, expr_to_block,
+                               compare_numeric, evaluate, expr_to_block,
                                numeric_coefficients,
                                parse_formula, symbol_table, symbolic_fgm, symbolic_report, to_str)
 
@@ -132,16 +132,16 @@ def test_json_strings_read_back_and_match(model, lin, formulas):
 
 @pytest.mark.parametrize("model", MODELS)
 def test_numeric_references_agree(model, lin):
-    """graspkit.solve.canonical_form (when present) == a plain A_d^{-1} A_i solve."""
+    """The two numeric references agree: A_d^{-1} A_i (LU) and the closed form of graspkit.closed_form."""
     system = build_fgm(lin, model)
-    a, b = numeric_coefficients(system), ad_inverse_ai(system)
+    a, b = numeric_coefficients(system, "lu"), numeric_coefficients(system, "auto")
     for v in system.dependent:
         for i in system.inputs:
             assert np.allclose(a[v][i], b[v][i], rtol=1e-10, atol=1e-12)
 
 
 def test_numeric_reference_is_Ad_inverse_Ai(lin):
-    """The numeric reference (canonical_form of graspkit.solve, or A_d^{-1} A_i) solves A dy = 0."""
+    """The numeric reference (A_d^{-1} A_i of graspkit.solve) solves A dy = 0."""
     system = build_fgm(lin, "soft_synergy")
     coef = numeric_coefficients(system)
     A = system.A
