@@ -241,21 +241,27 @@ def test_run_batch_writes_csv_in_chunks(tmp_path):
     assert [float(r["margin"]) for r in rows[::2]] == ref["margin"].tolist()    # repr round trip
 
 
-def test_interrupted_run_keeps_finished_chunks(tmp_path, monkeypatch):
+@pytest.mark.parametrize("threads", [1, 2])
+def test_interrupted_run_keeps_finished_chunks(tmp_path, monkeypatch, threads):
     calls = {"n": 0}
     real = batch.evaluate_fast
 
     def flaky(pre, S):
         calls["n"] += 1
-        if calls["n"] == 5:                            # third chunk, first grasp
+        if calls["n"] == 5:                            # serial: third chunk, first grasp
             raise KeyboardInterrupt
         return real(pre, S)
 
     monkeypatch.setattr(batch, "evaluate_fast", flaky)
     out = tmp_path / "r.csv"
     with pytest.raises(KeyboardInterrupt):
-        run_batch(_grasps(), Candidates(np.random.default_rng(0).standard_normal((50, 4, 1))), out=out, chunk=10)
-    assert len(out.read_text().splitlines()) == 1 + 2 * 20
+        run_batch(_grasps(), Candidates(np.random.default_rng(0).standard_normal((50, 4, 1))), out=out, chunk=10,
+                  threads=threads)
+    rows = len(out.read_text().splitlines()) - 1          # header
+    if threads == 1:
+        assert rows == 2 * 20                             # the two finished chunks, both grasps
+    else:                                                 # threads finish chunks out of order: the
+        assert rows % 20 == 0 and 0 <= rows < 2 * 50      # file keeps a prefix of whole chunks
 
 
 def test_parquet_needs_pyarrow(tmp_path):
