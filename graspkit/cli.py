@@ -14,6 +14,7 @@ from enum import Enum
 from pathlib import Path
 from typing import List, Optional
 
+import numpy as np
 import typer
 
 from .exceptions import ConfigError, GraspkitError
@@ -180,6 +181,49 @@ def respond(
     r = g.respond(inputs=_split_names(inputs), model=model.value if model else None, **values)
     text = {"json": response_json, "markdown": response_markdown, "text": response_text}[format.value](r)
     _write(text, out, [config])
+
+
+@app.command()
+@_errors_as_one_line
+def realize(
+    config: Path = typer.Argument(..., help="Grasp configuration (YAML)."),
+    target: List[str] = typer.Option(..., "--target", "-t", help="Desired variation NAME=V1,V2,... (repeatable), "
+                                                                 "e.g. u=0.001,0,0 or f=1,0,-1,0."),
+    zero: Optional[str] = typer.Option(None, "--zero", help="Variables held at zero (default: w,f for a target on u "
+                                                            "— a kinematic grasp displacement, eq. 53; w,u for a "
+                                                            "target on f — a pure squeeze, eq. 51)."),
+    model: Optional[Model] = typer.Option(None, "--model", help="Actuation model (default: the config's)."),
+    format: TextJson = typer.Option(TextJson.text, "--format", "-f", help="Output format."),
+):
+    """The inputs and the full response that realise a desired δu or δf (§9: eqs. 70-72, 80-82), or why not."""
+    from .api import load
+    from .fgm import MODELS
+    from .subspaces import realize as realize_target
+
+    values = _parse_set(target)
+    if zero is None:
+        zero_set = ("w", "u") if "f" in values and "u" not in values else ("w", "f")
+    else:
+        zero_set = tuple(_split_names(zero) or ())
+    g = load(config)
+    system = g.system(model=model.value if model else None)
+    if system.inputs != MODELS.get(system.model):
+        system = system.with_inputs(MODELS[system.model])
+    r = realize_target(system, values, zero_set, g.rtol)
+    if format.value == "json":
+        from .api import _clean
+
+        _write(json.dumps(_clean(r.to_dict()), indent=2, allow_nan=False) + "\n", None)
+        return
+    head = (f"{'feasible' if r.feasible else 'NOT feasible'}: target " + ", ".join(
+            f"{k} = [{', '.join(f'{x:.6g}' for x in np.ravel(v))}]" for k, v in r.target.items()) + f" with {', '.join(r.zero)} = 0; residual {r.residual:.3g}"
+            + (f" (relative {r.relative_residual:.3g})" if r.target else "")
+            + (f"; {r.free_dim} more free direction(s)" if r.free_dim else "; unique"))
+    lines = [head] + ([f"  reason: {r.reason}"] if r.reason else [])
+    lines.append("  inputs: " + ", ".join(f"{k} = {np.array2string(np.asarray(v), precision=6, suppress_small=True)}"
+                                          for k, v in r.inputs.items()))
+    lines += [f"  {k:8s} {np.array2string(np.asarray(v), precision=6, suppress_small=True)}" for k, v in r.values.items()]
+    _write("\n".join(lines) + "\n", None)
 
 
 @app.command()

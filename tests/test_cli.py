@@ -187,3 +187,27 @@ def test_hooks_forward_options(monkeypatch, tmp_path, args):
         assert len(seen["configs"]) == 2 and seen["workers"] == 2 and seen["require"] == "pure_squeeze >= 1"
         assert seen["scheduler"] == "tcp://127.0.0.1:1" and str(seen["synergies"]) == "S.npy"
     importlib.invalidate_caches()
+
+
+def test_realize_kinematic_displacements_of_the_paper():
+    """`graspkit realize`: eq. (71) with its sign erratum and eq. (82), as the paper shows them."""
+    r = CliRunner().invoke(app, ["realize", str(CONFIGS / "paper_precision.yaml"), "--target", "u=0,-0.001,0",
+                                 "--format", "json"])
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.output)
+    assert d["feasible"] and d["zero"] == ["w", "f"]
+    np.testing.assert_allclose(d["values"]["tau"], [0.0010, 0.0027, -0.0010, -0.0027], atol=6e-5)
+    np.testing.assert_allclose(d["values"]["q"], [0.0017, -0.0037, -0.0017, 0.0037], atol=6e-5)
+    r = CliRunner().invoke(app, ["realize", str(CONFIGS / "paper_power.yaml"), "-t", "u=0,0,0.001", "-f", "json"])
+    d = json.loads(r.output)
+    np.testing.assert_allclose(d["values"]["tau"], 1e-3 * np.array([3, 3, 0, 0, 3, 3, 0, 0]), atol=1e-9)
+    np.testing.assert_allclose(d["values"]["q"], 1e-3 * np.array([-1.5, 1, 1.5, 0, -1.5, 1, 1.5, 0]), atol=1e-9)
+
+
+def test_realize_reports_an_infeasible_target():
+    # with the synergy (74) the object cannot be moved with zero force change: no kinematic displacement
+    r = CliRunner().invoke(app, ["realize", str(CONFIGS / "paper_precision_synergy.yaml"), "-t", "u=0.001,0,0"])
+    assert r.exit_code == 0
+    assert r.output.startswith("NOT feasible") and "reason:" in r.output
+    r = CliRunner().invoke(app, ["realize", str(CONFIGS / "paper_precision.yaml"), "-t", "x=1"])
+    assert r.exit_code == 2 and "x" in r.output
