@@ -541,7 +541,8 @@ def load_candidates(path: str | os.PathLike) -> Candidates:
       (N candidate names), ``Ks`` (synergy stiffness: number, diagonal or n_σ x n_σ);
     * ``.csv``: a header of joint names; one row per synergy column; an optional ``candidate``
       column groups rows into candidates (rows with the same value, in order, are its columns),
-      otherwise every row is one candidate with one synergy;
+      otherwise every row is one candidate with one synergy; or one matrix with the joint names in the
+      first column (rows = joints, columns = synergies, optional header row);
     * ``.yaml``/``.yml``: ``joint_names: [...]`` (optional), ``Ks`` (optional) and
       ``candidates: [ {name: ..., S: [[...] per joint]} | [[...] per joint] , ...]``; the matrices
       may have different numbers of columns (n_σ);
@@ -601,6 +602,9 @@ def load_candidates(path: str | os.PathLike) -> Candidates:
 def _read_csv(p: Path):
     with open(p, newline="", encoding="utf-8") as fh:
         rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
+    if rows and len(rows[-1]) > 1 and not _is_number(rows[-1][0]) and not any(
+            h.strip() == "candidate" for h in rows[0]):
+        return _read_csv_matrix(rows, p)
     if len(rows) < 2:
         raise _err("CSV needs a header of joint names and at least one row", p)
     header = [h.strip() for h in rows[0]]
@@ -629,9 +633,39 @@ def _read_csv(p: Path):
     return S, joints, names
 
 
+def _is_number(x: str) -> bool:
+    try:
+        float(x)
+    except ValueError:
+        return False
+    return True
+
+
+def _read_csv_matrix(rows: list, p: Path):
+    """One matrix with the joint names in the first column (optional header row): n_q rows x n_σ columns."""
+    if all(not _is_number(x) for x in rows[0][1:]):
+        rows = rows[1:]                                   # header (e.g. joint, s1, s2)
+    if not rows:
+        raise _err("CSV holds a header but no joint rows", p)
+    joints, vals = [], []
+    for ln, r in enumerate(rows, start=1):
+        if len(r) != len(rows[0]):
+            raise _err(f"row {r[0].strip()!r}: {len(r) - 1} values, the first row has {len(rows[0]) - 1}", p)
+        try:
+            vals.append([float(x) for x in r[1:]])
+        except ValueError as e:
+            raise _err(f"row {r[0].strip()!r}: {e}", p) from None
+        joints.append(r[0].strip())
+    if len(set(joints)) != len(joints):
+        raise _err("a joint name appears twice in the first column", p, "joint_names")
+    return _stack(np.array(vals)[None], p), tuple(joints), None
+
+
 def _read_yaml(p: Path):
     from .config import read_yaml
 
+    if not p.read_text(encoding="utf-8").strip():
+        raise _err("the file is empty (expected a mapping with a 'candidates' list)", p)
     data = read_yaml(p)
     if not isinstance(data, dict) or "candidates" not in data:
         raise _err("YAML must be a mapping with a 'candidates' list", p)
@@ -1087,24 +1121,48 @@ def _range(v: np.ndarray) -> str:
     return str(lo) if lo == hi else f"{lo}–{hi}"
 
 
+#: Short console headers of the result columns (the full names are those of the --out file).
+SHORT_HEADERS = {"candidate": "#", "grasp": "g", "rank_S": "rkS", "internal_forces": "intf", "pure_squeeze": "pure",
+                 "kinematic": "kin", "spurious_squeeze": "spur", "redundant": "red", "internal_other": "into",
+                 "external": "ext", "external_structural": "estr", "margin": "margin", "near": "near",
+                 "df_norm": "|df|", "du_norm": "|du|", "pass": "pass"}
+
+
+def rows_table(res: BatchResult):
+    """A compact rich Table of every row (grasps as g1, g2, ... and short headers, so it fits 80 columns)."""
+    from rich import box
+    from rich.table import Table
+
+    t = Table(title="rows", box=box.SIMPLE_HEAD, padding=0, pad_edge=False,
+              caption="g: grasps above; " + ", ".join(f"{v} = {k}" for k, v in SHORT_HEADERS.items()
+                                                      if v != k and k not in ("candidate", "grasp")))
+    gidx = {g: f"g{i + 1}" for i, g in enumerate(res.grasps)}
+    for c in res.columns:
+        t.add_column(SHORT_HEADERS.get(c, c), justify="right", no_wrap=True)
+    for r in res.rows():
+        t.add_row(*(gidx.get(v, str(v)) if k == "grasp" else ("yes" if v else "no") if isinstance(v, (bool, np.bool_))
+                    else f"{v:.2g}" if k == "margin" else f"{v:.3g}" if isinstance(v, (float, np.floating))
+                    else _fmt(v) for k, v in r.items()))
+    return t
+
+
 def summary_table(res: BatchResult):
-    """A rich Table: one line per grasp (candidates, pass, near decisions, smallest margin, dim ranges)."""
+    """A rich Table: one line per grasp g1, g2, ... (candidates, pass, near decisions, smallest margin, dim ranges)."""
     from rich import box
     from rich.table import Table
 
     t = Table(title=f"graspkit batch: {res.n_candidates} candidates x {len(res.grasps)} grasp(s)"
                     + (f", require: {res.requirement}" if res.requirement else ""),
-              box=box.SIMPLE_HEAD, padding=(0, 1), caption="dims: min–max over the candidates; near: margin < 100")
-    short = {"internal_forces": "int.f", "pure_squeeze": "pure", "kinematic": "kin", "spurious_squeeze": "spur",
-             "redundant": "red", "internal_other": "int.o", "external": "ext", "external_structural": "ext.str",
-             "rank_S": "rank S"}
+              box=box.SIMPLE_HEAD, padding=0, pad_edge=False, caption="dims: min–max over the candidates; near: margin < 100")
+    short = {c: SHORT_HEADERS[c] for c in ("internal_forces", "pure_squeeze", "kinematic", "spurious_squeeze",
+                                           "redundant", "internal_other", "external", "external_structural", "rank_S")}
     for h in ("grasp", "cand.", "pass", "near", "min margin", *short.values()):
-        t.add_column(h, justify="left" if h == "grasp" else "right", overflow="fold")
-    for g in res.grasps:
+        t.add_column(h, justify="left" if h == "grasp" else "right", no_wrap=True)
+    for i, g in enumerate(res.grasps):
         r = res.grasp_rows(g)
         n = len(r["candidate"])
         mm = float(np.min(r["margin"])) if n else float("inf")
-        t.add_row(g, str(n), str(int(r["pass"].sum())), str(int(r["near"].sum())),
+        t.add_row(f"g{i + 1}", str(n), str(int(r["pass"].sum())), str(int(r["near"].sum())),
                   "inf" if not np.isfinite(mm) else f"{mm:.3g}", *(_range(r[c]) for c in short))
     return t
 
@@ -1154,15 +1212,9 @@ def cli_batch(configs: Sequence[str], synergies: str, out: str | None = None, re
                              chunk=chunk, progress=progress)
     else:
         res = run_batch(grasps, cands, out=out, require=req, chunk=chunk, progress=progress)
+    console.print("grasps: " + "; ".join(f"g{i + 1} = {g}" for i, g in enumerate(res.grasps)))
     if res.n_rows <= 40:
-        from rich.table import Table
-        t = Table(title="rows")
-        cols = [c for c in res.columns]
-        for c in cols:
-            t.add_column(c)
-        for r in res.rows():
-            t.add_row(*(f"{v:.4g}" if isinstance(v, (float, np.floating)) else _fmt(v) for v in r.values()))
-        console.print(t)
+        console.print(rows_table(res))
     console.print(summary_table(res))
     rate = res.n_rows / res.elapsed if res.elapsed > 0 else float("inf")
     console.print(f"{res.n_rows} rows in {res.elapsed:.2f} s ({rate:,.0f} rows/s, engine {res.engine})"

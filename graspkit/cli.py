@@ -131,9 +131,12 @@ def analyze(
     _write(render(res.to_dict(), format.value), out, [config])
 
 
-def _write_guard(out: Path, config: Path) -> None:
-    if Path(out).expanduser().resolve() == Path(config).expanduser().resolve():
-        raise ConfigError("refusing to overwrite the input config; choose another --out", file=str(out), field="--out")
+def _write_guard(out: Path, config: Path, option: str = "--out", what: str = "the input config") -> None:
+    target = Path(out).expanduser().resolve()
+    if target == Path(config).expanduser().resolve():
+        raise ConfigError(f"refusing to overwrite {what}; choose another {option}", file=str(out), field=option)
+    if not target.parent.is_dir():
+        raise ConfigError(f"folder {target.parent} does not exist", file=str(out), field=option)
 
 
 def _parse_set(items: list[str]) -> dict[str, list[float]]:
@@ -209,6 +212,11 @@ def realize(
     system = g.system(model=model.value if model else None)
     if system.inputs != MODELS.get(system.model):
         system = system.with_inputs(MODELS[system.model])
+    for option, names in (("--target", list(values)), ("--zero", list(zero_set))):
+        unknown = [n for n in names if n not in system.names]
+        if unknown:
+            raise ConfigError(f"{', '.join(unknown)} {'is not a variable' if len(unknown) == 1 else 'are not variables'}"
+                              f" of the {system.model} FGM (variables: {', '.join(system.names)})", field=option)
     r = realize_target(system, values, zero_set, g.rtol)
     if format.value == "json":
         from .api import _clean
@@ -218,7 +226,7 @@ def realize(
     head = (f"{'feasible' if r.feasible else 'NOT feasible'}: target " + ", ".join(
             f"{k} = [{', '.join(f'{x:.6g}' for x in np.ravel(v))}]" for k, v in r.target.items()) + f" with {', '.join(r.zero)} = 0; residual {r.residual:.3g}"
             + (f" (relative {r.relative_residual:.3g})" if r.target else "")
-            + (f"; {r.free_dim} more free direction(s)" if r.free_dim else "; unique"))
+            + (f"; {r.free_dim} more free direction(s)" if r.free_dim else "; unique" if r.feasible else ""))
     lines = [head] + ([f"  reason: {r.reason}"] if r.reason else [])
     lines.append("  inputs: " + ", ".join(f"{k} = {np.array2string(np.asarray(v), precision=6, suppress_small=True)}"
                                           for k, v in r.inputs.items()))
@@ -360,7 +368,7 @@ def view(
 ):
     """Show the grasp in the browser (MeshCat): hand, contacts, forces, modes."""
     if html is not None:
-        _write_guard(html, config)
+        _write_guard(html, config, "--html")
     _exit(_hook("graspkit.viz", "cli_view")(config=config, mode=mode, scale=scale, port=port, html=html))
 
 
@@ -388,9 +396,12 @@ def batch(
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler ADDRESS."),
 ):
     """Evaluate many candidate synergy matrices on one or more grasps (vectorised; Dask)."""
+    if workers is not None and workers < 1:
+        raise ConfigError(f"must be at least 1, got {workers}", field="--workers")
     if out is not None:
         for c in configs:
             _write_guard(out, c)
+        _write_guard(out, synergies, what="the candidates file")
     _exit(_hook("graspkit.batch", "cli_batch")(configs=configs, synergies=synergies, out=out, require=require,
                                                workers=workers, scheduler=scheduler))
 

@@ -704,6 +704,9 @@ def _read_matrix_file(path: Path, file, field) -> tuple[np.ndarray, list[str] | 
                 cells = [r[1:] for r in cells]
             elif cells and all(num(c) is None for c in cells[0]):
                 cells = cells[1:]                         # header row
+                if cells and len(cells[0]) > 1 and num(cells[0][0]) is None:
+                    names = [r[0] for r in cells]        # header row, then a first column of joint names
+                    cells = [r[1:] for r in cells]
             vals = [[num(c) for c in r] for r in cells]
             if any(x is None for r in vals for x in r):
                 raise ValueError("non-numeric entry")
@@ -959,9 +962,11 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
     err = float(np.linalg.norm(residual))
     scale = max(1.0, float(np.linalg.norm(f_bar)))
     if err > pre.tolerance * scale:
+        limits = [n.split(": ", 1)[-1] for n in hand_notes + notes if "outside its limits" in n]
         raise _err(f"the preload does not balance the external wrench: G f + w = "
                    f"{np.array2string(residual, precision=4, suppress_small=True, separator=', ')} "
-                   f"(|error| = {err:.4g}, tolerance {pre.tolerance * scale:.2g})", file, "preload")
+                   f"(|error| = {err:.4g}, tolerance {pre.tolerance * scale:.2g})"
+                   + (f"; note: {'; '.join(dict.fromkeys(limits))}" if limits else ""), file, "preload")
     grasp = make(f_bar)
     return BuiltGrasp(config=cfg, path=file, base=base, hand=hand, contacts=contacts, object=obj, grasp=grasp,
                       preload=f_bar, external_wrench=w_bar, balance_error=err, preload_source=how,

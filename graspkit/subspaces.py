@@ -762,8 +762,11 @@ def realize(system: BlockSystem, target: Mapping[str, object], zero: Sequence[st
     (51). If the target is not reachable the closest solution is returned with
     ``feasible=False`` and the residual.
     """
-    space = scaled_null_space(system, rtol) if space is None else space
     zero = tuple(zero)
+    bad = [n for n in zero if n not in system.names]
+    if bad:
+        raise RankError(f"variables {bad} held at zero are not variables of this system ({', '.join(system.names)})")
+    space = scaled_null_space(system, rtol) if space is None else space
     clo = space.closure(zero)
     tnames = [n for n in system.names if n in target]
     unknown = [n for n in target if n not in system.names]

@@ -59,6 +59,8 @@ CASES = {
     "nonorthogonal_rotation.yaml": ("contacts[0].rotation", "proper rotation"),
     "both_forces_and_squeeze.yaml": ("preload", "either forces or squeeze"),
     "synergy_count_too_big.yaml": ("synergies.count", "asks for 3 synergies"),
+    # the unbalanced preload is a consequence of the joint value: the message says so
+    "joint_out_of_limits.yaml": ("preload", "joint 'j1' = 99 is outside its limits"),
 }
 
 runner = CliRunner()
@@ -93,6 +95,17 @@ def test_loader_raises_config_error_with_file_and_field():
     with pytest.raises(ConfigError) as ei:
         build_grasp(validate_mapping(read_yaml(path), str(path)), path)
     assert ei.value.file == str(path) and ei.value.field == "contacts[1].normal"
+
+
+def test_synergy_csv_with_header_and_joint_names(tmp_path):
+    """synergies.file: a csv with a header row and a first column of joint names (docs/config.md)."""
+    cfg = yaml.safe_load((BAD / "synergy_file_rows.yaml").read_text())
+    cfg["hand"] = str((BAD / cfg["hand"]).resolve())
+    cfg["synergies"] = {"file": "s.csv"}
+    (tmp_path / "s.csv").write_text("joint,squeeze\nj3,0.2866\nj1,-0.2866\nj2,0.0034\nj4,-0.0034\n")
+    (tmp_path / "g.yaml").write_text(yaml.safe_dump(cfg))
+    b = build_grasp(validate_mapping(read_yaml(tmp_path / "g.yaml"), str(tmp_path / "g.yaml")), tmp_path / "g.yaml")
+    assert b.S.ravel().tolist() == [-0.2866, 0.0034, 0.2866, -0.0034]
 
 
 def test_python_tag_is_rejected_and_not_executed(tmp_path):

@@ -313,3 +313,34 @@ def test_cli_batch_end_to_end(tmp_path):
     assert "graspkit batch" in buf.getvalue()
     with pytest.raises(ConfigError):
         batch.cli_batch([str(cfg)], str(tmp_path / "s.npz"), require="import os")
+
+
+def test_csv_with_joint_names_in_the_first_column(tmp_path):
+    """README / --help: a .csv holds one matrix with the joint names in the first column (header optional)."""
+    (tmp_path / "a.csv").write_text("joint,s1,s2\nq3,1,0\nq1,0,1\nq2,2,0\nq4,0,3\n")
+    (tmp_path / "b.csv").write_text("q3,1,0\nq1,0,1\nq2,2,0\nq4,0,3\n")
+    for f in ("a.csv", "b.csv"):
+        c = load_candidates(tmp_path / f)
+        assert c.S.shape == (1, 4, 2) and c.joint_names == ("q3", "q1", "q2", "q4")
+        S = align_candidates(c, ["q1", "q2", "q3", "q4"])
+        np.testing.assert_array_equal(S[0], [[0, 1], [2, 0], [1, 0], [0, 3]])
+    (tmp_path / "c.csv").write_text("q1,1\nq2,x\n")
+    with pytest.raises(ConfigError, match="row 'q2'"):
+        load_candidates(tmp_path / "c.csv")
+    (tmp_path / "e.yaml").write_text("")
+    with pytest.raises(ConfigError, match="'candidates' list"):
+        load_candidates(tmp_path / "e.yaml")
+
+
+def test_cli_batch_console_fits_80_columns(tmp_path):
+    pytest.importorskip("pinocchio")
+    from rich.console import Console
+    cfgs = [str(ROOT / "configs" / f"paper_power{s}.yaml") for s in ("", "_synergy")]
+    np.save(tmp_path / "s.npy", np.random.default_rng(1).standard_normal((3, 8, 1)))
+    buf = io.StringIO()
+    assert batch.cli_batch(cfgs, str(tmp_path / "s.npy"), require="pure_squeeze>=1",
+                           console=Console(file=buf, width=80)) == 0
+    text = buf.getvalue()
+    assert "…" not in text and "g1 = Paper §9.2 power grasp (elastic joints)" in text
+    rows = [ln.split() for ln in text.splitlines() if ln.split()[:2] in (["0", "g1"], ["0", "g2"])]
+    assert len(rows) == 2 and all(r[-1] == "no" for r in rows)      # whole rows, one line each

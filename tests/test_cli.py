@@ -211,3 +211,32 @@ def test_realize_reports_an_infeasible_target():
     assert r.output.startswith("NOT feasible") and "reason:" in r.output
     r = CliRunner().invoke(app, ["realize", str(CONFIGS / "paper_precision.yaml"), "-t", "x=1"])
     assert r.exit_code == 2 and "x" in r.output
+
+
+def test_realize_unknown_variables_name_the_option():
+    """--target / --zero with a name that is not an FGM variable: one line naming the option, status 2."""
+    cfg = str(CONFIGS / "paper_precision_synergy.yaml")
+    for args, option in ((["-t", "u=0.001,0,0", "--zero", "foo"], "--zero"), (["-t", "bar=1"], "--target")):
+        r = run("realize", cfg, *args)
+        assert r.exit_code == 2, r.output
+        assert r.exception is None or isinstance(r.exception, SystemExit)
+        line, = r.stderr.strip().splitlines()
+        assert line.startswith(cfg + f": {option}: ") and "is not a variable" in line
+    r = run("realize", cfg, "-t", "sigma_r=1")           # not reachable: no "unique" next to NOT feasible
+    assert r.exit_code == 0 and r.stdout.startswith("NOT feasible") and "unique" not in r.stdout.splitlines()[0]
+
+
+def test_output_guards_name_their_option(tmp_path):
+    cfg = tmp_path / "g.yaml"
+    cfg.write_text((CONFIGS / "paper_precision.yaml").read_text().replace("../models", str(ROOT / "models")))
+    r = run("view", cfg, "--html", cfg)
+    assert r.exit_code == 2 and f"{cfg}: --html: refusing to overwrite" in r.stderr
+    r = run("view", cfg, "--html", tmp_path / "nodir" / "x.html")
+    assert r.exit_code == 2 and "--html: folder" in r.stderr and "does not exist" in r.stderr
+    cands = tmp_path / "c.csv"
+    cands.write_text("j1,1\nj2,0\nj3,1\nj4,0\n")
+    r = run("batch", cfg, "--synergies", cands, "--out", cands)
+    assert r.exit_code == 2 and "refusing to overwrite the candidates file" in r.stderr
+    assert cands.read_text() == "j1,1\nj2,0\nj3,1\nj4,0\n"
+    r = run("batch", cfg, "--synergies", cands, "--workers", "0")
+    assert r.exit_code == 2 and "--workers: must be at least 1" in r.stderr
