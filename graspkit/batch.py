@@ -751,7 +751,8 @@ class Requirement:
         try:
             tree = ast.parse(text.strip(), mode="eval")
         except SyntaxError as e:
-            raise _err(f"--require {text!r}: syntax error at column {e.offset}", None) from None
+            raise _err(f"--require {text!r}: not a complete expression ({e.msg}); write comparisons such as "
+                       "'pure_squeeze>=1 and kinematic==0'", None) from None
         self._check(tree.body)
         self.tree = tree.body
 

@@ -178,6 +178,8 @@ def respond(
     from .report import response_json, response_markdown, response_text
 
     values = _parse_set(set_)
+    if not values:
+        typer.echo("note: no --set given: every input is zero, so is the response", err=True)
     if out is not None:
         _write_guard(out, config)
     g = load(config)

@@ -184,7 +184,8 @@ def _text(r: dict, width: int = 110) -> str:
         if eig:
             t = _tbl(con, f"eigen-decomposition of the symmetric part of {key.split('_')[0]}")
             t.add_column("eigenvalue", justify="right")
-            for lab in _u_labels(r) if key == "compliance" else _w_labels(r):
+            # an eigenvector is an input direction of the map: a wrench for C_g, a motion for K_g
+            for lab in _w_labels(r) if key == "compliance" else _u_labels(r):
                 t.add_column(lab, justify="right")
             V = np.asarray(eig["vectors"])
             for j, val in enumerate(eig["values"]):
