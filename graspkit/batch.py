@@ -161,7 +161,7 @@ class GraspPre:
             ``W_q^f = 0``, ``R_q^f = -I``); H: ``(K_q - R_τ^f)^{-1}``; HW: ``H W_τ^f``;
             MT: ``(I + R_τ^f H) W_τ^f``; Kq: ``K_q``; RtH: ``R_τ^f H``.
         groups: ``(variable, row indices in the variable)`` of every column unit group of the FGM
-            (:func:`graspkit.subspaces.scaling_groups`), in order; gamma0, gamma0_zero, gamma_b:
+            (:func:`graspkit.scaling.scaling_groups`), in order; gamma0, gamma0_zero, gamma_b:
             its log scale is ``gamma0 + gamma_b log|S|_2`` (``gamma0_zero`` when ``S = 0``).
         G_groups: per rigid-variable group, the Gram ``E_g^T E_g`` of ``E = [W_v^f | R_v^f]``
             (rows of the group) and its index in ``groups``.
@@ -234,7 +234,7 @@ def _scale_model(system) -> tuple:
     Only the blocks ``-S^T`` (row group of (31), columns τ) and ``-S`` (row group of (29), columns
     σ) depend on S; both have norm ``|S|_2``. The least-squares solution is linear in the log norms.
     """
-    from .subspaces import block_entries, scaling_groups
+    from .scaling import block_entries, scaling_groups
 
     rows, cols = scaling_groups(system)
     entries = block_entries(system.A, rows, cols)
@@ -288,7 +288,7 @@ def precompute(lin: Linearization, ns: int, *, Ks=None, Sigma=None, name: str = 
     HW = H @ Wr["tau"]
     RtH = Rt @ H
     MT = (np.eye(nq) + RtH) @ Wr["tau"]
-    # group scales of the soft-synergy FGM (subspaces.column_scales) as a function of |S|_2, from
+    # group scales of the soft-synergy FGM (scaling.column_scales) as a function of |S|_2, from
     # an FGM assembled with a dummy S (only the pattern and the S-independent blocks are used)
     dummy = build_fgm(lin.with_synergies(np.ones((nq, ns)), Ks=Ks, Sigma=Sigma), "soft_synergy")
     groups, gamma0, gamma0_zero, gamma_b = _scale_model(dummy)

@@ -213,10 +213,10 @@ class BlockSystem:
 
     @cached_property
     def equilibration(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(D_r, D_c)`` of :func:`graspkit.solve.equilibrate` for ``A`` (computed once)."""
-        from .solve import equilibrate
+        """``(D_r, D_c)`` of :func:`graspkit.scaling.group_scales` for ``A`` (computed once)."""
+        from .scaling import group_scales
 
-        return equilibrate(self.A)
+        return group_scales(self)
 
     def block(self, equation: str, variable: str) -> np.ndarray:
         """The block of ``variable`` in the equation named ``equation`` (zeros if absent)."""

@@ -116,7 +116,7 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
         raise RankError(f"grasp properties need inputs (w, <hand input>), got {system.inputs}")
     cf = canonical_form(system)
     Wf, Rf, Wu, Ru = cf.W("f"), cf.R("f"), cf.W("u"), cf.R("u")
-    # Ranks of R_f, R_u are decided in equilibrated units (solve.equilibrate) and relative to the
+    # Ranks of R_f, R_u are decided in equilibrated units (graspkit.scaling) and relative to the
     # whole response to the hand input (all of C's columns for x), so that a block that is merely
     # rounding noise next to the rest of the response (du for the printed synergy (74)) counts as 0.
     x = system.inputs[1]

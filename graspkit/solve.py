@@ -10,9 +10,10 @@
 
 Scaling: the FGM mixes units (N/m next to N*m/rad, forces next to lengths), so every rank
 decision on ``A`` or on one of its sub-matrices is taken on the *equilibrated* matrix
-``D_r A D_c`` (:func:`equilibrate`, Ruiz scaling to unit row and column max-norms). The column
-scales ``D_c`` define a natural unit per variable component; bases are returned in the user's
-units (``Γ = D_c Ñ``) and their scaled counterparts are kept for further rank decisions.
+``D_r A D_c`` (:mod:`graspkit.scaling`: Curtis–Reid scaling of unit-homogeneous blocks, cached as
+``BlockSystem.equilibration``). The column scales ``D_c`` define a natural unit per variable
+component; bases are returned in the user's units (``Γ = D_c Γ̃``) and their scaled counterparts
+are kept for further rank decisions.
 
 Tolerance: a singular value ``s_k`` of ``M`` counts as non-zero when ``s_k > rtol * s_max``
 (``threshold = rtol * s_max``). The *margin* of the decision is the factor by which the closest
@@ -134,37 +135,6 @@ def range_basis(M: np.ndarray, rtol: float = DEFAULT_RTOL, *, label: str = "rang
     M = np.atleast_2d(np.asarray(M, dtype=float))
     U, _, _, dec = svd_rank(M, rtol, label=label, scale=scale)
     return U[:, :dec.rank].copy(), dec
-
-
-def equilibrate(A: np.ndarray, iters: int = 200, tol: float = 1e-10) -> tuple[np.ndarray, np.ndarray]:
-    """Ruiz equilibration: positive ``dr``, ``dc`` with ``diag(dr) A diag(dc)`` of unit row/column max-norms.
-
-    Iterated to convergence, so the result does not depend on the units the user chose: scaling a
-    column (a change of unit of one component) changes only its ``dc`` entry, by the inverse factor.
-    Works on the non-zero entries only (the FGM is mostly zeros). Zero rows/columns keep scale 1.
-    """
-    A = np.asarray(A, dtype=float)
-    rows, cols = np.nonzero(A)
-    logv = np.log(np.abs(A[rows, cols]))
-    lr, lc = np.zeros(A.shape[0]), np.zeros(A.shape[1])     # log dr, log dc
-    by_row = np.argsort(rows, kind="stable")
-    by_col = np.argsort(cols, kind="stable")
-    r_start = np.searchsorted(rows[by_row], np.arange(A.shape[0]))
-    c_start = np.searchsorted(cols[by_col], np.arange(A.shape[1]))
-    r_has = np.bincount(rows, minlength=A.shape[0]) > 0
-    c_has = np.bincount(cols, minlength=A.shape[1]) > 0
-    for _ in range(iters):
-        e = logv + lr[rows] + lc[cols]
-        rmax = np.zeros(A.shape[0])
-        rmax[r_has] = np.maximum.reduceat(e[by_row], r_start[r_has])
-        lr -= 0.5 * rmax
-        e = logv + lr[rows] + lc[cols]
-        cmax = np.zeros(A.shape[1])
-        cmax[c_has] = np.maximum.reduceat(e[by_col], c_start[c_has])
-        lc -= 0.5 * cmax
-        if max(np.abs(rmax).max(initial=0.0), np.abs(cmax).max(initial=0.0)) < tol:
-            break
-    return np.exp(lr), np.exp(lc)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -305,13 +275,13 @@ class CanonicalForm:
 
     @property
     def col_scale(self) -> np.ndarray:
-        """``D_c`` of :func:`equilibrate` for this system's FGM (computed once)."""
+        """``D_c`` of the FGM's equilibration (:func:`graspkit.scaling.group_scales`)."""
         if self._col_scale is None:
             object.__setattr__(self, "_col_scale", self.system.equilibration[1])
         return self._col_scale
 
     def scaled_coef(self, var: str, inp: str) -> np.ndarray:
-        """``coef[var][inp]`` in the equilibrated units of :func:`equilibrate` (for rank decisions)."""
+        """``coef[var][inp]`` in the equilibrated units ``ỹ = dy / D_c`` (for rank decisions)."""
         d = self.col_scale
         return self.coef[var][inp] * (d[self.system.slice(inp)][None, :] / d[self.system.slice(var)][:, None])
 

@@ -38,10 +38,11 @@ one variable: ``u`` and ``w`` are ``[x, y, z | rx, ry, rz]`` (planar ``[x, y | �
 (lever arms ~0.03 m) moments and forces differ by ~30x, and a scaling per whole variable reports
 false near decisions (``rank Γ[w]`` of an input). So every scale is per *unit group*
 (:func:`unit_groups`): the translation/rotation or force/moment components of a variable; one
-group for the others (τ, q, q_r, η, σ, σ_r: joint and synergy spaces).
+group for the others (τ, q, q_r, η, σ, σ_r: joint and synergy spaces). The groups and the
+scaling live in :mod:`graspkit.scaling`, shared with every other rank decision of graspkit.
 
 Rank decisions are made on dimensionless quantities: (i) the columns of ``A`` are scaled per
-column group by **Curtis–Reid scaling of the block norms** (:func:`column_scales`): with row groups
+column group by **Curtis–Reid scaling of the block norms** (:func:`graspkit.scaling.group_scales`): with row groups
 (each equation split like the variable it is named after: (8) into force and moment rows, (25),
 (19), (14) like f) and the non-zero block norms ``N_hg = |A_hg|_2``, ``(ρ, γ)`` minimise
 ``Σ (log N_hg − ρ_h − γ_g)^2`` (least squares, minimum norm), and ``ỹ_g = e^{γ_g} dy_g``. A
@@ -82,6 +83,7 @@ import numpy as np
 
 from .exceptions import RankError
 from .fgm import BlockSystem
+from .scaling import column_scales, unit_groups  # noqa: F401 (column_scales re-exported for callers)
 from .solve import DEFAULT_RTOL, NEAR_FACTOR, RankDecision, null_space, solution_space, svd_rank
 
 #: Subspaces of the decomposition (56), in the order of its columns, then the external ones.
@@ -125,121 +127,6 @@ def actuation_variables(system: BlockSystem, actuation: Sequence[str] | None = N
 # ----------------------------------------------------------------------------------------------
 # The scaled null space and the closures N(Z)
 # ----------------------------------------------------------------------------------------------
-
-#: Unit-homogeneous component groups of the spatial (6) and planar (3) object twists / wrenches.
-_OBJECT_GROUPS = {6: (slice(0, 3), slice(3, 6)), 3: (slice(0, 2), slice(2, 3))}
-
-
-def _contact_groups(labels: Sequence[str], n: int) -> tuple[np.ndarray, ...]:
-    """Force (fx, fy, fz) and moment (mx, my, mz) components of the contact constraints, from the
-    labels ``"<contact>.<component>"``; one group when the labels do not name components."""
-    if len(labels) != n:
-        return (np.arange(n),)
-    kinds = []
-    for lab in labels:
-        comp = str(lab).rsplit(".", 1)[-1]
-        if comp not in ("fx", "fy", "fz", "mx", "my", "mz"):
-            return (np.arange(n),)
-        kinds.append(comp[0])
-    out = tuple(np.array([i for i, k in enumerate(kinds) if k == kind], dtype=int) for kind in ("f", "m"))
-    return tuple(g for g in out if g.size)
-
-
-def unit_groups(system: BlockSystem) -> dict:
-    """variable -> tuple of index arrays (into the variable's block): its unit-homogeneous components.
-
-    ``u``, ``w``: ``(x, y, z | rx, ry, rz)`` spatial, ``(x, y | θz)`` planar (by size 6 / 3);
-    ``f``, ``C_h``, ``C_o``: force / moment components (translation / rotation for the contact
-    frame displacements) from ``lin.f_labels`` (``"thumb.fx"``, ``"c1.mz"``; see
-    :func:`graspkit.contacts.component_labels`); every other variable is one group.
-    """
-    lin = system.lin
-    labels = tuple(getattr(lin, "f_labels", ()) or ()) if lin is not None else ()
-    out = {}
-    for v in system.variables:
-        n = v.size
-        if v.name in ("u", "w") and n in _OBJECT_GROUPS:
-            out[v.name] = tuple(np.arange(n)[s] for s in _OBJECT_GROUPS[n])
-        elif v.name in ("f", "C_h", "C_o") and n:
-            out[v.name] = _contact_groups(labels, n)
-        else:
-            out[v.name] = (np.arange(n),)
-    return out
-
-
-def scaling_groups(system: BlockSystem) -> tuple[list, list]:
-    """Row groups and column groups (absolute index arrays into ``A``) of the group scaling.
-
-    Columns: the :func:`unit_groups` of every variable, in variable order. Rows: an equation named
-    after a variable of the same size (its pivot: (25) ``f``, (8) ``w``, (19) ``C_h``, (14)
-    ``C_o``, ...) is split like that variable; other equations are one group.
-    """
-    groups = unit_groups(system)
-    cols = []
-    for v in system.variables:
-        s = system.slice(v.name)
-        base = np.arange(s.start, s.stop)
-        cols += [base[g] for g in groups[v.name] if g.size]
-    rows = []
-    sizes = system.sizes
-    for rs, eq in zip(system.row_slices(), system.equations):
-        base = np.arange(rs.start, rs.stop)
-        if eq.name in groups and sizes[eq.name] == base.size:
-            rows += [base[g] for g in groups[eq.name] if g.size]
-        else:
-            rows.append(base)
-    return rows, cols
-
-
-def curtis_reid(entries: Sequence[tuple[int, int, float]], n_rows: int, n_cols: int) -> tuple[np.ndarray, np.ndarray]:
-    """Curtis–Reid scaling on block norms: ``(ρ, γ)`` minimising ``Σ (log N_hg − ρ_h − γ_g)^2`` over
-    the non-zero blocks ``entries = [(h, g, log N_hg), ...]`` (minimum-norm least squares).
-
-    ``exp(ρ_h + γ_g)`` is the typical size of block (h, g); a change of unit of a column group
-    (or a rescaled row group) shifts its ``γ`` (``ρ``) by exactly the log of the factor, up to a
-    common shift of ρ against γ, which does not change any decision.
-    """
-    M = np.zeros((len(entries), n_rows + n_cols))
-    b = np.zeros(len(entries))
-    for i, (h, g, val) in enumerate(entries):
-        M[i, h] = 1.0
-        M[i, n_rows + g] = 1.0
-        b[i] = val
-    x = np.linalg.lstsq(M, b, rcond=None)[0] if len(entries) else np.zeros(n_rows + n_cols)
-    return x[:n_rows], x[n_rows:]
-
-
-def block_entries(A: np.ndarray, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]) -> list:
-    """``[(h, g, log |A[rows_h, cols_g]|_2)]`` for the non-zero blocks."""
-    out = []
-    for h, r in enumerate(rows):
-        Ar = A[r]
-        for g, c in enumerate(cols):
-            B = Ar[:, c]
-            if B.size and np.any(B):
-                out.append((h, g, float(np.log(_spectral_norm(B)))))
-    return out
-
-
-def _spectral_norm(B: np.ndarray) -> float:
-    """``|B|_2``; exact shortcut for (rectangular-)diagonal blocks such as identities and stiffnesses."""
-    d = np.diagonal(B)
-    if np.count_nonzero(B) == np.count_nonzero(d):
-        return float(np.abs(d).max())
-    return float(np.linalg.norm(B, 2))
-
-
-def column_scales(system: BlockSystem) -> np.ndarray:
-    """``d`` (one per component of ``y``): ``exp(γ_g)`` of the component's column group (Curtis–Reid
-    on the unit-homogeneous block norms of ``A``, :func:`curtis_reid`); ``ỹ = dy * d``."""
-    A = system.A
-    rows, cols = scaling_groups(system)
-    _, gamma = curtis_reid(block_entries(A, rows, cols), len(rows), len(cols))
-    d = np.ones(A.shape[1])
-    for g, c in enumerate(cols):
-        d[c] = np.exp(gamma[g])
-    return d
-
 
 @dataclass
 class ScaledNullSpace:
@@ -328,10 +215,11 @@ class Closure:
 
 
 def scaled_null_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> ScaledNullSpace:
-    """Γ̃ for ``system``: FGM rank check by :func:`graspkit.solve.solution_space`, then scaling."""
+    """Γ̃ for ``system``: the orthonormal null basis of the group-scaled FGM from
+    :func:`graspkit.solve.solution_space` (rank check included), and its group norms."""
     space = solution_space(system, rtol)
-    d = column_scales(system)
-    Gs, _ = np.linalg.qr(d[:, None] * space.Gamma)       # span(D Γ) = N(A D^-1), orthonormal
+    Gs = space.scaled                                   # N(D_r A D_c), orthonormal, ỹ = dy / D_c
+    d = 1.0 / space.col_scale
     groups = unit_groups(system)
     col_scale, block_norm = {}, {}
     for v in system.variables:

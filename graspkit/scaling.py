@@ -1,0 +1,151 @@
+"""Scaling of the FGM for unit-free rank decisions (every rank decision in graspkit uses it).
+
+The FGM mixes units (N/m next to N*m/rad, forces next to lengths), also inside one variable (u: m
+and rad; w: N and N*m). Its columns are split into **unit-homogeneous groups** (:func:`unit_groups`:
+translation/rotation of u and w, force/moment components of f, C_h, C_o from the contact labels,
+one group for every other variable) and its rows likewise (an equation named after a variable of
+its size is split like it). **Curtis–Reid scaling** on the spectral norms of the resulting blocks
+(:func:`curtis_reid`) gives row and column scales such that every non-zero block of
+``D_r A D_c`` has a typical size of one (:func:`group_scales`). A change of unit of any group —
+including one that rescales an equation — shifts its scale by exactly that factor, so every rank
+decision and margin is independent of the units chosen; rotating the scene or permuting contacts
+leaves the block norms unchanged.
+
+Used by :func:`graspkit.solve.solution_space` and :func:`graspkit.solve.canonical_form` (rank of
+``A``, ``A_d``), :mod:`graspkit.properties` (ranks of ``R_f``, ``R_u``, ``C_g``),
+:mod:`graspkit.subspaces` (the closures) and the batch fast path (which precomputes it per grasp).
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from .fgm import BlockSystem
+
+#: Unit-homogeneous component groups of the spatial (6) and planar (3) object twists / wrenches.
+_OBJECT_GROUPS = {6: (slice(0, 3), slice(3, 6)), 3: (slice(0, 2), slice(2, 3))}
+
+
+def _contact_groups(labels: Sequence[str], n: int) -> tuple[np.ndarray, ...]:
+    """Force (fx, fy, fz) and moment (mx, my, mz) components of the contact constraints, from the
+    labels ``"<contact>.<component>"``; one group when the labels do not name components."""
+    if len(labels) != n:
+        return (np.arange(n),)
+    kinds = []
+    for lab in labels:
+        comp = str(lab).rsplit(".", 1)[-1]
+        if comp not in ("fx", "fy", "fz", "mx", "my", "mz"):
+            return (np.arange(n),)
+        kinds.append(comp[0])
+    out = tuple(np.array([i for i, k in enumerate(kinds) if k == kind], dtype=int) for kind in ("f", "m"))
+    return tuple(g for g in out if g.size)
+
+
+def unit_groups(system: BlockSystem) -> dict:
+    """variable -> tuple of index arrays (into the variable's block): its unit-homogeneous components.
+
+    ``u``, ``w``: ``(x, y, z | rx, ry, rz)`` spatial, ``(x, y | θz)`` planar (by size 6 / 3);
+    ``f``, ``C_h``, ``C_o``: force / moment components (translation / rotation for the contact
+    frame displacements) from ``lin.f_labels`` (``"thumb.fx"``, ``"c1.mz"``; see
+    :func:`graspkit.contacts.component_labels`); every other variable is one group.
+    """
+    lin = system.lin
+    labels = tuple(getattr(lin, "f_labels", ()) or ()) if lin is not None else ()
+    out = {}
+    for v in system.variables:
+        n = v.size
+        if v.name in ("u", "w") and n in _OBJECT_GROUPS:
+            out[v.name] = tuple(np.arange(n)[s] for s in _OBJECT_GROUPS[n])
+        elif v.name in ("f", "C_h", "C_o") and n:
+            out[v.name] = _contact_groups(labels, n)
+        else:
+            out[v.name] = (np.arange(n),)
+    return out
+
+
+def scaling_groups(system: BlockSystem) -> tuple[list, list]:
+    """Row groups and column groups (absolute index arrays into ``A``) of the group scaling.
+
+    Columns: the :func:`unit_groups` of every variable, in variable order. Rows: an equation named
+    after a variable of the same size (its pivot: (25) ``f``, (8) ``w``, (19) ``C_h``, (14)
+    ``C_o``, ...) is split like that variable; other equations are one group.
+    """
+    groups = unit_groups(system)
+    cols = []
+    for v in system.variables:
+        s = system.slice(v.name)
+        base = np.arange(s.start, s.stop)
+        cols += [base[g] for g in groups[v.name] if g.size]
+    rows = []
+    sizes = system.sizes
+    for rs, eq in zip(system.row_slices(), system.equations):
+        base = np.arange(rs.start, rs.stop)
+        if eq.name in groups and sizes[eq.name] == base.size:
+            rows += [base[g] for g in groups[eq.name] if g.size]
+        else:
+            rows.append(base)
+    return rows, cols
+
+
+def curtis_reid(entries: Sequence[tuple[int, int, float]], n_rows: int, n_cols: int) -> tuple[np.ndarray, np.ndarray]:
+    """Curtis–Reid scaling on block norms: ``(ρ, γ)`` minimising ``Σ (log N_hg − ρ_h − γ_g)^2`` over
+    the non-zero blocks ``entries = [(h, g, log N_hg), ...]`` (minimum-norm least squares).
+
+    ``exp(ρ_h + γ_g)`` is the typical size of block (h, g); a change of unit of a column group
+    (or a rescaled row group) shifts its ``γ`` (``ρ``) by exactly the log of the factor, up to a
+    common shift of ρ against γ, which does not change any decision.
+    """
+    M = np.zeros((len(entries), n_rows + n_cols))
+    b = np.zeros(len(entries))
+    for i, (h, g, val) in enumerate(entries):
+        M[i, h] = 1.0
+        M[i, n_rows + g] = 1.0
+        b[i] = val
+    x = np.linalg.lstsq(M, b, rcond=None)[0] if len(entries) else np.zeros(n_rows + n_cols)
+    return x[:n_rows], x[n_rows:]
+
+
+def block_entries(A: np.ndarray, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]) -> list:
+    """``[(h, g, log |A[rows_h, cols_g]|_2)]`` for the non-zero blocks."""
+    out = []
+    for h, r in enumerate(rows):
+        Ar = A[r]
+        for g, c in enumerate(cols):
+            B = Ar[:, c]
+            if B.size and np.any(B):
+                out.append((h, g, float(np.log(_spectral_norm(B)))))
+    return out
+
+
+def _spectral_norm(B: np.ndarray) -> float:
+    """``|B|_2``; exact shortcut for (rectangular-)diagonal blocks such as identities and stiffnesses."""
+    d = np.diagonal(B)
+    if np.count_nonzero(B) == np.count_nonzero(d):
+        return float(np.abs(d).max())
+    return float(np.linalg.norm(B, 2))
+
+
+def group_scales(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
+    """``(D_r, D_c)``: row and column scales with ``diag(D_r) A diag(D_c)`` of unit typical block size.
+
+    Curtis–Reid on the spectral norms of the unit-homogeneous blocks of ``A`` (:func:`curtis_reid`
+    on :func:`scaling_groups`): ``D_r = exp(-ρ)``, ``D_c = exp(-γ)``. Cached per FGM as
+    :attr:`graspkit.fgm.BlockSystem.equilibration`.
+    """
+    A = system.A
+    rows, cols = scaling_groups(system)
+    rho, gamma = curtis_reid(block_entries(A, rows, cols), len(rows), len(cols))
+    dr, dc = np.ones(A.shape[0]), np.ones(A.shape[1])
+    for h, r in enumerate(rows):
+        dr[r] = np.exp(-rho[h])
+    for g, c in enumerate(cols):
+        dc[c] = np.exp(-gamma[g])
+    return dr, dc
+
+
+def column_scales(system: BlockSystem) -> np.ndarray:
+    """``d = 1 / D_c`` (one per component of ``y``): ``exp(γ_g)`` of the component's column group;
+    the equilibrated variables are ``ỹ = d * dy``."""
+    return 1.0 / system.equilibration[1]
