@@ -257,7 +257,8 @@ def test_interrupted_run_keeps_finished_chunks(tmp_path, monkeypatch, threads):
     with pytest.raises(KeyboardInterrupt):
         run_batch(_grasps(), Candidates(np.random.default_rng(0).standard_normal((50, 4, 1))), out=out, chunk=10,
                   threads=threads)
-    rows = len(out.read_text().splitlines()) - 1          # header
+    lines = out.read_text().splitlines() if out.exists() else []
+    rows = max(0, len(lines) - 1)                         # header, written with the first chunk
     if threads == 1:
         assert rows == 2 * 20                             # the two finished chunks, both grasps
     else:                                                 # threads finish chunks out of order: the
