@@ -220,26 +220,13 @@ def _subspaces(system: BlockSystem, rtol: float):
     :mod:`graspkit.subspaces`) to ``{dim, margin, near, conditions, equation}``; ``_info`` holds
     the method, the null-space dimension, whether SVD and RREF agree, and warnings.
     """
-    from .subspaces import decompose, scaled_null_space
+    from .subspaces import subspace_report
 
-    space = scaled_null_space(system, rtol)
-    dec = decompose(system, "svd", rtol, space=space)
-    other = decompose(system, "rref", rtol, space=space)
-    cw = space.closure(("w",))
-    d = dec.to_dict(bases=False)
-    margin = cw.decision.margin
-    out = {"internal": {"name": "internal", "conditions": "w = 0", "equation": "(49)", "dim": int(cw.dim),
-                        "margin": None if not np.isfinite(margin) else float(margin),
-                        "near": bool(cw.decision.near)}}
-    out.update(d["subspaces"])
-    warn = list(d.get("warnings", []))
-    agree = dec.dims == other.dims
-    if not agree:
-        warn.append(f"SVD and RREF subspace dimensions disagree: {dec.dims} vs {other.dims}")
+    dec, d = subspace_report(system, rtol, with_decomposition=True)
     info = {k: d[k] for k in ("model", "inputs", "method", "rtol", "null_dim", "actuation_level", "scaling") if k in d}
-    info["methods_agree"] = agree
-    info["warnings"] = warn
-    return dec, out, info
+    info["methods_agree"] = d["methods_agree"]
+    info["warnings"] = list(d.get("warnings", []))
+    return dec, d["subspaces"], info
 
 
 def _rank_dict(dec: RankDecision, label: str) -> dict:

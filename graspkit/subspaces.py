@@ -715,16 +715,25 @@ def squeeze(system: BlockSystem, df, rtol: float = DEFAULT_RTOL, **kw) -> Realiz
 # Report helpers (for report.py / cli.py)
 # ----------------------------------------------------------------------------------------------
 
-def subspace_report(system: BlockSystem, rtol: float = DEFAULT_RTOL, method: str = "svd") -> dict:
-    """For ``graspkit analyze``: dims and margins of the decomposition (56), both methods compared."""
+def subspace_report(system: BlockSystem, rtol: float = DEFAULT_RTOL, method: str = "svd", *,
+                    with_decomposition: bool = False):
+    """For ``graspkit analyze``: dims and margins of the decomposition (56), both methods compared.
+
+    ``subspaces`` also holds ``internal`` (N(w), eq. 49) first. With ``with_decomposition`` returns
+    ``(Decomposition, dict)``.
+    """
     space = scaled_null_space(system, rtol)
     dec = decompose(system, method, rtol, space=space)
     other = decompose(system, "rref" if method == "svd" else "svd", rtol, space=space)
     out = dec.to_dict(bases=False)
+    cw = space.closure(("w",)).decision
+    internal = {"name": "internal", "conditions": "w = 0", "equation": "(49)", "dim": int(space.dim_of(("w",))),
+                "margin": float(cw.margin) if np.isfinite(cw.margin) else None, "near": bool(cw.near)}
+    out["subspaces"] = {"internal": internal, **out["subspaces"]}
     out["methods_agree"] = dec.dims == other.dims
     if not out["methods_agree"]:
-        out["warnings"].append(f"SVD and RREF disagree: {dec.dims} vs {other.dims}")
-    return out
+        out["warnings"].append(f"SVD and RREF subspace dimensions disagree: {dec.dims} vs {other.dims}")
+    return (dec, out) if with_decomposition else out
 
 
 def modes_dict(system: BlockSystem, subspace: str | None = None, rtol: float = DEFAULT_RTOL,
