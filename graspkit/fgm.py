@@ -235,7 +235,7 @@ class BlockSystem:
     def with_inputs(self, inputs: Sequence[str]) -> "BlockSystem":
         """The same equations with other independent variables (same total size)."""
         other = BlockSystem(self.variables, self.equations, tuple(inputs), self.model, self.lin)
-        for key in ("A", "equilibration"):               # same matrix: share what was computed
+        for key in ("A", "equilibration", "_null_spaces"):  # same matrix: share what was computed
             if key in self.__dict__:
                 other.__dict__[key] = self.__dict__[key]
         return other

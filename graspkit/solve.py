@@ -172,7 +172,14 @@ class NullSpace:
 
 
 def solution_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> NullSpace:
-    """Γ, an orthonormal basis of ``N(A)`` (eq. 36). Raises :class:`RankError` if ``A`` is rank deficient."""
+    """Γ, a basis of ``N(A)`` (eq. 36). Raises :class:`RankError` if ``A`` is rank deficient.
+
+    Computed once per FGM and tolerance (``N(A)`` does not depend on the choice of inputs: systems
+    made by :meth:`BlockSystem.with_inputs` share it).
+    """
+    cache = system.__dict__.setdefault("_null_spaces", {})
+    if rtol in cache:
+        return NullSpace(system, *cache[rtol])
     A = system.A
     dr, dc = system.equilibration
     scaled, dec = null_space(A * dr[:, None] * dc[None, :], rtol, label="rank A (FGM, equilibrated)")
@@ -182,7 +189,11 @@ def solution_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> NullSpace
             f"the FGM ({r}x{c}, model {system.model}) is rank deficient: rank {dec.rank} < {r} rows "
             f"(smallest singular value {dec.sigma_dropped:.3g} vs threshold {dec.threshold:.3g}); "
             "the paper assumes full row rank (eq. 34)")
-    return NullSpace(system, dc[:, None] * scaled, dec, scaled, dc)
+    entry = (dc[:, None] * scaled, dec, scaled, dc)
+    for arr in (entry[0], entry[2]):
+        arr.setflags(write=False)                     # shared by every caller: read-only
+    cache[rtol] = entry
+    return NullSpace(system, *entry)
 
 
 @dataclass(frozen=True)
