@@ -19,7 +19,7 @@ pin = pytest.importorskip("pinocchio")
 ROOT = Path(__file__).resolve().parents[1]
 MODEL_DIR = ROOT / "models" / "human_paradigmatic"
 URDF = MODEL_DIR / "hand.urdf"
-REF_JSON = Path("/work/shared/reference/syngrasp_paradigmatic/paradigmatic_demo_case.json")
+REF_JSON = ROOT.parent / "shared" / "reference" / "syngrasp_paradigmatic" / "paradigmatic_demo_case.json"
 
 FINGERS = ("thumb", "index", "middle", "ring", "little")
 JOINTS = [f"{f}_{j}" for f in FINGERS for j in range(1, 5)]
