@@ -1,7 +1,7 @@
 """SynGrasp paradigmatic human hand (models/human_paradigmatic): URDF vs SynGrasp 2.2 numbers.
 
 The repo-only tests need nothing outside the repository; the cross-checks against the SynGrasp
-export in /work/shared/reference/syngrasp_paradigmatic are skipped when it is absent.
+export in ../shared/reference/syngrasp_paradigmatic (beside the checkout) are skipped when it is absent.
 """
 
 from __future__ import annotations
