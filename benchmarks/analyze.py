@@ -2,10 +2,12 @@
 
     python benchmarks/analyze.py [--repeat N]
 
-Stages: load (YAML + schema + hand URDF + contacts + preload check), linearize (G, J, Q, U with
-Pinocchio Hessians), fgm (assembly + equilibrated rank decision), canonical (A_d^-1 A_i, eq. 46),
-properties (§4: internal forces, compliance, stiffness), subspaces (decomposition (56), SVD and
-RREF). Prints a plain table (milliseconds).
+Times ``graspkit.load(path).analyze()`` itself, by the stages it records in
+``GraspProblem.timings``: load (YAML + schema + hand URDF + contacts + preload check), linearize
+(G, J, Q, U with Pinocchio Hessians), fgm (assembly + equilibrated rank decision), properties (§4,
+including the canonical form A_d^-1 A_i of eq. 46: internal forces, compliance, stiffness),
+subspaces (decomposition (56), SVD and RREF); total is the wall time of the whole call, ranks of
+G and J and the report included. Prints a plain table (milliseconds).
 
 Then the SynGrasp comparison (issue #9): SynGrasp 2.2's recorded Octave timings for its example
 grasp on the paradigmatic hand (benchmarks/data/syngrasp_timings.json) beside graspkit's median on
@@ -33,34 +35,18 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 CASES = ["paper_precision", "paper_precision_synergy", "paper_power", "paper_power_synergy", "allegro_tripod",
          "human_syngrasp_example", "human_tripod"]
-STAGES = ["load", "linearize", "fgm", "canonical", "properties", "subspaces", "total"]
+STAGES = ["load", "linearize", "fgm", "properties", "subspaces", "total"]
 
 
 def one(path: Path) -> dict:
-    from graspkit.api import _subspaces, load
-    from graspkit.grasp import linearize
-    from graspkit.properties import grasp_properties
-    from graspkit.solve import canonical_form, solution_space
+    from graspkit.api import load
 
-    t = {}
     t0 = time.perf_counter()
     g = load(path)
-    t1 = time.perf_counter()
-    lin = linearize(g.grasp)
-    g.__dict__["linearization"] = lin
-    t2 = time.perf_counter()
-    system = g.system()
-    solution_space(system, g.rtol)
-    t3 = time.perf_counter()
-    canonical_form(system)
-    t4 = time.perf_counter()
-    grasp_properties(system, rtol=g.rtol)
-    t5 = time.perf_counter()
-    _subspaces(system, g.rtol)
-    t6 = time.perf_counter()
-    t.update(load=t1 - t0, linearize=t2 - t1, fgm=t3 - t2, canonical=t4 - t3, properties=t5 - t4,
-             subspaces=t6 - t5, total=t6 - t0)
-    return t
+    g.linearization
+    g.analyze()
+    total = time.perf_counter() - t0
+    return {**{s: g.timings[s] for s in STAGES[:-1]}, "total": total}
 
 
 def main() -> None:

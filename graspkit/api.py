@@ -27,7 +27,7 @@ from .fgm import MODELS, BlockSystem, build_fgm
 from .linearization import Linearization
 from .solve import RankDecision, find_x, null_space, solution_space, svd_rank
 
-__all__ = ["load", "GraspProblem", "Analysis", "ResponseResult", "REPORT_VERSION"]
+__all__ = ["load", "GraspProblem", "Analysis", "ResponseResult", "REPORT_VERSION", "with_default_inputs"]
 
 #: Version of the JSON report layout (docs/report.md); bumped on incompatible changes.
 REPORT_VERSION = 1
@@ -213,6 +213,20 @@ class ResponseResult:
 
 
 # ----------------------------------------------------------------------------------------------
+def with_default_inputs(system: BlockSystem) -> BlockSystem:
+    """``system`` with its model's default inputs (fgm.MODELS), the inputs of §4 and §5-6.
+
+    Shares the matrix, the scaling and the null space with ``system`` (BlockSystem.with_inputs)."""
+    default = MODELS[system.model]
+    return system if tuple(system.inputs) == default else system.with_inputs(default)
+
+
+#: the §4 entries of the report, copied from properties.GraspProperties.to_dict()
+_PROPERTY_KEYS = ("internal_forces", "force_transmission", "object_displacements", "compliance", "compliance_eigen",
+                  "stiffness", "stiffness_eigen", "compliance_asymmetry", "stiffness_times_compliance_error",
+                  "condition_A_d")
+
+
 def _subspaces(system: BlockSystem, rtol: float):
     """Task subspaces of ``system`` (graspkit.subspaces, decomposition (56)) -> (Decomposition, dict).
 
@@ -256,16 +270,17 @@ class Analysis:
         lin = problem.linearization
         t0 = time.perf_counter()
         system = problem.system(model, inputs)
-        default = system if tuple(system.inputs) == MODELS.get(system.model, ()) else system.with_inputs(MODELS[system.model])
+        default = with_default_inputs(system)
         A = system.A
         warnings_: list[str] = list(problem.notes)
         try:
             space = solution_space(system, rtol)          # rank decision on the equilibrated FGM
             nullity, dec_a = space.dim, space.decision
-        except RankError as err:
+        except RankError as err:                          # rank deficient: report the same decision
             warnings_.append(str(err))
-            Gamma, dec_a = null_space(A, rtol, label="rank A (FGM)")
-            nullity = Gamma.shape[1]
+            dr, dc = system.equilibration
+            _, dec_a = null_space(A * dr[:, None] * dc[None, :], rtol, label="rank A (FGM, equilibrated)")
+            nullity = A.shape[1] - dec_a.rank
         t["fgm"] = time.perf_counter() - t0
 
         t0 = time.perf_counter()
@@ -302,6 +317,7 @@ class Analysis:
                              "position_world": None if pos is None else [float(x) for x in pos[k]]})
         from . import __version__
 
+        pd = {} if props is None else props.to_dict()
         report = {
             "report_version": REPORT_VERSION,
             "graspkit_version": __version__,
@@ -337,32 +353,18 @@ class Analysis:
             "matrices": {k: (None if getattr(lin, k) is None else np.asarray(getattr(lin, k)).tolist())
                          for k in ("G", "Gt", "J", "Q", "U", "Kc", "Kq", "S", "Ks", "Sigma")},
             "properties_inputs": list(default.inputs),
-            "internal_forces": None, "force_transmission": None, "object_displacements": None,
-            "compliance": None, "compliance_eigen": None, "stiffness": None, "stiffness_eigen": None,
-            "compliance_asymmetry": None, "stiffness_times_compliance_error": None, "condition_A_d": None,
+            **{k: pd.get(k) for k in _PROPERTY_KEYS},
             "subspaces": sub_dict,
             "subspaces_info": sub_info,
             "rtol": rtol,
-            "warnings": [],
+            "warnings": list(dict.fromkeys(warnings_)),       # each once, in order
         }
-        if props is not None:
-            pd = props.to_dict()
-            for k in ("internal_forces", "force_transmission", "object_displacements", "compliance",
-                      "compliance_eigen", "stiffness", "stiffness_eigen", "compliance_asymmetry",
-                      "stiffness_times_compliance_error", "condition_A_d"):
-                report[k] = pd.get(k)
-        seen, uniq = set(), []
-        for w in warnings_:
-            if w not in seen:
-                seen.add(w)
-                uniq.append(w)
-        report["warnings"] = uniq
         return cls(problem, system, _clean(report), props, sub_obj)
 
     def to_dict(self) -> dict:
         return self.report
 
-    def to_json(self, **kw) -> str:
+    def to_json(self) -> str:
         from .report import render
 
         return render(self.report, "json")

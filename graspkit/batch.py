@@ -40,7 +40,7 @@ grasp's when it is a multiple of the identity (the config's ``stiffness: 0.001``
 Two paths compute the same table:
 
 * the **full path** (:func:`evaluate_full`): per candidate ``build_fgm`` -> ``subspaces.decompose``
-  -> ``canonical_form`` (the reference);
+  -> Find-X on its null-space basis for ``R_f``, ``R_u`` (the reference);
 * the **fast path** (:func:`evaluate_fast`): per grasp the ``S``-independent part is precomputed
   once (:func:`precompute`: the rigid canonical form ``W^f``, ``R^f`` (121)-(124),
   ``H = (K_q - R_τ^f)^{-1}`` (130), the equilibration of the fixed FGM columns); per candidate only
@@ -69,7 +69,7 @@ import math
 import os
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Sequence
 
@@ -78,7 +78,8 @@ import numpy as np
 from .exceptions import BlockShapeError, ConfigError, GraspkitError, RankError
 from .fgm import build_fgm
 from .linearization import Linearization
-from .solve import DEFAULT_RTOL, NEAR_FACTOR, canonical_form, svd_rank
+from .closed_form import fully_actuated_blocks
+from .solve import DEFAULT_RTOL, NEAR_FACTOR, find_x, solution_space, svd_rank
 
 __all__ = ["COLUMNS", "DIM_COLUMNS", "Candidates", "GraspPre", "precompute", "evaluate_fast", "evaluate_full",
            "load_candidates", "align_candidates", "parse_require", "run_batch", "run_batch_dask", "BatchResult",
@@ -155,7 +156,7 @@ class GraspPre:
     """What the fast path keeps per grasp (independent of the candidate synergies).
 
     Attributes:
-        name, joint_names: labels; nq, nw, c, ns: sizes; Ks, Sigma: synergy stiffness and Σ used
+        name: label; nq, nw, ns: sizes; Ks, Sigma: synergy stiffness and Σ used
             for every candidate (ns x ns).
         Wr, Rr: rigid canonical-form blocks ``W_v^f``, ``R_v^f`` (v in f, τ, u, C_h, C_o; q with
             ``W_q^f = 0``, ``R_q^f = -I``); H: ``(K_q - R_τ^f)^{-1}``; HW: ``H W_τ^f``;
@@ -169,10 +170,8 @@ class GraspPre:
     """
 
     name: str
-    joint_names: tuple
     nq: int
     nw: int
-    c: int
     ns: int
     Ks: np.ndarray
     Sigma: np.ndarray
@@ -190,7 +189,6 @@ class GraspPre:
     G_groups: np.ndarray
     G_index: np.ndarray
     rtol: float = DEFAULT_RTOL
-    lin: Linearization | None = field(default=None, repr=False)
 
 
 def _synergy_params(lin: Linearization, ns: int, Ks=None, Sigma=None) -> tuple[np.ndarray, np.ndarray]:
@@ -208,9 +206,8 @@ def _synergy_params(lin: Linearization, ns: int, Ks=None, Sigma=None) -> tuple[n
             return float(M)
         if lin.ns == ns:
             return M
-        d = np.diag(M) if M.ndim == 2 else M
-        if M.ndim == 2 and np.allclose(M, d[0] * np.eye(M.shape[0]), rtol=0, atol=0):
-            return float(d[0])
+        if M.ndim == 2 and np.array_equal(M, M[0, 0] * np.eye(M.shape[0])):
+            return float(M[0, 0])                                # k I
         if M.ndim == 1 and np.all(M == M[0]):
             return float(M[0])
         return default
@@ -274,11 +271,8 @@ def precompute(lin: Linearization, ns: int, *, Ks=None, Sigma=None, name: str = 
                rtol: float = DEFAULT_RTOL) -> GraspPre:
     """The S-independent part of the soft-synergy analysis of ``lin`` (per grasp, once)."""
     Ks, Sigma = _synergy_params(lin, ns, Ks, Sigma)
-    nq, nw, c = lin.nq, lin.nw, lin.c
-    rigid = build_fgm(lin, "rigid")
-    cf = canonical_form(rigid)                                   # W^f, R^f (122)-(124), by LU
-    Wr = {v: cf.coef[v]["w"] for v in _RIGID[:-1]}
-    Rr = {v: cf.coef[v]["q"] for v in _RIGID[:-1]}
+    nq, nw = lin.nq, lin.nw
+    Wr, Rr = fully_actuated_blocks(lin)                          # W^f, R^f (123)-(124), App. D
     Wr["q"], Rr["q"] = np.zeros((nq, nw)), -np.eye(nq)
     Rt = Rr["tau"]
     try:
@@ -298,8 +292,8 @@ def precompute(lin: Linearization, ns: int, *, Ks=None, Sigma=None, name: str = 
         if v in E:
             Gg.append(E[v][idx].T @ E[v][idx])
             Gi.append(g)
-    return GraspPre(name, tuple(lin.joint_names), nq, nw, c, ns, Ks, Sigma, Wr, Rr, H, HW, MT, RtH, lin.Kq,
-                    groups, gamma0, gamma0_zero, gamma_b, np.array(Gg), np.array(Gi, dtype=int), rtol, lin)
+    return GraspPre(name, nq, nw, ns, Ks, Sigma, Wr, Rr, H, HW, MT, RtH, lin.Kq,
+                    groups, gamma0, gamma0_zero, gamma_b, np.array(Gg), np.array(Gi, dtype=int), rtol)
 
 
 # ================================================================================================
@@ -316,9 +310,12 @@ def _norm2(B: np.ndarray) -> np.ndarray:
     return np.sqrt(np.maximum(np.linalg.eigvalsh(Gm)[:, -1], 0.0))
 
 
-#: The closures of the decomposition (zero sets), as in subspaces._decompose_svd.
+#: The closures of the decomposition (zero sets), as in subspaces._decompose_svd (the actuation
+#: level of the soft-synergy model is subspaces.ACTUATION_LEVEL["soft_synergy"] = (eta, sigma_r)).
 _CLOSURES = (("w",), ("u", "w"), ("f", "w"), ("f", "u", "w"), ("f", "u", "q", "w"),
              ("eta", "sigma_r"), ("eta", "w", "sigma_r"))
+#: The variables whose normalised blocks the closures stack.
+_CLOSURE_VARS = frozenset(v for z in _CLOSURES for v in z)
 
 
 def evaluate_fast(pre: GraspPre, S: np.ndarray) -> dict:
@@ -381,7 +378,7 @@ def evaluate_fast(pre: GraspPre, S: np.ndarray) -> dict:
     # --- normalised group blocks of Γ̃ and the closures (as subspaces.ScaledNullSpace) -----------
     parts: dict = {}
     for g, (v, idx) in enumerate(pre.groups):
-        if v not in ("f", "u", "q", "eta", "w", "sigma_r"):
+        if v not in _CLOSURE_VARS:
             continue
         B = d[:, g][:, None, None] * (M[v][:, idx] @ Rinv_T)
         nrm = _norm2(B)
@@ -434,25 +431,20 @@ def evaluate_full(lin: Linearization, S: np.ndarray, *, Ks=None, Sigma=None, rto
     space = scaled_null_space(system, rtol)
     dec = decompose(system, "svd", rtol, space=space)
     _, _, _, dS = svd_rank(S, rtol, label="rank S")
-    cw, cwf = space.closure(("w",)), space.closure(("w", "f"))
+    cw, cwf = space.closure(("w",)), space.closure(("w", "f"))   # cached by decompose
     dims = dec.dims
     margins = [d.margin for d in dec.closures[1:]] + [dS.margin]
-    # response to the unit synergy inputs (w = 0, δσ_r = e_k): y = Y Y_i^{-1} [0; e_k] on the basis
-    # Y of the solution space (original units); the same as canonical_form's -R_f, -R_u, without its
+    # response to the unit synergy inputs (w = 0, δσ_r = e_k): Find-X (38)-(39) on the basis Γ that
+    # scaled_null_space used (cached); the same as canonical_form's -R_f, -R_u, without its
     # unscaled A_d rank check (which refuses badly scaled but well-posed grasps)
-    Y = space.to_y(np.eye(space.dim))
-    rows_in = np.concatenate([np.arange(system.shape[1])[system.slice(n)] for n in system.inputs])
-    E = np.zeros((len(rows_in), ns))
-    E[len(rows_in) - ns:] = np.eye(ns)                        # inputs are (w, sigma_r)
-    resp = Y @ np.linalg.solve(Y[rows_in], E)
+    basis = solution_space(system, rtol)
+    resp = [find_x(system, {"sigma_r": e}, rtol=rtol, space=basis) for e in np.eye(ns)]
     row = {"rank_S": dS.rank, "internal_forces": cw.dim - cwf.dim}
-    for n in ("pure_squeeze", "kinematic", "spurious_squeeze", "redundant", "internal_other", "external",
-              "external_structural"):
-        row[n] = dims[n]
+    row.update({n: dims[n] for n in DIM_COLUMNS[2:]})          # the decomposition's own dimensions
     row["margin"] = float(min(margins))
     row["near"] = bool(row["margin"] < NEAR_FACTOR)
-    row["df_norm"] = float(np.linalg.norm(resp[system.slice("f")]))
-    row["du_norm"] = float(np.linalg.norm(resp[system.slice("u")]))
+    row["df_norm"] = float(np.linalg.norm([r["f"] for r in resp]))      # |R_f|_F
+    row["du_norm"] = float(np.linalg.norm([r["u"] for r in resp]))
     return row
 
 
@@ -985,7 +977,7 @@ def _prepare(grasps, cands: Candidates, rtol: float | None):
     pres, S_list, seen = [], [], set()
     widths = cands.by_width()
     for item in grasps:
-        name, lin, g_rtol = (item + (None,))[:3] if len(item) == 2 else item
+        name, lin, g_rtol = (*item, None)[:3]
         if name in seen:
             raise _err(f"two grasps are named {name!r}", None)
         seen.add(name)

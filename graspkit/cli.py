@@ -14,7 +14,6 @@ from enum import Enum
 from pathlib import Path
 from typing import List, Optional
 
-import numpy as np
 import typer
 
 from .exceptions import ConfigError, GraspkitError
@@ -83,24 +82,41 @@ def _errors_as_one_line(fn):
     return wrapper
 
 
-def _write(text: str, out: Optional[Path], inputs: list[Path | None] = ()) -> None:
-    """Print ``text`` or write it to ``out`` (never onto one of the input files)."""
-    if out is None:
-        sys.stdout.write(text)
-        return
+def _check_out(out: Path, inputs=(), option: str = "--out", what: str = "the input config") -> None:
+    """Refuse an output path that is one of ``inputs``, a folder, or inside a missing folder.
+
+    Commands call it before loading anything, so a bad ``--out`` fails fast; :func:`_write`
+    calls it again (cheap) for the commands that have no input file."""
     target = Path(out).expanduser().resolve()
     for p in inputs:
         if p is not None and Path(p).expanduser().resolve() == target:
-            raise ConfigError("refusing to overwrite the input config; choose another --out", file=str(out),
-                              field="--out")
+            raise ConfigError(f"refusing to overwrite {what}; choose another {option}", file=str(out), field=option)
     if target.is_dir():
-        raise ConfigError("is a directory", file=str(out), field="--out")
+        raise ConfigError("is a directory", file=str(out), field=option)
     if not target.parent.is_dir():
-        raise ConfigError(f"folder {target.parent} does not exist", file=str(out), field="--out")
+        raise ConfigError(f"folder {target.parent} does not exist", file=str(out), field=option)
+
+
+def _write(text: str, out: Optional[Path] = None) -> None:
+    """Print ``text`` (ending in one newline) or write it atomically to ``out``."""
+    if not text.endswith("\n"):
+        text += "\n"
+    if out is None:
+        sys.stdout.write(text)
+        return
+    _check_out(out)
+    target = Path(out).expanduser().resolve()
     tmp = target.with_name(f".{target.name}.tmp{os.getpid()}")
     tmp.write_text(text, encoding="utf-8")
     os.replace(tmp, target)
     typer.echo(f"wrote {out}", err=True)
+
+
+def _json(obj) -> str:
+    """JSON text of a result dictionary (numpy -> lists, NaN/inf -> null)."""
+    from .api import _clean
+
+    return json.dumps(_clean(obj), indent=2, allow_nan=False)
 
 
 def _split_names(s: Optional[str]) -> Optional[list[str]]:
@@ -125,18 +141,10 @@ def analyze(
     from .report import render
 
     if out is not None:
-        _write_guard(out, config)
+        _check_out(out, [config])
     g = load(config)
     res = g.analyze(model=model.value if model else None, inputs=_split_names(inputs))
-    _write(render(res.to_dict(), format.value), out, [config])
-
-
-def _write_guard(out: Path, config: Path, option: str = "--out", what: str = "the input config") -> None:
-    target = Path(out).expanduser().resolve()
-    if target == Path(config).expanduser().resolve():
-        raise ConfigError(f"refusing to overwrite {what}; choose another {option}", file=str(out), field=option)
-    if not target.parent.is_dir():
-        raise ConfigError(f"folder {target.parent} does not exist", file=str(out), field=option)
+    _write(render(res.to_dict(), format.value), out)
 
 
 def _parse_set(items: list[str]) -> dict[str, list[float]]:
@@ -181,11 +189,11 @@ def respond(
     if not values:
         typer.echo("note: no --set given: every input is zero, so is the response", err=True)
     if out is not None:
-        _write_guard(out, config)
+        _check_out(out, [config])
     g = load(config)
     r = g.respond(inputs=_split_names(inputs), model=model.value if model else None, **values)
     text = {"json": response_json, "markdown": response_markdown, "text": response_text}[format.value](r)
-    _write(text, out, [config])
+    _write(text, out)
 
 
 @app.command()
@@ -201,8 +209,9 @@ def realize(
     format: TextJson = typer.Option(TextJson.text, "--format", "-f", help="Output format."),
 ):
     """The inputs and the full response that realise a desired δu or δf (§9: eqs. 70-72, 80-82), or why not."""
-    from .api import load
-    from .fgm import MODELS
+    import numpy as np
+
+    from .api import load, with_default_inputs
     from .subspaces import realize as realize_target
 
     values = _parse_set(target)
@@ -211,9 +220,7 @@ def realize(
     else:
         zero_set = tuple(_split_names(zero) or ())
     g = load(config)
-    system = g.system(model=model.value if model else None)
-    if system.inputs != MODELS.get(system.model):
-        system = system.with_inputs(MODELS[system.model])
+    system = with_default_inputs(g.system(model=model.value if model else None))
     for option, names in (("--target", list(values)), ("--zero", list(zero_set))):
         unknown = [n for n in names if n not in system.names]
         if unknown:
@@ -221,9 +228,7 @@ def realize(
                               f" of the {system.model} FGM (variables: {', '.join(system.names)})", field=option)
     r = realize_target(system, values, zero_set, g.rtol)
     if format.value == "json":
-        from .api import _clean
-
-        _write(json.dumps(_clean(r.to_dict()), indent=2, allow_nan=False) + "\n", None)
+        _write(_json(r.to_dict()))
         return
     head = (f"{'feasible' if r.feasible else 'NOT feasible'}: target " + ", ".join(
             f"{k} = [{', '.join(f'{x:.6g}' for x in np.ravel(v))}]" for k, v in r.target.items()) + f" with {', '.join(r.zero)} = 0; residual {r.residual:.3g}"
@@ -233,7 +238,7 @@ def realize(
     lines.append("  inputs: " + ", ".join(f"{k} = {np.array2string(np.asarray(v), precision=6, suppress_small=True)}"
                                           for k, v in r.inputs.items()))
     lines += [f"  {k:8s} {np.array2string(np.asarray(v), precision=6, suppress_small=True)}" for k, v in r.values.items()]
-    _write("\n".join(lines) + "\n", None)
+    _write("\n".join(lines))
 
 
 @app.command()
@@ -261,7 +266,7 @@ def schema(out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write t
     """Print the JSON Schema of the configuration files (for editor completion)."""
     from .config import json_schema
 
-    _write(json.dumps(json_schema(), indent=2) + "\n", out)
+    _write(json.dumps(json_schema(), indent=2), out)
 
 
 @app.command()
@@ -274,8 +279,7 @@ def symbolic(
     """Symbolic GEROME-B: the canonical form of the FGM of MODEL in block symbols."""
     from .symbolic import symbolic_report
 
-    text = symbolic_report(model.value, format.value)
-    _write(text if text.endswith("\n") else text + "\n", out)
+    _write(symbolic_report(model.value, format.value), out)
 
 
 @app.command()
@@ -287,8 +291,7 @@ def modes(
     method: str = typer.Option("svd", "--method", help="svd or rref."),
 ):
     """The task-subspace modes (bases and the inputs that produce them)."""
-    from .api import load
-    from .fgm import MODELS
+    from .api import load, with_default_inputs
     from .subspaces import SUBSPACE_NAMES, modes_dict, modes_text
 
     if subspace is not None and subspace not in SUBSPACE_NAMES:
@@ -300,15 +303,11 @@ def modes(
     if method not in ("svd", "rref"):
         raise ConfigError(f"method must be svd or rref, got {method!r}", field="--method")
     g = load(config)
-    system = g.system()
-    if system.inputs != MODELS.get(system.model):
-        system = system.with_inputs(MODELS[system.model])
+    system = with_default_inputs(g.system())
     if format.value == "json":
-        from .api import _clean
-
-        _write(json.dumps(_clean(modes_dict(system, subspace, g.rtol, method)), indent=2, allow_nan=False) + "\n", None)
+        _write(_json(modes_dict(system, subspace, g.rtol, method)))
     else:
-        _write(modes_text(system, subspace, g.rtol, method) + "\n", None)
+        _write(modes_text(system, subspace, g.rtol, method))
 
 
 @app.command()
@@ -329,12 +328,9 @@ def taxonomy(
         system, rtol = g.system(), g.rtol
     kw = {} if rtol is None else {"rtol": rtol}
     if format.value == "json":
-        from .api import _clean
-
-        text = json.dumps(_clean(taxonomy_report(system, model=model.value, **kw)), indent=2, allow_nan=False)
+        _write(_json(taxonomy_report(system, model=model.value, **kw)))
     else:
-        text = taxonomy_text(system, model=model.value, **kw)
-    _write(text if text.endswith("\n") else text + "\n", None)
+        _write(taxonomy_text(system, model=model.value, **kw))
 
 
 # hooks for the viewer and the batch engine (implemented in graspkit.viz / graspkit.batch) --------
@@ -370,7 +366,7 @@ def view(
 ):
     """Show the grasp in the browser (MeshCat): hand, contacts, forces, modes."""
     if html is not None:
-        _write_guard(html, config, "--html")
+        _check_out(html, [config], "--html")
     _exit(_hook("graspkit.viz", "cli_view")(config=config, mode=mode, scale=scale, port=port, html=html))
 
 
@@ -381,7 +377,7 @@ def plot(
     out: Path = typer.Option(..., "--out", "-o", help="Figure file (PNG)."),
 ):
     """Draw a planar grasp (matplotlib) to FILE.png."""
-    _write_guard(out, config)
+    _check_out(out, [config])
     _exit(_hook("graspkit.viz", "cli_plot")(config=config, out=out))
 
 
@@ -401,9 +397,8 @@ def batch(
     if workers is not None and workers < 1:
         raise ConfigError(f"must be at least 1, got {workers}", field="--workers")
     if out is not None:
-        for c in configs:
-            _write_guard(out, c)
-        _write_guard(out, synergies, what="the candidates file")
+        _check_out(out, configs)
+        _check_out(out, [synergies], what="the candidates file")
     _exit(_hook("graspkit.batch", "cli_batch")(configs=configs, synergies=synergies, out=out, require=require,
                                                workers=workers, scheduler=scheduler))
 

@@ -67,9 +67,11 @@ def read_yaml(path: str | os.PathLike) -> dict:
         text = p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as err:
         raise ConfigError(f"cannot read: {err}", file=str(path)) from None
+    loader = yaml.SafeLoader(text)               # the only parser of config files: no Python tags
     try:
-        data = yaml.safe_load(text)              # the only parser of config files: no Python tags
-        dup = _duplicate_key(yaml.compose(text, Loader=yaml.SafeLoader)) if isinstance(data, dict) else None
+        node = loader.get_single_node()          # parsed once: the node tree for the duplicate check,
+        data = None if node is None else loader.construct_document(node)   # then the objects
+        dup = _duplicate_key(node) if isinstance(data, dict) else None
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark is not None else "YAML"
@@ -79,6 +81,8 @@ def read_yaml(path: str | os.PathLike) -> dict:
         raise ConfigError(f"YAML syntax error: {problem}", file=str(path), field=where) from None
     except yaml.YAMLError as err:
         raise ConfigError(f"YAML error: {err}", file=str(path)) from None
+    finally:
+        loader.dispose()
     if dup is not None:
         key, mark = dup
         raise ConfigError(f"YAML error: duplicate key {key!r} (a later value would silently replace the first)",
@@ -133,14 +137,26 @@ def _positive(x: Any, what: str) -> float:
 
 
 def _spd(rows: list[list[float]], what: str) -> list[list[float]]:
-    K = np.asarray(rows, dtype=float)
-    if K.shape[0] != K.shape[1]:
-        raise ValueError(f"{what} must be square, got {K.shape[0]}x{K.shape[1]}")
-    if not np.allclose(K, K.T, rtol=1e-9, atol=1e-12 * max(1.0, np.abs(K).max())):
-        raise ValueError(f"{what} must be symmetric")
-    if np.linalg.eigvalsh(0.5 * (K + K.T)).min() <= 0:
-        raise ValueError(f"{what} must be positive definite")
+    """The SPD check of every stiffness (linearization.check_stiffness), at the schema's field."""
+    from .linearization import check_stiffness
+
+    try:
+        check_stiffness(what, np.asarray(rows, dtype=float))
+    except GraspkitError as err:
+        raise ValueError(str(err)) from None
     return rows
+
+
+def _rotation(v: Any) -> list[list[float]] | None:
+    """A 3x3 proper rotation (the test of spatial.is_rotation, as Contact and ObjectFrame use it)."""
+    from .spatial import is_rotation
+
+    if v is None:
+        return v
+    R = np.asarray(_matrix(v, (3, 3), "rotation"))
+    if not is_rotation(R, 1e-6):
+        raise ValueError("rotation must be a proper rotation matrix (orthonormal, det +1)")
+    return R.tolist()
 
 
 class _Strict(BaseModel):
@@ -211,12 +227,7 @@ class ContactConfig(_Strict):
     @field_validator("rotation", mode="before")
     @classmethod
     def _rotation(cls, v):
-        if v is None:
-            return v
-        R = np.asarray(_matrix(v, (3, 3), "rotation"))
-        if not np.allclose(R.T @ R, np.eye(3), atol=1e-6) or np.linalg.det(R) < 0:
-            raise ValueError("rotation must be a proper rotation matrix (orthonormal, det +1)")
-        return R.tolist()
+        return _rotation(v)
 
     @field_validator("model", mode="before")
     @classmethod
@@ -271,7 +282,7 @@ class PoseConfig(_Strict):
     @field_validator("rotation", mode="before")
     @classmethod
     def _rot(cls, v):
-        return ContactConfig._rotation.__func__(cls, v)
+        return _rotation(v)
 
     @field_validator("rpy", mode="before")
     @classmethod
@@ -978,10 +989,7 @@ def _grasp_matrix(grasp) -> np.ndarray:
     from .grasp import PLANAR_INDICES, contact_frames, contact_poses_world, grasp_matrix_body
     from .spatial import homogeneous
 
-    try:
-        g_ac = contact_poses_world(grasp.hand, contact_frames(grasp.hand, grasp.contacts))
-    except GraspkitError:
-        raise
+    g_ac = contact_poses_world(grasp.hand, contact_frames(grasp.hand, grasp.contacts))
     p_b = (np.mean([g[:3, 3] for g in g_ac], axis=0) if grasp.obj.position is None
            else np.asarray(grasp.obj.position, float))
     R_b = np.eye(3) if grasp.obj.rotation is None else np.asarray(grasp.obj.rotation, float)

@@ -39,7 +39,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .exceptions import ModelError, StiffnessError
-from .spatial import is_rotation
+from .hand import _suggest
+from .spatial import hat, is_rotation
 
 # model name -> indices of the transmitted wrench components [fx, fy, fz, mx, my, mz]
 CONTACT_MODELS: dict[str, tuple[int, ...]] = {
@@ -60,11 +61,8 @@ _KIND_PLANAR = ("tangential", "normal", "tangential", "rolling", "rolling", "tor
 
 def _check_model(model: str) -> None:
     if model not in CONTACT_MODELS:
-        import difflib
-
-        close = difflib.get_close_matches(model, CONTACT_MODELS, n=3)
-        hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
-        raise ModelError(f"unknown contact model {model!r}{hint} (known: {', '.join(CONTACT_MODELS)})")
+        raise ModelError(f"unknown contact model {model!r}{_suggest(model, CONTACT_MODELS)} "
+                         f"(known: {', '.join(CONTACT_MODELS)})")
 
 
 def selection_matrix(model: str) -> np.ndarray:
@@ -86,7 +84,8 @@ def stiffness_matrix(model: str, stiffness, *, name: str = "contact") -> np.ndar
     (and ``rolling`` for the moments mx, my of ``complete``; missing kinds default to ``normal``),
     or a full symmetric positive definite c_i x c_i matrix. Units N/m for forces, N*m/rad for moments.
     """
-    idx = CONTACT_MODELS[model] if model in CONTACT_MODELS else _check_model(model)
+    _check_model(model)
+    idx = CONTACT_MODELS[model]
     ci = len(idx)
     if isinstance(stiffness, dict):
         unknown = set(stiffness) - {"normal", "tangential", "torsional", "rolling"}
@@ -107,9 +106,9 @@ def stiffness_matrix(model: str, stiffness, *, name: str = "contact") -> np.ndar
         raise StiffnessError(f"{name}: stiffness is not finite")
     if not np.allclose(K, K.T, rtol=1e-9, atol=1e-12 * max(1.0, np.abs(K).max())):
         raise StiffnessError(f"{name}: stiffness matrix must be symmetric")
-    if np.linalg.eigvalsh(0.5 * (K + K.T)).min() <= 0:
-        raise StiffnessError(f"{name}: stiffness must be positive definite, got eigenvalues "
-                             f"{np.round(np.linalg.eigvalsh(0.5 * (K + K.T)), 6).tolist()}")
+    eig = np.linalg.eigvalsh(0.5 * (K + K.T))
+    if eig.min() <= 0:
+        raise StiffnessError(f"{name}: stiffness must be positive definite, got eigenvalues {np.round(eig, 6).tolist()}")
     return K
 
 
@@ -194,7 +193,7 @@ def frame_from_normal(n) -> np.ndarray:
     e = np.eye(3)[int(np.argmin(np.abs(n)))]
     x = e - e.dot(n) * n
     x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(n, x), n])
+    return np.column_stack([x, hat(n) @ x, n])
 
 
 def planar_frame_from_normal(n, plane_normal=(0.0, 0.0, 1.0), *, name: str = "contact") -> np.ndarray:
@@ -208,7 +207,7 @@ def planar_frame_from_normal(n, plane_normal=(0.0, 0.0, 1.0), *, name: str = "co
         raise ModelError(f"{name}: a planar contact's normal must lie in the plane xy, got {np.round(n, 6).tolist()}")
     y = n - n.dot(z) * z
     y /= np.linalg.norm(y)
-    return np.column_stack([np.cross(y, z), y, z])
+    return np.column_stack([hat(y) @ z, y, z])
 
 
 def contact_rotation_world(contact: Contact, R_frame: np.ndarray) -> np.ndarray:

@@ -170,9 +170,6 @@ class BlockSystem:
     def shape(self) -> tuple[int, int]:
         return sum(eq.rows for eq in self.equations), sum(v.size for v in self.variables)
 
-    def offsets(self) -> dict[str, int]:
-        return dict(self._offsets)
-
     @cached_property
     def _offsets(self) -> dict[str, int]:
         out, k = {}, 0
@@ -283,10 +280,6 @@ def match_pivots(dependent: Sequence[str], candidates: Mapping[str, Sequence[str
     return row_of
 
 
-def _eye(n: int) -> np.ndarray:
-    return np.eye(n)
-
-
 def build_fgm(lin: Linearization, model: str = "soft_synergy", inputs: Sequence[str] | None = None) -> BlockSystem:
     """Assemble the Fundamental Grasp Matrix of ``model`` from a :class:`Linearization`.
 
@@ -324,23 +317,22 @@ def build_fgm(lin: Linearization, model: str = "soft_synergy", inputs: Sequence[
     variables = tuple(Variable(n, size[n], VARIABLE_DOC[n]) for n in present)
 
     eqs: list[Equation] = [
-        Equation("f", {"f": _eye(c), "C_h": -Kc, "C_o": Kc}, "(25)"),
-        Equation("tau", {"f": -J.T, "tau": _eye(nq), "u": -U, "q": -Q}, "(23)"),
+        Equation("f", {"f": np.eye(c), "C_h": -Kc, "C_o": Kc}, "(25)"),
+        Equation("tau", {"f": -J.T, "tau": np.eye(nq), "u": -U, "q": -Q}, "(23)"),
     ]
     if needs_s:
-        eqs.append(Equation("eta", {"tau": -lin.S.T, "eta": _eye(ns), "sigma": -lin.Sigma}, "(31)"))
+        eqs.append(Equation("eta", {"tau": -lin.S.T, "eta": np.eye(ns), "sigma": -lin.Sigma}, "(31)"))
     eqs += [
-        Equation("w", {"f": G, "w": _eye(nw)}, "(8)"),
-        Equation("C_h", {"C_h": _eye(c), "q": -J}, "(19)"),
-        Equation("C_o", {"u": -Gt.T, "C_o": _eye(c)}, "(14)"),
+        Equation("w", {"f": G, "w": np.eye(nw)}, "(8)"),
+        Equation("C_h", {"C_h": np.eye(c), "q": -J}, "(19)"),
+        Equation("C_o", {"u": -Gt.T, "C_o": np.eye(c)}, "(14)"),
     ]
     if model in ("elastic", "soft_synergy"):
-        eqs.append(Equation("q", {"tau": _eye(nq), "q": Kq, "q_r": -Kq}, "(27)"))
+        eqs.append(Equation("q", {"tau": np.eye(nq), "q": Kq, "q_r": -Kq}, "(27)"))
     if model == "soft_synergy":
-        eqs.append(Equation("q_r", {"q_r": _eye(nq), "sigma": -lin.S}, "(29)"))
-        eqs.append(Equation("sigma", {"eta": _eye(ns), "sigma": lin.Ks, "sigma_r": -lin.Ks}, "(32)"))
+        eqs.append(Equation("q_r", {"q_r": np.eye(nq), "sigma": -lin.S}, "(29)"))
+        eqs.append(Equation("sigma", {"eta": np.eye(ns), "sigma": lin.Ks, "sigma_r": -lin.Ks}, "(32)"))
     if model == "eigengrasp":
-        eqs.append(Equation("q", {"q": _eye(nq), "sigma": -lin.S}, "(62)"))
-    # order the rows as in the paper: the rows of (33) are f, tau, eta, w, C_h, C_o, q, q_r, sigma
+        eqs.append(Equation("q", {"q": np.eye(nq), "sigma": -lin.S}, "(62)"))
     chosen = tuple(MODELS[model] if inputs is None else inputs)
     return BlockSystem(variables, tuple(eqs), chosen, model, lin)

@@ -37,7 +37,7 @@ from .contacts import Contact, contact_rotation_world
 from .exceptions import ModelError, StiffnessError
 from .hand import Hand, frame_placement_world, kinematics, world_jacobian, world_jacobian_hessian
 from .linearization import Linearization
-from .spatial import adjoint, coadjoint, dual_cross, homogeneous, inverse, is_rotation
+from .spatial import adjoint, coadjoint, dual_cross_matrix, homogeneous, inverse, is_rotation
 
 PLANAR_INDICES = [0, 1, 5]   # (vx, vy, wz) / (fx, fy, mz)
 U_PARAMS = ("world", "body")
@@ -151,26 +151,19 @@ def preload_wrenches_world(contact_poses_world, Bs, preload_blocks) -> list[np.n
 
 def q_matrix(world_hessians, wrenches_world) -> np.ndarray:
     """``Q`` (nq x nq), eqs. 22, 107: ``Q[:, k] = sum_i (d ^aJ_i/d q_k)^T w_i^a`` (wrench fixed in world)."""
-    H0 = world_hessians[0]
-    Q = np.zeros((H0.shape[1], H0.shape[2]))
-    for H, w in zip(world_hessians, wrenches_world):
-        Q += np.einsum("a,aik->ik", w, H)
-    return Q
+    return np.einsum("pa,paik->ik", np.asarray(wrenches_world), np.asarray(world_hessians))
 
 
 def u_matrix(world_jacobians, wrenches_world, object_twists) -> np.ndarray:
     """``U`` (nq x 6), eq. 120: ``U[:, j] = sum_i ^aJ_i^T (xi_oj x* w_i^a)``."""
-    nq = world_jacobians[0].shape[1]
-    U = np.zeros((nq, object_twists.shape[1]))
-    for J, w in zip(world_jacobians, wrenches_world):
-        for j in range(object_twists.shape[1]):
-            U[:, j] += J.T @ dual_cross(object_twists[:, j], w)
-    return U
+    return sum(J.T @ dual_cross_matrix(w) for J, w in zip(world_jacobians, wrenches_world)) @ object_twists
 
 
-def synergy_matrices(f: Callable, sigma_ref, tau_ref, *, h: float = 1e-5) -> tuple[np.ndarray, np.ndarray]:
+def synergy_matrices(f: Callable, sigma_ref, tau_ref, *, h: float = 1e-5,
+                     h_hessian: float = 1e-4) -> tuple[np.ndarray, np.ndarray]:
     """``S = df/dsigma`` (eq. 29) and ``Sigma = d(S^T tau)/dsigma`` = Hessian of ``tau . f`` (eq. 31),
-    by central finite differences with step ``h`` (error O(h^2) for S, O(h^2) for Sigma)."""
+    by central finite differences: step ``h`` for S, ``h_hessian`` for Sigma (truncation error
+    O(h^2) for both; the second difference divides rounding by ``h_hessian^2``, hence the larger step)."""
     s0 = np.asarray(sigma_ref, dtype=float).reshape(-1)
     ns = s0.size
     tau = np.asarray(tau_ref, dtype=float)
@@ -182,11 +175,12 @@ def synergy_matrices(f: Callable, sigma_ref, tau_ref, *, h: float = 1e-5) -> tup
     S = np.column_stack([(ev(s0 + E[j]) - ev(s0 - E[j])) / (2 * h) for j in range(ns)])
     phi = lambda s: tau @ ev(s)  # noqa: E731
     Sig = np.zeros((ns, ns))
-    H = 1e-4
+    E = np.eye(ns) * h_hessian
     for a in range(ns):
         for b in range(a, ns):
-            ea, eb = np.eye(ns)[a] * H, np.eye(ns)[b] * H
-            Sig[a, b] = Sig[b, a] = (phi(s0 + ea + eb) - phi(s0 + ea - eb) - phi(s0 - ea + eb) + phi(s0 - ea - eb)) / (4 * H * H)
+            ea, eb = E[a], E[b]
+            Sig[a, b] = Sig[b, a] = ((phi(s0 + ea + eb) - phi(s0 + ea - eb) - phi(s0 - ea + eb) + phi(s0 - ea - eb))
+                                     / (4 * h_hessian ** 2))
     return S, Sig
 
 
@@ -219,6 +213,11 @@ def contact_frames(hand: Hand, contacts: Sequence[Contact]) -> list[ContactFrame
     """Attach each contact to its link, at the hand's current (reference) configuration: contacts
     given in the world frame are converted to the link frame with the link's pose at ``hand.q``."""
     kinematics(hand.model, hand.data, hand.q)
+    return _attach(hand, contacts)
+
+
+def _attach(hand: Hand, contacts: Sequence[Contact]) -> list[ContactFrame]:
+    """:func:`contact_frames` without the kinematics pass (``hand.data`` must hold ``hand.q``'s)."""
     out = []
     for ct in contacts:
         fid = hand.moving_link_frame_id(ct.link, what=f"contact {ct.name!r}")
@@ -233,6 +232,11 @@ def contact_frames(hand: Hand, contacts: Sequence[Contact]) -> list[ContactFrame
 def contact_poses_world(hand: Hand, frames: Sequence[ContactFrame], q=None) -> list[np.ndarray]:
     """``g_{a c_i}`` (4x4 each) at the full configuration ``q`` (default ``hand.q``)."""
     kinematics(hand.model, hand.data, hand.q if q is None else q)
+    return _poses(hand, frames)
+
+
+def _poses(hand: Hand, frames: Sequence[ContactFrame]) -> list[np.ndarray]:
+    """:func:`contact_poses_world` at the configuration of the last kinematics pass on ``hand.data``."""
     return [frame_placement_world(hand.model, hand.data, cf.frame_id) @ cf.local for cf in frames]
 
 
@@ -260,13 +264,13 @@ def linearize(grasp: Grasp) -> Linearization:
     """
     hand, cts = grasp.hand, grasp.contacts
     model, data = hand.model, hand.data
-    frames = contact_frames(hand, cts)
-    kinematics(model, data, hand.q, hessians=True)
-    g_ac = [frame_placement_world(model, data, cf.frame_id) @ cf.local for cf in frames]
+    kinematics(model, data, hand.q, hessians=True)      # the one kinematics pass
+    frames = _attach(hand, cts)
+    g_ac = _poses(hand, frames)
     Js = [world_jacobian(model, data, cf.frame_id) for cf in frames]
     Hs = [world_jacobian_hessian(model, data, cf.frame_id) for cf in frames]
     Bs = [ct.B for ct in cts]
-    c = sum(B.shape[1] for B in Bs)
+    c = grasp.c
 
     # object frame {B}
     p_b = np.mean([g[:3, 3] for g in g_ac], axis=0) if grasp.obj.position is None else np.asarray(grasp.obj.position, float)
@@ -280,7 +284,7 @@ def linearize(grasp: Grasp) -> Linearization:
     f_blocks = np.split(f_bar, splits)
 
     if grasp.planar:
-        _check_planar(hand, frames, g_ac, Js, R_b)
+        _check_planar(frames, g_ac, Js, R_b)
 
     G = grasp_matrix_body(g_ab, g_ac, Bs)
     Jo = object_jacobian(R_b, grasp.obj.u_param)
@@ -299,14 +303,16 @@ def linearize(grasp: Grasp) -> Linearization:
         G, Gt, U = G[PLANAR_INDICES], Gt[PLANAR_INDICES], U[:, PLANAR_INDICES]
 
     Kc = np.zeros((c, c))
-    for (a, b), ct in zip(zip(np.r_[0, splits], np.r_[splits, c]), cts):
-        Kc[a:b, a:b] = ct.K
+    for ct, a in zip(cts, np.r_[0, splits]):
+        Kc[a:a + ct.size, a:a + ct.size] = ct.K
     Kq = _stiffness("Kq", grasp.Kq, nz)
 
     S = Sigma = Ks = None
     tau_bar = J.T @ f_bar
     if grasp.synergy_function is not None:
-        s0 = grasp.sigma_ref if grasp.sigma_ref is not None else np.zeros(grasp.n_sigma or (np.shape(grasp.S)[1] if grasp.S is not None else 1))
+        s0 = grasp.sigma_ref
+        if s0 is None:
+            s0 = np.zeros(grasp.n_sigma or (np.shape(grasp.S)[1] if grasp.S is not None else 1))
         S, Sigma = synergy_matrices(grasp.synergy_function, s0, tau_bar)
     elif grasp.S is not None:
         S = np.asarray(grasp.S, dtype=float).reshape(nz, -1)
@@ -319,7 +325,7 @@ def linearize(grasp: Grasp) -> Linearization:
         "grasp": grasp.name,
         "contact_positions_world": np.array([g[:3, 3] for g in g_ac]),
         "contact_rotations_world": np.array([g[:3, :3] for g in g_ac]),
-        "contact_poses": [g.copy() for g in g_ac],
+        "contact_poses": g_ac,
         "contact_links": [ct.link for ct in cts],
         "contact_models": [ct.model for ct in cts],
         "object_pose": g_ab,
@@ -338,14 +344,14 @@ def linearize(grasp: Grasp) -> Linearization:
         f_labels=tuple(lab for ct in cts for lab in ct.labels), preload=f_bar, meta=meta)
 
 
-def _check_planar(hand: Hand, frames, g_ac, Js, R_b, tol: float = 1e-9) -> None:
+def _check_planar(frames, g_ac, Js, R_b, tol: float = 1e-9) -> None:
     ez = np.array([0.0, 0.0, 1.0])
-    if not np.allclose(R_b[:, 2], ez, atol=1e-9):
+    if not np.allclose(R_b[:, 2], ez, atol=tol):
         raise ModelError("planar grasp: the object frame's z axis must be the world z axis")
     for cf, g, J in zip(frames, g_ac, Js):
-        if not np.allclose(g[:3, 2], ez, atol=1e-9):
+        if not np.allclose(g[:3, 2], ez, atol=tol):
             raise ModelError(f"planar grasp: contact {cf.name!r} frame's z axis is not the world z axis")
         off = np.abs(J[[2, 3, 4]]).max() if J.size else 0.0
-        if off > 1e-9 * max(1.0, np.abs(J).max()):
+        if off > tol * max(1.0, np.abs(J).max()):
             raise ModelError(f"planar grasp: link {cf.link!r} moves out of the plane xy (max |vz, wx, wy| = {off:.3g}); "
                              "joint axes must be along z")

@@ -158,7 +158,8 @@ _HESSIAN_LAYOUT: str | None = None   # "fortran_fix" or "native", decided once p
 def _fix_layout(H: np.ndarray, layout: str) -> np.ndarray:
     if layout == "native":
         return np.array(H)
-    # Pinocchio 4.1 Python binding: scrambled memory layout (ARCHITECTURE.md)
+    # Pinocchio 4.1 Python binding: the row-major buffer of the 6 x nv x nv tensor comes back with
+    # column-major strides; re-read it in Fortran order (check_hessian_layout decides which applies)
     return np.reshape(np.ravel(H, order="K"), H.shape, order="F")
 
 
@@ -195,15 +196,12 @@ def check_hessian_layout(*, tol: float = 1e-6) -> str:
         kinematics(model, data, q - e)
         Jm = world_jacobian(model, data, fid)
         fd[:, :, k] = (Jp - Jm) / (2 * h)
-    errors = {}
-    for layout in ("native", "fortran_fix"):
-        errors[layout] = np.abs(_fix_layout(H_raw, layout) - fd).max()
+    errors = {layout: np.abs(_fix_layout(H_raw, layout) - fd).max() for layout in ("native", "fortran_fix")}
     best = min(errors, key=errors.get)
     if errors[best] > tol * max(1.0, np.abs(fd).max()):
-        raise HessianLayoutError("pinocchio.getFrameKinematicHessian matches no known memory layout "
-                                 f"(max error vs finite difference: {errors}); cannot compute Q")
-    if errors["native"] <= tol and errors["fortran_fix"] <= tol:  # degenerate: should not happen
-        best = "native"
+        raise HessianLayoutError(f"pinocchio {pin.__version__}: getFrameKinematicHessian matches no known memory "
+                                 f"layout (max error vs finite difference: {errors}); cannot compute Q. Known "
+                                 "good: pinocchio 4.1; add the new layout to hand._fix_layout")
     _HESSIAN_LAYOUT = best
     return best
 

@@ -32,15 +32,16 @@ def _as_matrix(name: str, value, shape: tuple[int, int]) -> np.ndarray:
     return a
 
 
-def check_stiffness(name: str, K: np.ndarray, *, rtol: float = 1e-9) -> None:
-    """Raise :class:`StiffnessError` unless ``K`` is square, symmetric and positive definite."""
+def check_stiffness(name: str, K: np.ndarray, *, sym_rtol: float = 1e-6, pd_rtol: float = 1e-9) -> None:
+    """Raise :class:`StiffnessError` unless ``K`` is square, symmetric (to ``sym_rtol`` of its largest
+    entry) and positive definite (smallest eigenvalue above ``pd_rtol`` of its largest entry)."""
     if K.ndim != 2 or K.shape[0] != K.shape[1]:
         raise StiffnessError(f"{name}: stiffness must be square, got {K.shape}")
     scale = max(np.abs(K).max(), 1e-300)
-    if np.abs(K - K.T).max() > rtol * scale * 1e3:
+    if np.abs(K - K.T).max() > sym_rtol * scale:
         raise StiffnessError(f"{name}: stiffness must be symmetric (max |K - K^T| = {np.abs(K - K.T).max():.3g})")
     eig = np.linalg.eigvalsh(0.5 * (K + K.T)) if K.size else np.zeros(0)
-    if eig.size and eig.min() <= rtol * scale:
+    if eig.size and eig.min() <= pd_rtol * scale:
         raise StiffnessError(f"{name}: stiffness must be positive definite (smallest eigenvalue {eig.min():.3g})")
 
 

@@ -110,21 +110,29 @@ def grasp_stiffness(system: BlockSystem, *, rank_decided: bool = False) -> np.nd
     return -canonical_form(swapped, "lu", check_rank=not rank_decided).coef["w"]["u"]
 
 
+def _range_in_user_units(cf: CanonicalForm, var: str, inp: str, rtol: float, scale: float, label: str):
+    """Orthonormal basis of ``range(coef[var][inp])`` (user units), decided in equilibrated units."""
+    B, dec = range_basis(cf.scaled_coef(var, inp), rtol, label=label, scale=scale)
+    if dec.rank == 0:
+        return B, dec
+    Q, _ = np.linalg.qr(cf.col_scale[cf.system.slice(var)][:, None] * B)   # ỹ = dy / D_c -> dy
+    return Q, dec
+
+
 def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspProperties:
     """All §4 properties of ``system`` (inputs must be ``(w, x)``, the default of every model)."""
     if len(system.inputs) != 2 or system.inputs[0] != "w":
         raise RankError(f"grasp properties need inputs (w, <hand input>), got {system.inputs}")
     cf = canonical_form(system)
-    Wf, Rf, Wu, Ru = cf.W("f"), cf.R("f"), cf.W("u"), cf.R("u")
+    Wf, Wu = cf.W("f"), cf.W("u")
     # Ranks of R_f, R_u are decided in equilibrated units (graspkit.scaling) and relative to the
     # whole response to the hand input (all of C's columns for x), so that a block that is merely
     # rounding noise next to the rest of the response (du for the printed synergy (74)) counts as 0.
+    # The bases are the ranges found there, mapped back to the user's units.
     x = system.inputs[1]
     scale = float(np.linalg.norm(np.vstack([cf.scaled_coef(v, x) for v in system.dependent]), 2))
-    _, dec_f = range_basis(cf.scaled_coef("f", x), rtol, label="rank R_f (controllable internal forces)", scale=scale)
-    _, dec_u = range_basis(cf.scaled_coef("u", x), rtol, label="rank R_u (controllable object displacements)", scale=scale)
-    internal = np.linalg.svd(Rf, full_matrices=True)[0][:, :dec_f.rank] if Rf.size else np.zeros((len(Rf), 0))
-    disp = np.linalg.svd(Ru, full_matrices=True)[0][:, :dec_u.rank] if Ru.size else np.zeros((len(Ru), 0))
+    internal, dec_f = _range_in_user_units(cf, "f", x, rtol, scale, "rank R_f (controllable internal forces)")
+    disp, dec_u = _range_in_user_units(cf, "u", x, rtol, scale, "rank R_u (controllable object displacements)")
     Cg = -Wu                                                    # §4.4
     warnings = []
     if cf.condition > COND_WARN:

@@ -29,7 +29,8 @@ def fmt_num(x, digits: int = 4) -> str:
         return "0"
     if abs(x) >= 1e5 or abs(x) < 1e-3:
         return f"{x:.{digits - 1}e}"
-    return f"{x:.{digits}f}".rstrip("0").rstrip(".") if "." in f"{x:.{digits}f}" else f"{x:.{digits}f}"
+    s = f"{x:.{digits}f}"
+    return s.rstrip("0").rstrip(".") if "." in s else s
 
 
 def _fixed(x, digits: int = 4) -> str:
@@ -76,18 +77,19 @@ def _w_labels(report) -> list[str]:
     return ["fx", "fy", "mz"] if report["model"]["planar"] else ["fx", "fy", "fz", "mx", "my", "mz"]
 
 
-def _subspace_rows(report) -> list[tuple[str, object, object, str]]:
-    sub = report.get("subspaces")
-    if not sub:
-        return []
-    items = sub.get("subspaces", sub) if isinstance(sub, dict) else {}
-    rows = []
+def _rank_rows(report) -> list[tuple[str, dict]]:
+    """The rank decisions every renderer shows: G, J and the FGM A."""
+    return [("G (grasp matrix)", report["ranks"]["G"]), ("J (hand Jacobian)", report["ranks"]["J"]),
+            ("A (FGM)", report["fgm"]["rank"])]
+
+
+def _subspace_rows(report) -> list[tuple[str, object, str, str]]:
+    """``(name, dim, margin text, "eq. conditions")`` of each subspace, in the order of decomposition (56)."""
+    items = report.get("subspaces") or {}
     names = [n for n in SUBSPACE_ORDER if n in items] + [n for n in items if n not in SUBSPACE_ORDER]
-    for n in names:
-        v = items[n]
-        if isinstance(v, dict) and "dim" in v:
-            rows.append((n, v.get("dim"), v.get("margin"), " ".join(str(x) for x in (v.get("equation", ""), v.get("conditions", "")) if x)))
-    return rows
+    return [(n, v["dim"], _margin(v.get("margin")),
+             " ".join(str(x) for x in (v.get("equation"), v.get("conditions")) if x))
+            for n, v in ((n, items[n]) for n in names) if isinstance(v, dict) and "dim" in v]
 
 
 # text -----------------------------------------------------------------------------------------
@@ -147,8 +149,7 @@ def _text(r: dict, width: int = 110) -> str:
     t = _tbl(con, "Rank decisions")
     for col in ("matrix", "rank", "of", "margin", "smallest kept σ", "largest dropped σ"):
         t.add_column(col, justify="right" if col not in ("matrix",) else "left")
-    for name, d in (("G (grasp matrix)", r["ranks"]["G"]), ("J (hand Jacobian)", r["ranks"]["J"]),
-                    ("A (FGM)", f["rank"])):
+    for name, d in _rank_rows(r):
         flag = " NEAR" if d.get("near") else ""
         t.add_row(name, str(d["rank"]), str(d["size"]), _margin(d["margin"]) + flag, fmt_num(d["sigma_kept"]),
                   fmt_num(d["sigma_dropped"]))
@@ -202,7 +203,7 @@ def _text(r: dict, width: int = 110) -> str:
         for col in ("subspace", "dim", "margin", "eq. and conditions"):
             t.add_column(col, justify="right" if col in ("dim", "margin") else "left")
         for n, d, mg, doc in rows:
-            t.add_row(n, str(d), _margin(mg) if isinstance(mg, (int, float)) or mg is None else str(mg), doc)
+            t.add_row(n, str(d), mg, doc)
         con.print(t)
     elif r.get("subspaces") is None:
         con.print("Task subspaces: not computed")
@@ -234,7 +235,7 @@ def _markdown(r: dict) -> str:
             ""]
     out.append(_md_table(["matrix", "rank", "of", "margin"],
                          [(n, d["rank"], d["size"], _margin(d["margin"]) + (" **near**" if d.get("near") else ""))
-                          for n, d in (("G", r["ranks"]["G"]), ("J", r["ranks"]["J"]), ("A (FGM)", f["rank"]))]))
+                          for n, d in _rank_rows(r)]))
     inf = r.get("internal_forces")
     if inf is not None:
         out += ["", f"**Controllable internal forces**: dim {inf['dim']}"]
@@ -251,8 +252,7 @@ def _markdown(r: dict) -> str:
     rows = _subspace_rows(r)
     if rows:
         out += ["", "**Task subspaces**", "",
-                _md_table(["subspace", "dim", "margin"], [(n, d, _margin(mg) if not isinstance(mg, str) else mg)
-                                                          for n, d, mg, _ in rows])]
+                _md_table(["subspace", "dim", "margin"], [(n, d, mg) for n, d, mg, _ in rows])]
     if r["warnings"]:
         out += ["", "**Warnings**", ""] + [f"- {w}" for w in r["warnings"]]
     return "\n".join(out) + "\n"

@@ -239,7 +239,7 @@ def _input_vector(system: BlockSystem, values: Mapping[str, object]) -> tuple[np
     return np.concatenate(parts) if parts else np.zeros(0), given
 
 
-def input_block(space: NullSpace) -> tuple[np.ndarray, RankDecision]:
+def _input_block(space: NullSpace) -> tuple[np.ndarray, RankDecision]:
     """``Γ_i``: the rows of Γ for the inputs (eq. 38), and the decision that it is invertible."""
     system = space.system
     Gi = np.vstack([space.block(n) for n in system.inputs])
@@ -257,7 +257,7 @@ def find_x(system: BlockSystem, values: Mapping[str, object] | None = None, *, r
     """Find-X (eqs. 36–39): the response of every variable to the given inputs (unset ones are 0)."""
     space = solution_space(system, rtol) if space is None else space
     yi, given = _input_vector(system, values or {})
-    Gi, dec = input_block(space)
+    Gi, dec = _input_block(space)
     x = np.linalg.solve(Gi, yi)                     # eq. (38), solved, not inverted
     y = space.Gamma @ x                             # eq. (39)
     residual = float(np.linalg.norm(system.A @ y))
@@ -364,7 +364,7 @@ def canonical_form(system: BlockSystem, method: str = "auto", *, check_rank: boo
         coef, log = closed_form_coefficients(system.lin, system.model)
         C = np.vstack([np.hstack([coef[v][i] for i in system.inputs]) for v in system.dependent])
         cond = max(b.condition for b in log)
-        return CanonicalForm(system, C, _coef_dict(system, C), "closed form (App. D)", cond)
+        return CanonicalForm(system, C, {v: coef[v] for v in system.dependent}, "closed form (App. D)", cond)
     if method not in ("auto", "lu", "closed_form"):
         raise ValueError(f"unknown method {method!r}: choose auto, lu or closed_form")
     A = system.A

@@ -10,6 +10,7 @@ and Force are used inside as the reference implementation.
 * ``ad(xi)``             ``ad_xi`` (6x6): ``ad_xi eta = [xi, eta]`` (Lie bracket, eq. 96)
 * ``dual_cross(xi, w)``  ``xi x* w = -ad_xi^T w``: rate of change of a wrench carried by a body
                          moving with twist ``xi`` (used for U, eq. 120)
+* ``dual_cross_matrix(w)`` the 6x6 matrix of ``xi -> xi x* w``
 """
 
 from __future__ import annotations
@@ -20,8 +21,7 @@ import pinocchio as pin
 
 def hat(v) -> np.ndarray:
     """Skew-symmetric matrix ``v^`` with ``v^ x = v x x`` (3-vector -> 3x3)."""
-    v = np.asarray(v, dtype=float).reshape(3)
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+    return np.array(pin.skew(np.asarray(v, dtype=float).reshape(3)))
 
 
 def se3(g) -> pin.SE3:
@@ -61,11 +61,7 @@ def coadjoint(g) -> np.ndarray:
 
 def ad(xi) -> np.ndarray:
     """``ad_xi = [[w^, v^], [0, w^]]`` (6x6) for ``xi = [v; w]``: ``ad_xi eta = xi x eta``."""
-    xi = np.asarray(xi, dtype=float).reshape(6)
-    A = np.zeros((6, 6))
-    A[:3, :3] = A[3:, 3:] = hat(xi[3:])
-    A[:3, 3:] = hat(xi[:3])
-    return A
+    return np.array(pin.Motion(np.asarray(xi, dtype=float).reshape(6)).action)
 
 
 def dual_cross(xi, w) -> np.ndarray:
@@ -75,6 +71,17 @@ def dual_cross(xi, w) -> np.ndarray:
     """
     return np.array(pin.Motion(np.asarray(xi, dtype=float).reshape(6)).cross(
         pin.Force(np.asarray(w, dtype=float).reshape(6))).vector)
+
+
+def dual_cross_matrix(w) -> np.ndarray:
+    """``D_w`` (6x6) with ``D_w xi = xi x* w`` for every twist ``xi``: ``[[0, -f^], [-f^, -m^]]``
+    for ``w = [f; m]`` (the dual cross product is linear in ``xi``; lets U (eq. 120) be one product
+    per contact instead of one :func:`dual_cross` per contact and object coordinate)."""
+    w = np.asarray(w, dtype=float).reshape(6)
+    D = np.zeros((6, 6))
+    D[:3, 3:] = D[3:, :3] = -hat(w[:3])
+    D[3:, 3:] = -hat(w[3:])
+    return D
 
 
 def rotation_about_point_twist(axis, point) -> np.ndarray:

@@ -424,14 +424,15 @@ def _normalise_columns(system: BlockSystem, Y: np.ndarray, var: str) -> np.ndarr
     return Y
 
 
-def _top_directions(M: np.ndarray, X: np.ndarray, m: int) -> np.ndarray:
-    """The ``m`` directions of span(X) (orthonormal columns) along which ``M`` responds most."""
-    if m <= 0:
-        return np.zeros((X.shape[0], 0))
-    if M.shape[0] == 0:
-        return X[:, :m]
-    _, _, Vt = np.linalg.svd(M @ X)
-    return X @ Vt[:m].T
+def _top_directions(M: np.ndarray, X: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """The ``m`` directions of span(X) (orthonormal columns) along which ``M`` responds most, and
+    the singular values of ``M X`` (descending, padded with zeros to one per column of ``X``)."""
+    k = X.shape[1]
+    if M.shape[0] == 0 or k == 0:
+        return X[:, :max(m, 0)], np.zeros(k)
+    _, s, Vt = np.linalg.svd(M @ X)
+    s = np.concatenate([s, np.zeros(k - len(s))])
+    return (X @ Vt[:m].T if m > 0 else np.zeros((X.shape[0], 0))), s
 
 
 def _complement_of_sum(X: np.ndarray, parts: Sequence[np.ndarray], m: int) -> np.ndarray:
@@ -454,10 +455,6 @@ def _make_subspace(space: ScaledNullSpace, name: str, X: np.ndarray, decisions) 
     slices = {n: system.slice(n) for n in system.names}
     return Subspace(name, info[0], info[1], X.shape[1], Y, {n: Y[slices[n]] for n in system.inputs},
                     margin, tuple(decisions), system.names, slices)
-
-
-def _has(system: BlockSystem, *names: str) -> bool:
-    return all(n in system.names for n in names)
 
 
 def decompose(system: BlockSystem, method: str = "svd", rtol: float = DEFAULT_RTOL,
@@ -496,34 +493,24 @@ def _decompose_svd(space: ScaledNullSpace, act: tuple) -> Decomposition:
         warnings.append(f"inconsistent rank decisions: d(w) - d(w,u) - d(w,f) + d(w,u,f) = {d_spur} < 0; "
                         "the tolerance cuts through a cluster of singular values")
         d_spur = 0
-    B = space.block
-    subs = {
-        "internal_other": _make_subspace(space, "internal_other", Cwufq.X, [Cwufq.decision]),
-        "pure_squeeze": _make_subspace(space, "pure_squeeze", _top_directions(B("f"), Cwu.X, Cwu.dim - Cwuf.dim),
-                                       [Cwu.decision, Cwuf.decision]),
-        "spurious_squeeze": _make_subspace(space, "spurious_squeeze", _complement_of_sum(Cw.X, [Cwu.X, Cwf.X], d_spur),
-                                           [Cw.decision, Cwu.decision, Cwf.decision, Cwuf.decision]),
-        "kinematic": _make_subspace(space, "kinematic", _top_directions(B("u"), Cwf.X, Cwf.dim - Cwuf.dim),
-                                    [Cwf.decision, Cwuf.decision]),
-        "redundant": _make_subspace(space, "redundant", _top_directions(B("q"), Cwuf.X, Cwuf.dim - Cwufq.dim),
-                                    [Cwuf.decision, Cwufq.decision]),
-        "external": _make_subspace(space, "external", _top_directions(B("w"), C0.X, k - Cw.dim), [Cw.decision]),
-        "external_structural": _make_subspace(space, "external_structural",
-                                              _top_directions(B("w"), Ca.X, Ca.dim - Caw.dim),
-                                              [Ca.decision, Caw.decision]),
-    }
-    # nested check: the basis directions must really carry the distinguishing variable
-    for name, var, zero in (("pure_squeeze", "f", Cwu), ("kinematic", "u", Cwf), ("redundant", "q", Cwuf),
-                            ("external", "w", C0), ("external_structural", "w", Ca)):
-        n_int = zero.dim - subs[name].dim
-        if zero.dim and subs[name].dim:
-            s = np.linalg.svd(B(var) @ zero.X, compute_uv=False)
-            s = np.concatenate([s, np.zeros(max(0, zero.dim - len(s)))])
-            if s[subs[name].dim - 1] <= space.rtol or (n_int and s[subs[name].dim] > space.rtol):
-                warnings.append(f"{name}: nested and stacked rank decisions disagree near the tolerance")
+    # each subspace: the directions of the larger closure along which its distinguishing variable
+    # responds most; the same singular values check that they agree with the stacked decisions
+    tops: dict = {}
+    for name, var, outer, inner in (("pure_squeeze", "f", Cwu, Cwuf), ("kinematic", "u", Cwf, Cwuf),
+                                    ("redundant", "q", Cwuf, Cwufq), ("external", "w", C0, Cw),
+                                    ("external_structural", "w", Ca, Caw)):
+        m = outer.dim - inner.dim
+        X, s = _top_directions(space.block(var), outer.X, m)
+        if m and (s[m - 1] <= space.rtol or (outer.dim > m and s[m] > space.rtol)):
+            warnings.append(f"{name}: nested and stacked rank decisions disagree near the tolerance")
+        tops[name] = (X, [inner.decision] if name == "external" else [outer.decision, inner.decision])
+    tops["internal_other"] = (Cwufq.X, [Cwufq.decision])
+    tops["spurious_squeeze"] = (_complement_of_sum(Cw.X, [Cwu.X, Cwf.X], d_spur),
+                                [Cw.decision, Cwu.decision, Cwf.decision, Cwuf.decision])
+    subs = {name: _make_subspace(space, name, *tops[name]) for name in SUBSPACE_NAMES}
     warnings += _near_warnings(subs)
     return Decomposition(system, "svd", space.rtol, k, subs, act, tuple(warnings),
-                         tuple(x for x in (C0, Cw, Cwu, Cwf, Cwuf, Cwufq, Ca, Caw)))
+                         (C0, Cw, Cwu, Cwf, Cwuf, Cwufq, Ca, Caw))
 
 
 def _near_warnings(subs: Mapping[str, Subspace]) -> list:

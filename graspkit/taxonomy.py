@@ -262,7 +262,7 @@ class Sieve:
         return "\n".join(lines)
 
 
-def _describe(ref: str, rules: Sequence[Rule], in_level: bool, names) -> str:
+def _describe(ref: str, rules: Sequence[Rule], in_level: bool) -> str:
     base = EQUATION_TEXT.get(ref, f"equation {ref}")
     kind = "in-level" if in_level else "intra-level"
     return f"{kind} {base}: " + "; ".join(r.text for r in rules)
@@ -281,14 +281,14 @@ def sieve(model: str | BlockSystem = "soft_synergy", constant_synergy: bool = Fa
     alive = [frozenset(n for n, b in zip(names, bits) if b) for bits in product((1, 0), repeat=len(names))]
     steps = []
     eq_vars = {eq.ref: [n for n in names if n in eq.blocks] for eq in system.equations}
+    # in-level steps first (they are independent of the others, so the order only changes the counts shown)
     for ref in _ordered_equations(system):
         rs = [r for r in rules if r.equation == ref]
         if not rs:
             continue
         in_level = len({level_of.get(v, v) for v in eq_vars[ref]}) == 1
         alive = [p for p in alive if not any(r.violated(p) for r in rs)]
-        steps.append(SieveStep(ref, _describe(ref, rs, in_level, names), tuple(rs), in_level, len(alive)))
-    # in-level steps first (they are independent of the others, so the order only changes the counts shown)
+        steps.append(SieveStep(ref, _describe(ref, rs, in_level), tuple(rs), in_level, len(alive)))
     return Sieve(system.model, names, tuple(steps), tuple(alive), tuple(rules), bool(constant_synergy))
 
 
@@ -383,8 +383,8 @@ def census(system: BlockSystem, rtol: float = DEFAULT_RTOL, space: ScaledNullSpa
     dims, margins = {}, {}
     for mask in range(1 << n):
         zero = [names[i] for i in range(n) if mask >> i & 1]
-        cl = space.closure(zero)
-        dims[mask], margins[mask] = cl.dim, cl.decision.margin
+        cl = space.closure(zero)                               # cached per zero set
+        dims[mask], margins[mask] = cl.dim, cl.margin
     feasible = []
     for mask in range(1 << n):
         free = [i for i in range(n) if not mask >> i & 1]
@@ -400,11 +400,18 @@ def census(system: BlockSystem, rtol: float = DEFAULT_RTOL, space: ScaledNullSpa
     return Census(system.model, names, space.dim, tuple(feasible), rtol, 1 << n)
 
 
+def _sieve_of(system: BlockSystem | None, model: str) -> Sieve:
+    """The sieve of ``system``'s model (of its own structure for a custom system), else of ``model``."""
+    if system is None:
+        return sieve(model)
+    return sieve(system if system.model == "custom" else system.model)
+
+
 def taxonomy_report(system: BlockSystem | None = None, model: str = "soft_synergy",
                     rtol: float = DEFAULT_RTOL) -> dict:
     """For ``graspkit taxonomy [CONFIG] --format json``: the generic sieve of the model, and the
     census of the grasp when one is given (``{"sieve": ..., "census": ...}``)."""
-    sv = sieve(system.model if system is not None and system.model != "custom" else (system or model))
+    sv = _sieve_of(system, model)
     out = {"sieve": sv.to_dict()}
     if system is not None:
         out["census"] = census(system, rtol).to_dict()
@@ -413,7 +420,7 @@ def taxonomy_report(system: BlockSystem | None = None, model: str = "soft_synerg
 
 def taxonomy_text(system: BlockSystem | None = None, model: str = "soft_synergy", rtol: float = DEFAULT_RTOL) -> str:
     """Text version of :func:`taxonomy_report`."""
-    sv = sieve(system.model if system is not None and system.model != "custom" else (system or model))
+    sv = _sieve_of(system, model)
     parts = [sv.text()]
     if system is not None:
         parts.append(census(system, rtol).text())

@@ -212,3 +212,18 @@ def test_docs_cover_every_field():
     d = graspkit.load(CONFIGS / "paper_precision.yaml").analyze().to_dict()
     for key in d:
         assert f"`{key}`" in report, f"report key {key} missing from docs/report.md"
+
+
+def test_stiffness_matrix_checked_at_its_field():
+    """A non-SPD stiffness matrix fails in the schema, at its field (linearization.check_stiffness)."""
+    for K, problem in (([[1, 2], [0, 1]], "symmetric"), ([[1, 0], [0, -1]], "positive definite")):
+        d = json.loads(json.dumps(PRECISION))
+        d["joint_stiffness"] = K
+        with pytest.raises(ConfigError) as ei:
+            validate_mapping(d, "f.yaml")
+        assert ei.value.field == "joint_stiffness" and problem in str(ei.value)
+    d = json.loads(json.dumps(PRECISION))
+    d["object"]["pose"]["rotation"] = [[1, 0, 0], [0, 1, 0], [0, 0, -1]]          # det -1
+    with pytest.raises(ConfigError, match="proper rotation") as ei:
+        validate_mapping(d, "f.yaml")
+    assert ei.value.field == "object.pose.rotation"

@@ -114,10 +114,16 @@ def test_stiffness_times_compliance_is_identity_on_random_grasps():
 
 
 def test_other_inputs_u_for_w_and_eta_for_sigma_r():
-    system = build_fgm(precision_linearization(S=S74), "soft_synergy", inputs=("u", "eta"))
-    r = find_x(system, {"u": [0.001, 0, 0], "eta": [0.0]})
-    np.testing.assert_allclose(r["u"], [0.001, 0, 0], atol=1e-15)
-    assert np.linalg.norm(system.A @ r.y) < 1e-12
+    lin = precision_linearization(S=S74)
+    du = np.array([0.001, 0.0, 0.0005])
+    # u in place of w: the wrench that holds the object displaced is K_g du (sigma_r held)
+    r = find_x(build_fgm(lin, "soft_synergy", inputs=("u", "sigma_r")), {"u": du})
+    np.testing.assert_allclose(r["w"], grasp_properties(build_fgm(lin, "soft_synergy")).stiffness @ du, atol=1e-12)
+    # eta in place of sigma_r (force-controlled synergy): u -> w and back w -> u are inverse maps
+    r = find_x(build_fgm(lin, "soft_synergy", inputs=("u", "eta")), {"u": du})
+    back = find_x(build_fgm(lin, "soft_synergy", inputs=("w", "eta")), {"w": r["w"]})
+    np.testing.assert_allclose(back["u"], du, atol=1e-12)
+    assert np.linalg.norm(build_fgm(lin, "soft_synergy", inputs=("u", "eta")).A @ r.y) < 1e-12
 
 
 def test_custom_actuation_added_equation():

@@ -88,14 +88,33 @@ def test_selection_and_stiffness():
     np.testing.assert_allclose(stiffness_matrix("soft_finger", {"normal": 3, "tangential": 2, "torsional": 1}),
                                np.diag([2, 2, 3, 1]))
     np.testing.assert_allclose(stiffness_matrix("planar_hard_finger", {"normal": 3, "tangential": 2}), np.diag([2, 3]))
-    with pytest.raises(StiffnessError):
+    with pytest.raises(StiffnessError, match=r"positive definite, got eigenvalues \[-1\.0, -1\.0, -1\.0\]"):
         stiffness_matrix("hard_finger", -np.eye(3))
-    with pytest.raises(StiffnessError):
+    with pytest.raises(StiffnessError, match=r"unknown stiffness keys \['shear'\]"):
         stiffness_matrix("hard_finger", {"normal": 1, "shear": 2})
+    with pytest.raises(ModelError, match="unknown contact model 'soft_fingr'.*did you mean 'soft_finger'"):
+        stiffness_matrix("soft_fingr", 1.0)
 
 
-def test_hessian_layout_checked():
+def test_hessian_layout_checked(allegro):
     assert check_hessian_layout() in ("native", "fortran_fix")
+    # the layout chosen on the test chain also reads the Allegro's Hessians right (independent FD)
+    from graspkit.hand import kinematics, world_jacobian, world_jacobian_hessian
+
+    m, d = allegro.model, allegro.data
+    q = np.random.default_rng(3).uniform(allegro.lower, allegro.upper)
+    fid = allegro.link_frame_id("link_15.0_tip")
+    kinematics(m, d, q, hessians=True)
+    H = world_jacobian_hessian(m, d, fid)
+    h = 1e-6
+    for k in range(m.nv):
+        e = np.zeros(m.nq)
+        e[k] = h
+        kinematics(m, d, q + e)
+        Jp = world_jacobian(m, d, fid)
+        kinematics(m, d, q - e)
+        np.testing.assert_allclose(H[:, :, k], (Jp - world_jacobian(m, d, fid)) / (2 * h), atol=1e-8)
+    assert np.abs(H).max() > 1e-2
 
 
 # -------------------------------------------------------------------------------------------- mimic
@@ -155,7 +174,7 @@ def test_hessian_layout_error(monkeypatch):
 
     monkeypatch.setattr(hand_mod, "_HESSIAN_LAYOUT", None)
     monkeypatch.setattr(hand_mod.pin, "getFrameKinematicHessian", lambda *a: np.ones((6, 4, 4)))
-    with pytest.raises(HessianLayoutError, match="matches no known memory layout"):
+    with pytest.raises(HessianLayoutError, match=r"matches no known memory layout.*add the new layout"):
         check_hessian_layout()
 
 

@@ -107,3 +107,15 @@ def test_planar_frictionless_normal(precision):
     lin = linearize(Grasp(hand, cts, planar=True, preload=[1, 1]))
     np.testing.assert_allclose(lin.G, [[1, -1], [0, 0], [0, 0]], atol=1e-12)
     np.testing.assert_allclose(lin.J[0], [-1.866, -0.866, 0, 0], atol=1e-3)
+
+
+def test_linearize_runs_kinematics_once(precision, monkeypatch):
+    """One pass of forward kinematics + Jacobians + Hessians serves frames, poses, J, Q and U."""
+    import graspkit.grasp as grasp_mod
+
+    calls = []
+    real = grasp_mod.kinematics
+    monkeypatch.setattr(grasp_mod, "kinematics", lambda *a, **k: calls.append(k) or real(*a, **k))
+    lin = linearize(precision)
+    assert calls == [{"hessians": True}]
+    np.testing.assert_allclose(lin.Q, [[0, 0, 0, 0], [1, 0, 0, 0], [0, 0, 0, 0], [0, 0, 1, 0]], atol=1e-3)

@@ -42,6 +42,13 @@ def test_ad_and_dual_cross():
     np.testing.assert_allclose(sp.ad(xi), fd, atol=1e-8)
     np.testing.assert_allclose(sp.dual_cross(xi, w), -sp.ad(xi).T @ w, atol=1e-13)
     np.testing.assert_allclose(sp.ad(xi) @ eta, pin.Motion(xi).cross(pin.Motion(eta)).vector, atol=1e-13)
+    # closed form [[w^, v^], [0, w^]] (ad now reads Pinocchio's Motion.action)
+    W, V = sp.hat(xi[3:]), sp.hat(xi[:3])
+    np.testing.assert_allclose(sp.ad(xi), np.block([[W, V], [np.zeros((3, 3)), W]]), atol=1e-15)
+    # the matrix of xi -> xi x* w, for every xi (columns: unit twists)
+    D = sp.dual_cross_matrix(w)
+    np.testing.assert_allclose(D, np.column_stack([sp.dual_cross(e, w) for e in np.eye(6)]), atol=1e-15)
+    np.testing.assert_allclose(D @ xi, sp.dual_cross(xi, w), atol=1e-13)
 
 
 def test_rotation_twist():

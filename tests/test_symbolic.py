@@ -113,6 +113,24 @@ def paper_soft(l, printed=False):
 # formulas == numeric canonical form
 # ---------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("model", MODELS)
+def test_symbolic_fgm_is_build_fgm(model, lin):
+    """symbolic_fgm writes the FGM again with symbols: same variables, rows (names, order, refs)
+    and, evaluated with the same matrices, the same blocks as graspkit.fgm.build_fgm."""
+    from graspkit.symbolic import _eval, _matrices, _sizes
+
+    sym, num = symbolic_fgm(model), build_fgm(lin, model)
+    assert tuple(sym.variables) == num.names and sym.inputs == num.inputs
+    assert [(e.name, e.ref) for e in sym.equations] == [(e.name, e.ref) for e in num.equations]
+    env = _matrices(lin)
+    sizes = _sizes(env)
+    for eq in sym.equations:
+        for v in sym.variables:
+            block = sym.block(eq, v)
+            got = np.zeros_like(num.block(eq.name, v)) if block.is_zero else _eval(block.expr(False), env, sizes)
+            np.testing.assert_allclose(got, num.block(eq.name, v), atol=1e-14, err_msg=f"{model}: row {eq.name}, {v}")
+
+
+@pytest.mark.parametrize("model", MODELS)
 def test_formulas_match_numeric_canonical_form(model, lin, formulas):
     err = compare_numeric(formulas[model], build_fgm(lin, model))
     assert max(err.values()) < TOL, err
@@ -322,6 +340,7 @@ def test_runs_in_well_under_a_second(model):
     t = time.perf_counter()
     for fmt in ("text", "latex", "json"):
         symbolic_report(model, fmt)
+    # measured 0.1 s (rigid) to 0.35 s (soft_synergy) for the three formats; 3 s is CI headroom
     assert time.perf_counter() - t < 3.0
 
 

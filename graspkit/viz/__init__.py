@@ -57,18 +57,17 @@ def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | No
     modes = ", ".join(scene.modes) or "(none)"
     for w in scene.warnings:
         print(f"warning: {w}")
+    shown = name or "all, in sequence"
     if html is not None:
         out = scene.save_html(html)
         scene.close()
-        print(f"wrote {out} (mode: {name or 'all, in sequence'}; modes: {modes})")
-        print(scene.legend)
-        print(scene.modes_legend(name))
-        return scene
-    print(f"MeshCat viewer: {scene.url}")
-    print(f"mode: {name or 'all, in sequence'}; modes: {modes} (toggle /meshcat/modes/<name> in the scene tree)")
+        print(f"wrote {out} (mode: {shown}; modes: {modes})")
+    else:
+        print(f"MeshCat viewer: {scene.url}")
+        print(f"mode: {shown}; modes: {modes} (toggle /meshcat/modes/<name> in the scene tree)")
     print(scene.legend)
     print(scene.modes_legend(name))
-    if wait:
+    if html is None and wait:
         import time
 
         try:

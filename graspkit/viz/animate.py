@@ -136,8 +136,8 @@ def _pair_candidates(lin) -> list[tuple[str, np.ndarray]]:
     return [(lab, f) for _, lab, f in cands]
 
 
-def _from_basis(sub, system, start: int = 0):
-    return [system.split(sub.basis[:, i]) for i in range(start, sub.dim)]
+def _from_basis(sub, system):
+    return [system.split(sub.basis[:, i]) for i in range(sub.dim)]
 
 
 def compute_modes(system, lin, *, rtol: float | None = None, kinds=None) -> dict[str, Mode]:
@@ -231,7 +231,7 @@ def resolve_mode(modes: dict, name: str | None) -> str | None:
 def mode_amplitude(mode: Mode, L: float, scale: float = 1.0, planar: bool = False) -> float:
     """Factor turning the mode's ``dy`` into a visible displacement (see module docstring)."""
     q = mode.get("q")
-    v, w = u_to_twist(mode.get("u", 3 if planar else 6) if "u" in mode.values else np.zeros(3 if planar else 6), planar)
+    v, w = u_to_twist(mode.get("u", 3 if planar else 6), planar)
     m = max(np.abs(q).max(initial=0.0) / 0.3, np.abs(w).max(initial=0.0) / 0.3,
             np.abs(v).max(initial=0.0) / (0.15 * L))
     return scale / m if m > 1e-15 else 0.0

@@ -102,10 +102,7 @@ def plot_grasp(problem=None, *, grasp=None, lin=None, out=None, modes=None, scal
     """Draw a planar grasp, one panel per mode (kinematic displacements, then pure squeezes) of
     the fully actuated elastic-joint FGM. Returns the matplotlib Figure (``fig.graspkit_modes``
     lists the mode names of the panels in order); saves it to ``out`` (PNG) when given."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False) if matplotlib.get_backend().lower() != "agg" else None
-    from matplotlib.figure import Figure
+    from matplotlib.figure import Figure   # no pyplot: renders with Agg, leaves the user's backend alone
 
     from ..fgm import build_fgm
 

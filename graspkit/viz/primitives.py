@@ -28,10 +28,10 @@ TINY = 1e-6          # scale used for "invisible" (zero-length) parts; three.js 
 
 
 def color_hex(c) -> int:
-    """``0xRRGGBB`` from an int or an (r, g, b) tuple in [0, 1]."""
+    """``0xRRGGBB`` from an int or an (r, g, b[, a]) tuple in [0, 1] (components clipped to it)."""
     if isinstance(c, int):
         return c
-    r, g, b = (int(round(255 * float(x))) for x in tuple(c)[:3])
+    r, g, b = (int(round(255 * min(max(float(x), 0.0), 1.0))) for x in tuple(c)[:3])
     return (r << 16) | (g << 8) | b
 
 

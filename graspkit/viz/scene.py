@@ -49,10 +49,11 @@ with warnings.catch_warnings():      # meshcat 0.3.2 imports zmq.eventloop.ioloo
     import meshcat.geometry as mg
     import meshcat.animation as manim
 
+from ..grasp import contact_frames
 from .animate import (JOINT_CAP, POINT_TARGET, Mode, compute_modes, contact_forces_world, display_amplitude, mode_amplitude,
                       object_pose_at, resolve_mode, saturate, u_to_twist)
-from .primitives import (TINY, ArrowStyle, animate_arrow, draw_arrow, draw_screw, draw_triad, set_arrow, text_label,
-                         _T)
+from .primitives import (TINY, ArrowStyle, animate_arrow, color_hex, draw_arrow, draw_screw, draw_triad, set_arrow,
+                         text_label, _T)
 
 __all__ = ["ViewerServer", "GraspScene", "urdf_visuals", "scene_paths_in_html", "extra_model_modes"]
 
@@ -127,12 +128,6 @@ class ViewerServer:
 
 # ----------------------------------------------------------------------------------------------
 # URDF visuals
-def _rpy(r, p, y) -> np.ndarray:
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return (np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]]) @ np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-            @ np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]]))
-
-
 def _floats(s, n, default):
     if s is None:
         return list(default)
@@ -159,6 +154,8 @@ def urdf_visuals(urdf_path, package_dirs=()) -> tuple[dict, list[str]]:
 
     kind: box (size), cylinder (radius, length), sphere (radius), mesh (path, scale).
     """
+    import pinocchio as pin
+
     urdf_path = Path(urdf_path)
     root = ET.parse(urdf_path).getroot()
     mats = {}
@@ -171,7 +168,7 @@ def urdf_visuals(urdf_path, package_dirs=()) -> tuple[dict, list[str]]:
         items = []
         for vis in link.findall("visual"):
             o = vis.find("origin")
-            T = _T(_rpy(*_floats(o.get("rpy") if o is not None else None, 3, (0, 0, 0))),
+            T = _T(pin.rpy.rpyToMatrix(*_floats(o.get("rpy") if o is not None else None, 3, (0, 0, 0))),
                    _floats(o.get("xyz") if o is not None else None, 3, (0, 0, 0)))
             rgba = (0.7, 0.7, 0.72, 1.0)
             m = vis.find("material")
@@ -311,7 +308,7 @@ class GraspScene:
 
     def _contact_state(self, link_poses, du=None):
         """World contact poses (hand side, moving with their links) and the object pose."""
-        poses = [link_poses[lk] @ loc for lk, loc in zip(self._contact_links, self._contact_local)]
+        poses = [link_poses[cf.link] @ cf.local for cf in self._contact_frames]
         g_ab = self.lin.meta["object_pose"]
         g = g_ab if du is None else object_pose_at(g_ab, du, self.planar, self.lin.meta.get("u_param", "world"))
         return poses, g
@@ -330,12 +327,13 @@ class GraspScene:
         for f in model.frames:
             if f.type == pin.FrameType.BODY:
                 self._link_frames[f.name] = model.getFrameId(f.name, pin.FrameType.BODY)
-        self._contact_links = list(meta["contact_links"])
+        # the contact frames fixed to their links (g_{link,c}), as linearize() attached them
+        self._contact_frames = contact_frames(hand, self.grasp.contacts)
+        contact_links = {cf.link for cf in self._contact_frames}
         poses0 = self._link_poses()
-        self._contact_local = [np.linalg.inv(poses0[lk]) @ g for lk, g in zip(self._contact_links, meta["contact_poses"])]
         P = np.asarray(meta["contact_positions_world"], dtype=float)
         g_ab = np.asarray(meta["object_pose"], dtype=float)
-        pts = [P, g_ab[:3, 3][None]] + [T[:3, 3][None] for lk, T in poses0.items() if lk in visuals or lk in self._contact_links]
+        pts = [P, g_ab[:3, 3][None]] + [T[:3, 3][None] for lk, T in poses0.items() if lk in visuals or lk in contact_links]
         for lk, items in visuals.items():      # visual extents (box corners, sphere / cylinder radius)
             if lk in poses0:
                 pts += [_visual_extent(poses0[lk], kind, prm, T) for kind, prm, T, _ in items]
@@ -357,7 +355,7 @@ class GraspScene:
             p = f"hand/{_safe(link)}"
             self.paths["hand"][link] = p
             for k, (kind, prm, T, rgba) in enumerate(items):
-                mat = mg.MeshLambertMaterial(color=_hex(rgba), opacity=float(rgba[3]), transparent=rgba[3] < 1)
+                mat = mg.MeshLambertMaterial(color=color_hex(rgba), opacity=float(rgba[3]), transparent=rgba[3] < 1)
                 node = vis[p][f"visual_{k}"]
                 Tv = T.copy()
                 try:
@@ -403,23 +401,24 @@ class GraspScene:
             draw_arrow(vis[pp], T[:3, 3], self.force_scale * F, self.style_preload)
 
         # modes
-        self._mode_amp, self._df_scale, self.mode_info = {}, {}, {}
+        self._mode_amp, self._df_scale, self._mode_dF, self.mode_info = {}, {}, {}, {}
         for name, m in self.modes.items():
             mp = f"modes/{_safe(name)}"
             self.paths["modes"][name] = mp
-            dF = contact_forces_world(lin, m.get("f", lin.c))
+            dF = self._mode_dF[name] = contact_forces_world(lin, m.get("f", lin.c))
             dmax = float(np.linalg.norm(dF, axis=1).max(initial=0.0))
             if dmax <= 1e-9 * self._fref:       # round-off forces (kinematic modes): no arrows
                 dmax = 0.0
+            pd = self._point_displacement(m, poses0)       # per unit of the mode vector
+            qmax = float(np.abs(m.get("q")).max(initial=0.0))
             if self.planar:
                 amp, basis = mode_amplitude(m, L, self.scale, self.planar), "planar"
             else:
-                amp, basis = display_amplitude(self._point_displacement(m, poses0), float(np.abs(m.get("q")).max(initial=0.0)),
-                                               D, self.scale, dmax, self._fref)
+                amp, basis = display_amplitude(pd, qmax, D, self.scale, dmax, self._fref)
             self._mode_amp[name] = amp
             # δf arrows: the force at full displayed amplitude, largest drawn ARROW_FRACTION * D long
             self._df_scale[name] = ARROW_FRACTION * D / dmax if dmax > 0 else 0.0
-            self.mode_info[name] = self._mode_info(m, amp, basis, dmax, poses0)
+            self.mode_info[name] = self._mode_info(name, amp, basis, dmax, pd, qmax)
             self.paths["mode_forces"][name] = {}
             for cname, T, d in zip(lin.contact_names, cposes, dF):
                 fp = f"{mp}/forces/{_safe(cname)}"
@@ -466,7 +465,7 @@ class GraspScene:
             return T[:3, 3].copy()
         return np.mean([(T @ Tv)[:3, 3] for _, _, Tv, _ in items], axis=0)
 
-    def _point_displacement(self, m: Mode, poses0, q_disp: bool = False):
+    def _point_displacement(self, m: Mode, poses0) -> float:
         """Largest displacement (m) of a hand contact point or an object point per unit of mode ``m``
         (finite difference of the forward kinematics and of the object pose)."""
         q = m.get("q", self.hand.nz) if "q" in m.values else None
@@ -486,13 +485,13 @@ class GraspScene:
         d += list(np.linalg.norm(w1 - w0, axis=1))
         return float(max(d, default=0.0)) / t
 
-    def _mode_info(self, m: Mode, amp: float, basis: str, dmax: float, poses0) -> dict:
-        q = m.get("q")
-        pd = self._point_displacement(m, poses0) * amp
-        qd = amp * np.abs(q).max(initial=0.0)
-        return {"amplitude": amp, "basis": basis, "point_displacement": pd, "joint_displacement": qd,
+    def _mode_info(self, name: str, amp: float, basis: str, dmax: float, pd: float, qmax: float) -> dict:
+        """``mode_info[name]``: the displacements at the displayed amplitude ``amp`` of a mode whose
+        unit vector moves points by ``pd`` (m), joints by ``qmax`` (rad), forces by ``dmax`` (N)."""
+        qd = amp * qmax
+        return {"amplitude": amp, "basis": basis, "point_displacement": amp * pd, "joint_displacement": qd,
                 "joint_saturated": (not self.planar) and qd > 0.8 * JOINT_CAP,
-                "force_scale": self._df_scale[m.name] / amp if amp > 0 and dmax > 0 else 0.0,
+                "force_scale": self._df_scale[name] / amp if amp > 0 and dmax > 0 else 0.0,
                 "force_max": amp * dmax if amp > 0 and dmax > 0 else 0.0}
 
     def modes_legend(self, name: str | None = None) -> str:
@@ -613,7 +612,8 @@ class GraspScene:
 
     # posing -------------------------------------------------------------------------------------
     def _state(self, name: str | None, s: float):
-        """Link poses, contact poses, object pose and force arrows of mode ``name`` at phase ``s``."""
+        """Link poses, contact poses, object pose, object rotation since the reference and the mode, for
+        mode ``name`` at phase ``s``."""
         m = self.modes.get(name) if name else None
         amp = self._mode_amp.get(name, 0.0) * s if m else 0.0
         dq = amp * m.get("q", self.hand.nz) if m and "q" in m.values else None
@@ -625,20 +625,24 @@ class GraspScene:
         R = g[:3, :3] @ self.lin.meta["object_pose"][:3, :3].T
         return links, cposes, g, R, m
 
+    def _pose(self, target, name: str | None, s: float, arrow) -> None:
+        """Pose hand, object, contact frames, preload and δf arrows of mode ``name`` at phase ``s``
+        on ``target`` (the visualizer with :func:`set_arrow`, or an animation frame with
+        :func:`animate_arrow`)."""
+        links, cposes, g, R, m = self._state(name, s)
+        for link, p in self.paths["hand"].items():
+            target[p].set_transform(links[link])
+        target["object"].set_transform(g)
+        for (cname, pc), T, F in zip(self.paths["contacts"].items(), cposes, self._F0):
+            target[pc].set_transform(T)
+            arrow(target[self.paths["preload"][cname]], T[:3, 3], self.force_scale * (R @ F), self.style_preload)
+        if m is not None:
+            for (cname, fp), T, d in zip(self.paths["mode_forces"][name].items(), cposes, self._mode_dF[name]):
+                arrow(target[fp], T[:3, 3], self._df_scale[name] * s * (R @ d), self.style_df)
+
     def set_phase(self, name: str | None, s: float) -> None:
         """Pose the scene statically at ``s`` (in [-1, 1]) of mode ``name``'s displayed amplitude."""
-        links, cposes, g, R, m = self._state(name, s)
-        vis = self.vis
-        for link, p in self.paths["hand"].items():
-            vis[p].set_transform(links[link])
-        vis["object"].set_transform(g)
-        for (cname, pc), T, F in zip(self.paths["contacts"].items(), cposes, self._F0):
-            vis[pc].set_transform(T)
-            set_arrow(vis[self.paths["preload"][cname]], T[:3, 3], self.force_scale * (R @ F), self.style_preload)
-        if m is not None:
-            dF = contact_forces_world(self.lin, m.get("f", self.lin.c))
-            for (cname, fp), T, d in zip(self.paths["mode_forces"][name].items(), cposes, dF):
-                set_arrow(vis[fp], T[:3, 3], self._df_scale[name] * s * (R @ d), self.style_df)
+        self._pose(self.vis, name, s, set_arrow)
 
     def show_mode(self, name: str | None = None, *, animate: bool = True, phase: float | None = None,
                   repetitions: int = 1000) -> str | None:
@@ -667,18 +671,8 @@ class GraspScene:
         for nm in names:
             for i in range(n + 1):
                 s = math.sin(2 * math.pi * i / n)
-                links, cposes, g, R, m = self._state(nm, s)
                 with anim.at_frame(self.vis, frame + i) as fr:
-                    for link, p in self.paths["hand"].items():
-                        fr[p].set_transform(links[link])
-                    fr["object"].set_transform(g)
-                    for (cname, pc), T, F in zip(self.paths["contacts"].items(), cposes, self._F0):
-                        fr[pc].set_transform(T)
-                        animate_arrow(fr[self.paths["preload"][cname]], T[:3, 3], self.force_scale * (R @ F),
-                                      self.style_preload)
-                    dF = contact_forces_world(self.lin, m.get("f", self.lin.c))
-                    for (cname, fp), T, d in zip(self.paths["mode_forces"][nm].items(), cposes, dF):
-                        animate_arrow(fr[fp], T[:3, 3], self._df_scale[nm] * s * (R @ d), self.style_df)
+                    self._pose(fr, nm, s, animate_arrow)
                     if name is None:
                         for other, mp in self.paths["modes"].items():
                             k = 1.0 if other == nm else TINY
@@ -749,11 +743,6 @@ def extra_model_modes(model: str, lin, *, problem=None, rtol=None) -> dict:
         n = f"{model}_{name}"
         out[n] = Mode(n, m.kind, f"[{model}] {m.label}", m.values)
     return out
-
-
-def _hex(rgba) -> int:
-    r, g, b = (int(round(255 * max(0.0, min(1.0, float(x))))) for x in rgba[:3])
-    return (r << 16) | (g << 8) | b
 
 
 def _html_escape(s: str) -> str:
