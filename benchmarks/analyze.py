@@ -73,10 +73,10 @@ def syngrasp_analysis(problem, *, subspaces: bool) -> float:
     V, P, Q, T, Y of SGquasistaticMaps), grasp compliance and stiffness (SGgraspStiffness), the
     controllable internal forces (ima P) and the rigid-body motions (ker P = n_sigma - rank R_f);
     with ``subspaces`` also graspkit's full decomposition (56), which SynGrasp does not have."""
-    from graspkit.fgm import build_fgm
-    from graspkit.grasp import linearize
-    from graspkit.properties import grasp_properties
-    from graspkit.subspaces import decompose
+    from graspkit.core.fgm import build_fgm
+    from graspkit.kinematics.grasp import linearize
+    from graspkit.analysis.properties import grasp_properties
+    from graspkit.analysis.subspaces import decompose
 
     t0 = time.perf_counter()
     lin = linearize(problem.grasp)

@@ -1,7 +1,7 @@
 """Benchmark of ``graspkit batch``: fast path vs the full FGM path per candidate.
 
 Allegro tripod (configs/allegro_tripod.yaml), n_sigma = 2, N random candidates (default 100,000)
-through the fast path (graspkit.batch.run_batch, chunks of 5000, table kept in memory, no file),
+through the fast path (graspkit.batch.engine.run_batch, chunks of 5000, table kept in memory, no file),
 and the full path (build_fgm -> subspaces.decompose -> Find-X per candidate) on a subset (default
 200). The two are checked to agree on that subset. The LAST line is ``speedup: X`` (throughput
 ratio fast / full).
@@ -29,28 +29,31 @@ def main() -> None:
     ap.add_argument("--config", default=str(ROOT / "configs" / "allegro_tripod.yaml"))
     args = ap.parse_args()
 
-    from graspkit import batch
+    from graspkit.batch.candidates import Candidates
+    from graspkit.batch.engine import run_batch, run_batch_dask
+    from graspkit.batch.fast import DIM_COLUMNS, evaluate_fast, precompute
+    from graspkit.batch.reference import evaluate_full_batch
     from graspkit.api import load
-    from graspkit.fgm import build_fgm
-    from graspkit.subspaces import decompose, scaled_null_space
+    from graspkit.core.fgm import build_fgm
+    from graspkit.analysis.subspaces import decompose, scaled_null_space
 
     t = time.perf_counter()
     lin = load(args.config).linearization
     print(f"grasp: {args.config} (c={lin.c}, nq={lin.nq}, nw={lin.nw}); loaded in {time.perf_counter() - t:.2f} s")
     rng = np.random.default_rng(0)
     S = rng.standard_normal((args.n, lin.nq, 2))
-    cands = batch.Candidates(S)
+    cands = Candidates(S)
 
     t = time.perf_counter()
-    pre = batch.precompute(lin, 2)
+    pre = precompute(lin, 2)
     t_pre = time.perf_counter() - t
     # stage timing of the fast path on one chunk
     n1 = min(args.chunk, args.n)
     t = time.perf_counter()
-    batch.evaluate_fast(pre, S[:n1])
+    evaluate_fast(pre, S[:n1])
     t_chunk = time.perf_counter() - t
     t = time.perf_counter()
-    res = batch.run_batch([("allegro_tripod", lin)], cands, chunk=args.chunk, progress=False)
+    res = run_batch([("allegro_tripod", lin)], cands, chunk=args.chunk, progress=False)
     t_fast = time.perf_counter() - t
     rate_fast = args.n / t_fast
     print(f"fast path: precompute {t_pre * 1e3:.1f} ms; {args.n} candidates in {t_fast:.2f} s "
@@ -58,7 +61,7 @@ def main() -> None:
 
     if args.dask_workers:
         t = time.perf_counter()
-        rd = batch.run_batch_dask([("allegro_tripod", lin)], cands, workers=args.dask_workers, chunk=args.chunk,
+        rd = run_batch_dask([("allegro_tripod", lin)], cands, workers=args.dask_workers, chunk=args.chunk,
                                   progress=False)
         td = time.perf_counter() - t
         same = all(np.array_equal(res.columns[c], rd.columns[c]) for c in res.columns)
@@ -68,7 +71,7 @@ def main() -> None:
     m = min(args.full, args.n)
     stages = {"build_fgm": 0.0, "scaled_null_space": 0.0, "decompose": 0.0}
     t = time.perf_counter()
-    full = batch.evaluate_full_batch(lin, S[:m])
+    full = evaluate_full_batch(lin, S[:m])
     t_full = time.perf_counter() - t
     rate_full = m / t_full
     for s in S[:min(m, 20)]:                                   # where the full path spends its time
@@ -88,7 +91,7 @@ def main() -> None:
           f"scaled_null_space {stages['scaled_null_space'] / k * 1e3:.2f} ms, "
           f"decompose {stages['decompose'] / k * 1e3:.2f} ms)")
     fast = {c: v[:m] for c, v in res.columns.items()}
-    dims_ok = all(np.array_equal(fast[c], full[c]) for c in batch.DIM_COLUMNS)
+    dims_ok = all(np.array_equal(fast[c], full[c]) for c in DIM_COLUMNS)
     small = (fast["margin"] < 1e6) | (full["margin"] < 1e6)
     merr = float(np.max(np.abs(fast["margin"][small] / full["margin"][small] - 1))) if small.any() else 0.0
     nerr = max(float(np.max(np.abs(fast[c] - full[c]) / np.abs(full[c]))) for c in ("df_norm", "du_norm"))

@@ -1,4 +1,4 @@
-"""Median wall time of graspkit.grasp.linearize() on the Allegro right hand with 4 soft-finger
+"""Median wall time of graspkit.kinematics.grasp.linearize() on the Allegro right hand with 4 soft-finger
 fingertip contacts (plain script: ``python benchmarks/linearize.py [repeats]``)."""
 
 import statistics
@@ -7,9 +7,9 @@ import time
 
 import numpy as np
 
-from graspkit.contacts import Contact
-from graspkit.grasp import Grasp, linearize
-from graspkit.hand import Hand
+from graspkit.kinematics.contacts import Contact
+from graspkit.kinematics.grasp import Grasp, linearize
+from graspkit.kinematics.hand import Hand
 
 
 def main(repeats: int = 200) -> None:

@@ -4,7 +4,7 @@
 # centroid (identity rotation); each normal points from its contact toward that centre. No preload.
 # SynGrasp's unit stiffnesses are in mm units: 1 N/mm = 1000 N/m, 1 N*mm/rad = 0.001 N*m/rad.
 name: SynGrasp paradigmatic hand, example.m grasp (5 hard-finger tips, 4 Santello synergies)
-hand: ../models/human_paradigmatic/hand.urdf
+hand: human_paradigmatic
 joints:   # the Santello mean posture qm [rad]
   thumb_1: -0.9825865684823639
   thumb_2: 1.7595678201068148

@@ -3,7 +3,7 @@
 # the sphere's centre is the centroid of the three tips, each normal points from its tip to the centre,
 # and a 2 N squeeze along the normals preloads the grasp. Two Santello synergies drive the hand.
 name: Human hand tripod (thumb, index, middle) on a small sphere, 2 Santello synergies
-hand: ../models/human_paradigmatic/hand.urdf
+hand: human_paradigmatic
 joints:   # Santello mean posture [rad]
   thumb_1: -0.9825865684823639
   thumb_2: 1.7595678201068148

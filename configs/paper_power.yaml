@@ -1,6 +1,6 @@
 # Paper §9.2: power grasp of a square (side 2L) by the planar "spider" hand (elastic joints, eq. 125).
 name: "Paper §9.2 power grasp (elastic joints)"
-hand: ../models/paper_power/hand.urdf
+hand: paper_power
 plane: xy
 joints: {j1: 0.0, j2: 0.0, j3: 0.0, j4: 0.0, j5: 0.0, j6: 0.0, j7: 0.0, j8: 0.0}   # reference = URDF geometry
 contacts:                    # planar hard fingers at the square's corners, frames parallel to the palm

@@ -1,6 +1,6 @@
 # Paper §9.1: precision grasp of a circle by two planar fingers (elastic joints, eq. 125).
 name: "Paper §9.1 precision grasp (elastic joints)"
-hand: ../models/paper_precision/hand.urdf
+hand: paper_precision
 plane: xy
 joints: {j1: 0.0, j2: 0.0, j3: 0.0, j4: 0.0}     # second links at 30° toward the object (URDF geometry)
 contacts:                    # planar hard fingers, frames parallel to the palm (no normal given)

@@ -1,6 +1,6 @@
 # Paper §9.1 with the soft synergy S of eq. (74) (FGM of eq. 33).
 name: "Paper §9.1 precision grasp with one soft synergy (eq. 33, S of eq. 74)"
-hand: ../models/paper_precision/hand.urdf
+hand: paper_precision
 plane: xy
 joints: {j1: 0.0, j2: 0.0, j3: 0.0, j4: 0.0}     # second links at 30° toward the object (URDF geometry)
 contacts:                    # planar hard fingers, frames parallel to the palm (no normal given)

@@ -24,8 +24,8 @@ TIPS = {"thumb": "link_15.0_tip", "index": "link_3.0_tip", "middle": "link_7.0_t
 
 def design() -> None:
     """Fingertip positions at the config's joint values, the sphere through them, the normals."""
-    from graspkit.config import load_config
-    from graspkit.hand import Hand
+    from graspkit.config.schema import load_config
+    from graspkit.kinematics.hand import Hand
 
     cfg = load_config(CONFIG)
     with warnings.catch_warnings():

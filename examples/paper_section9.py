@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 import graspkit
-from graspkit.subspaces import kinematic_displacement
+from graspkit.analysis.subspaces import kinematic_displacement
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 FAILURES: list[str] = []

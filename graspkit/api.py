@@ -21,11 +21,14 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .config import BuiltGrasp, GraspConfig, build_grasp, load_config
+from .config.build import BuiltGrasp, build_grasp
+from .config.reader import config_path
+from .config.schema import GraspConfig, load_config
 from .exceptions import ConfigError, GraspkitError, RankError
-from .fgm import MODELS, BlockSystem, build_fgm
-from .linearization import Linearization
-from .solve import RankDecision, find_x, null_space, solution_space, svd_rank
+from .core.fgm import MODELS, BlockSystem, build_fgm
+from .core.linearization import Linearization
+from .core.rank import RankDecision, null_space, svd_rank
+from .core.solve import find_x, solution_space
 
 __all__ = ["load", "GraspProblem", "Analysis", "ResponseResult", "REPORT_VERSION", "with_default_inputs"]
 
@@ -34,15 +37,16 @@ REPORT_VERSION = 1
 
 
 def load(path: str | os.PathLike) -> "GraspProblem":
-    """Read a YAML grasp configuration, check it against its hand and build the grasp."""
+    """Read a YAML grasp configuration (a path, or the name of a bundled one such as
+    ``"paper_precision_synergy"``), check it against its hand and build the grasp."""
     return GraspProblem.from_file(path)
 
 
 class GraspProblem:
     """A configured grasp: the validated config, the built Grasp and (lazily) its linearisation.
 
-    Attributes: ``config`` (:class:`~graspkit.config.GraspConfig`), ``path``, ``built``
-    (:class:`~graspkit.config.BuiltGrasp`: hand, contacts, object, preload, notes), ``hand``,
+    Attributes: ``config`` (:class:`~graspkit.config.schema.GraspConfig`), ``path``, ``built``
+    (:class:`~graspkit.config.build.BuiltGrasp`: hand, contacts, object, preload, notes), ``hand``,
     ``grasp``; ``linearization`` is computed on first use.
     """
 
@@ -54,7 +58,9 @@ class GraspProblem:
 
     @classmethod
     def from_file(cls, path: str | os.PathLike) -> "GraspProblem":
+        """Load a configuration file, or a bundled configuration by name (e.g. ``"human_tripod"``)."""
         t0 = time.perf_counter()
+        path = config_path(path)
         cfg = load_config(path)
         built = build_grasp(cfg, path)
         g = cls(cfg, built, str(path))
@@ -64,7 +70,7 @@ class GraspProblem:
     @classmethod
     def from_dict(cls, data: Mapping, base_dir: str | os.PathLike = ".") -> "GraspProblem":
         """Build from an in-memory mapping (paths resolve against ``base_dir``)."""
-        from .config import validate_mapping
+        from .config.schema import validate_mapping
 
         cfg = validate_mapping(dict(data), None)
         fake = Path(base_dir) / "<dict>.yaml"
@@ -89,7 +95,7 @@ class GraspProblem:
 
     @cached_property
     def linearization(self) -> Linearization:
-        from .grasp import linearize
+        from .kinematics.grasp import linearize
 
         t0 = time.perf_counter()
         try:
@@ -202,12 +208,12 @@ class ResponseResult:
         return [f"{name}[{k}]" for k in range(n)]
 
     def __repr__(self) -> str:
-        from .report import response_text
+        from .report.analysis import response_text
 
         return response_text(self)
 
     def _repr_markdown_(self) -> str:
-        from .report import response_markdown
+        from .report.analysis import response_markdown
 
         return response_markdown(self)
 
@@ -228,13 +234,13 @@ _PROPERTY_KEYS = ("internal_forces", "force_transmission", "object_displacements
 
 
 def _subspaces(system: BlockSystem, rtol: float):
-    """Task subspaces of ``system`` (graspkit.subspaces, decomposition (56)) -> (Decomposition, dict).
+    """Task subspaces of ``system`` (graspkit.analysis.subspaces, decomposition (56)) -> (Decomposition, dict).
 
     The dict maps each subspace name (``internal`` = N(w) of eq. 49, then the seven of
-    :mod:`graspkit.subspaces`) to ``{dim, margin, near, conditions, equation}``; ``_info`` holds
+    :mod:`graspkit.analysis.subspaces`) to ``{dim, margin, near, conditions, equation}``; ``_info`` holds
     the method, the null-space dimension, whether SVD and RREF agree, and warnings.
     """
-    from .subspaces import subspace_report
+    from .analysis.subspaces import subspace_report
 
     dec, d = subspace_report(system, rtol, with_decomposition=True)
     info = {k: d[k] for k in ("model", "inputs", "method", "rtol", "null_dim", "actuation_level", "scaling") if k in d}
@@ -263,7 +269,7 @@ class Analysis:
 
     @classmethod
     def compute(cls, problem: GraspProblem, model: str | None = None, inputs=None) -> "Analysis":
-        from .properties import grasp_properties
+        from .analysis.properties import grasp_properties
 
         t = problem.timings
         rtol = problem.rtol
@@ -365,12 +371,12 @@ class Analysis:
         return self.report
 
     def to_json(self) -> str:
-        from .report import render
+        from .report.analysis import render
 
         return render(self.report, "json")
 
     def __str__(self) -> str:
-        from .report import render
+        from .report.analysis import render
 
         return render(self.report, "text")
 
@@ -380,7 +386,7 @@ class Analysis:
                 f"nullity {f['nullity']}, inputs {f['inputs']})")
 
     def _repr_markdown_(self) -> str:
-        from .report import render
+        from .report.analysis import render
 
         return render(self.report, "markdown")
 

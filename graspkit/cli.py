@@ -12,7 +12,7 @@ import os
 import sys
 from enum import Enum
 from pathlib import Path
-from typing import List, Optional
+from typing import List, Optional, Sequence
 
 import typer
 
@@ -138,7 +138,7 @@ def analyze(
 ):
     """Analyse a grasp: model summary, ranks, internal forces, compliance/stiffness, subspaces."""
     from .api import load
-    from .report import render
+    from .report.analysis import render
 
     if out is not None:
         _check_out(out, [config])
@@ -183,7 +183,7 @@ def respond(
 ):
     """Find-X: the response of every FGM variable to the given inputs."""
     from .api import load
-    from .report import response_json, response_markdown, response_text
+    from .report.analysis import response_json, response_markdown, response_text
 
     values = _parse_set(set_)
     if not values:
@@ -212,7 +212,7 @@ def realize(
     import numpy as np
 
     from .api import load, with_default_inputs
-    from .subspaces import realize as realize_target
+    from .analysis.subspaces import realize as realize_target
 
     values = _parse_set(target)
     if zero is None:
@@ -264,7 +264,7 @@ def validate(config: Path = typer.Argument(..., help="Grasp configuration (YAML)
 @_errors_as_one_line
 def schema(out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the JSON Schema to FILE.")):
     """Print the JSON Schema of the configuration files (for editor completion)."""
-    from .config import json_schema
+    from .config.schema import json_schema
 
     _write(json.dumps(json_schema(), indent=2), out)
 
@@ -277,7 +277,7 @@ def symbolic(
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write to FILE."),
 ):
     """Symbolic GEROME-B: the canonical form of the FGM of MODEL in block symbols."""
-    from .symbolic import symbolic_report
+    from .report.symbolic import symbolic_report
 
     _write(symbolic_report(model.value, format.value), out)
 
@@ -292,7 +292,8 @@ def modes(
 ):
     """The task-subspace modes (bases and the inputs that produce them)."""
     from .api import load, with_default_inputs
-    from .subspaces import SUBSPACE_NAMES, modes_dict, modes_text
+    from .analysis.subspaces import SUBSPACE_NAMES
+    from .report.modes import modes_dict, modes_text
 
     if subspace is not None and subspace not in SUBSPACE_NAMES:
         import difflib
@@ -318,7 +319,7 @@ def taxonomy(
     model: Model = typer.Option(Model.soft_synergy, "--model", help="Model of the generic sieve (without CONFIG)."),
 ):
     """Section 7: the generic sieve of nullity patterns, and the census of one grasp (with CONFIG)."""
-    from .taxonomy import taxonomy_report, taxonomy_text
+    from .report.taxonomy import taxonomy_report, taxonomy_text
 
     system, rtol = None, None
     if config is not None:
@@ -333,26 +334,140 @@ def taxonomy(
         _write(taxonomy_text(system, model=model.value, **kw))
 
 
-# hooks for the viewer and the batch engine (implemented in graspkit.viz / graspkit.batch) --------
-def _hook(module: str, name: str):
-    import importlib
+# command bodies too long for the typer functions (tests call them directly) -----------------------
+def _load(config):
+    from .api import load
 
-    try:
-        mod = importlib.import_module(module)
-    except ImportError as err:
-        if getattr(err, "name", None) in (module, module.rsplit(".", 1)[0]) or module in str(err):
-            raise ConfigError(f"{module} is not available in this installation ({err})", field=name) from None
-        raise
-    fn = getattr(mod, name, None)
-    if fn is None:
-        raise ConfigError(f"{module}.{name} is not available in this installation", field=name)
-    return fn
+    return load(config)
 
 
 def _exit(rc) -> None:
-    """Hooks may return an exit status (int); anything else means success."""
+    """Command helpers may return an exit status (int); anything else means success."""
     if isinstance(rc, int) and not isinstance(rc, bool) and rc != 0:
         raise typer.Exit(rc)
+
+
+#: actuation models whose modes ``--mode <model>:<mode>`` adds to the scene (next to the config's own)
+EXTRA_MODELS = ("elastic", "rigid")
+
+
+def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | None = None, html=None,
+             *, wait: bool = True):
+    """``graspkit view``: serve the scene on 127.0.0.1 and print its URL (blocks until Ctrl-C when
+    ``wait``), or with ``html`` write a static page that renders offline and return.
+
+    ``mode``: a mode name, kind or ``kind:k`` of the config's actuation model; ``elastic:<mode>``
+    (or ``rigid:<mode>``, or just ``elastic``) adds that model's modes to the scene (named
+    ``elastic_<mode>``) and shows the one asked for, e.g. the fully actuated kinematic
+    displacements next to a synergy model's."""
+    from .viz import GraspScene
+    from .viz.animate import resolve_mode
+
+    problem = _load(config)
+    extra = ()
+    head = (mode or "").replace("-", "_").split(":")[0].split("_")[0]
+    if head in EXTRA_MODELS and head != problem.config.actuation:
+        extra = (head,)          # e.g. --mode elastic:kinematic: the fully actuated modes as well
+    scene = GraspScene(problem, port=port, scale=scale, extra_models=extra)
+    try:
+        name = resolve_mode(scene.modes, mode)
+    except KeyError as err:
+        scene.close()
+        raise ConfigError(str(err).strip("'\""), field="--mode") from None
+    scene.show_mode(name)
+    modes = ", ".join(scene.modes) or "(none)"
+    for w in scene.warnings:
+        print(f"warning: {w}")
+    shown = name or "all, in sequence"
+    if html is not None:
+        out = scene.save_html(html)
+        scene.close()
+        print(f"wrote {out} (mode: {shown}; modes: {modes})")
+    else:
+        print(f"MeshCat viewer: {scene.url}")
+        print(f"mode: {shown}; modes: {modes} (toggle /meshcat/modes/<name> in the scene tree)")
+    print(scene.legend)
+    print(scene.modes_legend(name))
+    if html is None and wait:
+        import time
+
+        try:
+            while scene.server.running:
+                time.sleep(0.5)
+        except KeyboardInterrupt:
+            pass
+        finally:
+            scene.close()
+    return scene
+
+
+def cli_plot(config, out) -> "object":
+    """``graspkit plot``: Figure 4 / 6 style panels of a planar grasp to ``out`` (PNG)."""
+    from .viz import plot_grasp
+
+    problem = _load(config)
+    if not problem.linearization.planar:
+        raise ConfigError("graspkit plot draws planar grasps (plane: xy); use graspkit view for this grasp",
+                          file=str(config))
+    fig = plot_grasp(problem, out=Path(out))
+    print(f"wrote {out} ({len(fig.graspkit_modes)} panels: {', '.join(fig.graspkit_modes)})")
+    return fig
+
+
+def _load_problem(path):
+    g = _load(path)
+    name = getattr(g.config, "name", None) or Path(path).stem
+    return name, g.linearization, getattr(g.config, "rtol", None)
+
+
+def cli_batch(configs: Sequence[str], synergies: str, out: str | None = None, require: str | None = None,
+              workers: int | None = None, scheduler: str | None = None, *, chunk: int | None = None,
+              console=None, progress: bool | None = None) -> int:
+    """``graspkit batch CONFIG [CONFIG ...] --synergies FILE [--out F] [--require EXPR] [--workers N]
+    [--scheduler ADDRESS]``: evaluate all candidates on all grasps, write the table, print a summary.
+
+    Uses the Dask engine when ``workers`` or ``scheduler`` is given. Returns the exit status (0);
+    user errors raise :class:`~graspkit.exceptions.GraspkitError` (the CLI prints them, status 2).
+    """
+    from rich.console import Console
+
+    from .batch.candidates import load_candidates
+    from .batch.engine import TableWriter, run_batch, run_batch_dask
+    from .batch.require import parse_require
+    from .report.batch import rows_table, summary_table
+
+    console = console or Console()
+    opts = {"progress": progress} | ({} if chunk is None else {"chunk": chunk})   # default: DEFAULT_CHUNK
+    if not configs:
+        raise ConfigError("give at least one grasp configuration")
+    req = parse_require(require)                     # fail fast on a bad expression
+    if out is not None:
+        suf = Path(out).suffix.lower()
+        if suf == ".parquet":
+            TableWriter(out)                         # raises the pyarrow error before any work
+        elif suf not in (".csv", ".txt"):
+            raise ConfigError(f"unknown output type {suf!r}; use .csv or .parquet", file=str(out), field="--out")
+    cands = load_candidates(synergies)
+    grasps, names = [], set()
+    for p in configs:
+        name, lin, rtol = _load_problem(p)
+        base, k = name, 2
+        while name in names:
+            name, k = f"{base}#{k}", k + 1
+        names.add(name)
+        grasps.append((name, lin, rtol))
+    if workers is not None or scheduler is not None:
+        res = run_batch_dask(grasps, cands, workers=workers, scheduler=scheduler, out=out, require=req, **opts)
+    else:
+        res = run_batch(grasps, cands, out=out, require=req, **opts)
+    console.print("grasps: " + "; ".join(f"g{i + 1} = {g}" for i, g in enumerate(res.grasps)))
+    if res.n_rows <= 40:
+        console.print(rows_table(res))
+    console.print(summary_table(res))
+    rate = res.n_rows / res.elapsed if res.elapsed > 0 else float("inf")
+    console.print(f"{res.n_rows} rows in {res.elapsed:.2f} s ({rate:,.0f} rows/s, engine {res.engine})"
+                  + (f"; written to {res.out}" if res.out else ""))
+    return 0
 
 
 @app.command()
@@ -367,7 +482,7 @@ def view(
     """Show the grasp in the browser (MeshCat): hand, contacts, forces, modes."""
     if html is not None:
         _check_out(html, [config], "--html")
-    _exit(_hook("graspkit.viz", "cli_view")(config=config, mode=mode, scale=scale, port=port, html=html))
+    _exit(cli_view(config=config, mode=mode, scale=scale, port=port, html=html))
 
 
 @app.command()
@@ -378,7 +493,7 @@ def plot(
 ):
     """Draw a planar grasp (matplotlib) to FILE.png."""
     _check_out(out, [config])
-    _exit(_hook("graspkit.viz", "cli_plot")(config=config, out=out))
+    _exit(cli_plot(config=config, out=out))
 
 
 @app.command()
@@ -399,7 +514,7 @@ def batch(
     if out is not None:
         _check_out(out, configs)
         _check_out(out, [synergies], what="the candidates file")
-    _exit(_hook("graspkit.batch", "cli_batch")(configs=configs, synergies=synergies, out=out, require=require,
+    _exit(cli_batch(configs=configs, synergies=synergies, out=out, require=require,
                                                workers=workers, scheduler=scheduler))
 
 

@@ -1,4 +1,4 @@
-"""The paper's two example grasps (§9) as :class:`~graspkit.linearization.Linearization` records.
+"""The paper's two example grasps (§9) as :class:`~graspkit.core.linearization.Linearization` records.
 
 Built directly from the printed matrices, so that tests of the linear algebra do not depend on
 the kinematics code:
@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from graspkit.linearization import Linearization
+from graspkit.core.linearization import Linearization
 
 #: Synergy (74) of the precision grasp, as printed (rounded to 4 digits).
 PRECISION_S = np.array([[-0.2866], [0.0034], [0.2866], [-0.0034]])

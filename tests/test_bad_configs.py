@@ -14,7 +14,9 @@ import yaml
 from typer.testing import CliRunner
 
 from graspkit.cli import app
-from graspkit.config import build_grasp, read_yaml, validate_mapping
+from graspkit.config.build import build_grasp
+from graspkit.config.reader import read_yaml
+from graspkit.config.schema import validate_mapping
 from graspkit.exceptions import ConfigError, GraspkitError
 
 HERE = Path(__file__).parent

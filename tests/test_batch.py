@@ -1,7 +1,7 @@
 """Batch evaluation of candidate synergies (issue #8): fast path == full FGM path, I/O, --require, Dask.
 
 The full path (build_fgm -> subspaces.decompose -> canonical_form per candidate) is the reference;
-the fast path (graspkit.batch.evaluate_fast) must give the same dims on every row and the same
+the fast path (graspkit.batch.fast.evaluate_fast) must give the same dims on every row and the same
 margins and response norms to rounding. Margins above 1e6 are rounding noise in both paths (a
 singular value that is exactly zero in exact arithmetic), so there both must only be large; below,
 the relative tolerance is 1e-8 + 1e-11 * margin (a margin m is a singular value thr / m).
@@ -14,12 +14,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from graspkit import batch
-from graspkit.batch import (DIM_COLUMNS, RESULT_COLUMNS, Candidates, align_candidates, evaluate_fast,
-                            evaluate_full, evaluate_full_batch, load_candidates, parse_require, precompute,
-                            run_batch)
+from graspkit.batch.engine import close_client, dask_client
+from graspkit.batch.fast import _decide, evaluate_fast
+from graspkit.cli import cli_batch
+from graspkit.batch.fast import DIM_COLUMNS, RESULT_COLUMNS, evaluate_fast, precompute
+from graspkit.batch.candidates import Candidates, align_candidates, load_candidates
+from graspkit.batch.reference import evaluate_full, evaluate_full_batch
+from graspkit.batch.require import parse_require
+import graspkit.batch.engine as batch_engine
+from graspkit.batch.engine import run_batch
 from graspkit.exceptions import ConfigError
-from graspkit.solve import decide_rank
+from graspkit.core.rank import decide_rank
 from paper_cases import (POWER_S, PRECISION_S, power_linearization, precision_linearization,
                          random_linearization)
 
@@ -61,7 +66,7 @@ def test_vectorised_decision_matches_decide_rank():
     s[20:30] = 0.0
     thr = 1e-5 * rng.uniform(0.1, 10, 200)
     thr[30:35] = 0.0
-    rank, margin = batch._decide(s, thr)
+    rank, margin = _decide(s, thr)
     for i in range(200):
         d = decide_rank(s[i], 1e-5, scale=thr[i] / 1e-5)
         assert rank[i] == d.rank
@@ -244,7 +249,7 @@ def test_run_batch_writes_csv_in_chunks(tmp_path):
 @pytest.mark.parametrize("threads", [1, 2])
 def test_interrupted_run_keeps_finished_chunks(tmp_path, monkeypatch, threads):
     calls = {"n": 0}
-    real = batch.evaluate_fast
+    real = evaluate_fast
 
     def flaky(pre, S):
         calls["n"] += 1
@@ -252,7 +257,7 @@ def test_interrupted_run_keeps_finished_chunks(tmp_path, monkeypatch, threads):
             raise KeyboardInterrupt
         return real(pre, S)
 
-    monkeypatch.setattr(batch, "evaluate_fast", flaky)
+    monkeypatch.setattr(batch_engine, "evaluate_fast", flaky)
     out = tmp_path / "r.csv"
     with pytest.raises(KeyboardInterrupt):
         run_batch(_grasps(), Candidates(np.random.default_rng(0).standard_normal((50, 4, 1))), out=out, chunk=10,
@@ -281,11 +286,11 @@ def test_dask_local_cluster_same_table(tmp_path):
     S = rng.standard_normal((230, 4, 2))
     kw = dict(require="internal_forces >= 1", chunk=40)
     local = run_batch(_grasps(), Candidates(S), out=tmp_path / "a.csv", **kw)
-    client = batch.dask_client(workers=2)
+    client = dask_client(workers=2)
     try:
         remote = run_batch(_grasps(), Candidates(S), out=tmp_path / "b.csv", client=client, **kw)
     finally:
-        batch.close_client(client)
+        close_client(client)
     assert remote.engine == "dask"
     for c in local.columns:
         np.testing.assert_array_equal(local.columns[c], remote.columns[c])
@@ -303,7 +308,7 @@ def test_cli_batch_end_to_end(tmp_path):
     S = np.stack([PRECISION_S, -PRECISION_S, np.array([[1.0], [0], [0], [0]])])
     np.savez(tmp_path / "s.npz", S=S[:, ::-1], joint_names=np.array(joints[::-1]))
     buf = io.StringIO()
-    rc = batch.cli_batch([str(cfg)], str(tmp_path / "s.npz"), out=str(tmp_path / "o.csv"),
+    rc = cli_batch([str(cfg)], str(tmp_path / "s.npz"), out=str(tmp_path / "o.csv"),
                          require="pure_squeeze>=1 and kinematic==0", workers=None, scheduler=None,
                          console=Console(file=buf, width=200))
     assert rc == 0
@@ -313,7 +318,7 @@ def test_cli_batch_end_to_end(tmp_path):
     assert rows[0]["pure_squeeze"] == "1" and rows[0]["external_structural"] == "2"
     assert "graspkit batch" in buf.getvalue()
     with pytest.raises(ConfigError):
-        batch.cli_batch([str(cfg)], str(tmp_path / "s.npz"), require="import os")
+        cli_batch([str(cfg)], str(tmp_path / "s.npz"), require="import os")
 
 
 def test_csv_with_joint_names_in_the_first_column(tmp_path):
@@ -339,7 +344,7 @@ def test_cli_batch_console_fits_80_columns(tmp_path):
     cfgs = [str(ROOT / "configs" / f"paper_power{s}.yaml") for s in ("", "_synergy")]
     np.save(tmp_path / "s.npy", np.random.default_rng(1).standard_normal((3, 8, 1)))
     buf = io.StringIO()
-    assert batch.cli_batch(cfgs, str(tmp_path / "s.npy"), require="pure_squeeze>=1",
+    assert cli_batch(cfgs, str(tmp_path / "s.npy"), require="pure_squeeze>=1",
                            console=Console(file=buf, width=80)) == 0
     text = buf.getvalue()
     assert "…" not in text and "g1 = Paper §9.2 power grasp (elastic joints)" in text

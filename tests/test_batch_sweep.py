@@ -1,7 +1,7 @@
 """Issue #9: ``graspkit batch configs/human_syngrasp_example.yaml --synergies <first k Santello columns,
 k = 1..15>`` reproduces SynGrasp's sweep: internal forces nh = min(k, 9), and kinematic + redundant
 = SynGrasp's nrb = [0]*9 + [1..6]. The candidates have different n_sigma in one file (grouped by
-n_sigma inside graspkit.batch); each gets the config's per-synergy stiffness K_sigma = 0.001 I_k."""
+n_sigma inside graspkit.batch.fast); each gets the config's per-synergy stiffness K_sigma = 0.001 I_k."""
 
 import csv
 from pathlib import Path
@@ -9,11 +9,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from graspkit import batch
+from graspkit.batch.candidates import align_candidates, load_candidates
+from graspkit.batch.fast import DIM_COLUMNS, _synergy_params
+from graspkit.batch.reference import evaluate_full
+from graspkit.cli import cli_batch
 from graspkit.exceptions import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
-MODEL = ROOT / "models" / "human_paradigmatic"
+MODEL = ROOT / "graspkit" / "models" / "human_paradigmatic"
 CONFIG = ROOT / "configs" / "human_syngrasp_example.yaml"
 KS = range(1, 16)
 NH = [min(k, 9) for k in KS]
@@ -68,24 +71,24 @@ def problem():
 
 
 def test_mixed_width_files_group_by_nsigma(tmp_path):
-    y = batch.load_candidates(write_yaml(tmp_path / "c.yaml", reverse_joints=True))
-    z = batch.load_candidates(write_npz(tmp_path / "c.npz"))
+    y = load_candidates(write_yaml(tmp_path / "c.yaml", reverse_joints=True))
+    z = load_candidates(write_npz(tmp_path / "c.npz"))
     assert y.mixed and z.mixed and y.n == z.n == 15 and y.names[0] == "k1"
     assert list(z.by_width()) == list(KS)
     S, joints = santello()
     for k, (idx, stack) in z.by_width().items():
         assert idx.tolist() == [k - 1] and stack.shape == (1, 20, k)
-    for a, b in zip(batch.align_candidates(y, joints), batch.align_candidates(z, joints)):
+    for a, b in zip(align_candidates(y, joints), align_candidates(z, joints)):
         np.testing.assert_array_equal(a, b)
     (tmp_path / "bad.yaml").write_text("candidates:\n  - [[1, 0], [0, 1]]\n  - [[1], [0], [0]]\n")
     with pytest.raises(ConfigError, match="joint rows"):
-        batch.load_candidates(tmp_path / "bad.yaml")
+        load_candidates(tmp_path / "bad.yaml")
 
 
 def test_stiffness_per_synergy_for_any_width(problem):
     lin = problem.linearization
     for k in (1, 4, 7):
-        Ks, Sigma = batch._synergy_params(lin, k)
+        Ks, Sigma = _synergy_params(lin, k)
         np.testing.assert_array_equal(Ks, 1e-3 * np.eye(k))
         np.testing.assert_array_equal(Sigma, np.zeros((k, k)))
 
@@ -108,7 +111,7 @@ def test_syngrasp_sweep_npz_and_full_path(problem, tmp_path):
     from rich.console import Console
 
     out = tmp_path / "sweep.csv"
-    rc = batch.cli_batch([str(CONFIG)], str(write_npz(tmp_path / "c.npz")), out=str(out),
+    rc = cli_batch([str(CONFIG)], str(write_npz(tmp_path / "c.npz")), out=str(out),
                          console=Console(file=StringIO(), width=200), progress=False)
     assert rc == 0
     rows = read_rows(out)
@@ -117,7 +120,7 @@ def test_syngrasp_sweep_npz_and_full_path(problem, tmp_path):
     S, _ = santello()
     lin = problem.linearization
     for k in (1, 9, 10, 15):
-        full = batch.evaluate_full(lin, S[:, :k])
-        for c in batch.DIM_COLUMNS:
+        full = evaluate_full(lin, S[:, :k])
+        for c in DIM_COLUMNS:
             assert int(rows[k - 1][c]) == full[c], (k, c)
         assert float(rows[k - 1]["margin"]) == pytest.approx(full["margin"], rel=1e-6) or full["margin"] > 1e6

@@ -117,7 +117,7 @@ def test_analyze_markdown_and_out(tmp_path):
 
 def test_out_never_overwrites_config(tmp_path):
     cfg = tmp_path / "c.yaml"
-    cfg.write_text((CONFIGS / "paper_precision.yaml").read_text().replace("../models", str(ROOT / "models")))
+    cfg.write_text((CONFIGS / "paper_precision.yaml").read_text())
     before = cfg.read_text()
     res = run("analyze", cfg, "--out", cfg)
     assert res.exit_code == 2 and "refusing to overwrite" in res.stderr
@@ -162,19 +162,12 @@ def test_symbolic_and_taxonomy():
                                   ["batch", "X", "X", "--synergies", "S.npy", "--out", "r.csv", "--workers", "2",
                                    "--require", "pure_squeeze >= 1", "--scheduler", "tcp://127.0.0.1:1"]])
 def test_hooks_forward_options(monkeypatch, tmp_path, args):
-    """view/plot/batch call graspkit.viz.cli_view / cli_plot / graspkit.batch.cli_batch with the options."""
-    import importlib
-    import sys
-    import types
+    """view/plot/batch call graspkit.cli.cli_view / cli_plot / cli_batch with the options."""
+    import graspkit.cli as cli_mod
 
     seen = {}
-    fake_viz = types.ModuleType("graspkit.viz")
-    fake_viz.cli_view = lambda **kw: seen.update(kw)
-    fake_viz.cli_plot = lambda **kw: seen.update(kw)
-    fake_batch = types.ModuleType("graspkit.batch")
-    fake_batch.cli_batch = lambda **kw: seen.update(kw)
-    monkeypatch.setitem(sys.modules, "graspkit.viz", fake_viz)
-    monkeypatch.setitem(sys.modules, "graspkit.batch", fake_batch)
+    for name in ("cli_view", "cli_plot", "cli_batch"):
+        monkeypatch.setattr(cli_mod, name, lambda **kw: seen.update(kw))
     cfg = str(CONFIGS / "paper_precision.yaml")
     argv = [cfg if a == "X" else (str(tmp_path / a) if a in ("OUT.png", "r.csv") else a) for a in args]
     res = runner.invoke(app, argv)
@@ -186,7 +179,6 @@ def test_hooks_forward_options(monkeypatch, tmp_path, args):
     else:
         assert len(seen["configs"]) == 2 and seen["workers"] == 2 and seen["require"] == "pure_squeeze >= 1"
         assert seen["scheduler"] == "tcp://127.0.0.1:1" and str(seen["synergies"]) == "S.npy"
-    importlib.invalidate_caches()
 
 
 def test_realize_kinematic_displacements_of_the_paper():
@@ -228,7 +220,7 @@ def test_realize_unknown_variables_name_the_option():
 
 def test_output_guards_name_their_option(tmp_path):
     cfg = tmp_path / "g.yaml"
-    cfg.write_text((CONFIGS / "paper_precision.yaml").read_text().replace("../models", str(ROOT / "models")))
+    cfg.write_text((CONFIGS / "paper_precision.yaml").read_text())
     r = run("view", cfg, "--html", cfg)
     assert r.exit_code == 2 and f"{cfg}: --html: refusing to overwrite" in r.stderr
     r = run("view", cfg, "--html", tmp_path / "nodir" / "x.html")

@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 import graspkit
-from graspkit.config import GraspConfig, json_schema, load_config, validate_mapping
+from graspkit.config.schema import GraspConfig, json_schema, load_config, validate_mapping
 from graspkit.exceptions import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,7 +26,7 @@ def _cfg(tmp_path, data, name="g.yaml") -> Path:
 
 def _precision(tmp_path, **changes) -> dict:
     d = json.loads(json.dumps(PRECISION))
-    d["hand"] = str(ROOT / "models" / "paper_precision" / "hand.urdf")
+    d["hand"] = str(ROOT / "graspkit" / "models" / "paper_precision" / "hand.urdf")
     d.update(changes)
     return d
 
@@ -155,8 +155,8 @@ def test_synergy_files(tmp_path, kind):
 
 def test_shipped_synergy_set_santello(tmp_path):
     d = {
-        "hand": str(ROOT / "models" / "human_paradigmatic" / "hand.urdf"),
-        "joints": yaml.safe_load((ROOT / "models" / "human_paradigmatic" / "mean_posture.yaml").read_text())["qm_by_joint"],
+        "hand": str(ROOT / "graspkit" / "models" / "human_paradigmatic" / "hand.urdf"),
+        "joints": yaml.safe_load((ROOT / "graspkit" / "models" / "human_paradigmatic" / "mean_posture.yaml").read_text())["qm_by_joint"],
         "contacts": [{"name": n, "link": f"{n}_tip", "point": [0, 0, 0], "normal": [0, 0, 1]}
                      for n in ("thumb", "index", "middle")],
         "contact_stiffness": 1000.0,
@@ -166,7 +166,7 @@ def test_shipped_synergy_set_santello(tmp_path):
     }
     g = graspkit.load(_cfg(tmp_path, d))
     S = g.built.S
-    full = np.loadtxt(ROOT / "models" / "human_paradigmatic" / "santello_synergies.csv", delimiter=",")
+    full = np.loadtxt(ROOT / "graspkit" / "models" / "human_paradigmatic" / "santello_synergies.csv", delimiter=",")
     assert S.shape == (20, 4)
     np.testing.assert_array_equal(S, full[:, :4])
     d["synergies"] = {"set": "nope"}
@@ -200,7 +200,7 @@ def test_allegro_tripod_config():
 
 def test_docs_cover_every_field():
     """docs/config.md documents every field of the schema (kept in sync)."""
-    from graspkit.config import ContactConfig, ObjectConfig, PoseConfig, PreloadConfig, ShapeConfig, SynergyConfig
+    from graspkit.config.schema import ContactConfig, ObjectConfig, PoseConfig, PreloadConfig, ShapeConfig, SynergyConfig
 
     text = (ROOT / "docs" / "config.md").read_text()
     for cls, prefix in [(GraspConfig, ""), (ContactConfig, "contacts[i]."), (ObjectConfig, "object."),

@@ -9,10 +9,10 @@ import pytest
 
 import appendix_d
 from graspkit.exceptions import BlockShapeError, NonFiniteError, RankError, SingularPivotError, StiffnessError
-from graspkit.fgm import MODELS, BlockSystem, Equation, Variable, build_fgm
-from graspkit.linearization import Linearization
-from graspkit.properties import grasp_properties
-from graspkit.solve import canonical_form, find_x, gerome_b, solution_space
+from graspkit.core.fgm import MODELS, BlockSystem, Equation, Variable, build_fgm
+from graspkit.core.linearization import Linearization
+from graspkit.analysis.properties import grasp_properties
+from graspkit.core.solve import canonical_form, find_x, gerome_b, solution_space
 from paper_cases import power_linearization, precision_linearization
 
 S74 = [-0.2866, 0.0034, 0.2866, -0.0034]
@@ -78,7 +78,7 @@ def test_gerome_b_equals_numeric_canonical_form(model):
     cg, trace = gerome_b(system, return_trace=True)
     lu = canonical_form(system, "lu")
     np.testing.assert_allclose(cg.C, lu.C, rtol=1e-9, atol=1e-9)
-    # the closed form of App. D (graspkit.closed_form) is a third route to the same blocks
+    # the closed form of App. D (graspkit.core.closed_form) is a third route to the same blocks
     np.testing.assert_allclose(canonical_form(system, "closed_form").C, lu.C, rtol=1e-9, atol=1e-9)
     # the null pivot of u is fixed by the paper's three steps (eq. 43): rows (25), (19), (14)
     assert [(t, s) for t, s, _ in trace.fixes] == [("w", "f"), ("w", "C_h"), ("w", "C_o")]

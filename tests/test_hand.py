@@ -6,13 +6,13 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from graspkit.contacts import Contact, selection_matrix, stiffness_matrix
+from graspkit.kinematics.contacts import Contact, selection_matrix, stiffness_matrix
 from graspkit.exceptions import ModelError, StiffnessError
-from graspkit.grasp import Grasp, linearize
-from graspkit.hand import Hand, available_models, check_hessian_layout
+from graspkit.kinematics.grasp import Grasp, linearize
+from graspkit.kinematics.hand import Hand, available_models, check_hessian_layout
 
 DATA = Path(__file__).resolve().parent / "data"
-MODELS = Path(__file__).resolve().parents[1] / "models"
+MODELS = Path(__file__).resolve().parents[1] / "graspkit" / "models"
 
 
 @pytest.fixture(scope="module")
@@ -99,7 +99,7 @@ def test_selection_and_stiffness():
 def test_hessian_layout_checked(allegro):
     assert check_hessian_layout() in ("native", "fortran_fix")
     # the layout chosen on the test chain also reads the Allegro's Hessians right (independent FD)
-    from graspkit.hand import kinematics, world_jacobian, world_jacobian_hessian
+    from graspkit.kinematics.hand import kinematics, world_jacobian, world_jacobian_hessian
 
     m, d = allegro.model, allegro.data
     q = np.random.default_rng(3).uniform(allegro.lower, allegro.upper)
@@ -143,7 +143,7 @@ def test_mimic_J_Q_are_finite_differences(mimic):
     g_ac = lin.meta["contact_poses"][0]
     m, d = mimic.model, mimic.data
     fid = mimic.link_frame_id("tip")
-    from graspkit.spatial import adjoint, inverse
+    from graspkit.kinematics.spatial import adjoint, inverse
 
     def J_of(z):
         q = mimic.full_q(z)
@@ -169,7 +169,7 @@ def test_mimic_J_Q_are_finite_differences(mimic):
 
 
 def test_hessian_layout_error(monkeypatch):
-    import graspkit.hand as hand_mod
+    import graspkit.kinematics.hand as hand_mod
     from graspkit.exceptions import HessianLayoutError
 
     monkeypatch.setattr(hand_mod, "_HESSIAN_LAYOUT", None)

@@ -17,7 +17,7 @@ import pytest
 pin = pytest.importorskip("pinocchio")
 
 ROOT = Path(__file__).resolve().parents[1]
-MODEL_DIR = ROOT / "models" / "human_paradigmatic"
+MODEL_DIR = ROOT / "graspkit" / "models" / "human_paradigmatic"
 URDF = MODEL_DIR / "hand.urdf"
 REF_JSON = ROOT.parent / "shared" / "reference" / "syngrasp_paradigmatic" / "paradigmatic_demo_case.json"
 

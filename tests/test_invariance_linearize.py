@@ -12,10 +12,10 @@ import pinocchio as pin
 import pytest
 from scipy.linalg import block_diag
 
-from graspkit.contacts import Contact
-from graspkit.grasp import Grasp, ObjectFrame, linearize
-from graspkit.hand import Hand
-from graspkit.spatial import homogeneous
+from graspkit.kinematics.contacts import Contact
+from graspkit.kinematics.grasp import Grasp, ObjectFrame, linearize
+from graspkit.kinematics.hand import Hand
+from graspkit.kinematics.spatial import homogeneous
 
 TIPS = ["link_3.0_tip", "link_15.0_tip", "link_7.0_tip", "link_11.0_tip"]
 

@@ -12,10 +12,10 @@ import pinocchio as pin
 import pytest
 import yourdfpy
 
-from graspkit.contacts import Contact
-from graspkit.grasp import Grasp, ObjectFrame, contact_positions_world, linearize
-from graspkit.hand import Hand
-from graspkit.spatial import adjoint, homogeneous, inverse
+from graspkit.kinematics.contacts import Contact
+from graspkit.kinematics.grasp import Grasp, ObjectFrame, contact_positions_world, linearize
+from graspkit.kinematics.hand import Hand
+from graspkit.kinematics.spatial import adjoint, homogeneous, inverse
 
 TIPS = ["link_3.0_tip", "link_15.0_tip", "link_7.0_tip", "link_11.0_tip"]   # index, thumb, middle, ring
 

@@ -10,11 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from graspkit.contacts import Contact
-from graspkit.grasp import Grasp, ObjectFrame, contact_positions_world, linearize
-from graspkit.hand import Hand
+from graspkit.kinematics.contacts import Contact
+from graspkit.kinematics.grasp import Grasp, ObjectFrame, contact_positions_world, linearize
+from graspkit.kinematics.hand import Hand
 
-MODELS = Path(__file__).resolve().parents[1] / "models"
+MODELS = Path(__file__).resolve().parents[1] / "graspkit" / "models"
 S3 = np.sqrt(3) / 2
 
 
@@ -111,7 +111,7 @@ def test_planar_frictionless_normal(precision):
 
 def test_linearize_runs_kinematics_once(precision, monkeypatch):
     """One pass of forward kinematics + Jacobians + Hessians serves frames, poses, J, Q and U."""
-    import graspkit.grasp as grasp_mod
+    import graspkit.kinematics.grasp as grasp_mod
 
     calls = []
     real = grasp_mod.kinematics

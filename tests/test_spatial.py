@@ -1,10 +1,10 @@
-"""Spatial algebra (graspkit.spatial) against the closed forms of App. A and Murray et al."""
+"""Spatial algebra (graspkit.kinematics.spatial) against the closed forms of App. A and Murray et al."""
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
-from graspkit import spatial as sp
+from graspkit.kinematics import spatial as sp
 
 
 @pytest.fixture

@@ -14,11 +14,12 @@ sys.path.insert(0, os.path.dirname(__file__))
 from paper_cases import (PRECISION_S, PRECISION_S_EXACT, power_linearization,  # noqa: E402
                          precision_linearization, random_linearization)
 
-from graspkit.fgm import build_fgm  # noqa: E402
-from graspkit.solve import DEFAULT_RTOL, find_x  # noqa: E402
-from graspkit.subspaces import (SUBSPACE_NAMES, compare_methods, decompose,  # noqa: E402
-                                kinematic_displacement, modes_dict, modes_text, realize,
-                                rref_split, scaled_null_space, squeeze, subspace_report)
+from graspkit.core.fgm import build_fgm  # noqa: E402
+from graspkit.core.rank import DEFAULT_RTOL  # noqa: E402
+from graspkit.core.solve import find_x  # noqa: E402
+from graspkit.analysis.subspaces import SUBSPACE_NAMES, compare_methods, decompose, kinematic_displacement, realize, rref_split, scaled_null_space, squeeze
+from graspkit.analysis.subspaces import subspace_report
+from graspkit.report.modes import modes_dict, modes_text
 
 PAPER = {
     # case -> (system factory, expected dims) (REFERENCE_NUMBERS.md §9)

@@ -2,7 +2,7 @@
 
 Random grasp matrices (c=6, nq=5, nw=3, ns=2; SPD stiffnesses; Gt close to G so that G Kc Gt^T is
 well conditioned) are substituted into the symbolic formulas and compared with the numeric
-canonical form A_d^{-1} A_i (eq. 46) of graspkit.fgm.build_fgm, and with the paper's printed closed
+canonical form A_d^{-1} A_i (eq. 46) of graspkit.core.fgm.build_fgm, and with the paper's printed closed
 forms (123), (124), (127), (128), (130)-(132) implemented below as independent numpy expressions.
 """
 
@@ -15,12 +15,12 @@ import sympy as sp
 from sympy import Identity, MatrixSymbol
 
 from graspkit.exceptions import SingularPivotError
-from graspkit.fgm import build_fgm
-from graspkit.linearization import Linearization
-from graspkit.symbolic import (Assumptions, Block, SymbolicSystem, block_symbols, canonical_formulas,
-                               compare_numeric, evaluate, expr_to_block,
-                               numeric_coefficients,
-                               parse_formula, symbol_table, symbolic_fgm, symbolic_report, to_str)
+from graspkit.core.fgm import build_fgm
+from graspkit.core.linearization import Linearization
+from graspkit.symbolic.blocks import Assumptions, Block, SymbolicSystem, block_symbols, expr_to_block, parse_formula, symbol_table, symbolic_fgm, to_str
+from graspkit.symbolic.gerome import canonical_formulas
+from graspkit.symbolic.numeric import compare_numeric, evaluate, numeric_coefficients
+from graspkit.report.symbolic import symbolic_report
 
 MODELS = ("rigid", "elastic", "soft_synergy", "eigengrasp")
 TOL = 1e-9
@@ -115,8 +115,8 @@ def paper_soft(l, printed=False):
 @pytest.mark.parametrize("model", MODELS)
 def test_symbolic_fgm_is_build_fgm(model, lin):
     """symbolic_fgm writes the FGM again with symbols: same variables, rows (names, order, refs)
-    and, evaluated with the same matrices, the same blocks as graspkit.fgm.build_fgm."""
-    from graspkit.symbolic import _eval, _matrices, _sizes
+    and, evaluated with the same matrices, the same blocks as graspkit.core.fgm.build_fgm."""
+    from graspkit.symbolic.numeric import _eval, _matrices, _sizes
 
     sym, num = symbolic_fgm(model), build_fgm(lin, model)
     assert tuple(sym.variables) == num.names and sym.inputs == num.inputs
@@ -150,7 +150,7 @@ def test_json_strings_read_back_and_match(model, lin, formulas):
 
 @pytest.mark.parametrize("model", MODELS)
 def test_numeric_references_agree(model, lin):
-    """The two numeric references agree: A_d^{-1} A_i (LU) and the closed form of graspkit.closed_form."""
+    """The two numeric references agree: A_d^{-1} A_i (LU) and the closed form of graspkit.core.closed_form."""
     system = build_fgm(lin, model)
     a, b = numeric_coefficients(system, "lu"), numeric_coefficients(system, "auto")
     for v in system.dependent:
@@ -159,7 +159,7 @@ def test_numeric_references_agree(model, lin):
 
 
 def test_numeric_reference_is_Ad_inverse_Ai(lin):
-    """The numeric reference (A_d^{-1} A_i of graspkit.solve) solves A dy = 0."""
+    """The numeric reference (A_d^{-1} A_i of graspkit.core.solve) solves A dy = 0."""
     system = build_fgm(lin, "soft_synergy")
     coef = numeric_coefficients(system)
     A = system.A

@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 import graspkit
-from graspkit.fgm import build_fgm
-from graspkit.properties import grasp_properties
-from graspkit.subspaces import decompose
+from graspkit.core.fgm import build_fgm
+from graspkit.analysis.properties import grasp_properties
+from graspkit.analysis.subspaces import decompose
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT.parent / "shared" / "reference" / "syngrasp_paradigmatic" / "paradigmatic_demo_case.json"
@@ -94,7 +94,7 @@ def test_synergy_sweep(case, problem):
     """SynGrasp's sweep over n_sigma = 1..15: internal forces nh = min(n_sigma, 9) (column 3), and its
     rigid-body motion count nrb = cols(ker P) (column 4) equals our kinematic + redundant dimensions."""
     table = _m(case["sweep"]["table"])
-    santello = np.loadtxt(ROOT / "models" / "human_paradigmatic" / "santello_synergies.csv", delimiter=",")
+    santello = np.loadtxt(ROOT / "graspkit" / "models" / "human_paradigmatic" / "santello_synergies.csv", delimiter=",")
     lin = problem.linearization
     for row in table[:15]:
         k = int(row[0])

@@ -14,9 +14,10 @@ import scipy.linalg as sla
 sys.path.insert(0, os.path.dirname(__file__))
 from paper_cases import power_linearization, precision_linearization, random_linearization  # noqa: E402
 
-from graspkit.fgm import build_fgm  # noqa: E402
-from graspkit.linearization import Linearization  # noqa: E402
-from graspkit.taxonomy import census, group_labels, sieve, taxonomy_report, taxonomy_text  # noqa: E402
+from graspkit.core.fgm import build_fgm  # noqa: E402
+from graspkit.core.linearization import Linearization  # noqa: E402
+from graspkit.analysis.taxonomy import census, group_labels, sieve  # noqa: E402
+from graspkit.report.taxonomy import taxonomy_report, taxonomy_text  # noqa: E402
 
 
 def test_sieve_counts():

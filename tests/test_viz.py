@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 import graspkit
-from graspkit.viz import GraspScene, ViewerServer, cli_plot, cli_view, scene_paths_in_html
+from graspkit.cli import cli_plot, cli_view
+from graspkit.viz import GraspScene, ViewerServer, scene_paths_in_html
 from graspkit.viz.animate import compute_modes, resolve_mode
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -155,11 +156,11 @@ def test_cli_view_html(tmp_path, capsys):
 
 
 def test_missing_mesh_is_a_warning(tmp_path):
-    from graspkit.contacts import Contact
-    from graspkit.grasp import Grasp, ObjectFrame, linearize
-    from graspkit.hand import Hand
+    from graspkit.kinematics.contacts import Contact
+    from graspkit.kinematics.grasp import Grasp, ObjectFrame, linearize
+    from graspkit.kinematics.hand import Hand
 
-    src = (ROOT / "models" / "paper_precision" / "hand.urdf").read_text()
+    src = (ROOT / "graspkit" / "models" / "paper_precision" / "hand.urdf").read_text()
     bad = src.replace("<link name=\"palm\">", "<link name=\"palm\"><visual><geometry><mesh filename=\"nowhere.stl\"/>"
                       "</geometry></visual>", 1)
     (tmp_path / "hand.urdf").write_text(bad)

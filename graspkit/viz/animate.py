@@ -4,11 +4,11 @@ A :class:`Mode` is one solution ``dy`` of the FGM (blocks by variable name) with
 ``kinematic_1``, ``pure_squeeze_2``, ``spurious_squeeze_1``, ``redundant_1`` or
 ``response_sigma_r_1`` (Find-X response to a unit synergy reference).
 
-The subspaces come from :func:`graspkit.subspaces.decompose`; bases are then re-chosen where the
+The subspaces come from :func:`graspkit.analysis.subspaces.decompose`; bases are then re-chosen where the
 paper does so for its figures: kinematic displacements with ``δu`` along the object axes (eqs.
-70-72, 80-82, via :func:`graspkit.subspaces.kinematic_displacement`) and pure squeezes as
+70-72, 80-82, via :func:`graspkit.analysis.subspaces.kinematic_displacement`) and pure squeezes as
 pairs of opposite forces along the line joining two contacts (Figure 6(d), via
-:func:`graspkit.subspaces.squeeze`), longest pairs first; directions these do not reach are
+:func:`graspkit.analysis.subspaces.squeeze`), longest pairs first; directions these do not reach are
 filled from the decomposition's basis.
 
 Display amplitude (3D scenes, :func:`display_amplitude`): a mode is scaled so that the largest
@@ -143,8 +143,9 @@ def _from_basis(sub, system):
 def compute_modes(system, lin, *, rtol: float | None = None, kinds=None) -> dict[str, Mode]:
     """The displayed modes of ``system`` (a BlockSystem of ``lin``), in order: kinematic, pure
     squeeze, spurious squeeze, redundant, then Find-X responses to unit synergy inputs."""
-    from ..solve import DEFAULT_RTOL, find_x
-    from ..subspaces import decompose, kinematic_displacement, scaled_null_space, squeeze
+    from ..core.rank import DEFAULT_RTOL
+    from ..core.solve import find_x
+    from ..analysis.subspaces import decompose, kinematic_displacement, scaled_null_space, squeeze
 
     rtol = DEFAULT_RTOL if rtol is None else rtol
     space = scaled_null_space(system, rtol)

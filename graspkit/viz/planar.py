@@ -104,7 +104,7 @@ def plot_grasp(problem=None, *, grasp=None, lin=None, out=None, modes=None, scal
     lists the mode names of the panels in order); saves it to ``out`` (PNG) when given."""
     from matplotlib.figure import Figure   # no pyplot: renders with Agg, leaves the user's backend alone
 
-    from ..fgm import build_fgm
+    from ..core.fgm import build_fgm
 
     if problem is not None:
         grasp = grasp or problem.grasp

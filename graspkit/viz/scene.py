@@ -49,7 +49,7 @@ with warnings.catch_warnings():      # meshcat 0.3.2 imports zmq.eventloop.ioloo
     import meshcat.geometry as mg
     import meshcat.animation as manim
 
-from ..grasp import contact_frames
+from ..kinematics.grasp import contact_frames
 from .animate import (JOINT_CAP, POINT_TARGET, Mode, compute_modes, contact_forces_world, display_amplitude, mode_amplitude,
                       object_pose_at, resolve_mode, saturate, u_to_twist)
 from .primitives import (TINY, ArrowStyle, animate_arrow, color_hex, draw_arrow, draw_screw, draw_triad, set_arrow,
@@ -241,7 +241,7 @@ def _problem_parts(problem, lin=None, grasp=None, system=None):
     if grasp is None or lin is None:
         raise ValueError("GraspScene needs a problem (graspkit.load(...)) or grasp= and lin=")
     if system is None:
-        from ..fgm import build_fgm
+        from ..core.fgm import build_fgm
 
         system = build_fgm(lin, model="elastic" if lin.S is None else "soft_synergy")
     return grasp, lin, system
@@ -735,7 +735,7 @@ def extra_model_modes(model: str, lin, *, problem=None, rtol=None) -> dict:
     if problem is not None:
         system = problem.system(model)
     else:
-        from ..fgm import build_fgm
+        from ..core.fgm import build_fgm
 
         system = build_fgm(lin, model=model)
     out = {}

@@ -1,4 +1,4 @@
-hand: ../../models/paper_precision/hand.urdf
+hand: ../../graspkit/models/paper_precision/hand.urdf
 plane: xy
 joints: {j1: 99.0}                 # radians, not degrees: outside the URDF limits
 contacts:

@@ -1,4 +1,4 @@
-hand: ../../models/no_such_hand/hand.urdf
+hand: ../../graspkit/models/no_such_hand/hand.urdf
 plane: xy
 contacts:
   - {name: c1, link: f1_tip, point: [0, 0, 0], model: planar_hard_finger}

@@ -1,4 +1,4 @@
-hand: ../../models/paper_precision/hand.urdf
+hand: ../../graspkit/models/paper_precision/hand.urdf
 plane: xy
 joints: {j1: 0.0, j9: 0.1}
 contacts:

@@ -1,4 +1,4 @@
-hand: ../../models/paper_precision/hand.urdf
+hand: ../../graspkit/models/paper_precision/hand.urdf
 plane: xy
 contacts:
   - {name: c1, link: f1_tip, point: [0, 0, 0, model: planar_hard_finger

@@ -13,7 +13,7 @@ grasp is degenerate:
 Sign convention as in (44): ``dν + W_ν dw + R_ν dx = 0``. Formulas: (123)–(124) fully actuated,
 (127)–(128) elastic joints, (130)–(132) soft synergies with the errata of (131) (``W_u`` has
 ``+ K_q S L T``; ``W_η = S^T W_τ + Σ W_σ``, i.e. ``- Σ L T``), eigengrasps from (121) + (62).
-Every inverse is a solve. :func:`graspkit.solve.canonical_form` uses this for a model with its
+Every inverse is a solve. :func:`graspkit.core.solve.canonical_form` uses this for a model with its
 default inputs and checks it against ``A_d^{-1} A_i`` in the tests.
 """
 
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .exceptions import RankError
+from ..exceptions import RankError
 from .linearization import Linearization
 
 #: Condition number above which an inverted block is reported as (numerically) singular.

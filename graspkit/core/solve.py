@@ -10,7 +10,7 @@
 
 Scaling: the FGM mixes units (N/m next to N*m/rad, forces next to lengths), so every rank
 decision on ``A`` or on one of its sub-matrices is taken on the *equilibrated* matrix
-``D_r A D_c`` (:mod:`graspkit.scaling`: Curtis–Reid scaling of unit-homogeneous blocks, cached as
+``D_r A D_c`` (:mod:`graspkit.core.scaling`: Curtis–Reid scaling of unit-homogeneous blocks, cached as
 ``BlockSystem.equilibration``). The column scales ``D_c`` define a natural unit per variable
 component; bases are returned in the user's units (``Γ = D_c Γ̃``) and their scaled counterparts
 are kept for further rank decisions.
@@ -29,113 +29,9 @@ from typing import Mapping
 import numpy as np
 import scipy.linalg as sla
 
-from .exceptions import RankError, SingularPivotError
+from ..exceptions import RankError, SingularPivotError
 from .fgm import BlockSystem, match_pivots
-
-#: Default relative tolerance of every rank decision (singular values below ``rtol * s_max`` are 0).
-#: Looser than the rounding of the paper's printed synergy (74) (≈5e-7 relative), tight enough for
-#: double precision on well-scaled grasps.
-DEFAULT_RTOL: float = 1e-5
-
-#: A rank decision whose margin is below this factor is reported as "near the tolerance".
-NEAR_FACTOR: float = 100.0
-
-#: Condition number above which a solve is reported as unreliable.
-COND_WARN: float = 1e10
-
-
-@dataclass(frozen=True)
-class RankDecision:
-    """The outcome of one numerical rank decision, with its margin.
-
-    Attributes:
-        rank: number of singular values above the threshold.
-        size: number of singular values considered (min of the matrix dimensions, or the number of
-            columns for null-space decisions).
-        rtol: relative tolerance used; threshold: ``rtol * s_max`` (absolute).
-        sigma_kept: smallest singular value counted as non-zero (``inf`` if none).
-        sigma_dropped: largest singular value counted as zero (``0`` if none).
-        margin: ``min(sigma_kept / threshold, threshold / sigma_dropped)``; ``inf`` when nothing
-            is close. Values >= 100 are comfortable; below that see :attr:`near`.
-        label: what was decided (for reports), e.g. ``"rank A"``.
-    """
-
-    rank: int
-    size: int
-    rtol: float
-    threshold: float
-    sigma_kept: float
-    sigma_dropped: float
-    margin: float
-    label: str = ""
-
-    @property
-    def near(self) -> bool:
-        """True when the decision is within a factor :data:`NEAR_FACTOR` of the tolerance."""
-        return self.margin < NEAR_FACTOR
-
-    def to_dict(self) -> dict:
-        return {"label": self.label, "rank": self.rank, "size": self.size, "rtol": self.rtol,
-                "threshold": self.threshold, "sigma_kept": _finite_or_none(self.sigma_kept),
-                "sigma_dropped": self.sigma_dropped, "margin": _finite_or_none(self.margin),
-                "near": self.near}
-
-    def __str__(self) -> str:
-        m = "inf" if not np.isfinite(self.margin) else f"{self.margin:.3g}"
-        return f"{self.label or 'rank'} = {self.rank}/{self.size} (margin x{m}{', NEAR tolerance' if self.near else ''})"
-
-
-def _finite_or_none(x: float):
-    return float(x) if np.isfinite(x) else None
-
-
-def decide_rank(s: np.ndarray, rtol: float = DEFAULT_RTOL, *, size: int | None = None,
-                scale: float | None = None, label: str = "") -> RankDecision:
-    """Rank decision on singular values ``s`` (descending).
-
-    ``scale`` replaces ``s[0]`` as the reference magnitude (use it to decide the rank of a
-    sub-block relative to the whole matrix it was cut from).
-    """
-    s = np.asarray(s, dtype=float)
-    size = len(s) if size is None else size
-    ref = (s[0] if len(s) else 0.0) if scale is None else scale
-    if ref <= 0.0:
-        return RankDecision(0, size, rtol, 0.0, np.inf, 0.0, np.inf, label)
-    thr = rtol * ref
-    keep = s > thr
-    rank = int(keep.sum())
-    kept = float(s[rank - 1]) if rank else np.inf
-    dropped = float(s[rank]) if rank < len(s) else 0.0
-    m_keep = kept / thr if rank else np.inf
-    m_drop = thr / dropped if dropped > 0 else np.inf
-    return RankDecision(rank, size, rtol, thr, kept, dropped, min(m_keep, m_drop), label)
-
-
-def svd_rank(M: np.ndarray, rtol: float = DEFAULT_RTOL, *, label: str = "", scale: float | None = None):
-    """Full SVD ``M = U diag(s) V^T`` and the rank decision. Returns ``(U, s, Vt, decision)``."""
-    M = np.atleast_2d(np.asarray(M, dtype=float))
-    if M.size == 0:
-        return (np.zeros((M.shape[0], M.shape[0])), np.zeros(0), np.eye(M.shape[1]),
-                RankDecision(0, 0, rtol, 0.0, np.inf, 0.0, np.inf, label))
-    U, s, Vt = np.linalg.svd(M, full_matrices=True)
-    return U, s, Vt, decide_rank(s, rtol, label=label, scale=scale)
-
-
-def null_space(M: np.ndarray, rtol: float = DEFAULT_RTOL, *, label: str = "null space",
-               scale: float | None = None) -> tuple[np.ndarray, RankDecision]:
-    """Orthonormal basis (columns) of ``N(M)`` and the rank decision that fixed its dimension."""
-    M = np.atleast_2d(np.asarray(M, dtype=float))
-    _, _, Vt, dec = svd_rank(M, rtol, label=label, scale=scale)
-    return Vt[dec.rank:].T.copy(), dec
-
-
-def range_basis(M: np.ndarray, rtol: float = DEFAULT_RTOL, *, label: str = "range",
-                scale: float | None = None) -> tuple[np.ndarray, RankDecision]:
-    """Orthonormal basis (columns) of ``range(M)`` and the rank decision."""
-    M = np.atleast_2d(np.asarray(M, dtype=float))
-    U, _, _, dec = svd_rank(M, rtol, label=label, scale=scale)
-    return U[:, :dec.rank].copy(), dec
-
+from .rank import DEFAULT_RTOL, RankDecision, decide_rank, null_space, svd_rank
 
 # ----------------------------------------------------------------------------------------------
 # Find-X (§3.1)
@@ -286,7 +182,7 @@ class CanonicalForm:
 
     @property
     def col_scale(self) -> np.ndarray:
-        """``D_c`` of the FGM's equilibration (:func:`graspkit.scaling.group_scales`)."""
+        """``D_c`` of the FGM's equilibration (:func:`graspkit.core.scaling.group_scales`)."""
         if self._col_scale is None:
             object.__setattr__(self, "_col_scale", self.system.equilibration[1])
         return self._col_scale
@@ -346,7 +242,7 @@ def canonical_form(system: BlockSystem, method: str = "auto", *, check_rank: boo
     Methods:
         ``"lu"``: ``C = A_d^{-1} A_i`` (eq. 46) by an LU solve, after a rank check of the
             equilibrated ``A_d``; ``condition`` is cond(equilibrated ``A_d``).
-        ``"closed_form"``: App. D evaluated with small solves (:mod:`graspkit.closed_form`), for a
+        ``"closed_form"``: App. D evaluated with small solves (:mod:`graspkit.core.closed_form`), for a
             paper model with its default inputs; ``condition`` is the largest condition number of
             the blocks it inverts (``G K_c G_t^T``, ``K_q - R_τ^f``, ``L^{-1}``).
         ``"auto"`` (default): ``closed_form`` when it applies, else ``lu``.

@@ -2,7 +2,7 @@
 
 A :class:`Linearization` holds the matrices of the Fundamental Grasp Equation (33) evaluated at the
 reference equilibrium, as plain numpy arrays. Nothing here imports Pinocchio: a record can be
-filled from a URDF by :func:`graspkit.grasp.linearize`, or by hand from the paper's printed
+filled from a URDF by :func:`graspkit.kinematics.grasp.linearize`, or by hand from the paper's printed
 matrices (eqs. 66, 68, 69, 74, 76, 78, 79, 83).
 
 Sizes (paper notation): ``c = #f`` contact constraints, ``nq = #q`` joints, ``nw = #w = #u`` object
@@ -19,7 +19,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .exceptions import BlockShapeError, NonFiniteError, StiffnessError
+from ..exceptions import BlockShapeError, NonFiniteError, StiffnessError
 
 
 def _as_matrix(name: str, value, shape: tuple[int, int]) -> np.ndarray:

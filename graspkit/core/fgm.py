@@ -36,8 +36,8 @@ stiffness; ``eta`` for ``sigma_r`` force-controlled synergies), and equations an
 added for another actuation (§8) with :meth:`BlockSystem.extended`.
 
 Equation (8) is kept in its original form ``G df + dw = 0``; the null-pivot fix of eq. (43) is
-applied by GEROME-B (:func:`graspkit.solve.gerome_b`), not baked into ``A``, so that ``A`` is the
-paper's (33) and (121)/(125) are reproduced by :func:`graspkit.solve.gerome_b` itself.
+applied by GEROME-B (:func:`graspkit.core.solve.gerome_b`), not baked into ``A``, so that ``A`` is the
+paper's (33) and (121)/(125) are reproduced by :func:`graspkit.core.solve.gerome_b` itself.
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from .exceptions import BlockShapeError, NonFiniteError, RankError
+from ..exceptions import BlockShapeError, NonFiniteError, RankError
 from .linearization import Linearization
 
 #: Canonical order of the FGM variables (eq. 33).
@@ -210,7 +210,7 @@ class BlockSystem:
 
     @cached_property
     def equilibration(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(D_r, D_c)`` of :func:`graspkit.scaling.group_scales` for ``A`` (computed once)."""
+        """``(D_r, D_c)`` of :func:`graspkit.core.scaling.group_scales` for ``A`` (computed once)."""
         from .scaling import group_scales
 
         return group_scales(self)
@@ -256,7 +256,7 @@ def match_pivots(dependent: Sequence[str], candidates: Mapping[str, Sequence[str
     full rank, numerically or by assumption). The paper's diagonal (the equation named after the
     variable, eq. 33) is taken first where admissible, then augmenting paths match the rest, one
     pivot per equation. Unmatched variables are absent from the result (null pivots, eq. 43).
-    Shared by the numeric (:func:`graspkit.solve.gerome_b`) and symbolic GEROME-B.
+    Shared by the numeric (:func:`graspkit.core.solve.gerome_b`) and symbolic GEROME-B.
     """
     row_of: dict[str, str] = {}
     var_of: dict[str, str] = {}

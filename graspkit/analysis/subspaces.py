@@ -39,10 +39,10 @@ one variable: ``u`` and ``w`` are ``[x, y, z | rx, ry, rz]`` (planar ``[x, y | �
 false near decisions (``rank Γ[w]`` of an input). So every scale is per *unit group*
 (:func:`unit_groups`): the translation/rotation or force/moment components of a variable; one
 group for the others (τ, q, q_r, η, σ, σ_r: joint and synergy spaces). The groups and the
-scaling live in :mod:`graspkit.scaling`, shared with every other rank decision of graspkit.
+scaling live in :mod:`graspkit.core.scaling`, shared with every other rank decision of graspkit.
 
 Rank decisions are made on dimensionless quantities: (i) the columns of ``A`` are scaled per
-column group by **Curtis–Reid scaling of the block norms** (:func:`graspkit.scaling.group_scales`): with row groups
+column group by **Curtis–Reid scaling of the block norms** (:func:`graspkit.core.scaling.group_scales`): with row groups
 (each equation split like the variable it is named after: (8) into force and moment rows, (25),
 (19), (14) like f) and the non-zero block norms ``N_hg = |A_hg|_2``, ``(ρ, γ)`` minimise
 ``Σ (log N_hg − ρ_h − γ_g)^2`` (least squares, minimum norm), and ``ỹ_g = e^{γ_g} dy_g``. A
@@ -53,11 +53,11 @@ an orthonormal basis of the scaled null space, is cut into group blocks ``Γ̃_g
 divided by its spectral norm, so ``|Γ̃_g x| / |x| ≤ 1`` with equality for the null-space direction
 along which the group responds most; (iii) a stacked block matrix has a direction counted as zero
 when its singular value is below ``rtol`` (absolute, i.e. relative to that largest response),
-``rtol = DEFAULT_RTOL`` of :mod:`graspkit.solve`. Block norms are invariant under rotations
+``rtol = DEFAULT_RTOL`` of :mod:`graspkit.core.solve`. Block norms are invariant under rotations
 within a group and permutations of contacts, so rotating the scene or reordering contacts leaves
 every decision unchanged. Bases and inputs are reported back in the original units. The scales
 depend on ``S`` only through ``|S|_2`` (the blocks ``-S^T`` of (31) and ``-S`` of (29)):
-``γ = γ_0 + b log|S|_2``, which the batch fast path (:mod:`graspkit.batch`) uses.
+``γ = γ_0 + b log|S|_2``, which the batch fast path (:mod:`graspkit.batch.fast`) uses.
 
 **The tolerance trap** (REFERENCE_NUMBERS.md §9.1): the printed synergy (74) leaves ``u`` of
 relative size ≈ 1e-6 per unit ``σ_r`` (with the exact geometry); with ``DEFAULT_RTOL = 1e-5`` it is a
@@ -69,7 +69,7 @@ change inside one group: x in mm, y in m) can move margins; so can a group that 
 unit-homogeneous (a hand with prismatic and revolute joints shares one τ/q group).
 
 Two methods give the same decomposition: ``method="svd"`` (default: closures as null spaces of
-stacked normalised blocks, dimensions from :func:`graspkit.solve.null_space` decisions) and
+stacked normalised blocks, dimensions from :func:`graspkit.core.rank.null_space` decisions) and
 ``method="rref"`` (the paper's §6 procedure, eqs. 57–60: ``rref([Γ_v^T | I])`` with an explicit
 pivot tolerance, iterated on the variable of interest). They are compared in the tests.
 """
@@ -81,10 +81,11 @@ from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from .exceptions import RankError
-from .fgm import BlockSystem
-from .scaling import column_scales, unit_groups  # noqa: F401 (column_scales re-exported for callers)
-from .solve import DEFAULT_RTOL, NEAR_FACTOR, RankDecision, null_space, solution_space, svd_rank
+from ..exceptions import RankError
+from ..core.fgm import BlockSystem
+from ..core.scaling import column_scales, unit_groups
+from ..core.rank import DEFAULT_RTOL, NEAR_FACTOR, RankDecision, null_space, svd_rank
+from ..core.solve import solution_space
 
 #: Subspaces of the decomposition (56), in the order of its columns, then the external ones.
 SUBSPACE_NAMES: tuple[str, ...] = ("internal_other", "pure_squeeze", "spurious_squeeze", "kinematic",
@@ -139,7 +140,7 @@ class ScaledNullSpace:
         groups: variable -> its unit-homogeneous component groups (:func:`unit_groups`).
         block_norm: variable -> ``|Γ̃_g|_2`` of each of its groups (0 if the group vanishes on
             the whole null space).
-        decision: rank decision of the FGM (from :func:`graspkit.solve.solution_space`).
+        decision: rank decision of the FGM (from :func:`graspkit.core.solve.solution_space`).
         rtol: tolerance of every later rank decision.
     """
 
@@ -216,7 +217,7 @@ class Closure:
 
 def scaled_null_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> ScaledNullSpace:
     """Γ̃ for ``system``: the orthonormal null basis of the group-scaled FGM from
-    :func:`graspkit.solve.solution_space` (rank check included), and its group norms."""
+    :func:`graspkit.core.solve.solution_space` (rank check included), and its group norms."""
     space = solution_space(system, rtol)
     Gs = space.scaled                                   # N(D_r A D_c), orthonormal, ỹ = dy / D_c
     d = 1.0 / space.col_scale
@@ -462,7 +463,7 @@ def decompose(system: BlockSystem, method: str = "svd", rtol: float = DEFAULT_RT
     """The decomposition (56) of the solution space of ``system`` (any actuation model).
 
     Args:
-        system: a :class:`BlockSystem` (from :func:`graspkit.fgm.build_fgm` or custom); it must
+        system: a :class:`BlockSystem` (from :func:`graspkit.core.fgm.build_fgm` or custom); it must
             contain ``w``, ``u``, ``f`` and ``q``.
         method: ``"svd"`` (default) or ``"rref"`` (§6, eqs. 57–60).
         rtol: tolerance of every rank / pivot decision (see "Scaling" in the module docstring).
@@ -698,10 +699,6 @@ def squeeze(system: BlockSystem, df, rtol: float = DEFAULT_RTOL, **kw) -> Realiz
     return realize(system, {"f": df}, ("w", "u"), rtol, **kw)
 
 
-# ----------------------------------------------------------------------------------------------
-# Report helpers (for report.py / cli.py)
-# ----------------------------------------------------------------------------------------------
-
 def subspace_report(system: BlockSystem, rtol: float = DEFAULT_RTOL, method: str = "svd", *,
                     with_decomposition: bool = False):
     """For ``graspkit analyze``: dims and margins of the decomposition (56), both methods compared.
@@ -721,35 +718,3 @@ def subspace_report(system: BlockSystem, rtol: float = DEFAULT_RTOL, method: str
     if not out["methods_agree"]:
         out["warnings"].append(f"SVD and RREF subspace dimensions disagree: {dec.dims} vs {other.dims}")
     return (dec, out) if with_decomposition else out
-
-
-def modes_dict(system: BlockSystem, subspace: str | None = None, rtol: float = DEFAULT_RTOL,
-               method: str = "svd") -> dict:
-    """For ``graspkit modes CONFIG [--subspace NAME] --format json``: bases and their inputs."""
-    dec = decompose(system, method, rtol)
-    names = list(SUBSPACE_NAMES) if subspace is None else [subspace]
-    bad = [n for n in names if n not in dec.subspaces]
-    if bad:
-        raise KeyError(f"unknown subspace {bad[0]!r}; choose one of {', '.join(SUBSPACE_NAMES)}")
-    return {"model": system.model, "inputs": list(system.inputs), "null_dim": dec.null_dim, "rtol": rtol,
-            "method": method, "warnings": list(dec.warnings),
-            "subspaces": {n: dec[n].to_dict(basis=True) for n in names}}
-
-
-def modes_text(system: BlockSystem, subspace: str | None = None, rtol: float = DEFAULT_RTOL,
-               method: str = "svd", precision: int = 4) -> str:
-    """Text version of :func:`modes_dict` (one block per mode, one line per variable)."""
-    d = modes_dict(system, subspace, rtol, method)
-    fmt = lambda v: np.array2string(np.asarray(v), precision=precision, suppress_small=True,  # noqa: E731
-                                    max_line_width=200)
-    lines = [f"null space dim {d['null_dim']} ({d['model']}, inputs {', '.join(d['inputs'])})"]
-    for n, s in d["subspaces"].items():
-        m = "inf" if s["margin"] is None else f"{s['margin']:.3g}"
-        lines.append(f"{n} {s['equation']}: dim {s['dim']}, margin x{m}{' NEAR' if s['near'] else ''}  [{s['conditions']}]")
-        for mode in s.get("modes", []):
-            lines.append(f"  mode {mode['index'] + 1}: inputs " +
-                         ", ".join(f"{k} = {fmt(v)}" for k, v in mode["inputs"].items()))
-            for var, v in mode["values"].items():
-                lines.append(f"    {var:8s} {fmt(v)}")
-    lines += [f"warning: {w}" for w in d["warnings"]]
-    return "\n".join(lines)

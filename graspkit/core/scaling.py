@@ -11,9 +11,9 @@ including one that rescales an equation — shifts its scale by exactly that fac
 decision and margin is independent of the units chosen; rotating the scene or permuting contacts
 leaves the block norms unchanged.
 
-Used by :func:`graspkit.solve.solution_space` and :func:`graspkit.solve.canonical_form` (rank of
-``A``, ``A_d``), :mod:`graspkit.properties` (ranks of ``R_f``, ``R_u``, ``C_g``),
-:mod:`graspkit.subspaces` (the closures) and the batch fast path (which precomputes it per grasp).
+Used by :func:`graspkit.core.solve.solution_space` and :func:`graspkit.core.solve.canonical_form` (rank of
+``A``, ``A_d``), :mod:`graspkit.analysis.properties` (ranks of ``R_f``, ``R_u``, ``C_g``),
+:mod:`graspkit.analysis.subspaces` (the closures) and the batch fast path (which precomputes it per grasp).
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ def unit_groups(system: BlockSystem) -> dict:
     ``u``, ``w``: ``(x, y, z | rx, ry, rz)`` spatial, ``(x, y | θz)`` planar (by size 6 / 3);
     ``f``, ``C_h``, ``C_o``: force / moment components (translation / rotation for the contact
     frame displacements) from ``lin.f_labels`` (``"thumb.fx"``, ``"c1.mz"``; see
-    :func:`graspkit.contacts.component_labels`); every other variable is one group.
+    :func:`graspkit.kinematics.contacts.component_labels`); every other variable is one group.
     """
     lin = system.lin
     labels = tuple(getattr(lin, "f_labels", ()) or ()) if lin is not None else ()
@@ -132,7 +132,7 @@ def group_scales(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
 
     Curtis–Reid on the spectral norms of the unit-homogeneous blocks of ``A`` (:func:`curtis_reid`
     on :func:`scaling_groups`): ``D_r = exp(-ρ)``, ``D_c = exp(-γ)``. Cached per FGM as
-    :attr:`graspkit.fgm.BlockSystem.equilibration`.
+    :attr:`graspkit.core.fgm.BlockSystem.equilibration`.
     """
     A = system.A
     rows, cols = scaling_groups(system)

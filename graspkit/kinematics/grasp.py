@@ -22,7 +22,7 @@ rotation about world-parallel axes through the {B} origin (Pinocchio LOCAL_WORLD
 Planar grasps (plane xy): rows/columns ``[0, 1, 5]`` = (vx, vy, wz) / (fx, fy, mz) of G, Gt, U.
 
 The matrix-level core downstream never imports this module: it gets a plain
-:class:`~graspkit.linearization.Linearization`. Joint coordinates are the hand's independent
+:class:`~graspkit.core.linearization.Linearization`. Joint coordinates are the hand's independent
 joints (``hand.joint_names``), mimic coupling applied (``J S_m``, ``S_m^T Q S_m``, ``S_m^T U``).
 """
 
@@ -34,9 +34,9 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .contacts import Contact, contact_rotation_world
-from .exceptions import ModelError, StiffnessError
+from ..exceptions import ModelError, StiffnessError
 from .hand import Hand, frame_placement_world, kinematics, world_jacobian, world_jacobian_hessian
-from .linearization import Linearization
+from ..core.linearization import Linearization
 from .spatial import adjoint, coadjoint, dual_cross_matrix, homogeneous, inverse, is_rotation
 
 PLANAR_INDICES = [0, 1, 5]   # (vx, vy, wz) / (fx, fy, mz)
@@ -72,8 +72,8 @@ class Grasp:
     """Everything :func:`linearize` needs.
 
     Args:
-        hand: a :class:`~graspkit.hand.Hand` at its reference configuration (``hand.q``).
-        contacts: list of :class:`~graspkit.contacts.Contact`.
+        hand: a :class:`~graspkit.kinematics.hand.Hand` at its reference configuration (``hand.q``).
+        contacts: list of :class:`~graspkit.kinematics.contacts.Contact`.
         obj: the object frame (default :class:`ObjectFrame()`).
         preload: reference contact forces f-bar (length c, object contact frames, N / N*m); default 0.
         Kq: joint stiffness (scalar, vector of nz, or nz x nz SPD), N*m/rad.
@@ -254,7 +254,7 @@ def contact_positions_world(grasp: Grasp, q=None) -> np.ndarray:
 def linearize(grasp: Grasp) -> Linearization:
     """Linearise ``grasp`` at the hand's reference configuration and the object pose (u = 0).
 
-    Returns a :class:`~graspkit.linearization.Linearization` with G, Gt, J, Q, U, Kc, Kq, S, Ks,
+    Returns a :class:`~graspkit.core.linearization.Linearization` with G, Gt, J, Q, U, Kc, Kq, S, Ks,
     Sigma (module docstring for the formulas), ``preload`` in the object contact frames, labels
     and ``meta``: ``contact_positions_world`` (p x 3), ``contact_rotations_world`` (p x 3 x 3),
     ``contact_poses`` (list of 4x4 g_{a c_i}),

@@ -30,7 +30,7 @@ S.B, S.C). We found no other single natural genericity assumption that gives 57.
 non-zero set ``N`` is realised by some solution iff for every ``v ∈ N``:
 ``d(Z) > d(Z ∪ {v})``, with ``d(Z) = dim N(Z)`` (then a generic point of ``N(Z)`` has every ``v ∈ N``
 non-zero: a finite union of proper subspaces cannot cover it). Dimensions come from
-:class:`graspkit.subspaces.ScaledNullSpace` (same scaling and tolerance as the subspaces), one SVD
+:class:`graspkit.analysis.subspaces.ScaledNullSpace` (same scaling and tolerance as the subspaces), one SVD
 per zero set, cached. Feasible patterns that the generic rules forbid are flagged with the rule
 and the assumption that fails for this grasp.
 """
@@ -43,9 +43,9 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
-from .fgm import BlockSystem, build_fgm
-from .linearization import Linearization
-from .solve import DEFAULT_RTOL, NEAR_FACTOR
+from ..core.fgm import BlockSystem, build_fgm
+from ..core.linearization import Linearization
+from ..core.rank import DEFAULT_RTOL, NEAR_FACTOR
 from .subspaces import ScaledNullSpace, scaled_null_space
 
 #: The four levels of §7 and their variables, in the column order of Tables 2–5.
@@ -400,28 +400,3 @@ def census(system: BlockSystem, rtol: float = DEFAULT_RTOL, space: ScaledNullSpa
     return Census(system.model, names, space.dim, tuple(feasible), rtol, 1 << n)
 
 
-def _sieve_of(system: BlockSystem | None, model: str) -> Sieve:
-    """The sieve of ``system``'s model (of its own structure for a custom system), else of ``model``."""
-    if system is None:
-        return sieve(model)
-    return sieve(system if system.model == "custom" else system.model)
-
-
-def taxonomy_report(system: BlockSystem | None = None, model: str = "soft_synergy",
-                    rtol: float = DEFAULT_RTOL) -> dict:
-    """For ``graspkit taxonomy [CONFIG] --format json``: the generic sieve of the model, and the
-    census of the grasp when one is given (``{"sieve": ..., "census": ...}``)."""
-    sv = _sieve_of(system, model)
-    out = {"sieve": sv.to_dict()}
-    if system is not None:
-        out["census"] = census(system, rtol).to_dict()
-    return out
-
-
-def taxonomy_text(system: BlockSystem | None = None, model: str = "soft_synergy", rtol: float = DEFAULT_RTOL) -> str:
-    """Text version of :func:`taxonomy_report`."""
-    sv = _sieve_of(system, model)
-    parts = [sv.text()]
-    if system is not None:
-        parts.append(census(system, rtol).text())
-    return "\n\n".join(parts)

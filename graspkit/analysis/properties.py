@@ -20,9 +20,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .exceptions import RankError
-from .fgm import BlockSystem
-from .solve import DEFAULT_RTOL, COND_WARN, CanonicalForm, RankDecision, canonical_form, range_basis, svd_rank
+from ..exceptions import RankError
+from ..core.fgm import BlockSystem
+from ..core.rank import DEFAULT_RTOL, COND_WARN, RankDecision, range_basis, svd_rank
+from ..core.solve import CanonicalForm, canonical_form
 
 
 @dataclass(frozen=True)
@@ -125,7 +126,7 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
         raise RankError(f"grasp properties need inputs (w, <hand input>), got {system.inputs}")
     cf = canonical_form(system)
     Wf, Wu = cf.W("f"), cf.W("u")
-    # Ranks of R_f, R_u are decided in equilibrated units (graspkit.scaling) and relative to the
+    # Ranks of R_f, R_u are decided in equilibrated units (graspkit.core.scaling) and relative to the
     # whole response to the hand input (all of C's columns for x), so that a block that is merely
     # rounding noise next to the rest of the response (du for the printed synergy (74)) counts as 0.
     # The bases are the ranges found there, mapped back to the user's units.

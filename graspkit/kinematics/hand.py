@@ -30,14 +30,12 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import HessianLayoutError, ModelError
+from ..exceptions import HessianLayoutError, ModelError
+from ..models import bundled_models
 from .spatial import se3
 
 __all__ = ["Hand", "example_robot_data_dir", "available_models", "kinematics", "world_jacobian",
            "world_jacobian_hessian", "frame_placement_world", "check_hessian_layout"]
-
-_REPO_MODELS = Path(__file__).resolve().parents[1] / "models"
-
 
 # --------------------------------------------------------------------------------------------
 # finding URDFs
@@ -51,16 +49,14 @@ def example_robot_data_dir() -> Path | None:
 
 
 def available_models() -> dict[str, Path]:
-    """Model names -> URDF paths: the repository's ``models/<name>/hand.urdf`` and every
+    """Model names -> URDF paths: the bundled ``graspkit/models/<name>/hand.urdf`` and every
     ``robots/*/urdf/<name>.urdf`` of example-robot-data (e.g. ``allegro_right_hand``)."""
     found: dict[str, Path] = {}
     share = example_robot_data_dir()
     if share is not None:
         for f in sorted(glob.glob(str(share / "example-robot-data" / "robots" / "*" / "urdf" / "*.urdf"))):
             found.setdefault(Path(f).stem, Path(f))
-    if _REPO_MODELS.is_dir():
-        for f in sorted(_REPO_MODELS.glob("*/hand.urdf")):
-            found[f.parent.name] = f
+    found.update(bundled_models())
     return found
 
 

@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .exceptions import ModelError, StiffnessError
+from ..exceptions import ModelError, StiffnessError
 from .hand import _suggest
 from .spatial import hat, is_rotation
 

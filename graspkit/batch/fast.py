@@ -1,0 +1,401 @@
+"""Batch evaluation of many candidate synergy matrices on one or more grasps (``graspkit batch``).
+
+For every (candidate ``S``, grasp) pair a row of the output table holds:
+
+================== =================================================================================
+column             meaning
+================== =================================================================================
+candidate          index of the candidate in the synergy file (0-based)
+name               candidate name (only when the file gives names)
+grasp              grasp name (config ``name`` or the file stem)
+rank_S             numerical rank of ``S`` (relative tolerance ``rtol`` of its own largest singular value)
+internal_forces    dim of the controllable internal forces: ``d(w) - d(w,f)`` (= rank of ``R_f``) (§4.1)
+pure_squeeze       (51) ``d(w,u) - d(w,u,f)``
+kinematic          (53) ``d(w,f) - d(w,f,u)``
+spurious_squeeze   (52) ``d(w) - d(w,u) - d(w,f) + d(w,u,f)``
+redundant          (54) ``d(w,u,f) - d(w,u,f,q)``
+internal_other     (56) ``d(w,u,f,q)``
+external           (50) ``dim Γ - d(w)``
+external_structural (55) ``d(eta,sigma_r) - d(eta,sigma_r,w)``
+margin             smallest margin of the row's rank decisions (all closures above and ``rank_S``)
+near               ``margin < 100`` (a decision within a factor 100 of the tolerance)
+df_norm            ``|R_f|_F``: Frobenius norm of ``δf`` over the unit synergy inputs ``δσ_r = e_k`` (w = 0)
+du_norm            ``|R_u|_F``: the same for the object displacement ``δu``
+pass               the ``--require`` expression on this row (True when none is given)
+================== =================================================================================
+
+``d(Z)`` is the dimension of the solutions of the soft-synergy FGM (33) with every variable of ``Z``
+zero, decided exactly as :mod:`graspkit.analysis.subspaces` does (Curtis–Reid scaling of the unit groups of
+the FGM, orthonormal basis Γ̃ of its null space, unit groups normalised to unit spectral norm,
+singular values ``<= rtol`` are zero; see "Scaling" there).
+
+Candidate files (:func:`load_candidates`) may mix numbers of synergies: a YAML ``candidates`` list
+of matrices of different widths, or an ``.npz`` with arrays ``s1, s2, ...`` (one n_q x n_σ matrix
+or a stack each, in numeric order). Candidates are grouped by n_σ internally (one precompute per
+grasp and n_σ); rows keep the file's order. Synergy stiffness and Σ for n_σ columns: the file's
+``Ks`` (a number: ``k I``), else the grasp's when it has n_σ synergies, else derived from the
+grasp's when it is a multiple of the identity (the config's ``stiffness: 0.001`` per synergy gives
+``0.001 I_{n_σ}``; Σ = 0 gives 0), else ``I`` and ``0``.
+
+Two paths compute the same table:
+
+* the **full path** (:func:`evaluate_full`): per candidate ``build_fgm`` -> ``subspaces.decompose``
+  -> Find-X on its null-space basis for ``R_f``, ``R_u`` (the reference);
+* the **fast path** (:func:`evaluate_fast`): per grasp the ``S``-independent part is precomputed
+  once (:func:`precompute`: the rigid canonical form ``W^f``, ``R^f`` (121)-(124),
+  ``H = (K_q - R_τ^f)^{-1}`` (130), the equilibration of the fixed FGM columns); per candidate only
+  ``ns x ns`` and ``(nw + ns)``-column matrices change, and they are evaluated for a whole chunk of
+  candidates at once with numpy batched matmul / solve / Cholesky / SVD over the candidate axis.
+
+Fast-path algebra (inputs ``x = (w, σ_r)``, ``k = nw + ns`` columns; ``dv = M_v x``):
+``M_σ = [L T, L K_σ]`` with ``L = (K_σ + Σ - S^T R_τ^f H K_q S)^{-1}``, ``T = S^T (I + R_τ^f H) W_τ^f``;
+``M_q = [H X, Y] = [H W_τ^f, 0] + H K_q S M_σ``; for ``v`` in f, τ, u, C_h, C_o:
+``M_v = -([W_v^f, 0] + R_v^f [H X, Y])``; ``M_η = K_σ([0, I] - M_σ)``; ``M_{q_r} = S M_σ``;
+``M_w = [I, 0]``; ``M_{σ_r} = [0, I]``. This is (130)-(132) with the erratum of (131). With
+``D`` the FGM column scales, ``K = Σ_v |A_v|^2 M_v^T M_v = L_K L_K^T`` (Cholesky) and
+``Γ̃_v = |A_v| M_v L_K^{-T}`` spans the same equilibrated null space as the full path's Γ̃ (an
+orthonormal basis, up to a rotation that does not change any singular value). The group scales
+are ``d_g = exp(γ0_g + b_g log|S|_2)`` (the Curtis–Reid solution is linear in the log block norms and
+only the ``S`` blocks depend on the candidate). ``K`` is formed from precomputed per-group Grams of
+the ``S``-independent blocks, so the cost per candidate does not depend on the number of contacts.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core.closed_form import fully_actuated_blocks
+from ..core.fgm import build_fgm
+from ..core.linearization import Linearization
+from ..core.rank import DEFAULT_RTOL, NEAR_FACTOR
+from ..exceptions import BlockShapeError, RankError
+
+__all__ = ["COLUMNS", "DIM_COLUMNS", "GraspPre", "precompute", "evaluate_fast"]
+
+#: Integer dimension columns, in output order.
+DIM_COLUMNS: tuple[str, ...] = ("rank_S", "internal_forces", "pure_squeeze", "kinematic", "spurious_squeeze",
+                                "redundant", "internal_other", "external", "external_structural")
+#: Numeric result columns (one value per row), in output order (``candidate``, ``name``, ``grasp``
+#: come first, ``pass`` last).
+RESULT_COLUMNS: tuple[str, ...] = DIM_COLUMNS + ("margin", "near", "df_norm", "du_norm")
+COLUMNS: tuple[str, ...] = ("candidate", "grasp") + RESULT_COLUMNS + ("pass",)
+#: Names a ``--require`` expression may use.
+REQUIRE_NAMES: tuple[str, ...] = ("candidate",) + RESULT_COLUMNS
+
+#: Default number of candidates evaluated together by the fast path.
+DEFAULT_CHUNK: int = 5000
+
+
+# ================================================================================================
+# Batched linear-algebra helpers
+# ================================================================================================
+
+def _T(X: np.ndarray) -> np.ndarray:
+    return np.swapaxes(X, -1, -2)
+
+
+def _lmul(A: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """``A @ X[n]`` for every n, for a fixed ``A`` (m x p) and ``X`` (N x p x k), as one GEMM."""
+    N, p, k = X.shape
+    if A.shape[0] == 0 or N == 0:
+        return np.zeros((N, A.shape[0], k))
+    Y = A @ np.ascontiguousarray(np.moveaxis(X, 0, 1)).reshape(p, N * k)
+    return np.moveaxis(Y.reshape(A.shape[0], N, k), 0, 1)
+
+
+def _decide(s: np.ndarray, thr: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """Vectorised :func:`graspkit.core.rank.decide_rank`: ``(rank, margin)`` per row of ``s`` (descending).
+
+    ``thr`` is the absolute threshold (``rtol * scale``), a scalar or one per row; a row whose
+    reference magnitude is 0 has ``thr = 0`` and gets rank 0, margin inf (as ``decide_rank``).
+    """
+    s = np.asarray(s, dtype=float)
+    N, m = s.shape
+    thr = np.broadcast_to(np.asarray(thr, dtype=float), (N,))
+    valid = thr > 0
+    rank = np.where(valid, (s > thr[:, None]).sum(axis=1), 0)
+    idx = np.arange(N)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        kept = np.where(rank > 0, s[idx, np.clip(rank - 1, 0, max(m - 1, 0))] if m else np.inf, np.inf)
+        dropped = np.where(rank < m, s[idx, np.clip(rank, 0, max(m - 1, 0))] if m else 0.0, 0.0)
+        m_keep = np.where(rank > 0, kept / np.where(valid, thr, 1.0), np.inf)
+        m_drop = np.where(dropped > 0, thr / np.where(dropped > 0, dropped, 1.0), np.inf)
+    margin = np.where(valid, np.minimum(m_keep, m_drop), np.inf)
+    return rank.astype(np.int64), margin
+
+
+def _svals(M: np.ndarray) -> np.ndarray:
+    if M.shape[1] == 0 or M.shape[2] == 0:
+        return np.zeros((M.shape[0], 0))
+    return np.linalg.svd(M, compute_uv=False)
+
+
+# ================================================================================================
+# Per-grasp precomputation (everything that does not depend on S)
+# ================================================================================================
+
+#: Variables of the rigid canonical form (121)-(124), plus q (W_q^f = 0, R_q^f = -I).
+_RIGID = ("f", "tau", "u", "C_h", "C_o", "q")
+
+
+@dataclass
+class GraspPre:
+    """What the fast path keeps per grasp (independent of the candidate synergies).
+
+    Attributes:
+        name: label; nq, nw, ns: sizes; Ks, Sigma: synergy stiffness and Σ used
+            for every candidate (ns x ns).
+        Wr, Rr: rigid canonical-form blocks ``W_v^f``, ``R_v^f`` (v in f, τ, u, C_h, C_o; q with
+            ``W_q^f = 0``, ``R_q^f = -I``); H: ``(K_q - R_τ^f)^{-1}``; HW: ``H W_τ^f``;
+            MT: ``(I + R_τ^f H) W_τ^f``; Kq: ``K_q``; RtH: ``R_τ^f H``.
+        groups: ``(variable, row indices in the variable)`` of every column unit group of the FGM
+            (:func:`graspkit.core.scaling.scaling_groups`), in order; gamma0, gamma0_zero, gamma_b:
+            its log scale is ``gamma0 + gamma_b log|S|_2`` (``gamma0_zero`` when ``S = 0``).
+        G_groups: per rigid-variable group, the Gram ``E_g^T E_g`` of ``E = [W_v^f | R_v^f]``
+            (rows of the group) and its index in ``groups``.
+        rtol: tolerance of every rank decision.
+    """
+
+    name: str
+    nq: int
+    nw: int
+    ns: int
+    Ks: np.ndarray
+    Sigma: np.ndarray
+    Wr: dict
+    Rr: dict
+    H: np.ndarray
+    HW: np.ndarray
+    MT: np.ndarray
+    RtH: np.ndarray
+    Kq: np.ndarray
+    groups: tuple
+    gamma0: np.ndarray
+    gamma0_zero: np.ndarray
+    gamma_b: np.ndarray
+    G_groups: np.ndarray
+    G_index: np.ndarray
+    rtol: float = DEFAULT_RTOL
+
+
+def _synergy_params(lin: Linearization, ns: int, Ks=None, Sigma=None) -> tuple[np.ndarray, np.ndarray]:
+    """``K_σ`` and ``Σ`` for candidates with ``ns`` synergies.
+
+    Given > the grasp's (same ``ns``) > derived from the grasp's: a scalar, or a grasp ``K_σ`` /
+    ``Σ`` that is a multiple of the identity (``k I``, e.g. the config's ``0.001`` per synergy),
+    gives ``k I_ns`` for any ``ns``; otherwise ``I`` and ``0``.
+    """
+    def derive(M, default):
+        if M is None or lin.S is None:
+            return default
+        M = np.asarray(M, dtype=float)
+        if M.ndim == 0:
+            return float(M)
+        if lin.ns == ns:
+            return M
+        if M.ndim == 2 and np.array_equal(M, M[0, 0] * np.eye(M.shape[0])):
+            return float(M[0, 0])                                # k I
+        if M.ndim == 1 and np.all(M == M[0]):
+            return float(M[0])
+        return default
+
+    if Ks is None:
+        Ks = derive(lin.Ks, np.eye(ns))
+    Ks = np.asarray(Ks, dtype=float)
+    Ks = Ks * np.eye(ns) if Ks.ndim == 0 else (np.diag(Ks) if Ks.ndim == 1 else Ks)
+    if Sigma is None:
+        Sigma = derive(lin.Sigma, np.zeros((ns, ns)))
+    Sigma = np.asarray(Sigma, dtype=float)
+    Sigma = Sigma * np.eye(ns) if Sigma.ndim == 0 else Sigma
+    if Ks.shape != (ns, ns) or Sigma.shape != (ns, ns):
+        raise BlockShapeError(f"synergy stiffness / Sigma must be {ns}x{ns}, got {Ks.shape} and {Sigma.shape}")
+    return Ks, Sigma
+
+
+def _scale_model(system) -> tuple:
+    """Curtis–Reid log scales of ``system``'s column groups as ``gamma0 + b log|S|_2`` (and for S = 0).
+
+    Only the blocks ``-S^T`` (row group of (31), columns τ) and ``-S`` (row group of (29), columns
+    σ) depend on S; both have norm ``|S|_2``. The least-squares solution is linear in the log norms.
+    """
+    from ..core.scaling import block_entries, scaling_groups
+
+    rows, cols = scaling_groups(system)
+    entries = block_entries(system.A, rows, cols)
+    row_of = {}
+    for rs, eq in zip(system.row_slices(), system.equations):
+        for h, r in enumerate(rows):
+            if r.size and rs.start <= r[0] < rs.stop:
+                row_of[h] = eq.name
+    col_of = {}
+    for g, c in enumerate(cols):
+        for v in system.variables:
+            sl = system.slice(v.name)
+            if c.size and sl.start <= c[0] < sl.stop:
+                col_of[g] = (v.name, c - sl.start)
+    dep = [i for i, (h, g, _) in enumerate(entries) if (row_of[h], col_of[g][0]) in (("eta", "tau"), ("q_r", "sigma"))]
+    H, G = len(rows), len(cols)
+
+    def design(ents):
+        M = np.zeros((len(ents), H + G))
+        for i, (h, g, _) in enumerate(ents):
+            M[i, h] = 1.0
+            M[i, H + g] = 1.0
+        return np.linalg.pinv(M)[H:] if len(ents) else np.zeros((G, 0))
+
+    P = design(entries)
+    b = np.array([e[2] for e in entries])
+    fixed = np.ones(len(entries), dtype=bool)
+    fixed[dep] = False
+    gamma0 = P[:, fixed] @ b[fixed]
+    gamma_b = P[:, ~fixed].sum(axis=1)
+    kept = [e for i, e in enumerate(entries) if fixed[i]]
+    gamma0_zero = design(kept) @ np.array([e[2] for e in kept]) if kept else np.zeros(G)
+    return tuple(col_of[g] for g in range(G)), gamma0, gamma0_zero, gamma_b
+
+
+def precompute(lin: Linearization, ns: int, *, Ks=None, Sigma=None, name: str = "grasp",
+               rtol: float = DEFAULT_RTOL) -> GraspPre:
+    """The S-independent part of the soft-synergy analysis of ``lin`` (per grasp, once)."""
+    Ks, Sigma = _synergy_params(lin, ns, Ks, Sigma)
+    nq, nw = lin.nq, lin.nw
+    Wr, Rr = fully_actuated_blocks(lin)                          # W^f, R^f (123)-(124), App. D
+    Wr["q"], Rr["q"] = np.zeros((nq, nw)), -np.eye(nq)
+    Rt = Rr["tau"]
+    try:
+        H = np.linalg.solve(lin.Kq - Rt, np.eye(nq))            # (130)
+    except np.linalg.LinAlgError:
+        raise RankError(f"grasp {name}: K_q - R_tau^f is singular; the elastic-joint grasp is not determined") from None
+    HW = H @ Wr["tau"]
+    RtH = Rt @ H
+    MT = (np.eye(nq) + RtH) @ Wr["tau"]
+    # group scales of the soft-synergy FGM (scaling.column_scales) as a function of |S|_2, from
+    # an FGM assembled with a dummy S (only the pattern and the S-independent blocks are used)
+    dummy = build_fgm(lin.with_synergies(np.ones((nq, ns)), Ks=Ks, Sigma=Sigma), "soft_synergy")
+    groups, gamma0, gamma0_zero, gamma_b = _scale_model(dummy)
+    E = {v: np.hstack([Wr[v], Rr[v]]) for v in _RIGID}
+    Gg, Gi = [], []
+    for g, (v, idx) in enumerate(groups):
+        if v in E:
+            Gg.append(E[v][idx].T @ E[v][idx])
+            Gi.append(g)
+    return GraspPre(name, nq, nw, ns, Ks, Sigma, Wr, Rr, H, HW, MT, RtH, lin.Kq,
+                    groups, gamma0, gamma0_zero, gamma_b, np.array(Gg), np.array(Gi, dtype=int), rtol)
+
+
+# ================================================================================================
+# Fast path
+# ================================================================================================
+
+def _norm2(B: np.ndarray) -> np.ndarray:
+    """Spectral norm of each matrix of the stack ``B`` (N x r x k), from the smaller Gram."""
+    if B.shape[1] == 0 or B.shape[2] == 0:
+        return np.zeros(B.shape[0])
+    Gm = B @ _T(B) if B.shape[1] <= B.shape[2] else _T(B) @ B
+    if Gm.shape[1] == 1:
+        return np.sqrt(np.maximum(Gm[:, 0, 0], 0.0))
+    return np.sqrt(np.maximum(np.linalg.eigvalsh(Gm)[:, -1], 0.0))
+
+
+#: The closures of the decomposition (zero sets), as in subspaces._decompose_svd (the actuation
+#: level of the soft-synergy model is subspaces.ACTUATION_LEVEL["soft_synergy"] = (eta, sigma_r)).
+_CLOSURES = (("w",), ("u", "w"), ("f", "w"), ("f", "u", "w"), ("f", "u", "q", "w"),
+             ("eta", "sigma_r"), ("eta", "w", "sigma_r"))
+#: The variables whose normalised blocks the closures stack.
+_CLOSURE_VARS = frozenset(v for z in _CLOSURES for v in z)
+
+
+def evaluate_fast(pre: GraspPre, S: np.ndarray) -> dict:
+    """All result columns for a stack of candidates ``S`` (N x nq x ns), vectorised over N.
+
+    Returns ``dict column -> array (N,)`` with the columns of :data:`RESULT_COLUMNS`.
+    """
+    S = np.asarray(S, dtype=float)
+    if S.ndim == 2:
+        S = S[None]
+    N, nq, ns = S.shape
+    if nq != pre.nq or ns != pre.ns:
+        raise BlockShapeError(f"candidates are {nq}x{ns}, grasp {pre.name} expects {pre.nq}x{pre.ns}")
+    nw, rtol = pre.nw, pre.rtol
+    k = nw + ns
+    Ks, Sg = pre.Ks, pre.Sigma
+    if N == 0:
+        return {c: np.zeros(0, dtype=int if c in DIM_COLUMNS else (bool if c == "near" else float))
+                for c in RESULT_COLUMNS}
+    St = _T(S)
+    # --- rank of S (own scale) and the group scales d_g = exp(gamma0 + b log|S|_2) -----------------
+    sS = _svals(S)
+    rank_S, marg_S = _decide(sS, rtol * sS[:, 0])
+    s0 = sS[:, 0]
+    with np.errstate(divide="ignore"):
+        logs = np.where(s0 > 0, np.log(np.where(s0 > 0, s0, 1.0)), 0.0)
+    gam = np.where((s0 > 0)[:, None], pre.gamma0[None] + logs[:, None] * pre.gamma_b[None], pre.gamma0_zero[None])
+    d = np.exp(gam)                                               # (N, groups)
+    # --- synergy level: M_sigma = [L T, L K_sigma] -----------------------------------------------
+    KqS = _lmul(pre.Kq, S)
+    HKqS = _lmul(pre.H, KqS)
+    P = St @ _lmul(pre.RtH, KqS)                                  # S^T R_tau H K_q S
+    Linv = (Ks + Sg)[None] - P
+    T = St @ pre.MT[None]                                         # (130)
+    rhs = np.concatenate([T, np.broadcast_to(Ks, (N, ns, ns))], axis=2)
+    Msig = np.linalg.solve(Linv, rhs)                             # (N, ns, k)
+    Zb = HKqS @ Msig                                              # [H X, Y] = [H W, 0] + H K_q S M_sigma
+    Zb[:, :, :nw] += pre.HW
+    Iw = np.hstack([np.eye(nw), np.zeros((nw, ns))])
+    Z = np.concatenate([np.broadcast_to(Iw, (N, nw, k)), Zb], axis=1)
+
+    def M_rigid(v):                                               # M_v = -([W_v, 0] + R_v [HX, Y])
+        out = -_lmul(pre.Rr[v], Zb)
+        out[:, :, :nw] -= pre.Wr[v]
+        return out
+
+    eye_sr = np.hstack([np.zeros((ns, nw)), np.eye(ns)])
+    M = {"f": M_rigid("f"), "u": M_rigid("u"), "q": Zb,
+         "eta": _lmul(Ks, eye_sr[None] - Msig), "q_r": S @ Msig, "sigma": Msig,
+         "w": np.broadcast_to(Iw, (N, nw, k)), "sigma_r": np.broadcast_to(eye_sr, (N, ns, k))}
+    # --- Gram of the scaled solution basis D M and its Cholesky factor ----------------------------
+    Grig = np.einsum("ng,gij->nij", d[:, pre.G_index] ** 2, pre.G_groups)
+    Kg = _T(Z) @ (Grig @ Z)
+    for g, (v, idx) in enumerate(pre.groups):
+        if v in M and v not in _RIGID:
+            Mg = M[v][:, idx]
+            Kg += (d[:, g] ** 2)[:, None, None] * (_T(Mg) @ Mg)
+    Lk = np.linalg.cholesky(Kg)
+    Rinv_T = _T(np.linalg.inv(Lk))                                # so that (D M) Rinv_T is orthonormal
+    # --- normalised group blocks of Γ̃ and the closures (as subspaces.ScaledNullSpace) -----------
+    parts: dict = {}
+    for g, (v, idx) in enumerate(pre.groups):
+        if v not in _CLOSURE_VARS:
+            continue
+        B = d[:, g][:, None, None] * (M[v][:, idx] @ Rinv_T)
+        nrm = _norm2(B)
+        ok = nrm > rtol
+        parts.setdefault(v, []).append(B / np.where(ok, nrm, 1.0)[:, None, None])
+    blocks = {v: np.concatenate(p, axis=1) for v, p in parts.items()}
+
+    def closure(names):
+        s = _svals(np.concatenate([blocks[n] for n in names], axis=1))
+        r, m = _decide(s, rtol)
+        return k - r, m
+
+    cw, cwu, cwf, cwuf, cwufq, ca, caw = (closure(z) for z in _CLOSURES)
+    out = {"rank_S": rank_S,
+           "internal_forces": cw[0] - cwf[0],
+           "pure_squeeze": cwu[0] - cwuf[0],
+           "kinematic": cwf[0] - cwuf[0],
+           "spurious_squeeze": np.maximum(cw[0] - cwu[0] - cwf[0] + cwuf[0], 0),
+           "redundant": cwuf[0] - cwufq[0],
+           "internal_other": cwufq[0],
+           "external": k - cw[0],
+           "external_structural": ca[0] - caw[0]}
+    margin = np.minimum.reduce([marg_S, cw[1], cwu[1], cwf[1], cwuf[1], cwufq[1], ca[1], caw[1]])
+    out["margin"] = margin
+    out["near"] = margin < NEAR_FACTOR
+    Y = Zb[:, :, nw:]
+    out["df_norm"] = np.sqrt((_lmul(pre.Rr["f"], Y) ** 2).sum(axis=(1, 2)))
+    out["du_norm"] = np.sqrt((_lmul(pre.Rr["u"], Y) ** 2).sum(axis=(1, 2)))
+    return {c: np.asarray(out[c]) for c in RESULT_COLUMNS}
+
+

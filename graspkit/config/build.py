@@ -1,0 +1,342 @@
+"""From a validated configuration to a grasp: the hand, contacts, object frame, preload (with its
+balance check), joint stiffness and synergies (:func:`build_grasp` -> :class:`BuiltGrasp`).
+"""
+
+from __future__ import annotations
+
+import difflib
+import os
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from ..exceptions import ConfigError, GraspkitError
+from .files import _read_matrix_file
+from .schema import GraspConfig
+
+__all__ = ["build_grasp", "BuiltGrasp"]
+
+# ------------------------------------------------------------------------------------------------
+# config -> Grasp
+class BuiltGrasp:
+    """What :func:`build_grasp` produces: the hand, the contacts, the object frame, the Grasp, the
+    preload and its balance check, the actuation settings and the warnings collected on the way."""
+
+    def __init__(self, **kw):
+        self.__dict__.update(kw)
+
+
+def _err(msg, file, field):
+    return ConfigError(msg, file=file, field=field)
+
+
+def _rel(base: Path, p: str) -> Path:
+    q = Path(os.path.expanduser(p))
+    return Path(os.path.normpath(q if q.is_absolute() else (base / q)))
+
+
+def _looks_like_path(s: str) -> bool:
+    return s.endswith((".urdf", ".xml")) or "/" in s or os.sep in s
+
+
+def load_hand(cfg: GraspConfig, base: Path, file: str | None):
+    from ..kinematics.hand import Hand
+
+    src = cfg.hand
+    target = str(_rel(base, src)) if _looks_like_path(src) else src
+    if _looks_like_path(src) and not Path(target).is_file():
+        raise _err(f"URDF file not found: {target}", file, "hand")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            hand = Hand.load(target)
+        except GraspkitError as err:
+            raise _err(str(err), file, "hand") from None
+    return hand, [str(w.message) for w in caught]
+
+
+def _joint_stiffness(cfg: GraspConfig, joint_names, file) -> np.ndarray:
+    v, n = cfg.joint_stiffness, len(joint_names)
+    if isinstance(v, float):
+        return v * np.eye(n)
+    if isinstance(v, dict):
+        default = v.get("default")
+        unknown = [k for k in v if k != "default" and k not in joint_names]
+        if unknown:
+            close = difflib.get_close_matches(unknown[0], joint_names, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise _err(f"unknown joint {unknown[0]!r}{hint}", file, f"joint_stiffness.{unknown[0]}")
+        missing = [j for j in joint_names if j not in v]
+        if missing and default is None:
+            raise _err(f"no stiffness for joint(s) {', '.join(missing)} (list every joint or add a 'default' entry)",
+                       file, "joint_stiffness")
+        return np.diag([v.get(j, default) for j in joint_names])
+    K = np.asarray(v, dtype=float)
+    if K.ndim == 1:
+        if K.size != n:
+            raise _err(f"has {K.size} entries but the hand has {n} joints ({', '.join(joint_names)})", file,
+                       "joint_stiffness")
+        return np.diag(K)
+    if K.shape != (n, n):
+        raise _err(f"matrix must be {n}x{n} (the hand's joints), got {K.shape[0]}x{K.shape[1]}", file, "joint_stiffness")
+    return K
+
+
+def _synergies(cfg: GraspConfig, hand, base: Path, file) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    sc = cfg.synergies
+    names_j = list(hand.joint_names)
+    nq = len(names_j)
+    if sc.matrix is not None:
+        unknown = [j for j in sc.matrix if j not in names_j]
+        if unknown:
+            close = difflib.get_close_matches(unknown[0], names_j, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise _err(f"unknown joint {unknown[0]!r}{hint}", file, f"synergies.matrix.{unknown[0]}")
+        ns = len(next(iter(sc.matrix.values())))
+        S = np.zeros((nq, ns))
+        for j, row in sc.matrix.items():
+            S[names_j.index(j)] = row
+        field = "synergies.matrix"
+    else:
+        if sc.file is not None:
+            field = "synergies.file"
+            M, row_names = _read_matrix_file(_rel(base, sc.file), file, field)
+        else:
+            field = "synergies.set"
+            urdf = getattr(hand, "urdf_path", None)
+            folder = Path(urdf).parent if urdf else None
+            cand = folder / f"{sc.set}_synergies.csv" if folder else None
+            if cand is None or not cand.is_file():
+                shipped = sorted(p.name[: -len("_synergies.csv")] for p in folder.glob("*_synergies.csv")) if folder else []
+                raise _err(f"no synergy set {sc.set!r} shipped with hand {hand.name!r}"
+                           + (f" (available: {', '.join(shipped)})" if shipped else " (it ships none)"), file, field)
+            M, row_names = _read_matrix_file(cand, file, field)
+            order = folder / "joint_order.txt"
+            if row_names is None and order.is_file():
+                row_names = [ln.strip() for ln in order.read_text().splitlines() if ln.strip()]
+        if row_names is not None:
+            if len(row_names) != M.shape[0]:
+                raise _err(f"{len(row_names)} joint names for {M.shape[0]} rows", file, field)
+            unknown = [j for j in row_names if j not in names_j]
+            if unknown:
+                raise _err(f"unknown joint {unknown[0]!r} in the synergy rows", file, field)
+            S = np.zeros((nq, M.shape[1]))
+            for r, j in enumerate(row_names):
+                S[names_j.index(j)] = M[r]
+        else:
+            if M.shape[0] != nq:
+                raise _err(f"the matrix has {M.shape[0]} rows but the hand has {nq} joints "
+                           f"({', '.join(names_j)}); rows must follow the hand's joint order", file, field)
+            S = M
+    if sc.count is not None:
+        if sc.count > S.shape[1]:
+            raise _err(f"asks for {sc.count} synergies but the matrix has {S.shape[1]}", file, "synergies.count")
+        S = S[:, : sc.count]
+    ns = S.shape[1]
+    if not np.any(S):
+        raise _err("the synergy matrix is zero", file, field)
+    k = sc.stiffness
+    if isinstance(k, float):
+        Ks = k * np.eye(ns)
+    else:
+        Ks = np.asarray(k, dtype=float)
+        if Ks.ndim == 1:
+            if Ks.size != ns:
+                raise _err(f"has {Ks.size} entries for {ns} synergies", file, "synergies.stiffness")
+            Ks = np.diag(Ks)
+        elif Ks.shape != (ns, ns):
+            raise _err(f"must be {ns}x{ns}, got {Ks.shape[0]}x{Ks.shape[1]}", file, "synergies.stiffness")
+    names = sc.names or [f"s{i + 1}" for i in range(ns)]
+    if len(names) != ns:
+        raise _err(f"{len(names)} names for {ns} synergies", file, "synergies.names")
+    return S, Ks, list(names)
+
+
+def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> BuiltGrasp:
+    """Check a validated config against its hand and build the :class:`graspkit.kinematics.grasp.Grasp`.
+
+    Checks: the hand loads, joint and link names exist, contact models fit the plane, preload
+    shapes fit the contacts and the preload balances the external wrench (G f + w = 0).
+    """
+    from ..kinematics.contacts import PLANAR_MODELS, Contact
+    from ..kinematics.grasp import Grasp, ObjectFrame
+
+    file = None if path is None else str(path)
+    base = Path(path).resolve().parent if path is not None else Path.cwd()
+    notes: list[str] = []
+    hand, hand_notes = load_hand(cfg, base, file)
+    notes += hand_notes
+    planar = cfg.plane == "xy"
+
+    # joints
+    for j in cfg.joints:
+        try:
+            hand.joint_index(j)
+        except GraspkitError as err:
+            raise _err(str(err).split(": ", 1)[-1] if str(err).startswith(hand.name) else str(err), file,
+                       f"joints.{j}") from None
+    try:
+        notes += hand.set_configuration(dict(cfg.joints))
+    except GraspkitError as err:
+        raise _err(str(err), file, "joints") from None
+
+    # contacts
+    contacts, seen = [], set()
+    for i, cc in enumerate(cfg.contacts):
+        where = f"contacts[{i}]"
+        name = cc.name or f"c{i + 1}"
+        if name in seen:
+            raise _err(f"duplicate contact name {name!r}", file, f"{where}.name")
+        seen.add(name)
+        model = cc.model or ("planar_hard_finger" if planar else "hard_finger")
+        if planar and model not in PLANAR_MODELS:
+            raise _err(f"contact model {model!r} in a planar problem (plane: xy); use planar_{model}"
+                       if f"planar_{model}" in PLANAR_MODELS else
+                       f"contact model {model!r} in a planar problem (plane: xy); use a planar_* model", file,
+                       f"{where}.model")
+        if not planar and model in PLANAR_MODELS:
+            raise _err(f"planar contact model {model!r} needs plane: xy at the top level", file, f"{where}.model")
+        if cc.link not in hand.link_names:
+            close = difflib.get_close_matches(cc.link, hand.link_names, n=2, cutoff=0.5)
+            hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+            raise _err(f"unknown link {cc.link!r} of hand {hand.name!r}{hint}", file, f"{where}.link")
+        try:
+            hand.moving_link_frame_id(cc.link, what=f"contact {name!r}")
+        except GraspkitError as err:
+            raise _err(str(err), file, f"{where}.link") from None
+        stiff = cc.stiffness if cc.stiffness is not None else cfg.contact_stiffness
+        if stiff is None:
+            raise _err("no contact stiffness: give contacts[i].stiffness or a top-level contact_stiffness", file,
+                       f"{where}.stiffness")
+        if planar and cc.normal is not None and abs(cc.normal[2]) > 1e-9 and cc.frame == "world":
+            raise _err("a planar contact's normal must lie in the plane xy (z component 0)", file, f"{where}.normal")
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                c = Contact(name=name, link=cc.link, point=tuple(cc.point), normal=None if cc.normal is None else
+                            tuple(cc.normal), rotation=None if cc.rotation is None else np.asarray(cc.rotation),
+                            frame=cc.frame, model=model,
+                            stiffness=np.asarray(stiff) if isinstance(stiff, list) else stiff)
+            except GraspkitError as err:
+                raise _err(str(err), file, where) from None
+        notes += [str(w.message) for w in caught]
+        contacts.append(c)
+
+    # object
+    pose = cfg.object.pose
+    shape = None
+    if cfg.object.shape is not None and cfg.object.shape.type != "none":
+        shape = {k: v for k, v in cfg.object.shape.model_dump().items() if v is not None}
+    obj = ObjectFrame(position=None if pose.position is None else tuple(pose.position),
+                      rotation=pose.rotation_matrix(), u_param=cfg.object.u_param, shape=shape)
+
+    # joint stiffness and synergies
+    Kq = _joint_stiffness(cfg, list(hand.joint_names), file)
+    S = Ks = None
+    syn_names: list[str] = []
+    if cfg.synergies is not None:
+        S, Ks, syn_names = _synergies(cfg, hand, base, file)
+        if cfg.actuation in ("rigid", "elastic"):
+            notes.append(f"synergies are ignored by the {cfg.actuation} model")
+
+    # preload: build once without it to get G, then with it
+    c_sizes = [c.size for c in contacts]
+    ctot = sum(c_sizes)
+    nw = 3 if planar else 6
+    pre = cfg.preload
+    w_bar = np.zeros(nw)
+    if pre.external_wrench is not None:
+        if len(pre.external_wrench) != nw:
+            raise _err(f"must have {nw} entries ({'fx, fy, mz' if planar else 'fx, fy, fz, mx, my, mz'}), "
+                       f"got {len(pre.external_wrench)}", file, "preload.external_wrench")
+        w_bar = np.asarray(pre.external_wrench, dtype=float)
+
+    def make(preload_vec):
+        try:
+            return Grasp(hand, contacts, obj, preload=preload_vec, Kq=Kq,
+                         S=S if cfg.actuation in ("soft_synergy", "eigengrasp") else None,
+                         Ks=Ks if cfg.actuation in ("soft_synergy", "eigengrasp") else None, planar=planar)
+        except GraspkitError as err:
+            raise _err(str(err), file, None) from None
+
+    grasp0 = make(np.zeros(ctot))
+    try:
+        G = _grasp_matrix(grasp0)
+    except GraspkitError as err:
+        raise _err(str(err), file, "contacts") from None
+    if G.shape != (nw, ctot):
+        raise _err(f"internal: grasp matrix has shape {G.shape}, expected {(nw, ctot)}", file, None)
+
+    if pre.forces is not None:
+        fv = pre.forces
+        if isinstance(fv, dict):
+            unknown = [k for k in fv if k not in [c.name for c in contacts]]
+            if unknown:
+                close = difflib.get_close_matches(unknown[0], [c.name for c in contacts], n=1)
+                hint = f"; did you mean {close[0]!r}?" if close else ""
+                raise _err(f"unknown contact {unknown[0]!r}{hint}", file, f"preload.forces.{unknown[0]}")
+            parts = []
+            for c in contacts:
+                v = fv.get(c.name, [0.0] * c.size)
+                if len(v) != c.size:
+                    raise _err(f"has {len(v)} entries; a {c.model} contact takes {c.size} ({', '.join(c.labels)})",
+                               file, f"preload.forces.{c.name}")
+                parts.append(v)
+            f_bar = np.concatenate(parts) if parts else np.zeros(0)
+        elif fv and isinstance(fv[0], list):
+            if len(fv) != len(contacts):
+                raise _err(f"has {len(fv)} entries for {len(contacts)} contacts", file, "preload.forces")
+            for k, (v, c) in enumerate(zip(fv, contacts)):
+                if len(v) != c.size:
+                    raise _err(f"has {len(v)} entries; a {c.model} contact takes {c.size} ({', '.join(c.labels)})",
+                               file, f"preload.forces[{k}]")
+            f_bar = np.concatenate([np.asarray(v, dtype=float) for v in fv])
+        else:
+            if len(fv) != ctot:
+                raise _err(f"has {len(fv)} entries; the contacts take {ctot} ({', '.join(l for c in contacts for l in c.labels)})",
+                           file, "preload.forces")
+            f_bar = np.asarray(fv, dtype=float)
+        how = "forces"
+    else:
+        f_bar = -np.linalg.pinv(G) @ w_bar
+        if pre.squeeze:
+            fn = np.zeros(ctot)
+            k = 0
+            for c in contacts:
+                idx = [i for i, lab in enumerate(c.labels) if lab.endswith(".fy" if c.planar else ".fz")]
+                for i in idx:
+                    fn[k + i] = pre.squeeze
+                k += c.size
+            P = np.eye(ctot) - np.linalg.pinv(G) @ G
+            f_int = P @ fn
+            if np.linalg.norm(f_int) < 1e-9 * max(1.0, abs(pre.squeeze)):
+                notes.append("preload.squeeze: the normal pushes have no internal component (the contacts cannot squeeze)")
+            f_bar = f_bar + f_int
+        how = "squeeze" if pre.squeeze else "balance"
+    residual = G @ f_bar + w_bar
+    err = float(np.linalg.norm(residual))
+    scale = max(1.0, float(np.linalg.norm(f_bar)))
+    if err > pre.tolerance * scale:
+        limits = [n.split(": ", 1)[-1] for n in hand_notes + notes if "outside its limits" in n]
+        raise _err(f"the preload does not balance the external wrench: G f + w = "
+                   f"{np.array2string(residual, precision=4, suppress_small=True, separator=', ')} "
+                   f"(|error| = {err:.4g}, tolerance {pre.tolerance * scale:.2g})"
+                   + (f"; note: {'; '.join(dict.fromkeys(limits))}" if limits else ""), file, "preload")
+    grasp = make(f_bar)
+    return BuiltGrasp(config=cfg, path=file, base=base, hand=hand, contacts=contacts, object=obj, grasp=grasp,
+                      preload=f_bar, external_wrench=w_bar, balance_error=err, preload_source=how,
+                      Kq=Kq, S=S, Ks=Ks, synergy_names=syn_names, planar=planar, notes=notes)
+
+
+def _grasp_matrix(grasp) -> np.ndarray:
+    """G of a Grasp at its reference (eq. 6), without the Hessians a full linearisation needs."""
+    from ..kinematics.grasp import PLANAR_INDICES, contact_frames, contact_poses_world, grasp_matrix_body
+    from ..kinematics.spatial import homogeneous
+
+    g_ac = contact_poses_world(grasp.hand, contact_frames(grasp.hand, grasp.contacts))
+    p_b = (np.mean([g[:3, 3] for g in g_ac], axis=0) if grasp.obj.position is None
+           else np.asarray(grasp.obj.position, float))
+    R_b = np.eye(3) if grasp.obj.rotation is None else np.asarray(grasp.obj.rotation, float)
+    G = grasp_matrix_body(homogeneous(R_b, p_b), g_ac, [c.B for c in grasp.contacts])
+    return G[PLANAR_INDICES] if grasp.planar else G

@@ -1,0 +1,58 @@
+"""Matrix files a configuration refers to (synergies): ``.npy``, ``.csv`` (optional joint-name column),
+``.yaml``; read and checked (finite, shape).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..exceptions import ConfigError
+
+
+def _read_matrix_file(path: Path, file, field) -> tuple[np.ndarray, list[str] | None]:
+    if not path.is_file():
+        raise ConfigError(f"synergy file not found: {path}", file=file, field=field)
+    try:
+        if path.suffix == ".npy":
+            M = np.load(path, allow_pickle=False)
+            names = None
+        elif path.suffix in (".csv", ".txt"):
+            rows = [ln for ln in path.read_text(encoding="utf-8").splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+            cells = [[c.strip() for c in ln.split(",")] for ln in rows]
+            names = None
+
+            def num(c):
+                try:
+                    return float(c)
+                except ValueError:
+                    return None
+            if cells and num(cells[0][0]) is None and all(num(c) is not None for c in cells[0][1:]) and len(cells[0]) > 1:
+                names = [r[0] for r in cells]            # first column: joint names
+                cells = [r[1:] for r in cells]
+            elif cells and all(num(c) is None for c in cells[0]):
+                cells = cells[1:]                         # header row
+                if cells and len(cells[0]) > 1 and num(cells[0][0]) is None:
+                    names = [r[0] for r in cells]        # header row, then a first column of joint names
+                    cells = [r[1:] for r in cells]
+            vals = [[num(c) for c in r] for r in cells]
+            if any(x is None for r in vals for x in r):
+                raise ValueError("non-numeric entry")
+            if len({len(r) for r in vals}) > 1:
+                raise ValueError("rows have different lengths")
+            M = np.asarray(vals, dtype=float)
+        else:
+            raise ConfigError(f"synergy file must be .npy or .csv, got {path.name}", file=file, field=field)
+    except ConfigError:
+        raise
+    except Exception as err:  # noqa: BLE001 (numpy raises many kinds)
+        raise ConfigError(f"cannot read {path}: {err}", file=file, field=field) from None
+    M = np.atleast_2d(np.asarray(M, dtype=float))
+    if M.ndim != 2 or M.size == 0:
+        raise ConfigError(f"{path.name} must hold a 2-D matrix (joints x synergies), got shape {M.shape}", file=file, field=field)
+    if not np.all(np.isfinite(M)):
+        raise ConfigError(f"{path.name} holds NaN or inf", file=file, field=field)
+    return M, names
+
+

@@ -1,0 +1,2 @@
+"""Input/output helpers (safe writes, limits, sanitising).
+"""
