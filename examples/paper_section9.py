@@ -1,7 +1,7 @@
 """Reproduce the numerical section (§9) of Gabiccini, Farnioli & Bicchi from the YAML configs.
 
 Every result is printed beside the paper's value; lines marked ERRATUM are where the printed paper
-is wrong (see REFERENCE_NUMBERS.md: the sign of δτ in (71), the truncated digits of (72)).
+is wrong (see docs/paper_numbers.md: the sign of δτ in (71), the truncated digits of (72)).
 
     python examples/paper_section9.py
 """
@@ -86,7 +86,7 @@ def main() -> int:
                              "ERRATUM (71): the paper prints dtau = [-0.0010, -0.0027, +0.0010, +0.0027] (opposite sign)"),
             (0, 0, 0.001): ([0.003366, 0.004098, 0.003366, 0.004098], [0.0017, -0.0037, 0.0017, -0.0037],
                             "ERRATUM (72): the paper prints 0.0033 / 0.0040 (truncated, not rounded); exact "
-                            "tau_2 = 2.366e-3 + sqrt(3)e-3 (REFERENCE_NUMBERS.md's 0.004066 adds the rounded 1.7e-3)"),
+                            "tau_2 = 2.366e-3 + sqrt(3)e-3 (docs/paper_numbers.md's 0.004066 adds the rounded 1.7e-3)"),
         },
     })
     section("§9.1 precision grasp, soft synergy S (74) (eq. 33)", "paper_precision_synergy.yaml", {

@@ -1,31 +1,83 @@
 """graspkit: quasi-static grasp analysis for synergistic underactuated robotic hands.
 
 Fundamental Grasp Matrix, GEROME-B, grasp properties and task subspaces (Gabiccini, Farnioli,
-Bicchi). Start with :func:`load`::
+Bicchi). Start with :func:`load` (a YAML config path, or the name of a bundled config)::
 
     import graspkit
-    g = graspkit.load("configs/paper_precision_synergy.yaml")
+    g = graspkit.load("paper_precision_synergy")          # or "configs/paper_precision_synergy.yaml"
     print(g.analyze())
     g.respond(sigma_r=[1.0])["f"]
+
+The curated API below is imported on first use (``import graspkit`` stays light); each name lives in
+one module of the layout (docs/architecture.md):
+
+=========================  ==========================================================================
+``load``, ``GraspProblem``  ``graspkit.api`` — a configured grasp: ``.analyze()``, ``.respond()``, ...
+``Linearization``           ``graspkit.core.linearization`` — G, G_t, J, Q, U, stiffnesses (§2)
+``build_fgm``, ``MODELS``   ``graspkit.core.fgm`` — the Fundamental Grasp Matrix (33), (121), (125)
+``find_x``, ``canonical_form``, ``gerome_b``  ``graspkit.core.solve`` — §3
+``grasp_properties``        ``graspkit.analysis.properties`` — §4
+``decompose``, ``realize``, ``kinematic_displacement``, ``squeeze``  ``graspkit.analysis.subspaces`` — §5-6
+``sieve``, ``census``       ``graspkit.analysis.taxonomy`` — §7
+``canonical_formulas``      ``graspkit.symbolic.gerome`` — symbolic GEROME-B (App. D)
+``Hand``, ``Contact``, ``Grasp``, ``ObjectFrame``, ``linearize``  ``graspkit.kinematics`` — Pinocchio
+``GraspkitError``, ``ConfigError``, ``ArgumentError``, ``UnknownName``, ...  ``graspkit.exceptions``
+=========================  ==========================================================================
 """
 
 from __future__ import annotations
 
-try:
-    from importlib.metadata import PackageNotFoundError, version as _version
+import importlib
+from typing import TYPE_CHECKING
 
-    __version__ = _version("graspkit")
-except PackageNotFoundError:  # pragma: no cover (running from a source tree without install)
-    __version__ = "0.1.0"
+from ._version import __version__
+from .exceptions import (ArgumentError, BlockShapeError, ConfigError, GraspkitError, ModelError, NonFiniteError,
+                         RankError, SingularPivotError, StiffnessError, UnknownName)
 
-from .exceptions import ConfigError, GraspkitError
+#: name -> module of every lazily imported name of the curated API
+_LAZY = {
+    "load": "api", "GraspProblem": "api", "Analysis": "api",
+    "Linearization": "core.linearization",
+    "build_fgm": "core.fgm", "BlockSystem": "core.fgm", "MODELS": "core.fgm",
+    "find_x": "core.solve", "canonical_form": "core.solve", "gerome_b": "core.solve", "solution_space": "core.solve",
+    "DEFAULT_RTOL": "core.rank", "RankDecision": "core.rank",
+    "grasp_properties": "analysis.properties",
+    "decompose": "analysis.subspaces", "realize": "analysis.subspaces",
+    "kinematic_displacement": "analysis.subspaces", "squeeze": "analysis.subspaces",
+    "sieve": "analysis.taxonomy", "census": "analysis.taxonomy",
+    "canonical_formulas": "symbolic.gerome",
+    "Hand": "kinematics.hand", "Contact": "kinematics.contacts",
+    "Grasp": "kinematics.grasp", "ObjectFrame": "kinematics.grasp", "linearize": "kinematics.grasp",
+}
 
-__all__ = ["load", "__version__", "GraspkitError", "ConfigError"]
+__all__ = ["__version__", *_LAZY,
+           "GraspkitError", "ConfigError", "ArgumentError", "UnknownName", "RankError", "SingularPivotError",
+           "ModelError", "StiffnessError", "BlockShapeError", "NonFiniteError"]
 
 
-def load(path):
-    """Read a YAML grasp configuration -> :class:`graspkit.api.GraspProblem` (``.analyze()``,
-    ``.respond(**inputs)``, ``.linearization``, ``.system(model=None)``, ``.grasp``)."""
-    from .api import load as _load
+def __getattr__(name: str):
+    mod = _LAZY.get(name)
+    if mod is None:
+        raise AttributeError(f"module 'graspkit' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{mod}", __name__), name)
+    globals()[name] = value          # later look-ups skip __getattr__
+    return value
 
-    return _load(path)
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
+
+
+if TYPE_CHECKING:  # pragma: no cover (for type checkers and IDEs: the same names, eagerly)
+    from .analysis.properties import grasp_properties
+    from .analysis.subspaces import decompose, kinematic_displacement, realize, squeeze
+    from .analysis.taxonomy import census, sieve
+    from .api import Analysis, GraspProblem, load
+    from .core.fgm import MODELS, BlockSystem, build_fgm
+    from .core.linearization import Linearization
+    from .core.rank import DEFAULT_RTOL, RankDecision
+    from .core.solve import canonical_form, find_x, gerome_b, solution_space
+    from .kinematics.contacts import Contact
+    from .kinematics.grasp import Grasp, ObjectFrame, linearize
+    from .kinematics.hand import Hand
+    from .symbolic.gerome import canonical_formulas

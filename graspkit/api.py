@@ -24,7 +24,7 @@ import numpy as np
 from .config.build import BuiltGrasp, build_grasp
 from .config.reader import config_path
 from .config.schema import GraspConfig, load_config
-from .exceptions import ConfigError, GraspkitError, RankError
+from .exceptions import ArgumentError, ConfigError, GraspkitError, RankError
 from .core.fgm import MODELS, BlockSystem, build_fgm
 from .core.linearization import Linearization
 from .core.rank import RankDecision, null_space, svd_rank
@@ -98,17 +98,19 @@ class GraspProblem:
         from .kinematics.grasp import linearize
 
         t0 = time.perf_counter()
-        try:
-            lin = linearize(self.grasp)
-        except GraspkitError as err:
-            raise ConfigError(str(err), file=self.path) from None
+        lin = linearize(self.grasp)            # errors keep their type (ModelError, StiffnessError, ...)
         self.timings["linearize"] = time.perf_counter() - t0
         return lin
 
     def system(self, model: str | None = None, inputs: Sequence[str] | None = None) -> BlockSystem:
         """The FGM of ``model`` (default: the config's actuation) with ``inputs`` (default: the
-        config's ``inputs``, else the model's default)."""
+        config's ``inputs``, else the model's default).
+
+        Errors keep their type (:class:`~graspkit.exceptions.ArgumentError`, ``UnknownName``,
+        ``RankError``) for arguments given here; when the inputs come from the config file, an
+        unusable choice is a :class:`~graspkit.exceptions.ConfigError` of field ``inputs``."""
         model = model or self.config.actuation
+        from_config = inputs is None and model == self.config.actuation and self.config.inputs is not None
         if inputs is None and model == self.config.actuation:
             inputs = self.config.inputs
         lin = self.linearization
@@ -117,8 +119,10 @@ class GraspProblem:
                               field="synergies")
         try:
             return build_fgm(lin, model=model, inputs=tuple(inputs) if inputs else None)
-        except RankError as err:
-            raise ConfigError(str(err), file=self.path, field="inputs" if inputs else "actuation") from None
+        except ArgumentError as err:
+            if not from_config:
+                raise
+            raise ConfigError(str(err), file=self.path, field="inputs") from err
 
     # results ------------------------------------------------------------------------------------
     def analyze(self, model: str | None = None, inputs: Sequence[str] | None = None) -> "Analysis":
@@ -143,17 +147,14 @@ class GraspProblem:
                         f"--inputs (e.g. --inputs {','.join(ins)})")
             else:
                 hint = f" (variables: {', '.join(system.names)})"
-            raise ConfigError(f"{', '.join(bad)} is not an input of the {system.model} FGM (inputs: "
-                              f"{', '.join(system.inputs)}){hint}", file=self.path, field="--set")
+            raise ArgumentError(f"{', '.join(bad)} is not an input of the {system.model} FGM (inputs: "
+                              f"{', '.join(system.inputs)}){hint}")
         sizes = system.sizes
         for k, v in values.items():
             n = np.size(v)
             if n != sizes[k]:
-                raise ConfigError(f"input {k} takes {sizes[k]} values, got {n}", file=self.path, field=f"--set {k}")
-        try:
-            resp = find_x(system, values, rtol=self.rtol)
-        except RankError as err:
-            raise ConfigError(str(err), file=self.path, field="inputs") from None
+                raise ArgumentError(f"input {k} takes {sizes[k]} values, got {n}")
+        resp = find_x(system, values, rtol=self.rtol)     # RankError when the inputs do not determine it
         return ResponseResult(resp, self)
 
     def __repr__(self) -> str:
@@ -321,7 +322,7 @@ class Analysis:
         for k, c in enumerate(built.contacts):
             contacts.append({"name": c.name, "link": c.link, "model": c.model, "size": c.size,
                              "position_world": None if pos is None else [float(x) for x in pos[k]]})
-        from . import __version__
+        from ._version import __version__
 
         pd = {} if props is None else props.to_dict()
         report = {

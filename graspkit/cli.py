@@ -16,7 +16,7 @@ from typing import List, Optional, Sequence
 
 import typer
 
-from .exceptions import ConfigError, GraspkitError
+from .exceptions import ConfigError, GraspkitError, UnknownName
 
 app = typer.Typer(
     name="graspkit",
@@ -296,11 +296,7 @@ def modes(
     from .report.modes import modes_dict, modes_text
 
     if subspace is not None and subspace not in SUBSPACE_NAMES:
-        import difflib
-
-        close = difflib.get_close_matches(subspace, SUBSPACE_NAMES, n=1)
-        raise ConfigError(f"unknown subspace {subspace!r}" + (f"; did you mean {close[0]!r}?" if close else "")
-                          + f" (choose one of {', '.join(SUBSPACE_NAMES)})", field="--subspace")
+        raise ConfigError(UnknownName("subspace", subspace, SUBSPACE_NAMES, n=1).message, field="--subspace")
     if method not in ("svd", "rref"):
         raise ConfigError(f"method must be svd or rref, got {method!r}", field="--method")
     g = load(config)
@@ -371,9 +367,9 @@ def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | No
     scene = GraspScene(problem, port=port, scale=scale, extra_models=extra)
     try:
         name = resolve_mode(scene.modes, mode)
-    except KeyError as err:
+    except UnknownName as err:
         scene.close()
-        raise ConfigError(str(err).strip("'\""), field="--mode") from None
+        raise ConfigError(err.message, field="--mode") from None
     scene.show_mode(name)
     modes = ", ".join(scene.modes) or "(none)"
     for w in scene.warnings:
@@ -521,7 +517,7 @@ def batch(
 @app.command()
 def version():
     """Print the graspkit version."""
-    from . import __version__
+    from ._version import __version__
 
     typer.echo(__version__)
 

@@ -7,6 +7,9 @@ wrong with it.
 
 from __future__ import annotations
 
+import difflib
+from typing import Iterable
+
 
 class GraspkitError(Exception):
     """Base class of every error graspkit raises on purpose."""
@@ -22,6 +25,43 @@ class NonFiniteError(GraspkitError, ValueError):
 
 class StiffnessError(GraspkitError, ValueError):
     """A stiffness matrix is not square, not symmetric or not positive definite."""
+
+
+class ArgumentError(GraspkitError, ValueError):
+    """A function argument is invalid: a variable that the system does not have, a wrong number
+    of values, a clash of options. (Rank assumptions that fail are :class:`RankError`.)"""
+
+
+class UnknownName(GraspkitError, KeyError):
+    """A name that is not one of the known ``choices`` (a joint, link, contact, model, variable, ...).
+
+    The only place that makes "did you mean" hints: ``str(err)`` (also :attr:`message`) is
+    ``unknown <kind> '<name>' [<where>]; did you mean '<a>' or '<b>'? (<note>)``, where ``note`` defaults to
+    the list of choices when there are at most ``list_max`` of them. Attributes: ``kind``, ``name``,
+    ``choices`` (tuple), ``suggestions`` (the close matches, best first).
+    """
+
+    def __init__(self, kind: str, name, choices: Iterable, *, where: str | None = None, n: int = 2,
+                 cutoff: float = 0.5, note: str | None = None, list_max: int = 20):
+        self.kind, self.name = kind, name
+        self.choices = tuple(choices)
+        self.suggestions = tuple(difflib.get_close_matches(str(name), [str(c) for c in self.choices], n=n,
+                                                           cutoff=cutoff))
+        if note is None and 0 < len(self.choices) <= list_max:
+            note = "choose one of " + ", ".join(str(c) for c in self.choices)
+        self.message = (f"unknown {kind} {name!r}" + (f" {where}" if where else "") + self.hint
+                        + (f" ({note})" if note else ""))
+        super().__init__(self.message)
+
+    @property
+    def hint(self) -> str:
+        """``"; did you mean 'a' or 'b'?"`` (empty when nothing is close)."""
+        if not self.suggestions:
+            return ""
+        return "; did you mean " + " or ".join(repr(c) for c in self.suggestions) + "?"
+
+    def __str__(self) -> str:          # KeyError would quote the message
+        return self.message
 
 
 class RankError(GraspkitError, ArithmeticError):

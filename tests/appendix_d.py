@@ -1,7 +1,7 @@
 """The paper's closed forms of Appendix D, written independently in numpy (test oracle).
 
 ``fully_actuated`` is (123)-(124), ``elastic`` is (127)-(128), ``soft_synergy`` is (130)-(132) with
-the sign errata of (131): ``W_u^s = W_u^f + R_u^f H (W_tau^f + K_q S L T)`` (REFERENCE_NUMBERS.md) and
+the sign errata of (131): ``W_u^s = W_u^f + R_u^f H (W_tau^f + K_q S L T)`` (docs/paper_numbers.md) and
 ``W_eta^s = S^T W_tau^f - Sigma L T + S^T R_tau^f H (...)`` (the paper prints ``+ Sigma L T``; the
 difference vanishes when Sigma = 0, as in the paper's examples).
 Each returns ``(W, R)``: dicts variable name -> block, sign convention ``dv + W dw + R dx = 0``.

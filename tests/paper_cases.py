@@ -12,7 +12,7 @@ the kinematics code:
 ``S=PRECISION_S`` (or any ``nq x ns`` matrix) for the ``soft_synergy`` / ``eigengrasp`` models.
 The printed 3-4 digit values are used as they are (e.g. ``1.866``, not ``1 + sqrt(3)/2``). On
 these printed matrices the printed S (74) is an exact pure squeeze; the "tolerance trap" of
-REFERENCE_NUMBERS.md (§9.1.2, u ≈ 7e-7 per unit σ_r) appears with ``exact=True`` (geometry with
+docs/paper_numbers.md (§9.1.2, u ≈ 7e-7 per unit σ_r) appears with ``exact=True`` (geometry with
 sqrt(3)) or with ``PRECISION_S_EXACT`` on the printed matrices.
 """
 
@@ -24,12 +24,12 @@ from graspkit.core.linearization import Linearization
 
 #: Synergy (74) of the precision grasp, as printed (rounded to 4 digits).
 PRECISION_S = np.array([[-0.2866], [0.0034], [0.2866], [-0.0034]])
-#: The fully actuated pure-squeeze direction that (74) rounds (REFERENCE_NUMBERS.md).
+#: The fully actuated pure-squeeze direction that (74) rounds (docs/paper_numbers.md).
 PRECISION_S_EXACT = np.array([[-0.2866], [0.0033974], [0.2866], [-0.0033974]])
 #: Synergy (83) of the power grasp.
 POWER_S = np.array([[-0.65], [0.0], [-0.32], [-0.40], [0.65], [0.0], [0.32], [0.40]])
 
-#: Preloads f-bar (REFERENCE_NUMBERS.md §9.1, §9.2).
+#: Preloads f-bar (docs/paper_numbers.md §9.1, §9.2).
 PRECISION_PRELOAD = np.array([1.0, 1.0, -1.0, 1.0])
 POWER_PRELOAD = np.array([1.0, 1.0, 1.0, -1.0, -1.0, 1.0, -1.0, -1.0])
 
@@ -47,7 +47,7 @@ def precision_linearization(S=None, exact=False) -> Linearization:
 
     ``exact=True`` replaces the printed 1.866 / 0.866 / 3.366 / 2.366 of (68)-(69) by
     ``1 + sqrt(3)/2``, ``sqrt(3)/2``, ``1.5 + (1 + sqrt(3)/2)``, ``0.5 + (1 + sqrt(3)/2)`` (the
-    geometry of REFERENCE_NUMBERS.md). With the printed matrices the printed S (74) is an exact
+    geometry of docs/paper_numbers.md). With the printed matrices the printed S (74) is an exact
     pure squeeze; with the exact geometry it is off by ~7e-7 (the "tolerance trap").
     """
     G = np.array([[1.0, 0, 1, 0],

@@ -109,7 +109,7 @@ def test_fast_matches_full_paper_grasps(case, ns):
 
 
 def test_paper_synergies_reference_numbers():
-    """REFERENCE_NUMBERS.md: precision + S(74): pure squeeze 1, external 3, external structural 2;
+    """docs/paper_numbers.md: precision + S(74): pure squeeze 1, external 3, external structural 2;
     power + S(83): pure squeeze 1 (and 3 external)."""
     prec, powr = precision_linearization(S="paper"), power_linearization(S="paper")
     for lin, S in ((prec, PRECISION_S), (powr, POWER_S)):
@@ -121,18 +121,15 @@ def test_paper_synergies_reference_numbers():
         assert fast["margin"] == pytest.approx(full["margin"], rel=1e-8)
     assert evaluate_full(prec, PRECISION_S)["external_structural"] == 2
     assert evaluate_fast(precompute(prec, 1), PRECISION_S[None])["external_structural"][0] == 2
-    # δσ_r = 1 gives δf = 0.9039 [1, 0, -1, 0] (REFERENCE_NUMBERS.md): |R_f|_F = 0.9039 sqrt(2)
+    # δσ_r = 1 gives δf = 0.9039 [1, 0, -1, 0] (docs/paper_numbers.md): |R_f|_F = 0.9039 sqrt(2)
     assert evaluate_fast(precompute(prec, 1), PRECISION_S[None])["df_norm"][0] == pytest.approx(0.9039 * 2 ** 0.5, abs=2e-4)
     assert evaluate_fast(precompute(powr, 1), POWER_S[None])["df_norm"][0] == pytest.approx(0.5043 * 8 ** 0.5, abs=5e-4)
 
 
 @pytest.fixture(scope="module")
 def allegro():
-    pytest.importorskip("pinocchio")
     from graspkit.api import load
     path = ROOT / "configs" / "allegro_tripod.yaml"
-    if not path.is_file():
-        pytest.skip("configs/allegro_tripod.yaml not present")
     return load(path).linearization
 
 
@@ -298,11 +295,8 @@ def test_dask_local_cluster_same_table(tmp_path):
 
 
 def test_cli_batch_end_to_end(tmp_path):
-    pytest.importorskip("pinocchio")
     from rich.console import Console
     cfg = ROOT / "configs" / "paper_precision_synergy.yaml"
-    if not cfg.is_file():
-        pytest.skip("configs/paper_precision_synergy.yaml not present")
     from graspkit.api import load
     joints = load(cfg).linearization.joint_names
     S = np.stack([PRECISION_S, -PRECISION_S, np.array([[1.0], [0], [0], [0]])])
@@ -339,7 +333,6 @@ def test_csv_with_joint_names_in_the_first_column(tmp_path):
 
 
 def test_cli_batch_console_fits_80_columns(tmp_path):
-    pytest.importorskip("pinocchio")
     from rich.console import Console
     cfgs = [str(ROOT / "configs" / f"paper_power{s}.yaml") for s in ("", "_synergy")]
     np.save(tmp_path / "s.npy", np.random.default_rng(1).standard_normal((3, 8, 1)))

@@ -63,9 +63,6 @@ def check_sweep(rows):
 
 @pytest.fixture(scope="module")
 def problem():
-    pytest.importorskip("pinocchio")
-    if not CONFIG.is_file():
-        pytest.skip("configs/human_syngrasp_example.yaml not present")
     from graspkit.api import load
     return load(CONFIG)
 

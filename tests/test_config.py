@@ -11,7 +11,7 @@ import yaml
 
 import graspkit
 from graspkit.config.schema import GraspConfig, json_schema, load_config, validate_mapping
-from graspkit.exceptions import ConfigError
+from graspkit.exceptions import ArgumentError, ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "configs"
@@ -85,7 +85,7 @@ def test_api_analysis_and_response():
 
 def test_respond_rejects_non_input_with_advice():
     g = graspkit.load(CONFIGS / "paper_precision_synergy.yaml")
-    with pytest.raises(ConfigError, match="--inputs"):
+    with pytest.raises(ArgumentError, match="--inputs"):
         g.respond(u=[1, 0, 0])
     r = g.respond(inputs=["u", "sigma_r"], u=[0.001, 0, 0])      # stiffness-type question
     assert abs(r["u"][0] - 0.001) < 1e-15

@@ -1,6 +1,6 @@
 """Core engine (issue #2): FGM sizes, Find-X, canonical form, GEROME-B, §4 properties.
 
-Numbers are the paper's (REFERENCE_NUMBERS.md), from its printed matrices; Appendix D closed forms
+Numbers are the paper's (docs/paper_numbers.md), from its printed matrices; Appendix D closed forms
 come from an independent numpy oracle (tests/appendix_d.py).
 """
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import appendix_d
-from graspkit.exceptions import BlockShapeError, NonFiniteError, RankError, SingularPivotError, StiffnessError
+from graspkit.exceptions import ArgumentError, BlockShapeError, NonFiniteError, RankError, SingularPivotError, StiffnessError
 from graspkit.core.fgm import MODELS, BlockSystem, Equation, Variable, build_fgm
 from graspkit.core.linearization import Linearization
 from graspkit.analysis.properties import grasp_properties
@@ -163,7 +163,7 @@ def test_bad_stiffness_and_nan():
 
 def test_inputs_that_do_not_determine_the_system():
     lin = precision_linearization(S=S74)
-    with pytest.raises(RankError, match="needs exactly 4 input components"):
+    with pytest.raises(ArgumentError, match="needs exactly 4 input components"):
         build_fgm(lin, "soft_synergy", inputs=("w",))
     # C_o = G_t^T u (14) spans only 3 of its 4 directions: as the only input it cannot be set freely
     system = build_fgm(lin, "soft_synergy", inputs=("C_o",))

@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 from graspkit.kinematics.contacts import Contact, selection_matrix, stiffness_matrix
-from graspkit.exceptions import ModelError, StiffnessError
+from graspkit.exceptions import ModelError, StiffnessError, UnknownName
 from graspkit.kinematics.grasp import Grasp, linearize
 from graspkit.kinematics.hand import Hand, available_models, check_hessian_layout
 
@@ -38,13 +38,13 @@ def test_configuration_warnings_and_names(allegro):
     warns = allegro.set_configuration({"joint_1.0": 5.0, "joint_2.0": 0.2})
     assert len(warns) == 1 and "joint_1.0" in warns[0] and "outside its limits" in warns[0]
     assert allegro.configuration()["joint_2.0"] == 0.2
-    with pytest.raises(ModelError, match=r"unknown joint 'joint_1\.O'.*did you mean 'joint_1\.0'"):
+    with pytest.raises(UnknownName, match=r"unknown joint 'joint_1\.O'.*did you mean 'joint_1\.0'"):
         allegro.set_configuration({"joint_1.O": 0.1})
     allegro.set_configuration({})
 
 
 def test_unknown_model_name():
-    with pytest.raises(ModelError, match=r"unknown hand model 'allegro_rigth_hand'.*did you mean 'allegro_right_hand'"):
+    with pytest.raises(UnknownName, match=r"unknown hand model 'allegro_rigth_hand'.*did you mean 'allegro_right_hand'"):
         Hand.load("allegro_rigth_hand")
     with pytest.raises(ModelError, match="URDF file not found"):
         Hand.load("no/such/hand.urdf")
@@ -56,7 +56,7 @@ def test_unparsable_urdf():
 
 
 def test_unknown_link_and_fixed_link(allegro):
-    with pytest.raises(ModelError, match=r"unknown link 'link_3.0_tipp'.*did you mean 'link_3.0_tip'"):
+    with pytest.raises(UnknownName, match=r"unknown link 'link_3.0_tipp'.*did you mean 'link_3.0_tip'"):
         linearize(Grasp(allegro, [Contact("c1", "link_3.0_tipp", (0, 0, 0), normal=(0, 0, 1))]))
     with pytest.raises(ModelError, match="which no joint moves"):
         linearize(Grasp(allegro, [Contact("c1", "palm_link", (0, 0, 0), normal=(0, 0, 1))]))
@@ -68,7 +68,7 @@ def test_zero_and_non_unit_normal():
     with pytest.warns(UserWarning, match="normalised"):
         ct = Contact("c1", "link_3.0_tip", (0, 0, 0), normal=(0, 0, 2))
     assert np.allclose(ct.normal, [0, 0, 1]) and ct.notes
-    with pytest.raises(ModelError, match="unknown contact model 'hardfinger'.*hard_finger"):
+    with pytest.raises(UnknownName, match="unknown contact model 'hardfinger'.*hard_finger"):
         Contact("c1", "x", (0, 0, 0), normal=(0, 0, 1), model="hardfinger")
     with pytest.raises(ModelError, match="needs a normal or a rotation"):
         linearize(Grasp(Hand.load("paper_power"), [Contact("c1", "c1", (0, 0, 0))]))
@@ -92,7 +92,7 @@ def test_selection_and_stiffness():
         stiffness_matrix("hard_finger", -np.eye(3))
     with pytest.raises(StiffnessError, match=r"unknown stiffness keys \['shear'\]"):
         stiffness_matrix("hard_finger", {"normal": 1, "shear": 2})
-    with pytest.raises(ModelError, match="unknown contact model 'soft_fingr'.*did you mean 'soft_finger'"):
+    with pytest.raises(UnknownName, match="unknown contact model 'soft_fingr'.*did you mean 'soft_finger'"):
         stiffness_matrix("soft_fingr", 1.0)
 
 

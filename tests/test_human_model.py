@@ -1,7 +1,7 @@
 """SynGrasp paradigmatic human hand (models/human_paradigmatic): URDF vs SynGrasp 2.2 numbers.
 
-The repo-only tests need nothing outside the repository; the cross-checks against the SynGrasp
-export in ../shared/reference/syngrasp_paradigmatic (beside the checkout) are skipped when it is absent.
+The cross-checks read SynGrasp 2.2's own numbers for this hand, bundled in
+tests/data/syngrasp_paradigmatic/ (SynGrasp run in GNU Octave on its paradigmatic hand; see its README).
 """
 
 from __future__ import annotations
@@ -14,12 +14,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pin = pytest.importorskip("pinocchio")
+import pinocchio as pin
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL_DIR = ROOT / "graspkit" / "models" / "human_paradigmatic"
 URDF = MODEL_DIR / "hand.urdf"
-REF_JSON = ROOT.parent / "shared" / "reference" / "syngrasp_paradigmatic" / "paradigmatic_demo_case.json"
+REF_JSON = ROOT / "tests" / "data" / "syngrasp_paradigmatic" / "paradigmatic_demo_case.json"
 
 FINGERS = ("thumb", "index", "middle", "ring", "little")
 JOINTS = [f"{f}_{j}" for f in FINGERS for j in range(1, 5)]
@@ -53,8 +53,6 @@ def gen():
 
 @pytest.fixture(scope="module")
 def ref():
-    if not REF_JSON.exists():
-        pytest.skip("SynGrasp reference export not available")
     return json.loads(REF_JSON.read_text())
 
 
@@ -143,7 +141,7 @@ def test_urdf_matches_dh_at_random_configurations(model, gen):
 
 
 def test_yourdfpy_loads_and_agrees_with_pinocchio(model, qm):
-    yourdfpy = pytest.importorskip("yourdfpy")
+    import yourdfpy
     robot = yourdfpy.URDF.load(str(URDF), load_meshes=False, build_collision_scene_graph=False)
     assert list(robot.actuated_joint_names) == JOINTS
     robot.update_cfg(qm)

@@ -19,10 +19,11 @@ from graspkit.core.rank import DEFAULT_RTOL  # noqa: E402
 from graspkit.core.solve import find_x  # noqa: E402
 from graspkit.analysis.subspaces import SUBSPACE_NAMES, compare_methods, decompose, kinematic_displacement, realize, rref_split, scaled_null_space, squeeze
 from graspkit.analysis.subspaces import subspace_report
+from graspkit.exceptions import ArgumentError, UnknownName
 from graspkit.report.modes import modes_dict, modes_text
 
 PAPER = {
-    # case -> (system factory, expected dims) (REFERENCE_NUMBERS.md §9)
+    # case -> (system factory, expected dims) (docs/paper_numbers.md §9)
     "precision_elastic": (lambda: build_fgm(precision_linearization(), "elastic"),
                           dict(kinematic=3, pure_squeeze=1, spurious_squeeze=0, redundant=0, external=3,
                                external_structural=0, internal_other=0)),
@@ -84,7 +85,7 @@ def test_precision_synergy_squeeze_direction():
 
 
 def test_tolerance_trap():
-    """REFERENCE_NUMBERS.md §9.1.2: the printed S (74) on the exact geometry leaves u ~ 7e-7."""
+    """docs/paper_numbers.md §9.1.2: the printed S (74) on the exact geometry leaves u ~ 7e-7."""
     system = build_fgm(precision_linearization("paper", exact=True), "soft_synergy")
     u = find_x(system, {"sigma_r": [1.0]})["u"]
     assert 3e-7 < np.abs(u).max() < 2e-6
@@ -108,7 +109,7 @@ def test_tolerance_trap():
 # --- kinematic displacements (70)-(72), (80)-(82) and the squeeze (73) -------------------------
 
 PRECISION_KINEMATIC = [
-    # du, dtau, dq  (REFERENCE_NUMBERS.md; (71) with its sign erratum)
+    # du, dtau, dq  (docs/paper_numbers.md; (71) with its sign erratum)
     ((0.001, 0, 0), [0.001, 0, 0.001, 0], [-0.001, 0.001, -0.001, 0.001]),
     ((0, -0.001, 0), [0.0010, 0.0027, -0.0010, -0.0027], [0.0017, -0.0037, -0.0017, 0.0037]),
     ((0, 0, 0.001), [0.003366, 0.0041, 0.003366, 0.0041], [0.0017, -0.0037, 0.0017, -0.0037]),
@@ -131,7 +132,7 @@ def test_precision_kinematic_displacements(du, tau, q):
 
 def test_precision_eq72_digits():
     """(72): paper prints 0.0033, 0.0040 (truncated). From the printed matrices dtau_2 = 2.366e-3 +
-    dq_1 = 4.098e-3 (REFERENCE_NUMBERS.md gives 4.066e-3, i.e. 2.366e-3 + the rounded 1.7e-3)."""
+    dq_1 = 4.098e-3 (docs/paper_numbers.md gives 4.066e-3, i.e. 2.366e-3 + the rounded 1.7e-3)."""
     r = kinematic_displacement(build_fgm(precision_linearization(), "elastic"), (0, 0, 0.001))
     assert np.floor(r["tau"] * 1e4) / 1e4 == pytest.approx([0.0033, 0.0040, 0.0033, 0.0040])
     assert r["tau"][1] == pytest.approx(0.002366 + 0.001 * np.sqrt(3), abs=1e-6)
@@ -271,16 +272,18 @@ def test_report_helpers_are_json():
     txt = modes_text(build_fgm(precision_linearization(), "elastic"))
     assert "pure_squeeze" in txt and "mode 1" in txt
     assert "pure_squeeze" in str(decompose(system))
-    with pytest.raises(KeyError):
+    with pytest.raises(UnknownName, match="unknown subspace 'nonsense'"):
         modes_dict(system, "nonsense")
 
 
 def test_realize_checks_arguments():
     system = build_fgm(precision_linearization(), "elastic")
-    with pytest.raises(Exception):
+    with pytest.raises(ArgumentError, match=r"target u: expected 3 values, got 2"):
         realize(system, {"u": [1, 2]})
-    with pytest.raises(Exception):
+    with pytest.raises(ArgumentError, match=r"\['f'\] are both targets and held at zero"):
         realize(system, {"f": [0, 0, 0, 0]}, zero=("w", "f"))
+    with pytest.raises(ArgumentError, match="are not variables of this system"):
+        realize(system, {"sigma": [1.0]})
 
 
 # --- mixed units inside one variable (force / moment, translation / rotation groups) -------------
@@ -326,12 +329,9 @@ def test_soft_finger_torsion_unit_change_invariance():
 
 @pytest.fixture(scope="module")
 def human_tripod():
-    pytest.importorskip("pinocchio")
     from pathlib import Path
     from graspkit.api import load
     path = Path(__file__).resolve().parents[1] / "configs" / "human_tripod.yaml"
-    if not path.is_file():
-        pytest.skip("configs/human_tripod.yaml not present")
     return load(path).linearization
 
 

@@ -1,8 +1,8 @@
 """Cross-check against SynGrasp 2.2 on its paradigmatic-hand example grasp (issue #9).
 
-The reference numbers come from ../shared/reference/syngrasp_paradigmatic (SynGrasp run in Octave;
-mm units there, SI here). The grasp is built from configs/human_syngrasp_example.yaml, i.e. from the
-repository alone; only the expected numbers are read from shared/ (skipped when it is absent).
+The reference numbers are SynGrasp 2.2's, run in GNU Octave on its paradigmatic hand (bundled in
+tests/data/syngrasp_paradigmatic/, see its README; mm units there, SI here). The grasp is built from
+configs/human_syngrasp_example.yaml, i.e. from the repository alone.
 """
 
 from __future__ import annotations
@@ -19,10 +19,8 @@ from graspkit.analysis.properties import grasp_properties
 from graspkit.analysis.subspaces import decompose
 
 ROOT = Path(__file__).resolve().parents[1]
-CASE = ROOT.parent / "shared" / "reference" / "syngrasp_paradigmatic" / "paradigmatic_demo_case.json"
+CASE = ROOT / "tests" / "data" / "syngrasp_paradigmatic" / "paradigmatic_demo_case.json"
 CONFIG = ROOT / "configs" / "human_syngrasp_example.yaml"
-
-pytestmark = pytest.mark.skipif(not CASE.exists(), reason="shared/reference/syngrasp_paradigmatic not present")
 
 MM = 1e-3
 #: SynGrasp compliance maps [N; N*mm] -> [mm; rad]; ours [N; N*m] -> [m; rad].

@@ -10,6 +10,7 @@ import pytest
 
 import graspkit
 from graspkit.cli import cli_plot, cli_view
+from graspkit.exceptions import UnknownName
 from graspkit.viz import GraspScene, ViewerServer, scene_paths_in_html
 from graspkit.viz.animate import compute_modes, resolve_mode
 
@@ -90,7 +91,7 @@ def test_power_modes_match_paper(power):
         np.testing.assert_allclose(modes[f"pure_squeeze_{k}"].values["u"], 0, atol=1e-8)
     assert resolve_mode(modes, "pure_squeeze") == "pure_squeeze_1"
     assert resolve_mode(modes, "kinematic:2") == "kinematic_2"
-    with pytest.raises(KeyError):
+    with pytest.raises(UnknownName, match="unknown mode 'nope'"):
         resolve_mode(modes, "nope")
 
 

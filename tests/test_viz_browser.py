@@ -22,8 +22,8 @@ CHROMIUM = next((p for p in (shutil.which(n) for n in ("chromium", "chromium-bro
 pytestmark = [pytest.mark.browser,
               pytest.mark.skipif(CHROMIUM is None, reason="headless Chromium not installed")]
 
-# The flags that render MeshCat in headless Chromium (docs: ARCHITECTURE.md). The virtual time
-# budget is shorter than the documented 8000 ms: static pages render in well under a second of
+# The flags that render MeshCat in headless Chromium (software WebGL, virtual time). The virtual time
+# budget is shorter than the usual 8000 ms: static pages render in well under a second of
 # virtual time, and every second costs wall time with the software renderer.
 BUDGET_MS = 2500
 

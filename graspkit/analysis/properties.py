@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..exceptions import RankError
+from ..exceptions import ArgumentError
 from ..core.fgm import BlockSystem
 from ..core.rank import DEFAULT_RTOL, COND_WARN, RankDecision, range_basis, svd_rank
 from ..core.solve import CanonicalForm, canonical_form
@@ -106,7 +106,7 @@ def grasp_stiffness(system: BlockSystem, *, rank_decided: bool = False) -> np.nd
     """
     ext, hand_in = system.inputs[0], system.inputs[1:]
     if ext != "w":
-        raise RankError(f"grasp stiffness needs w as the first input, got {system.inputs}")
+        raise ArgumentError(f"grasp stiffness needs w as the first input, got {system.inputs}")
     swapped = system.with_inputs(("u", *hand_in))
     return -canonical_form(swapped, "lu", check_rank=not rank_decided).coef["w"]["u"]
 
@@ -123,7 +123,7 @@ def _range_in_user_units(cf: CanonicalForm, var: str, inp: str, rtol: float, sca
 def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspProperties:
     """All §4 properties of ``system`` (inputs must be ``(w, x)``, the default of every model)."""
     if len(system.inputs) != 2 or system.inputs[0] != "w":
-        raise RankError(f"grasp properties need inputs (w, <hand input>), got {system.inputs}")
+        raise ArgumentError(f"grasp properties need inputs (w, <hand input>), got {system.inputs}")
     cf = canonical_form(system)
     Wf, Wu = cf.W("f"), cf.W("u")
     # Ranks of R_f, R_u are decided in equilibrated units (graspkit.core.scaling) and relative to the

@@ -59,7 +59,7 @@ every decision unchanged. Bases and inputs are reported back in the original uni
 depend on ``S`` only through ``|S|_2`` (the blocks ``-S^T`` of (31) and ``-S`` of (29)):
 ``γ = γ_0 + b log|S|_2``, which the batch fast path (:mod:`graspkit.batch.fast`) uses.
 
-**The tolerance trap** (REFERENCE_NUMBERS.md §9.1): the printed synergy (74) leaves ``u`` of
+**The tolerance trap** (docs/paper_numbers.md §9.1): the printed synergy (74) leaves ``u`` of
 relative size ≈ 1e-6 per unit ``σ_r`` (with the exact geometry); with ``DEFAULT_RTOL = 1e-5`` it is a
 pure squeeze with a margin of ≈ 14 (flagged ``near``), with ``rtol < 1e-6`` a spurious squeeze.
 (On the *printed* matrices (68)-(69) the printed S is an exact pure squeeze.)
@@ -81,9 +81,9 @@ from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from ..exceptions import RankError
+from ..exceptions import ArgumentError
 from ..core.fgm import BlockSystem
-from ..core.scaling import column_scales, unit_groups
+from ..core.scaling import unit_groups
 from ..core.rank import DEFAULT_RTOL, NEAR_FACTOR, RankDecision, null_space, svd_rank
 from ..core.solve import solution_space
 
@@ -116,7 +116,7 @@ def actuation_variables(system: BlockSystem, actuation: Sequence[str] | None = N
     if actuation is not None:
         bad = [n for n in actuation if n not in system.names]
         if bad:
-            raise RankError(f"actuation variables {bad} are not variables of this system ({', '.join(system.names)})")
+            raise ArgumentError(f"actuation variables {bad} are not variables of this system ({', '.join(system.names)})")
         return tuple(actuation)
     if system.model in ACTUATION_LEVEL:
         return ACTUATION_LEVEL[system.model]
@@ -474,7 +474,7 @@ def decompose(system: BlockSystem, method: str = "svd", rtol: float = DEFAULT_RT
         raise ValueError(f"method must be 'svd' or 'rref', got {method!r}")
     missing = [n for n in ("w", "u", "f", "q") if n not in system.names]
     if missing:
-        raise RankError(f"the decomposition (56) needs the variables w, u, f, q; missing: {', '.join(missing)}")
+        raise ArgumentError(f"the decomposition (56) needs the variables w, u, f, q; missing: {', '.join(missing)}")
     space = scaled_null_space(system, rtol) if space is None else space
     act = actuation_variables(system, actuation)
     if method == "svd":
@@ -641,21 +641,21 @@ def realize(system: BlockSystem, target: Mapping[str, object], zero: Sequence[st
     zero = tuple(zero)
     bad = [n for n in zero if n not in system.names]
     if bad:
-        raise RankError(f"variables {bad} held at zero are not variables of this system ({', '.join(system.names)})")
+        raise ArgumentError(f"variables {bad} held at zero are not variables of this system ({', '.join(system.names)})")
     space = scaled_null_space(system, rtol) if space is None else space
     clo = space.closure(zero)
     tnames = [n for n in system.names if n in target]
     unknown = [n for n in target if n not in system.names]
     if unknown:
-        raise RankError(f"target variables {unknown} are not variables of this system ({', '.join(system.names)})")
+        raise ArgumentError(f"target variables {unknown} are not variables of this system ({', '.join(system.names)})")
     clash = [n for n in tnames if n in zero]
     if clash:
-        raise RankError(f"variables {clash} are both targets and held at zero")
+        raise ArgumentError(f"variables {clash} are both targets and held at zero")
     tvec = []
     for n in tnames:
         v = np.atleast_1d(np.asarray(target[n], dtype=float)).ravel()
         if v.size != system.sizes[n]:
-            raise RankError(f"target {n}: expected {system.sizes[n]} values, got {v.size}")
+            raise ArgumentError(f"target {n}: expected {system.sizes[n]} values, got {v.size}")
         tvec.append(v)
     t = np.concatenate(tvec) if tvec else np.zeros(0)
     Yz = space.to_y(clo.X)                            # basis of N(Z) in original units

@@ -13,7 +13,7 @@ from typing import Sequence
 
 import numpy as np
 
-from ..exceptions import ConfigError, GraspkitError
+from ..exceptions import ConfigError, GraspkitError, UnknownName
 
 __all__ = ["Candidates", "load_candidates", "align_candidates"]
 
@@ -277,11 +277,8 @@ def align_candidates(cands: Candidates, joint_names: Sequence[str], grasp: str =
         return S
     unknown = [j for j in cands.joint_names if j not in joint_names]
     if unknown:
-        import difflib
-        close = difflib.get_close_matches(unknown[0], joint_names, n=1)
-        hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise _err(f"unknown joint {unknown[0]!r} for grasp {grasp} (joints: {', '.join(joint_names)}){hint}",
-                   cands.source, "joint_names")
+        raise _err(UnknownName("joint", unknown[0], joint_names, where=f"for grasp {grasp}", n=1,
+                               note=f"joints: {', '.join(joint_names)}").message, cands.source, "joint_names")
     missing = [j for j in joint_names if j not in cands.joint_names]
     if missing:
         raise _err(f"no rows for joint(s) {', '.join(missing)} of grasp {grasp}", cands.source, "joint_names")

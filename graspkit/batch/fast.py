@@ -92,7 +92,7 @@ DEFAULT_CHUNK: int = 5000
 # Batched linear-algebra helpers
 # ================================================================================================
 
-def _T(X: np.ndarray) -> np.ndarray:
+def _transpose(X: np.ndarray) -> np.ndarray:
     return np.swapaxes(X, -1, -2)
 
 
@@ -293,7 +293,7 @@ def _norm2(B: np.ndarray) -> np.ndarray:
     """Spectral norm of each matrix of the stack ``B`` (N x r x k), from the smaller Gram."""
     if B.shape[1] == 0 or B.shape[2] == 0:
         return np.zeros(B.shape[0])
-    Gm = B @ _T(B) if B.shape[1] <= B.shape[2] else _T(B) @ B
+    Gm = B @ _transpose(B) if B.shape[1] <= B.shape[2] else _transpose(B) @ B
     if Gm.shape[1] == 1:
         return np.sqrt(np.maximum(Gm[:, 0, 0], 0.0))
     return np.sqrt(np.maximum(np.linalg.eigvalsh(Gm)[:, -1], 0.0))
@@ -324,7 +324,7 @@ def evaluate_fast(pre: GraspPre, S: np.ndarray) -> dict:
     if N == 0:
         return {c: np.zeros(0, dtype=int if c in DIM_COLUMNS else (bool if c == "near" else float))
                 for c in RESULT_COLUMNS}
-    St = _T(S)
+    St = _transpose(S)
     # --- rank of S (own scale) and the group scales d_g = exp(gamma0 + b log|S|_2) -----------------
     sS = _svals(S)
     rank_S, marg_S = _decide(sS, rtol * sS[:, 0])
@@ -357,13 +357,13 @@ def evaluate_fast(pre: GraspPre, S: np.ndarray) -> dict:
          "w": np.broadcast_to(Iw, (N, nw, k)), "sigma_r": np.broadcast_to(eye_sr, (N, ns, k))}
     # --- Gram of the scaled solution basis D M and its Cholesky factor ----------------------------
     Grig = np.einsum("ng,gij->nij", d[:, pre.G_index] ** 2, pre.G_groups)
-    Kg = _T(Z) @ (Grig @ Z)
+    Kg = _transpose(Z) @ (Grig @ Z)
     for g, (v, idx) in enumerate(pre.groups):
         if v in M and v not in _RIGID:
             Mg = M[v][:, idx]
-            Kg += (d[:, g] ** 2)[:, None, None] * (_T(Mg) @ Mg)
+            Kg += (d[:, g] ** 2)[:, None, None] * (_transpose(Mg) @ Mg)
     Lk = np.linalg.cholesky(Kg)
-    Rinv_T = _T(np.linalg.inv(Lk))                                # so that (D M) Rinv_T is orthonormal
+    Rinv_T = _transpose(np.linalg.inv(Lk))                                # so that (D M) Rinv_T is orthonormal
     # --- normalised group blocks of Γ̃ and the closures (as subspaces.ScaledNullSpace) -----------
     parts: dict = {}
     for g, (v, idx) in enumerate(pre.groups):

@@ -9,6 +9,7 @@ from typing import Iterable, Mapping
 
 import numpy as np
 
+from ..exceptions import UnknownName
 from .candidates import _err
 from .fast import REQUIRE_NAMES
 
@@ -57,11 +58,9 @@ class Requirement:
                 self._check(c)
         elif isinstance(node, ast.Name):
             if node.id not in self.allowed:
-                import difflib
-                close = difflib.get_close_matches(node.id, self.allowed, n=1)
-                hint = f"; did you mean {close[0]!r}?" if close else ""
-                raise _err(f"--require {self.text!r}: unknown column {node.id!r}{hint} "
-                           f"(columns: {', '.join(self.allowed)})", None)
+                raise _err(f"--require {self.text!r}: "
+                           + UnknownName("column", node.id, self.allowed, n=1, note=f"columns: {', '.join(self.allowed)}").message,
+                           None)
         elif isinstance(node, ast.Constant):
             if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
                 self._bad(node, f"constant {node.value!r}")

@@ -4,14 +4,13 @@ balance check), joint stiffness and synergies (:func:`build_grasp` -> :class:`Bu
 
 from __future__ import annotations
 
-import difflib
 import os
 import warnings
 from pathlib import Path
 
 import numpy as np
 
-from ..exceptions import ConfigError, GraspkitError
+from ..exceptions import ConfigError, GraspkitError, UnknownName
 from .files import _read_matrix_file
 from .schema import GraspConfig
 
@@ -64,9 +63,8 @@ def _joint_stiffness(cfg: GraspConfig, joint_names, file) -> np.ndarray:
         default = v.get("default")
         unknown = [k for k in v if k != "default" and k not in joint_names]
         if unknown:
-            close = difflib.get_close_matches(unknown[0], joint_names, n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise _err(f"unknown joint {unknown[0]!r}{hint}", file, f"joint_stiffness.{unknown[0]}")
+            raise _err(UnknownName("joint", unknown[0], joint_names, list_max=0).message, file,
+                       f"joint_stiffness.{unknown[0]}")
         missing = [j for j in joint_names if j not in v]
         if missing and default is None:
             raise _err(f"no stiffness for joint(s) {', '.join(missing)} (list every joint or add a 'default' entry)",
@@ -90,9 +88,8 @@ def _synergies(cfg: GraspConfig, hand, base: Path, file) -> tuple[np.ndarray, np
     if sc.matrix is not None:
         unknown = [j for j in sc.matrix if j not in names_j]
         if unknown:
-            close = difflib.get_close_matches(unknown[0], names_j, n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise _err(f"unknown joint {unknown[0]!r}{hint}", file, f"synergies.matrix.{unknown[0]}")
+            raise _err(UnknownName("joint", unknown[0], names_j, list_max=0).message, file,
+                       f"synergies.matrix.{unknown[0]}")
         ns = len(next(iter(sc.matrix.values())))
         S = np.zeros((nq, ns))
         for j, row in sc.matrix.items():
@@ -198,9 +195,8 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
         if not planar and model in PLANAR_MODELS:
             raise _err(f"planar contact model {model!r} needs plane: xy at the top level", file, f"{where}.model")
         if cc.link not in hand.link_names:
-            close = difflib.get_close_matches(cc.link, hand.link_names, n=2, cutoff=0.5)
-            hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
-            raise _err(f"unknown link {cc.link!r} of hand {hand.name!r}{hint}", file, f"{where}.link")
+            raise _err(UnknownName("link", cc.link, hand.link_names, where=f"of hand {hand.name!r}", list_max=0).message, file,
+                       f"{where}.link")
         try:
             hand.moving_link_frame_id(cc.link, what=f"contact {name!r}")
         except GraspkitError as err:
@@ -273,9 +269,8 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
         if isinstance(fv, dict):
             unknown = [k for k in fv if k not in [c.name for c in contacts]]
             if unknown:
-                close = difflib.get_close_matches(unknown[0], [c.name for c in contacts], n=1)
-                hint = f"; did you mean {close[0]!r}?" if close else ""
-                raise _err(f"unknown contact {unknown[0]!r}{hint}", file, f"preload.forces.{unknown[0]}")
+                raise _err(UnknownName("contact", unknown[0], [c.name for c in contacts]).message, file,
+                           f"preload.forces.{unknown[0]}")
             parts = []
             for c in contacts:
                 v = fv.get(c.name, [0.0] * c.size)

@@ -15,7 +15,6 @@ Units: SI throughout (m, rad, N, N*m, N/m, N*m/rad).
 
 from __future__ import annotations
 
-import difflib
 import math
 import os
 from typing import Any, Literal
@@ -26,7 +25,7 @@ from pydantic_core import PydanticCustomError
 
 from ..core.fgm import VARIABLE_ORDER
 from ..core.rank import DEFAULT_RTOL
-from ..exceptions import ConfigError, GraspkitError
+from ..exceptions import ConfigError, GraspkitError, UnknownName
 from .reader import read_yaml
 
 __all__ = ["GraspConfig", "load_config", "json_schema", "format_loc", "translate_validation_error"]
@@ -111,9 +110,7 @@ class _Strict(BaseModel):
                     raise PydanticCustomError("unknown_key", f"keys must be strings, got {key!r}".replace("{", "{{").replace("}", "}}"),
                                               {"key": str(key)})
                 if key not in allowed:
-                    close = difflib.get_close_matches(key, allowed, n=2, cutoff=0.6)
-                    hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
-                    msg = f"unknown key {key!r}{hint} (allowed: {', '.join(allowed)})"
+                    msg = UnknownName("key", key, allowed, cutoff=0.6, note=f"allowed: {', '.join(allowed)}").message
                     raise PydanticCustomError("unknown_key", msg.replace("{", "{{").replace("}", "}}"), {"key": key})
         return data
 
@@ -174,9 +171,7 @@ class ContactConfig(_Strict):
         if v is None:
             return v
         if not isinstance(v, str) or v not in CONTACT_MODELS:
-            close = difflib.get_close_matches(str(v), CONTACT_MODELS, n=2, cutoff=0.5)
-            hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
-            raise ValueError(f"unknown contact model {v!r}{hint} (known: {', '.join(CONTACT_MODELS)})")
+            raise ValueError(UnknownName("contact model", v, CONTACT_MODELS).message)
         return v
 
     @field_validator("stiffness", mode="before")
@@ -191,9 +186,7 @@ def _check_contact_stiffness(v):
     if isinstance(v, dict):
         bad = [k for k in v if k not in ("normal", "tangential", "torsional", "rolling")]
         if bad:
-            close = difflib.get_close_matches(str(bad[0]), ["normal", "tangential", "torsional", "rolling"], n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise ValueError(f"unknown stiffness key {bad[0]!r}{hint} (use normal, tangential, torsional, rolling)")
+            raise ValueError(UnknownName("stiffness key", bad[0], ("normal", "tangential", "torsional", "rolling")).message)
         if "normal" not in v:
             raise ValueError("a stiffness mapping needs at least 'normal'")
         return {k: _positive(x, f"stiffness {k}") for k, x in v.items()}
@@ -236,12 +229,9 @@ class PoseConfig(_Strict):
         if self.rotation is not None:
             return np.asarray(self.rotation, dtype=float)
         if self.rpy is not None:
-            r, p, y = self.rpy
-            cx, sx, cy, sy, cz, sz = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-            Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
-            Ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
-            Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-            return Rz @ Ry @ Rx
+            from ..kinematics.spatial import rotation_rpy
+
+            return rotation_rpy(*self.rpy)
         return None
 
 
@@ -478,9 +468,7 @@ class GraspConfig(_Strict):
             raise ValueError("inputs must be a list of variable names, e.g. [u, sigma_r]")
         for s in v:
             if s not in VARIABLE_ORDER:
-                close = difflib.get_close_matches(str(s), VARIABLE_ORDER, n=2, cutoff=0.5)
-                hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
-                raise ValueError(f"unknown variable {s!r}{hint} (variables: {', '.join(VARIABLE_ORDER)})")
+                raise ValueError(UnknownName("variable", s, VARIABLE_ORDER).message)
         if len(set(v)) != len(v):
             raise ValueError(f"inputs name a variable twice: {v}")
         return v

@@ -23,7 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..exceptions import RankError
+from ..exceptions import RankError, UnknownName
+from .fgm import MODELS
 from .linearization import Linearization
 
 #: Condition number above which an inverted block is reported as (numerically) singular.
@@ -86,7 +87,7 @@ def closed_form_coefficients(lin: Linearization, model: str) -> tuple[dict, list
         coef["q"] = {"w": -X, "q_r": -Y}
         return coef, log
     if model != "soft_synergy":
-        raise RankError(f"no closed form for model {model!r}")
+        raise UnknownName("actuation model", model, MODELS)
     S, Ks, Sg = lin.S, lin.Ks, lin.Sigma
     T = S.T @ (Wf["tau"] + Rf["tau"] @ X)                    # (130)
     LT_LKs = _solve("K_sigma + Sigma - S^T R_tau^f H K_q S", "(130) L^-1", Ks + Sg - S.T @ Rf["tau"] @ Y @ S,

@@ -6,7 +6,7 @@ augmented configuration). :class:`BlockSystem` keeps that structure: variables w
 sizes, equations as named block rows (``dict`` variable name -> block), and a choice of inputs
 (independent variables). The dense matrix ``A`` is assembled on demand.
 
-Variables (ARCHITECTURE.md; paper Table 1), in this order:
+Variables (paper Table 1; docs/architecture.md "Names of the FGM variables"), in this order:
 
 ====== =============================== ====== ==================================================
 name   paper                           size   meaning
@@ -48,7 +48,7 @@ from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from ..exceptions import BlockShapeError, NonFiniteError, RankError
+from ..exceptions import ArgumentError, BlockShapeError, NonFiniteError, UnknownName
 from .linearization import Linearization
 
 #: Canonical order of the FGM variables (eq. 33).
@@ -143,13 +143,13 @@ class BlockSystem:
                     raise NonFiniteError(f"equation {eq.name} {eq.ref}, block of {vname}: contains NaN or inf")
         for name in self.inputs:
             if name not in sizes:
-                raise RankError(f"input {name!r} is not a variable of this system (variables: {', '.join(names)})")
+                raise UnknownName("input variable", name, names)
         if len(set(self.inputs)) != len(self.inputs):
-            raise RankError(f"inputs {self.inputs} name a variable twice")
+            raise ArgumentError(f"inputs {self.inputs} name a variable twice")
         n_in = sum(sizes[n] for n in self.inputs)
         r, c = self.shape
         if n_in != c - r:
-            raise RankError(
+            raise ArgumentError(
                 f"inputs {', '.join(self.inputs)} have {n_in} components but the system has "
                 f"{c} unknowns and {r} equations: it needs exactly {c - r} input components")
 
@@ -298,7 +298,7 @@ def build_fgm(lin: Linearization, model: str = "soft_synergy", inputs: Sequence[
     * ``sigma`` (32): ``deta + K_s dsigma - K_s dsigma_r = 0``         (soft_synergy)
     """
     if model not in MODELS:
-        raise RankError(f"unknown actuation model {model!r}; choose one of {', '.join(MODELS)}")
+        raise UnknownName("actuation model", model, MODELS)
     needs_s = model in ("soft_synergy", "eigengrasp")
     if needs_s and lin.S is None:
         raise BlockShapeError(f"model {model!r} needs a synergy matrix S (nq x ns), none given")

@@ -29,7 +29,7 @@ from typing import Mapping
 import numpy as np
 import scipy.linalg as sla
 
-from ..exceptions import RankError, SingularPivotError
+from ..exceptions import ArgumentError, RankError, SingularPivotError
 from .fgm import BlockSystem, match_pivots
 from .rank import DEFAULT_RTOL, RankDecision, decide_rank, null_space, svd_rank
 
@@ -121,15 +121,15 @@ def _input_vector(system: BlockSystem, values: Mapping[str, object]) -> tuple[np
     sizes = system.sizes
     unknown = [k for k in values if k not in system.inputs]
     if unknown:
-        raise RankError(f"{', '.join(unknown)} not an input of this system (inputs: {', '.join(system.inputs)}); "
+        raise ArgumentError(f"{', '.join(unknown)} not an input of this system (inputs: {', '.join(system.inputs)}); "
                         "choose inputs with system.with_inputs(...)")
     parts, given = [], {}
     for name in system.inputs:
         v = np.zeros(sizes[name]) if name not in values else np.atleast_1d(np.asarray(values[name], dtype=float)).ravel()
         if v.shape != (sizes[name],):
-            raise RankError(f"input {name}: expected {sizes[name]} values, got {v.size}")
+            raise ArgumentError(f"input {name}: expected {sizes[name]} values, got {v.size}")
         if not np.all(np.isfinite(v)):
-            raise RankError(f"input {name}: values must be finite, got {v.tolist()}")
+            raise ArgumentError(f"input {name}: values must be finite, got {v.tolist()}")
         parts.append(v)
         given[name] = v
     return np.concatenate(parts) if parts else np.zeros(0), given
@@ -255,7 +255,7 @@ def canonical_form(system: BlockSystem, method: str = "auto", *, check_rank: boo
 
     applies = system.lin is not None and system.model in MODELS and system.inputs == MODELS[system.model]
     if method == "closed_form" and not applies:
-        raise RankError(f"no closed form for model {system.model!r} with inputs {system.inputs}")
+        raise ArgumentError(f"no closed form for model {system.model!r} with inputs {system.inputs}")
     if method in ("auto", "closed_form") and applies:
         coef, log = closed_form_coefficients(system.lin, system.model)
         C = np.vstack([np.hstack([coef[v][i] for i in system.inputs]) for v in system.dependent])

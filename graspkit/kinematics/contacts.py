@@ -38,8 +38,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..exceptions import ModelError, StiffnessError
-from .hand import _suggest
+from ..exceptions import ModelError, StiffnessError, UnknownName
 from .spatial import hat, is_rotation
 
 # model name -> indices of the transmitted wrench components [fx, fy, fz, mx, my, mz]
@@ -61,8 +60,7 @@ _KIND_PLANAR = ("tangential", "normal", "tangential", "rolling", "rolling", "tor
 
 def _check_model(model: str) -> None:
     if model not in CONTACT_MODELS:
-        raise ModelError(f"unknown contact model {model!r}{_suggest(model, CONTACT_MODELS)} "
-                         f"(known: {', '.join(CONTACT_MODELS)})")
+        raise UnknownName("contact model", model, CONTACT_MODELS, n=3)
 
 
 def selection_matrix(model: str) -> np.ndarray:

@@ -18,7 +18,6 @@ range excludes 0, like the Allegro thumb base, sits at its nearest limit).
 
 from __future__ import annotations
 
-import difflib
 import glob
 import importlib.metadata
 import os
@@ -30,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import HessianLayoutError, ModelError
+from ..exceptions import HessianLayoutError, ModelError, UnknownName
 from ..models import bundled_models
 from .spatial import se3
 
@@ -60,11 +59,6 @@ def available_models() -> dict[str, Path]:
     return found
 
 
-def _suggest(name: str, candidates, n: int = 3) -> str:
-    close = difflib.get_close_matches(name, list(candidates), n=n, cutoff=0.5)
-    return f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
-
-
 def _resolve(name_or_path) -> tuple[Path, str]:
     s = str(name_or_path)
     looks_like_path = s.endswith((".urdf", ".xml")) or os.sep in s or Path(s).is_file()
@@ -75,8 +69,8 @@ def _resolve(name_or_path) -> tuple[Path, str]:
         return p.resolve(), p.stem if p.name != "hand.urdf" else p.parent.name
     models = available_models()
     if s not in models:
-        raise ModelError(f"unknown hand model {s!r}{_suggest(s, models)} "
-                         f"(give a URDF path or one of {len(models)} known names, e.g. allegro_right_hand)")
+        raise UnknownName("hand model", s, models, n=3,
+                          note=f"give a URDF path or one of {len(models)} known names, e.g. allegro_right_hand")
     return models[s], s
 
 
@@ -110,20 +104,23 @@ def _mimics(root: ET.Element) -> list[Mimic]:
     return out
 
 
+def resolve_mesh(filename: str, urdf_dir: Path, package_dirs=()) -> Path | None:
+    """The file of a URDF ``<mesh filename=...>``: ``package://`` looked up in ``package_dirs``,
+    ``file://`` and absolute paths as given, other paths relative to the URDF's folder; None when
+    it does not exist. (Shared by :meth:`Hand.load` and the viewer.)"""
+    if filename.startswith("package://"):
+        rel = filename[len("package://"):]
+        return next((Path(d) / rel for d in package_dirs if (Path(d) / rel).is_file()), None)
+    if filename.startswith("file://"):
+        p = Path(filename[len("file://"):])
+    else:
+        p = Path(filename) if Path(filename).is_absolute() else Path(urdf_dir) / filename
+    return p if p.is_file() else None
+
+
 def _missing_meshes(root: ET.Element, urdf_dir: Path, package_dirs: list[str]) -> list[str]:
-    missing = []
-    for mesh in root.iter("mesh"):
-        fn = mesh.get("filename", "")
-        if fn.startswith("package://"):
-            rel = fn[len("package://"):]
-            ok = any((Path(d) / rel).is_file() for d in package_dirs)
-        elif fn.startswith("file://"):
-            ok = Path(fn[len("file://"):]).is_file()
-        else:
-            ok = (urdf_dir / fn).is_file()
-        if not ok:
-            missing.append(fn)
-    return missing
+    return [m.get("filename", "") for m in root.iter("mesh")
+            if resolve_mesh(m.get("filename", ""), urdf_dir, package_dirs) is None]
 
 
 # --------------------------------------------------------------------------------------------
@@ -213,6 +210,46 @@ def world_jacobian_hessian(model: pin.Model, data: pin.Data, frame_id: int) -> n
     return _fix_layout(pin.getFrameKinematicHessian(model, data, frame_id, pin.WORLD), layout)
 
 
+def link_placements_world(hand: "Hand", z=None, *, data: pin.Data | None = None) -> dict[str, np.ndarray]:
+    """``{link: g_a,link}`` (4x4, palm frame {A}) of every URDF link at the independent joint
+    coordinates ``z`` (default ``hand.z``).
+
+    Runs its own kinematics pass on ``data`` (default: a new ``pin.Data``), never on ``hand.data``,
+    so a viewer or a drawing does not change the state :func:`graspkit.kinematics.grasp.linearize`
+    works on."""
+    model = hand.model
+    data = model.createData() if data is None else data
+    pin.forwardKinematics(model, data, hand.full_q(hand.z if z is None else z))
+    pin.updateFramePlacements(model, data)
+    return {name: data.oMf[fid].homogeneous.copy() for name, fid in hand.link_frame_ids.items()}
+
+
+def kinematic_skeleton(hand: "Hand", z=None, *, data: pin.Data | None = None):
+    """Stick figure of the hand at ``z`` (default ``hand.z``), in {A}: ``(segments [(p, q)], joints [p],
+    bases [p])`` — each joint origin linked to its parent joint's, each link frame to its joint
+    (when apart), joints attached to the root as bases. Own ``data`` as :func:`link_placements_world`."""
+    model = hand.model
+    data = model.createData() if data is None else data
+    pin.forwardKinematics(model, data, hand.full_q(hand.z if z is None else z))
+    pin.updateFramePlacements(model, data)
+    segs, joints, bases = [], [], []
+    for j in range(1, model.njoints):
+        p = data.oMi[j].translation.copy()
+        joints.append(p)
+        par = model.parents[j]
+        if par > 0:
+            segs.append((data.oMi[par].translation.copy(), p))
+        else:
+            bases.append(p)
+    for fid in hand.link_frame_ids.values():
+        f = model.frames[fid]
+        if f.parentJoint > 0:
+            a, b = data.oMi[f.parentJoint].translation, data.oMf[fid].translation
+            if np.linalg.norm(b - a) > 1e-9:
+                segs.append((a.copy(), b.copy()))
+    return segs, joints, bases
+
+
 # --------------------------------------------------------------------------------------------
 class Hand:
     """A hand: Pinocchio model + data, the mimic coupling ``q = S_m z + b`` and the current ``q``.
@@ -262,7 +299,10 @@ class Hand:
             b[idx_q[n]] = off
         self.S_m, self.b = S, b
         self._z_index = np.array([idx_q[n] for n in self.joint_names], dtype=int)
-        self.link_names: tuple[str, ...] = tuple(f.name for f in model.frames if f.type == pin.FrameType.BODY)
+        #: URDF link name -> Pinocchio frame id (BODY frames, in model order)
+        self.link_frame_ids: dict[str, int] = {f.name: model.getFrameId(f.name, pin.FrameType.BODY)
+                                               for f in model.frames if f.type == pin.FrameType.BODY}
+        self.link_names: tuple[str, ...] = tuple(self.link_frame_ids)
         self.lower = np.array(model.lowerPositionLimit)[self._z_index]
         self.upper = np.array(model.upperPositionLimit)[self._z_index]
         self.z_default = np.clip(0.0, self.lower, self.upper)
@@ -333,14 +373,14 @@ class Hand:
         return z
 
     def joint_index(self, name: str) -> int:
-        """Index of an independent joint in ``joint_names``; ModelError with close matches otherwise."""
+        """Index of an independent joint in ``joint_names``; :class:`UnknownName` (with close matches) otherwise."""
         if name in self.mimics:
             raise ModelError(f"{self.name}: joint {name!r} is coupled by <mimic> to {self.mimics[name].leader!r}; "
                              "set that joint instead")
         try:
             return self.joint_names.index(name)
         except ValueError:
-            raise ModelError(f"{self.name}: unknown joint {name!r}{_suggest(name, self.joint_names)}") from None
+            raise UnknownName("joint", name, self.joint_names, where=f"of {self.name}", n=3, list_max=0) from None
 
     def set_configuration(self, values) -> list[str]:
         """Set the reference configuration; unnamed joints take 0 clipped into their limits.
@@ -366,10 +406,10 @@ class Hand:
 
     # links --------------------------------------------------------------------------------------
     def link_frame_id(self, link: str) -> int:
-        """Pinocchio frame id of a URDF link; ModelError with close matches for unknown names."""
+        """Pinocchio frame id of a URDF link; :class:`UnknownName` (with close matches) for unknown names."""
         if link not in self.link_names:
-            raise ModelError(f"{self.name}: unknown link {link!r}{_suggest(link, self.link_names)}")
-        return self.model.getFrameId(link, pin.FrameType.BODY)
+            raise UnknownName("link", link, self.link_names, where=f"of {self.name}", n=3, list_max=0)
+        return self.link_frame_ids[link]
 
     def moving_link_frame_id(self, link: str, *, what: str = "contact") -> int:
         """Like :meth:`link_frame_id`, but ModelError if no joint moves the link (fixed to the palm)."""
@@ -383,8 +423,9 @@ class Hand:
         """``g_a,link`` (4x4) at the full configuration ``q`` (default: the current one)."""
         fid = self.link_frame_id(link)
         q = self.q if q is None else np.asarray(q, dtype=float)
-        pin.forwardKinematics(self.model, self.data, q)
-        return pin.updateFramePlacement(self.model, self.data, fid).homogeneous.copy()
+        data = self.model.createData()                     # not self.data: that is linearize()'s
+        pin.forwardKinematics(self.model, data, q)
+        return pin.updateFramePlacement(self.model, data, fid).homogeneous.copy()
 
     def __repr__(self) -> str:
         return f"Hand({self.name!r}, nz={self.nz}, nq={self.model.nq}, links={len(self.link_names)})"

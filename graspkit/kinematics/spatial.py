@@ -91,6 +91,16 @@ def rotation_about_point_twist(axis, point) -> np.ndarray:
     return np.concatenate([np.cross(p, a), a])
 
 
+def rotation_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """``R = Rz(yaw) Ry(pitch) Rx(roll)`` (URDF ``rpy``, fixed axes x, y, z), by Pinocchio."""
+    return np.asarray(pin.rpy.rpyToMatrix(float(roll), float(pitch), float(yaw)))
+
+
+def exp_so3(w) -> np.ndarray:
+    """Rotation ``exp(hat(w))`` of the rotation vector ``w`` [rad] (Rodrigues), by Pinocchio."""
+    return np.asarray(pin.exp3(np.asarray(w, dtype=float).reshape(3)))
+
+
 def is_rotation(R, tol: float = 1e-9) -> bool:
     """True if ``R`` is a 3x3 proper orthogonal matrix to ``tol``."""
     R = np.asarray(R, dtype=float)

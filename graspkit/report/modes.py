@@ -9,6 +9,7 @@ import numpy as np
 from ..analysis.subspaces import SUBSPACE_NAMES, decompose
 from ..core.fgm import BlockSystem
 from ..core.rank import DEFAULT_RTOL
+from ..exceptions import UnknownName
 
 
 def modes_dict(system: BlockSystem, subspace: str | None = None, rtol: float = DEFAULT_RTOL,
@@ -18,7 +19,7 @@ def modes_dict(system: BlockSystem, subspace: str | None = None, rtol: float = D
     names = list(SUBSPACE_NAMES) if subspace is None else [subspace]
     bad = [n for n in names if n not in dec.subspaces]
     if bad:
-        raise KeyError(f"unknown subspace {bad[0]!r}; choose one of {', '.join(SUBSPACE_NAMES)}")
+        raise UnknownName("subspace", bad[0], SUBSPACE_NAMES)
     return {"model": system.model, "inputs": list(system.inputs), "null_dim": dec.null_dim, "rtol": rtol,
             "method": method, "warnings": list(dec.warnings),
             "subspaces": {n: dec[n].to_dict(basis=True) for n in names}}

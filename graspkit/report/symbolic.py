@@ -49,6 +49,6 @@ def symbolic_report(model: str = "soft_synergy", fmt: str = "text") -> str:
     lines.append(f"R (coefficient of d{inputs[1]}) {rref}:")
     lines += [f"  R_{v} = {to_str(cf.R(v))}" for v in cf.dependent]
     if cf.system.model == "soft_synergy":
-        lines.append("notes: (131) W_u has + K_q S L T (the paper prints a minus: erratum in REFERENCE_NUMBERS.md);")
+        lines.append("notes: (131) W_u has + K_q S L T (the paper prints a minus: erratum in docs/paper_numbers.md);")
         lines.append("       (131) W_eta has - Sigma L T (the paper prints + Sigma L T; equal only when Sigma = 0).")
     return "\n".join(lines)

@@ -49,7 +49,7 @@ from sympy.matrices.expressions.matexpr import MatrixExpr
 from sympy.printing.latex import LatexPrinter
 from sympy.printing.str import StrPrinter
 
-from ..exceptions import BlockShapeError, RankError
+from ..exceptions import BlockShapeError, RankError, UnknownName
 from ..core.fgm import MODELS, VARIABLE_ORDER
 
 __all__ = ["SIZE_SYMBOLS", "block_symbols", "symbol_table", "Block", "SymbolicSystem", "symbolic_fgm",
@@ -603,7 +603,7 @@ class SymbolicSystem:
                         f"equation {eq.name}, block of {v}: shape {b.shape}, expected ({r}, {self.variables[v]})")
         for n in self.inputs:
             if n not in self.variables:
-                raise RankError(f"input {n!r} is not a variable (variables: {', '.join(self.variables)})")
+                raise UnknownName("input variable", n, self.variables)
         n_rows = sp.Add(*[self.rows_of(eq) for eq in self.equations])
         n_dep = sp.Add(*[self.variables[v] for v in self.dependent])
         if sp.expand(n_rows - n_dep) != 0:
@@ -625,7 +625,7 @@ def symbolic_fgm(model: str = "soft_synergy", inputs: Sequence[str] | None = Non
     """The FGM of a paper model with symbolic blocks - the rows, order and signs of
     :func:`graspkit.core.fgm.build_fgm` (eqs. 33, 121, 125; eigengrasp 121 + 62)."""
     if model not in MODELS:
-        raise RankError(f"unknown actuation model {model!r}; choose one of {', '.join(MODELS)}")
+        raise UnknownName("actuation model", model, MODELS)
     m = block_symbols()
     G, Gt, J, Q, U, Kc, Kq, Ks, S, Sg = (m[k] for k in ("G", "Gt", "J", "Q", "U", "Kc", "Kq", "Ks", "S", "Sigma"))
     present = {"rigid": ("f", "tau", "u", "C_h", "C_o", "q", "w"),

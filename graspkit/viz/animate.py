@@ -28,6 +28,9 @@ from itertools import combinations
 
 import numpy as np
 
+from ..exceptions import UnknownName
+from ..kinematics.spatial import exp_so3
+
 __all__ = ["Mode", "compute_modes", "resolve_mode", "mode_amplitude", "display_amplitude", "saturate",
            "object_pose_at", "u_to_twist",
            "contact_forces_world", "world_forces_to_f"]
@@ -56,15 +59,6 @@ def u_to_twist(u, planar: bool) -> tuple[np.ndarray, np.ndarray]:
     return u[:3].copy(), u[3:6].copy()
 
 
-def _exp_so3(w) -> np.ndarray:
-    w = np.asarray(w, dtype=float)
-    th = np.linalg.norm(w)
-    K = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
-    if th < 1e-12:
-        return np.eye(3) + K
-    return np.eye(3) + np.sin(th) / th * K + (1 - np.cos(th)) / th ** 2 * K @ K
-
-
 def object_pose_at(g_ab: np.ndarray, du, planar: bool, u_param: str = "world") -> np.ndarray:
     """Object pose after the displacement ``du`` ("world": translate the {B} origin along world axes
     and rotate about world-parallel axes through it; "body": ``g_ab exp(du^)`` to first order)."""
@@ -73,10 +67,10 @@ def object_pose_at(g_ab: np.ndarray, du, planar: bool, u_param: str = "world") -
     out = np.eye(4)
     if u_param == "body":
         R = g[:3, :3]
-        out[:3, :3] = R @ _exp_so3(w)
+        out[:3, :3] = R @ exp_so3(w)
         out[:3, 3] = g[:3, 3] + R @ v
     else:
-        out[:3, :3] = _exp_so3(w) @ g[:3, :3]
+        out[:3, :3] = exp_so3(w) @ g[:3, :3]
         out[:3, 3] = g[:3, 3] + v
     return out
 
@@ -214,7 +208,7 @@ def compute_modes(system, lin, *, rtol: float | None = None, kinds=None) -> dict
 
 def resolve_mode(modes: dict, name: str | None) -> str | None:
     """Mode name from a user string: exact name, ``kind`` (first of that kind), ``kind:k`` or
-    ``kind_k``; None / "all" -> None (all modes in sequence). KeyError lists the choices."""
+    ``kind_k``; None / "all" -> None (all modes in sequence). :class:`UnknownName` lists the choices."""
     if name is None or name == "all":
         return None
     s = name.strip().replace(":", "_").replace("-", "_")
@@ -226,7 +220,7 @@ def resolve_mode(modes: dict, name: str | None) -> str | None:
     for m in modes.values():
         if m.kind == s or m.name.startswith(s + "_"):
             return m.name
-    raise KeyError(f"unknown mode {name!r}; available: {', '.join(modes) or '(none)'}")
+    raise UnknownName("mode", name, modes, list_max=10**6, note=None if modes else "the grasp has no modes")
 
 
 def mode_amplitude(mode: Mode, L: float, scale: float = 1.0, planar: bool = False) -> float:

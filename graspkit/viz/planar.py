@@ -13,35 +13,18 @@ import math
 
 import numpy as np
 
+from ..kinematics.hand import kinematic_skeleton
 from .animate import compute_modes, contact_forces_world, mode_amplitude, object_pose_at, u_to_twist
 
 __all__ = ["plot_grasp", "hand_segments"]
 
 
 def hand_segments(hand, dz=None):
-    """Planar drawing data at ``z + dz``: ``(segments [(p, q)], joints [p], bases [p])`` (xy)."""
-    import pinocchio as pin
-
-    model, data = hand.model, hand.data
+    """Planar drawing data at ``z + dz``: ``(segments [(p, q)], joints [p], bases [p])`` (xy) of
+    :func:`graspkit.kinematics.hand.kinematic_skeleton`."""
     z = hand.z if dz is None else hand.z + np.asarray(dz, dtype=float)
-    pin.forwardKinematics(model, data, hand.full_q(z))
-    pin.updateFramePlacements(model, data)
-    segs, joints, bases = [], [], []
-    for j in range(1, model.njoints):
-        p = data.oMi[j].translation[:2].copy()
-        joints.append(p)
-        par = model.parents[j]
-        if par > 0:
-            segs.append((data.oMi[par].translation[:2].copy(), p))
-        else:
-            bases.append(p)
-    for k, f in enumerate(model.frames):
-        if f.type == pin.FrameType.BODY and f.parentJoint > 0:
-            a = data.oMi[f.parentJoint].translation[:2]
-            b = data.oMf[k].translation[:2]
-            if np.linalg.norm(b - a) > 1e-9:
-                segs.append((a.copy(), b.copy()))
-    return segs, joints, bases
+    segs, joints, bases = kinematic_skeleton(hand, z)
+    return [(a[:2], b[:2]) for a, b in segs], [p[:2] for p in joints], [p[:2] for p in bases]
 
 
 def _draw_hand(ax, hand, dz, color, lw, zorder, L):

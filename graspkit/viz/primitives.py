@@ -66,7 +66,7 @@ def rotation_y_to(d) -> np.ndarray:
     return np.column_stack([x, y, z])
 
 
-def _T(R=None, p=None, s=None) -> np.ndarray:
+def _scaled_pose(R=None, p=None, s=None) -> np.ndarray:
     T = np.eye(4)
     if R is not None:
         T[:3, :3] = R
@@ -79,7 +79,7 @@ def _T(R=None, p=None, s=None) -> np.ndarray:
 
 def arrow_pose(origin, vec) -> np.ndarray:
     """Pose (4x4, no scale) of an arrow path: origin at the tail, y axis along ``vec``."""
-    return _T(rotation_y_to(vec), np.asarray(origin, dtype=float))
+    return _scaled_pose(rotation_y_to(vec), np.asarray(origin, dtype=float))
 
 
 def arrow_parts(length: float, style: ArrowStyle):
@@ -104,8 +104,8 @@ def set_arrow(vis, origin, vec, style: ArrowStyle) -> None:
     vec = np.asarray(vec, dtype=float)
     vis.set_transform(arrow_pose(origin, vec))
     sp, ss, hp, hs = arrow_parts(np.linalg.norm(vec), style)
-    vis["shaft"].set_transform(_T(p=sp, s=ss))
-    vis["head"].set_transform(_T(p=hp, s=hs))
+    vis["shaft"].set_transform(_scaled_pose(p=sp, s=ss))
+    vis["head"].set_transform(_scaled_pose(p=hp, s=hs))
 
 
 def animate_arrow(frame, origin, vec, style: ArrowStyle) -> None:
@@ -113,9 +113,9 @@ def animate_arrow(frame, origin, vec, style: ArrowStyle) -> None:
     vec = np.asarray(vec, dtype=float)
     frame.set_transform(arrow_pose(origin, vec))
     sp, ss, hp, hs = arrow_parts(np.linalg.norm(vec), style)
-    frame["shaft"].set_transform(_T(p=sp))
+    frame["shaft"].set_transform(_scaled_pose(p=sp))
     frame["shaft"].set_property("scale", "vector3", ss)
-    frame["head"].set_transform(_T(p=hp))
+    frame["head"].set_transform(_scaled_pose(p=hp))
     frame["head"].set_property("scale", "vector3", hs)
 
 
@@ -148,7 +148,7 @@ def draw_screw(vis, v, w, p_ref, *, L: float, color: int = 0xC040C0, translation
         draw_arrow(vis["axis"], point - 0.5 * L * d, L * d, st)
         mat = mg.MeshLambertMaterial(color=color)
         vis["axis_point"].set_object(mg.Sphere(2.5 * st.radius), mat)
-        vis["axis_point"].set_transform(_T(p=point))
+        vis["axis_point"].set_transform(_scaled_pose(p=point))
     vn = np.linalg.norm(v)
     if vn > 1e-12:
         draw_arrow(vis["velocity"], p_ref, 0.5 * L * np.asarray(v) / max(vn, np.linalg.norm(w) * L, 1e-300),
@@ -162,7 +162,7 @@ def draw_triad(vis, T, size: float, radius: float | None = None) -> None:
     for name, axis, col in (("x", 0, 0xE03030), ("y", 1, 0x30B030), ("z", 2, 0x3050E0)):
         R = rotation_y_to(np.eye(3)[axis])
         vis[name].set_object(mg.Cylinder(size, r), mg.MeshLambertMaterial(color=col))
-        vis[name].set_transform(_T(R, R[:, 1] * size / 2))
+        vis[name].set_transform(_scaled_pose(R, R[:, 1] * size / 2))
     vis.set_transform(np.asarray(T, dtype=float))
 
 
@@ -196,4 +196,4 @@ def text_label(vis, text: str, *, position, height: float, color=(0, 0, 0), R=No
     tex = mg.ImageTexture(image=mg.PngImage(buf.getvalue()))
     vis.set_object(mg.Box([w, height, 1e-4]), mg.MeshBasicMaterial(map=tex))
     R = np.eye(3) if R is None else np.asarray(R, dtype=float)
-    vis.set_transform(_T(R, np.asarray(position, dtype=float) + R[:, 0] * (w / 2)))
+    vis.set_transform(_scaled_pose(R, np.asarray(position, dtype=float) + R[:, 0] * (w / 2)))

@@ -50,10 +50,12 @@ with warnings.catch_warnings():      # meshcat 0.3.2 imports zmq.eventloop.ioloo
     import meshcat.animation as manim
 
 from ..kinematics.grasp import contact_frames
+from ..kinematics.hand import link_placements_world, resolve_mesh
+from ..kinematics.spatial import rotation_rpy
 from .animate import (JOINT_CAP, POINT_TARGET, Mode, compute_modes, contact_forces_world, display_amplitude, mode_amplitude,
                       object_pose_at, resolve_mode, saturate, u_to_twist)
 from .primitives import (TINY, ArrowStyle, animate_arrow, color_hex, draw_arrow, draw_screw, draw_triad, set_arrow,
-                         text_label, _T)
+                         text_label, _scaled_pose)
 
 __all__ = ["ViewerServer", "GraspScene", "urdf_visuals", "scene_paths_in_html", "extra_model_modes"]
 
@@ -135,27 +137,11 @@ def _floats(s, n, default):
     return v if len(v) == n else list(default)
 
 
-def _resolve_mesh(fn: str, urdf_dir: Path, package_dirs) -> Path | None:
-    if fn.startswith("package://"):
-        rel = fn[len("package://"):]
-        for d in package_dirs:
-            if (Path(d) / rel).is_file():
-                return Path(d) / rel
-        return None
-    if fn.startswith("file://"):
-        p = Path(fn[len("file://"):])
-    else:
-        p = Path(fn) if Path(fn).is_absolute() else urdf_dir / fn
-    return p if p.is_file() else None
-
-
 def urdf_visuals(urdf_path, package_dirs=()) -> tuple[dict, list[str]]:
     """``{link: [(kind, params, origin 4x4, rgba)]}`` from a URDF's ``<visual>`` tags, and warnings.
 
     kind: box (size), cylinder (radius, length), sphere (radius), mesh (path, scale).
     """
-    import pinocchio as pin
-
     urdf_path = Path(urdf_path)
     root = ET.parse(urdf_path).getroot()
     mats = {}
@@ -168,7 +154,7 @@ def urdf_visuals(urdf_path, package_dirs=()) -> tuple[dict, list[str]]:
         items = []
         for vis in link.findall("visual"):
             o = vis.find("origin")
-            T = _T(pin.rpy.rpyToMatrix(*_floats(o.get("rpy") if o is not None else None, 3, (0, 0, 0))),
+            T = _scaled_pose(rotation_rpy(*_floats(o.get("rpy") if o is not None else None, 3, (0, 0, 0))),
                    _floats(o.get("xyz") if o is not None else None, 3, (0, 0, 0)))
             rgba = (0.7, 0.7, 0.72, 1.0)
             m = vis.find("material")
@@ -193,7 +179,7 @@ def urdf_visuals(urdf_path, package_dirs=()) -> tuple[dict, list[str]]:
                 items.append(("sphere", {"radius": float(e.get("radius", 0.01))}, T, rgba))
             elif e.tag == "mesh":
                 fn = e.get("filename", "")
-                p = _resolve_mesh(fn, urdf_path.parent, package_dirs)
+                p = resolve_mesh(fn, urdf_path.parent, package_dirs)
                 if p is None:
                     notes.append(f"mesh not found (link {link.get('name')!r} not drawn): {fn}")
                     continue
@@ -293,18 +279,9 @@ class GraspScene:
         return self.vis.url() if self.server is not None else None
 
     def _link_poses(self, dq=None) -> dict:
-        import pinocchio as pin
-
         hand = self.hand
         z = hand.z.copy() if dq is None else hand.z + np.asarray(dq, dtype=float)
-        q = hand.full_q(z)
-        model, data = hand.model, hand.data
-        pin.forwardKinematics(model, data, q)
-        pin.updateFramePlacements(model, data)
-        out = {}
-        for link in self._link_frames:
-            out[link] = data.oMf[self._link_frames[link]].homogeneous.copy()
-        return out
+        return link_placements_world(hand, z, data=self._data)     # the scene's own pin.Data
 
     def _contact_state(self, link_poses, du=None):
         """World contact poses (hand side, moving with their links) and the object pose."""
@@ -314,8 +291,6 @@ class GraspScene:
         return poses, g
 
     def _build(self):
-        import pinocchio as pin
-
         lin, hand = self.lin, self.hand
         meta = lin.meta
         model = hand.model
@@ -323,10 +298,8 @@ class GraspScene:
         for n in notes:
             warnings.warn(f"{hand.name}: {n}", stacklevel=3)
         self.warnings += notes
-        self._link_frames = {}
-        for f in model.frames:
-            if f.type == pin.FrameType.BODY:
-                self._link_frames[f.name] = model.getFrameId(f.name, pin.FrameType.BODY)
+        self._data = model.createData()       # the viewer's kinematics state, separate from hand.data
+        self._link_frames = dict(hand.link_frame_ids)
         # the contact frames fixed to their links (g_{link,c}), as linearize() attached them
         self._contact_frames = contact_frames(hand, self.grasp.contacts)
         contact_links = {cf.link for cf in self._contact_frames}
@@ -365,7 +338,7 @@ class GraspScene:
                         node.set_object(mg.Sphere(prm["radius"]), mat)
                     elif kind == "cylinder":
                         node.set_object(mg.Cylinder(prm["length"], prm["radius"]), mat)
-                        Tv = T @ _T(np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]]))   # MeshCat y axis -> URDF z
+                        Tv = T @ _scaled_pose(np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]]))   # MeshCat y axis -> URDF z
                     else:
                         node.set_object(_mesh_geometry(prm["path"]), mat)
                         Tv = T @ np.diag(list(prm["scale"]) + [1.0])
@@ -531,13 +504,13 @@ class GraspScene:
             geo = mg.Box([s[0], s[1], thick or 0.1 * s[0]])
         elif t in ("cylinder", "circle"):
             geo = mg.Cylinder(shape.get("length") or thick or shape["radius"], shape["radius"])
-            Ts = _T(Rz)
+            Ts = _scaled_pose(Rz)
         else:   # no shape given: a sphere through the nearest contact
             r = max(float(np.min(np.linalg.norm(P - g_ab[:3, 3], axis=1))), 0.02 * L)
             geo = mg.Cylinder(thick, r) if self.planar else mg.Sphere(r)
-            Ts = _T(Rz) if self.planar else Ts
+            Ts = _scaled_pose(Rz) if self.planar else Ts
         if self.planar:      # slab just below the plane z = 0, so arrows and links stay visible
-            Ts = _T(p=[0.0, 0.0, -0.6 * thick]) @ Ts
+            Ts = _scaled_pose(p=[0.0, 0.0, -0.6 * thick]) @ Ts
         vis["object/shape"].set_object(geo, mat)
         vis["object/shape"].set_transform(Ts)
         draw_triad(vis["object/frame"], np.eye(4), 0.12 * L)
@@ -601,7 +574,7 @@ class GraspScene:
         # content is centred there: /meshcat carries the translation -center.
         vis, L, c = self.vis, self.L, self.center
         v, _, _ = self._view()
-        vis["/meshcat"].set_transform(_T(p=-c))
+        vis["/meshcat"].set_transform(_scaled_pose(p=-c))
         pos = [v[0], v[2], -v[1]]          # rotated frame (x, y, z) -> world (x, -z, y)
         vis["/Cameras/default/rotated/<object>"].set_property("position", [float(x) for x in pos])
         vis["/Cameras/default/rotated/<object>"].set_property("far", float(50 * L))
