@@ -7,6 +7,7 @@ Scenes: the Allegro tripod (meshes), the paper's planar power grasp, and the Syn
 tripod (issue #9: capsule / box visuals, 0.1 m scale, the first synergy's Find-X response).
 """
 
+import os
 import shutil
 import subprocess
 import tempfile
@@ -18,6 +19,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = next((p for p in (shutil.which(n) for n in ("chromium", "chromium-browser", "google-chrome")) if p), None)
+if CHROMIUM is None and os.environ.get("GRASPKIT_REQUIRE_BROWSER"):     # .ci/run: must run, not skip
+    raise RuntimeError("GRASPKIT_REQUIRE_BROWSER is set but no chromium / chromium-browser / google-chrome is on PATH")
 
 pytestmark = [pytest.mark.browser,
               pytest.mark.skipif(CHROMIUM is None, reason="headless Chromium not installed")]

@@ -67,7 +67,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.closed_form import fully_actuated_blocks
-from ..core.fgm import build_fgm
+from ..core.fgm import FULLY_ACTUATED, build_fgm
 from ..core.linearization import Linearization
 from ..core.rank import DEFAULT_RTOL, NEAR_FACTOR
 from ..exceptions import BlockShapeError, RankError
@@ -137,7 +137,7 @@ def _svals(M: np.ndarray) -> np.ndarray:
 # ================================================================================================
 
 #: Variables of the rigid canonical form (121)-(124), plus q (W_q^f = 0, R_q^f = -I).
-_RIGID = ("f", "tau", "u", "C_h", "C_o", "q")
+_RIGID = FULLY_ACTUATED + ("q",)        # the blocks of the rigid canonical form, with q
 
 
 @dataclass

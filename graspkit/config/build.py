@@ -10,7 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..exceptions import ConfigError, GraspkitError, UnknownName
+from ..core.linearization import expand_stiffness
+from ..exceptions import ConfigError, GraspkitError, StiffnessError, UnknownName
 from .files import _read_matrix_file
 from .schema import GraspConfig
 
@@ -57,8 +58,6 @@ def load_hand(cfg: GraspConfig, base: Path, file: str | None):
 
 def _joint_stiffness(cfg: GraspConfig, joint_names, file) -> np.ndarray:
     v, n = cfg.joint_stiffness, len(joint_names)
-    if isinstance(v, float):
-        return v * np.eye(n)
     if isinstance(v, dict):
         default = v.get("default")
         unknown = [k for k in v if k != "default" and k not in joint_names]
@@ -69,16 +68,11 @@ def _joint_stiffness(cfg: GraspConfig, joint_names, file) -> np.ndarray:
         if missing and default is None:
             raise _err(f"no stiffness for joint(s) {', '.join(missing)} (list every joint or add a 'default' entry)",
                        file, "joint_stiffness")
-        return np.diag([v.get(j, default) for j in joint_names])
-    K = np.asarray(v, dtype=float)
-    if K.ndim == 1:
-        if K.size != n:
-            raise _err(f"has {K.size} entries but the hand has {n} joints ({', '.join(joint_names)})", file,
-                       "joint_stiffness")
-        return np.diag(K)
-    if K.shape != (n, n):
-        raise _err(f"matrix must be {n}x{n} (the hand's joints), got {K.shape[0]}x{K.shape[1]}", file, "joint_stiffness")
-    return K
+        v = [v.get(j, default) for j in joint_names]
+    try:
+        return expand_stiffness("joint stiffness", v, n, f"joints ({', '.join(joint_names)})")
+    except StiffnessError as err:
+        raise _err(str(err), file, "joint_stiffness") from None
 
 
 def _synergies(cfg: GraspConfig, hand, base: Path, file) -> tuple[np.ndarray, np.ndarray, list[str]]:
@@ -133,17 +127,10 @@ def _synergies(cfg: GraspConfig, hand, base: Path, file) -> tuple[np.ndarray, np
     ns = S.shape[1]
     if not np.any(S):
         raise _err("the synergy matrix is zero", file, field)
-    k = sc.stiffness
-    if isinstance(k, float):
-        Ks = k * np.eye(ns)
-    else:
-        Ks = np.asarray(k, dtype=float)
-        if Ks.ndim == 1:
-            if Ks.size != ns:
-                raise _err(f"has {Ks.size} entries for {ns} synergies", file, "synergies.stiffness")
-            Ks = np.diag(Ks)
-        elif Ks.shape != (ns, ns):
-            raise _err(f"must be {ns}x{ns}, got {Ks.shape[0]}x{Ks.shape[1]}", file, "synergies.stiffness")
+    try:
+        Ks = expand_stiffness("synergy stiffness", sc.stiffness, ns, "synergies")
+    except StiffnessError as err:
+        raise _err(str(err), file, "synergies.stiffness") from None
     names = sc.names or [f"s{i + 1}" for i in range(ns)]
     if len(names) != ns:
         raise _err(f"{len(names)} names for {ns} synergies", file, "synergies.names")

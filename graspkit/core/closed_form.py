@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..exceptions import RankError, UnknownName
-from .fgm import MODELS
+from .fgm import FULLY_ACTUATED, MODELS
 from .linearization import Linearization
 
 #: Condition number above which an inverted block is reported as (numerically) singular.
@@ -70,12 +70,11 @@ def closed_form_coefficients(lin: Linearization, model: str) -> tuple[dict, list
     """``coef[var][input]`` of ``model`` with its default inputs, and the log of inverted blocks."""
     log: list = []
     Wf, Rf = fully_actuated_blocks(lin, log)
-    five = ("f", "tau", "u", "C_h", "C_o")
     if model == "rigid":
-        return {v: {"w": Wf[v], "q": Rf[v]} for v in five}, log
+        return {v: {"w": Wf[v], "q": Rf[v]} for v in FULLY_ACTUATED}, log
     if model == "eigengrasp":                                # q = S sigma (62), eta = S^T tau + Sigma sigma (31)
         S, Sg = lin.S, lin.Sigma
-        coef = {v: {"w": Wf[v], "sigma": Rf[v] @ S} for v in five}
+        coef = {v: {"w": Wf[v], "sigma": Rf[v] @ S} for v in FULLY_ACTUATED}
         coef["eta"] = {"w": S.T @ Wf["tau"], "sigma": S.T @ Rf["tau"] @ S - Sg}
         coef["q"] = {"w": np.zeros((lin.nq, lin.nw)), "sigma": -S}
         return coef, log
@@ -83,7 +82,7 @@ def closed_form_coefficients(lin: Linearization, model: str) -> tuple[dict, list
     HX = _solve("K_q - R_tau^f", "(127), (130) H", Kq - Rf["tau"], np.hstack([Wf["tau"], Kq]), log)
     X, Y = HX[:, :lin.nw], HX[:, lin.nw:]                    # H W_tau^f, H K_q
     if model == "elastic":                                   # (127)-(128)
-        coef = {v: {"w": Wf[v] + Rf[v] @ X, "q_r": Rf[v] @ Y} for v in five}
+        coef = {v: {"w": Wf[v] + Rf[v] @ X, "q_r": Rf[v] @ Y} for v in FULLY_ACTUATED}
         coef["q"] = {"w": -X, "q_r": -Y}
         return coef, log
     if model != "soft_synergy":
@@ -95,7 +94,7 @@ def closed_form_coefficients(lin: Linearization, model: str) -> tuple[dict, list
     LT, LKs = LT_LKs[:, :lin.nw], LT_LKs[:, lin.nw:]
     HZ = X + Y @ S @ LT                                      # H (W_tau^f + K_q S L T)
     V = Y @ S @ LKs                                          # H K_q S L K_sigma
-    coef = {v: {"w": Wf[v] + Rf[v] @ HZ, "sigma_r": Rf[v] @ V} for v in five}       # (131), (132)
+    coef = {v: {"w": Wf[v] + Rf[v] @ HZ, "sigma_r": Rf[v] @ V} for v in FULLY_ACTUATED}       # (131), (132)
     coef["q"] = {"w": -HZ, "sigma_r": -V}
     coef["q_r"] = {"w": -S @ LT, "sigma_r": -S @ LKs}
     coef["sigma"] = {"w": -LT, "sigma_r": -LKs}

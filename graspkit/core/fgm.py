@@ -77,6 +77,57 @@ MODELS: dict[str, tuple[str, str]] = {
     "eigengrasp": ("w", "sigma"),
 }
 
+#: Actuation model name -> its variables, in the paper's column order (eqs. 121, 125, 33; 121 + 62).
+MODEL_VARIABLES: dict[str, tuple[str, ...]] = {
+    "rigid": ("f", "tau", "u", "C_h", "C_o", "q", "w"),
+    "elastic": ("f", "tau", "u", "C_h", "C_o", "q", "q_r", "w"),
+    "soft_synergy": VARIABLE_ORDER,
+    "eigengrasp": ("f", "tau", "eta", "u", "C_h", "C_o", "q", "sigma", "w"),
+}
+
+#: The fully actuated (rigid) subsystem (121): its equation rows and the variables they determine
+#: given ``(w, q)`` — the canonical form (122)-(124) ``W^f``, ``R^f`` of every model's reduction.
+FULLY_ACTUATED_ROWS: tuple[str, ...] = ("f", "tau", "w", "C_h", "C_o")
+FULLY_ACTUATED: tuple[str, ...] = tuple(v for v in MODEL_VARIABLES["rigid"] if v not in MODELS["rigid"])
+
+
+def model_equations(model: str, m: Mapping, eye) -> list[tuple[str, dict, str]]:
+    """The equation rows of the FGM of ``model``: ``[(row name, {variable: block}, paper eq.)]``.
+
+    The one statement of the model table, shared by :func:`build_fgm` (numeric blocks) and
+    :func:`graspkit.symbolic.blocks.symbolic_fgm` (matrix symbols): ``m`` maps ``G, Gt, J, Q, U, Kc,
+    Kq, Ks, S, Sigma`` to blocks that support ``-`` and ``.T``; ``eye(v)`` is the identity of the size
+    of variable ``v``. Rows follow the paper's order (pivots on the block diagonal):
+
+    * ``f``   (25): ``df - K_c dC_h + K_c dC_o = 0``
+    * ``tau`` (23): ``-J^T df + dtau - U du - Q dq = 0``
+    * ``eta`` (31): ``-S^T dtau + deta - Sigma dsigma = 0``            (synergy models)
+    * ``w``   (8):  ``G df + dw = 0``
+    * ``C_h`` (19): ``dC_h - J dq = 0``
+    * ``C_o`` (14): ``-G_t^T du + dC_o = 0``
+    * ``q``   (27): ``dtau + K_q dq - K_q dq_r = 0``                   (elastic, soft_synergy)
+    * ``q``   (62): ``dq - S dsigma = 0``                              (eigengrasp)
+    * ``q_r`` (29): ``dq_r - S dsigma = 0``                            (soft_synergy)
+    * ``sigma`` (32): ``deta + K_s dsigma - K_s dsigma_r = 0``         (soft_synergy)
+    """
+    if model not in MODELS:
+        raise UnknownName("actuation model", model, MODELS)
+    rows = [("f", {"f": eye("f"), "C_h": -m["Kc"], "C_o": m["Kc"]}, "(25)"),
+            ("tau", {"f": -m["J"].T, "tau": eye("tau"), "u": -m["U"], "q": -m["Q"]}, "(23)")]
+    if model in ("soft_synergy", "eigengrasp"):
+        rows.append(("eta", {"tau": -m["S"].T, "eta": eye("eta"), "sigma": -m["Sigma"]}, "(31)"))
+    rows += [("w", {"f": m["G"], "w": eye("w")}, "(8)"),
+             ("C_h", {"C_h": eye("C_h"), "q": -m["J"]}, "(19)"),
+             ("C_o", {"u": -m["Gt"].T, "C_o": eye("C_o")}, "(14)")]
+    if model in ("elastic", "soft_synergy"):
+        rows.append(("q", {"tau": eye("q"), "q": m["Kq"], "q_r": -m["Kq"]}, "(27)"))
+    if model == "soft_synergy":
+        rows.append(("q_r", {"q_r": eye("q_r"), "sigma": -m["S"]}, "(29)"))
+        rows.append(("sigma", {"eta": eye("sigma"), "sigma": m["Ks"], "sigma_r": -m["Ks"]}, "(32)"))
+    if model == "eigengrasp":
+        rows.append(("q", {"q": eye("q"), "sigma": -m["S"]}, "(62)"))
+    return rows
+
 
 @dataclass(frozen=True)
 class Variable:
@@ -283,19 +334,8 @@ def match_pivots(dependent: Sequence[str], candidates: Mapping[str, Sequence[str
 def build_fgm(lin: Linearization, model: str = "soft_synergy", inputs: Sequence[str] | None = None) -> BlockSystem:
     """Assemble the Fundamental Grasp Matrix of ``model`` from a :class:`Linearization`.
 
-    Rows follow the paper's order for each model, so that the pivots of GEROME-B lie on the block
-    diagonal (eqs. 33, 121, 125; eigengrasp: 121 + 62):
-
-    * ``f``   (25): ``df - K_c dC_h + K_c dC_o = 0``
-    * ``tau`` (23): ``-J^T df + dtau - U du - Q dq = 0``
-    * ``eta`` (31): ``-S^T dtau + deta - Sigma dsigma = 0``            (synergy models)
-    * ``w``   (8):  ``G df + dw = 0``
-    * ``C_h`` (19): ``dC_h - J dq = 0``
-    * ``C_o`` (14): ``-G_t^T du + dC_o = 0``
-    * ``q``   (27): ``dtau + K_q dq - K_q dq_r = 0``                   (elastic, soft_synergy)
-    * ``q``   (62): ``dq - S dsigma = 0``                              (eigengrasp)
-    * ``q_r`` (29): ``dq_r - S dsigma = 0``                            (soft_synergy)
-    * ``sigma`` (32): ``deta + K_s dsigma - K_s dsigma_r = 0``         (soft_synergy)
+    Variables :data:`MODEL_VARIABLES`, rows :func:`model_equations` (eqs. 33, 121, 125; eigengrasp:
+    121 + 62), default inputs :data:`MODELS`.
     """
     if model not in MODELS:
         raise UnknownName("actuation model", model, MODELS)
@@ -304,35 +344,10 @@ def build_fgm(lin: Linearization, model: str = "soft_synergy", inputs: Sequence[
         raise BlockShapeError(f"model {model!r} needs a synergy matrix S (nq x ns), none given")
     c, nq, nw = lin.c, lin.nq, lin.nw
     ns = lin.ns if needs_s else 0
-    J, G, Gt, Q, U, Kc, Kq = lin.J, lin.G, lin.Gt, lin.Q, lin.U, lin.Kc, lin.Kq
-
-    present = {
-        "rigid": ("f", "tau", "u", "C_h", "C_o", "q", "w"),
-        "elastic": ("f", "tau", "u", "C_h", "C_o", "q", "q_r", "w"),
-        "soft_synergy": VARIABLE_ORDER,
-        "eigengrasp": ("f", "tau", "eta", "u", "C_h", "C_o", "q", "sigma", "w"),
-    }[model]
     size = {"f": c, "tau": nq, "eta": ns, "u": nw, "C_h": c, "C_o": c, "q": nq, "q_r": nq,
             "sigma": ns, "w": nw, "sigma_r": ns}
-    variables = tuple(Variable(n, size[n], VARIABLE_DOC[n]) for n in present)
-
-    eqs: list[Equation] = [
-        Equation("f", {"f": np.eye(c), "C_h": -Kc, "C_o": Kc}, "(25)"),
-        Equation("tau", {"f": -J.T, "tau": np.eye(nq), "u": -U, "q": -Q}, "(23)"),
-    ]
-    if needs_s:
-        eqs.append(Equation("eta", {"tau": -lin.S.T, "eta": np.eye(ns), "sigma": -lin.Sigma}, "(31)"))
-    eqs += [
-        Equation("w", {"f": G, "w": np.eye(nw)}, "(8)"),
-        Equation("C_h", {"C_h": np.eye(c), "q": -J}, "(19)"),
-        Equation("C_o", {"u": -Gt.T, "C_o": np.eye(c)}, "(14)"),
-    ]
-    if model in ("elastic", "soft_synergy"):
-        eqs.append(Equation("q", {"tau": np.eye(nq), "q": Kq, "q_r": -Kq}, "(27)"))
-    if model == "soft_synergy":
-        eqs.append(Equation("q_r", {"q_r": np.eye(nq), "sigma": -lin.S}, "(29)"))
-        eqs.append(Equation("sigma", {"eta": np.eye(ns), "sigma": lin.Ks, "sigma_r": -lin.Ks}, "(32)"))
-    if model == "eigengrasp":
-        eqs.append(Equation("q", {"q": np.eye(nq), "sigma": -lin.S}, "(62)"))
+    variables = tuple(Variable(n, size[n], VARIABLE_DOC[n]) for n in MODEL_VARIABLES[model])
+    blocks = {k: getattr(lin, k) for k in ("G", "Gt", "J", "Q", "U", "Kc", "Kq", "Ks", "S", "Sigma")}
+    eqs = [Equation(n, b, ref) for n, b, ref in model_equations(model, blocks, lambda v: np.eye(size[v]))]
     chosen = tuple(MODELS[model] if inputs is None else inputs)
     return BlockSystem(variables, tuple(eqs), chosen, model, lin)

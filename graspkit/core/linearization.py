@@ -42,7 +42,28 @@ def check_stiffness(name: str, K: np.ndarray, *, sym_rtol: float = 1e-6, pd_rtol
         raise StiffnessError(f"{name}: stiffness must be symmetric (max |K - K^T| = {np.abs(K - K.T).max():.3g})")
     eig = np.linalg.eigvalsh(0.5 * (K + K.T)) if K.size else np.zeros(0)
     if eig.size and eig.min() <= pd_rtol * scale:
-        raise StiffnessError(f"{name}: stiffness must be positive definite (smallest eigenvalue {eig.min():.3g})")
+        shown = np.round(eig, 6).tolist() if eig.size <= 6 else f"smallest {eig.min():.3g}"
+        raise StiffnessError(f"{name}: stiffness must be positive definite, got eigenvalues {shown}")
+
+
+def expand_stiffness(name: str, value, n: int, what: str = "components") -> np.ndarray:
+    """The ``n x n`` stiffness matrix of ``value``: a number ``k`` (``k I``), ``n`` numbers (the
+    diagonal) or an ``n x n`` matrix; checked by :func:`check_stiffness` (finite, symmetric, positive
+    definite). The one place that expands contact, joint and synergy stiffnesses (eqs. 25, 27, 32);
+    ``what`` names the ``n`` things in the messages (``"joints"``, ``"synergies"``)."""
+    K = np.asarray(value, dtype=float)
+    if K.ndim == 0:
+        K = float(K) * np.eye(n)
+    elif K.ndim == 1:
+        if K.size != n:
+            raise StiffnessError(f"{name}: has {K.size} entries for {n} {what}")
+        K = np.diag(K)
+    elif K.shape != (n, n):
+        raise StiffnessError(f"{name}: must be {n}x{n} ({n} {what}), got {'x'.join(map(str, K.shape))}")
+    if not np.all(np.isfinite(K)):
+        raise StiffnessError(f"{name}: stiffness must be finite")
+    check_stiffness(name, K)
+    return K
 
 
 @dataclass(frozen=True)

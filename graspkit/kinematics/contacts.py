@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..exceptions import ModelError, StiffnessError, UnknownName
+from ..core.linearization import expand_stiffness
 from .spatial import hat, is_rotation
 
 # model name -> indices of the transmitted wrench components [fx, fy, fz, mx, my, mz]
@@ -94,20 +95,8 @@ def stiffness_matrix(model: str, stiffness, *, name: str = "contact") -> np.ndar
             raise StiffnessError(f"{name}: a stiffness dict needs at least 'normal'")
         kinds = _KIND_PLANAR if model in PLANAR_MODELS else _KIND_SPATIAL
         K = np.diag([float(stiffness.get(kinds[k], stiffness["normal"])) for k in idx])
-    elif np.ndim(stiffness) == 0:
-        K = float(stiffness) * np.eye(ci)
-    else:
-        K = np.asarray(stiffness, dtype=float)
-        if K.shape != (ci, ci):
-            raise StiffnessError(f"{name}: stiffness matrix for {model} must be {ci}x{ci}, got {K.shape}")
-    if not np.all(np.isfinite(K)):
-        raise StiffnessError(f"{name}: stiffness is not finite")
-    if not np.allclose(K, K.T, rtol=1e-9, atol=1e-12 * max(1.0, np.abs(K).max())):
-        raise StiffnessError(f"{name}: stiffness matrix must be symmetric")
-    eig = np.linalg.eigvalsh(0.5 * (K + K.T))
-    if eig.min() <= 0:
-        raise StiffnessError(f"{name}: stiffness must be positive definite, got eigenvalues {np.round(eig, 6).tolist()}")
-    return K
+        return expand_stiffness(name, K, ci, f"force components of {model}")
+    return expand_stiffness(name, stiffness, ci, f"force components of {model}")
 
 
 @dataclass

@@ -34,9 +34,9 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .contacts import Contact, contact_rotation_world
-from ..exceptions import ModelError, StiffnessError
+from ..exceptions import ModelError
 from .hand import Hand, frame_placement_world, kinematics, world_jacobian, world_jacobian_hessian
-from ..core.linearization import Linearization
+from ..core.linearization import Linearization, expand_stiffness
 from .spatial import adjoint, coadjoint, dual_cross_matrix, homogeneous, inverse, is_rotation
 
 PLANAR_INDICES = [0, 1, 5]   # (vx, vy, wz) / (fx, fy, mz)
@@ -184,19 +184,6 @@ def synergy_matrices(f: Callable, sigma_ref, tau_ref, *, h: float = 1e-5,
     return S, Sig
 
 
-def _stiffness(name: str, K, n: int) -> np.ndarray:
-    if np.ndim(K) == 0:
-        return float(K) * np.eye(n)
-    K = np.asarray(K, dtype=float)
-    if K.ndim == 1:
-        if K.size != n:
-            raise StiffnessError(f"{name}: expected {n} values, got {K.size}")
-        return np.diag(K)
-    if K.shape != (n, n):
-        raise StiffnessError(f"{name}: expected {n}x{n}, got {K.shape}")
-    return K
-
-
 # --------------------------------------------------------------------------------------------
 # contact frames on the hand
 @dataclass(frozen=True)
@@ -305,7 +292,7 @@ def linearize(grasp: Grasp) -> Linearization:
     Kc = np.zeros((c, c))
     for ct, a in zip(cts, np.r_[0, splits]):
         Kc[a:a + ct.size, a:a + ct.size] = ct.K
-    Kq = _stiffness("Kq", grasp.Kq, nz)
+    Kq = expand_stiffness("Kq", grasp.Kq, nz, "joints")
 
     S = Sigma = Ks = None
     tau_bar = J.T @ f_bar
@@ -318,7 +305,7 @@ def linearize(grasp: Grasp) -> Linearization:
         S = np.asarray(grasp.S, dtype=float).reshape(nz, -1)
         Sigma = np.zeros((S.shape[1], S.shape[1]))
     if S is not None:
-        Ks = np.eye(S.shape[1]) if grasp.Ks is None else _stiffness("Ks", grasp.Ks, S.shape[1])
+        Ks = np.eye(S.shape[1]) if grasp.Ks is None else expand_stiffness("Ks", grasp.Ks, S.shape[1], "synergies")
 
     meta = {
         "hand": hand.name,

@@ -50,7 +50,7 @@ from sympy.printing.latex import LatexPrinter
 from sympy.printing.str import StrPrinter
 
 from ..exceptions import BlockShapeError, RankError, UnknownName
-from ..core.fgm import MODELS, VARIABLE_ORDER
+from ..core.fgm import MODEL_VARIABLES, MODELS, model_equations
 
 __all__ = ["SIZE_SYMBOLS", "block_symbols", "symbol_table", "Block", "SymbolicSystem", "symbolic_fgm",
            "to_str", "to_latex", "parse_formula"]
@@ -626,28 +626,8 @@ def symbolic_fgm(model: str = "soft_synergy", inputs: Sequence[str] | None = Non
     :func:`graspkit.core.fgm.build_fgm` (eqs. 33, 121, 125; eigengrasp 121 + 62)."""
     if model not in MODELS:
         raise UnknownName("actuation model", model, MODELS)
-    m = block_symbols()
-    G, Gt, J, Q, U, Kc, Kq, Ks, S, Sg = (m[k] for k in ("G", "Gt", "J", "Q", "U", "Kc", "Kq", "Ks", "S", "Sigma"))
-    present = {"rigid": ("f", "tau", "u", "C_h", "C_o", "q", "w"),
-               "elastic": ("f", "tau", "u", "C_h", "C_o", "q", "q_r", "w"),
-               "soft_synergy": VARIABLE_ORDER,
-               "eigengrasp": ("f", "tau", "eta", "u", "C_h", "C_o", "q", "sigma", "w")}[model]
-    I = Identity  # noqa: E741
-    rows = [("f", {"f": I(c), "C_h": -Kc, "C_o": Kc}, "(25)"),
-            ("tau", {"f": -J.T, "tau": I(nq), "u": -U, "q": -Q}, "(23)")]
-    if model in ("soft_synergy", "eigengrasp"):
-        rows.append(("eta", {"tau": -S.T, "eta": I(ns), "sigma": -Sg}, "(31)"))
-    rows += [("w", {"f": G, "w": I(nw)}, "(8)"),
-             ("C_h", {"C_h": I(c), "q": -J}, "(19)"),
-             ("C_o", {"u": -Gt.T, "C_o": I(c)}, "(14)")]
-    if model in ("elastic", "soft_synergy"):
-        rows.append(("q", {"tau": I(nq), "q": Kq, "q_r": -Kq}, "(27)"))
-    if model == "soft_synergy":
-        rows.append(("q_r", {"q_r": I(nq), "sigma": -S}, "(29)"))
-        rows.append(("sigma", {"eta": I(ns), "sigma": Ks, "sigma_r": -Ks}, "(32)"))
-    if model == "eigengrasp":
-        rows.append(("q", {"q": I(nq), "sigma": -S}, "(62)"))
-    return SymbolicSystem.from_exprs([(v, VARIABLE_SIZES[v]) for v in present],
+    rows = model_equations(model, block_symbols(), lambda v: Identity(VARIABLE_SIZES[v]))
+    return SymbolicSystem.from_exprs([(v, VARIABLE_SIZES[v]) for v in MODEL_VARIABLES[model]],
                                      [(n, b) for n, b, _ in rows], MODELS[model] if inputs is None else inputs,
                                      refs={n: r for n, _, r in rows}, model=model)
 

@@ -14,7 +14,7 @@ from typing import Iterable, Sequence
 from sympy import Inverse, MatrixSymbol, Transpose
 from sympy.matrices.expressions.matexpr import MatrixExpr
 
-from ..core.fgm import MODELS, match_pivots
+from ..core.fgm import FULLY_ACTUATED, FULLY_ACTUATED_ROWS, MODELS, match_pivots
 from ..exceptions import SingularPivotError
 from .blocks import _SHAPES, SIZE_SYMBOLS, Block, SymbolicEquation, SymbolicSystem, block_to_expr, symbolic_fgm, to_str
 
@@ -278,7 +278,6 @@ def reduce_subsystem(system: SymbolicSystem, equations: Sequence[str], dependent
 # ------------------------------------------------------------------------------------------------
 _PAPER_REFS = {"rigid": ("(123)", "(124)"), "elastic": ("(127)", "(128)"), "soft_synergy": ("(131)", "(132)"),
                "eigengrasp": ("(121)+(62)", "(121)+(62)")}
-_FULLY_ACTUATED = (("f", "tau", "w", "C_h", "C_o"), ("f", "tau", "u", "C_h", "C_o"))
 
 
 @dataclass
@@ -341,7 +340,7 @@ def canonical_formulas(model: str | SymbolicSystem = "soft_synergy", staged: boo
     system = symbolic_fgm(model) if isinstance(model, str) else model
     namer, log = _Namer(system.variables), []
     work = system
-    fa_rows, fa_dep = _FULLY_ACTUATED
+    fa_rows, fa_dep = FULLY_ACTUATED_ROWS, FULLY_ACTUATED
     if (staged and system.model in ("elastic", "soft_synergy", "eigengrasp")
             and tuple(system.inputs) == MODELS[system.model]):
         work = reduce_subsystem(system, fa_rows, fa_dep, namer, log, "f", ("(123)", "(124)"))
