@@ -28,6 +28,7 @@ from .exceptions import ArgumentError, ConfigError, GraspkitError, RankError
 from .core.fgm import MODELS, BlockSystem, build_fgm
 from .core.linearization import Linearization
 from .core.rank import RankDecision, null_space, svd_rank
+from .core.scaling import equilibration
 from .core.solve import find_x, solution_space
 
 __all__ = ["load", "GraspProblem", "Analysis", "ResponseResult", "REPORT_VERSION", "with_default_inputs"]
@@ -285,7 +286,7 @@ class Analysis:
             nullity, dec_a = space.dim, space.decision
         except RankError as err:                          # rank deficient: report the same decision
             warnings_.append(str(err))
-            dr, dc = system.equilibration
+            dr, dc = equilibration(system)
             _, dec_a = null_space(A * dr[:, None] * dc[None, :], rtol, label="rank A (FGM, equilibrated)")
             nullity = A.shape[1] - dec_a.rank
         t["fgm"] = time.perf_counter() - t0

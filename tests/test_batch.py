@@ -67,10 +67,21 @@ def test_vectorised_decision_matches_decide_rank():
     thr = 1e-5 * rng.uniform(0.1, 10, 200)
     thr[30:35] = 0.0
     rank, margin = _decide(s, thr)
+
+    def reference(row, t):                  # the definition, one row at a time, by plain loops
+        if t <= 0:
+            return 0, np.inf
+        r = sum(1 for x in row if x > t)
+        m_keep = row[r - 1] / t if r else np.inf
+        m_drop = t / row[r] if r < len(row) and row[r] > 0 else np.inf
+        return r, min(m_keep, m_drop)
+
     for i in range(200):
         d = decide_rank(s[i], 1e-5, scale=thr[i] / 1e-5)
-        assert rank[i] == d.rank
-        assert margin[i] == pytest.approx(d.margin, rel=1e-12) or (np.isinf(margin[i]) and np.isinf(d.margin))
+        r_ref, m_ref = reference(list(s[i]), thr[i])
+        assert rank[i] == d.rank == r_ref
+        for m in (margin[i], d.margin):
+            assert m == pytest.approx(m_ref, rel=1e-12) or (np.isinf(m) and np.isinf(m_ref))
 
 
 # ------------------------------------------------------------------------------------------------

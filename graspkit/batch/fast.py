@@ -69,7 +69,7 @@ import numpy as np
 from ..core.closed_form import fully_actuated_blocks
 from ..core.fgm import FULLY_ACTUATED, build_fgm
 from ..core.linearization import Linearization
-from ..core.rank import DEFAULT_RTOL, NEAR_FACTOR
+from ..core.rank import DEFAULT_RTOL, NEAR_FACTOR, decide_ranks
 from ..exceptions import BlockShapeError, RankError
 
 __all__ = ["COLUMNS", "DIM_COLUMNS", "GraspPre", "precompute", "evaluate_fast"]
@@ -106,24 +106,8 @@ def _lmul(A: np.ndarray, X: np.ndarray) -> np.ndarray:
 
 
 def _decide(s: np.ndarray, thr: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
-    """Vectorised :func:`graspkit.core.rank.decide_rank`: ``(rank, margin)`` per row of ``s`` (descending).
-
-    ``thr`` is the absolute threshold (``rtol * scale``), a scalar or one per row; a row whose
-    reference magnitude is 0 has ``thr = 0`` and gets rank 0, margin inf (as ``decide_rank``).
-    """
-    s = np.asarray(s, dtype=float)
-    N, m = s.shape
-    thr = np.broadcast_to(np.asarray(thr, dtype=float), (N,))
-    valid = thr > 0
-    rank = np.where(valid, (s > thr[:, None]).sum(axis=1), 0)
-    idx = np.arange(N)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        kept = np.where(rank > 0, s[idx, np.clip(rank - 1, 0, max(m - 1, 0))] if m else np.inf, np.inf)
-        dropped = np.where(rank < m, s[idx, np.clip(rank, 0, max(m - 1, 0))] if m else 0.0, 0.0)
-        m_keep = np.where(rank > 0, kept / np.where(valid, thr, 1.0), np.inf)
-        m_drop = np.where(dropped > 0, thr / np.where(dropped > 0, dropped, 1.0), np.inf)
-    margin = np.where(valid, np.minimum(m_keep, m_drop), np.inf)
-    return rank.astype(np.int64), margin
+    """``(rank, margin)`` per row of ``s``: :func:`graspkit.core.rank.decide_ranks`."""
+    return decide_ranks(s, thr)[:2]
 
 
 def _svals(M: np.ndarray) -> np.ndarray:
@@ -220,7 +204,7 @@ def _scale_model(system) -> tuple:
     Only the blocks ``-S^T`` (row group of (31), columns τ) and ``-S`` (row group of (29), columns
     σ) depend on S; both have norm ``|S|_2``. The least-squares solution is linear in the log norms.
     """
-    from ..core.scaling import block_entries, scaling_groups
+    from ..core.scaling import block_entries, curtis_reid_operator, scaling_groups
 
     rows, cols = scaling_groups(system)
     entries = block_entries(system.A, rows, cols)
@@ -238,12 +222,8 @@ def _scale_model(system) -> tuple:
     dep = [i for i, (h, g, _) in enumerate(entries) if (row_of[h], col_of[g][0]) in (("eta", "tau"), ("q_r", "sigma"))]
     H, G = len(rows), len(cols)
 
-    def design(ents):
-        M = np.zeros((len(ents), H + G))
-        for i, (h, g, _) in enumerate(ents):
-            M[i, h] = 1.0
-            M[i, H + g] = 1.0
-        return np.linalg.pinv(M)[H:] if len(ents) else np.zeros((G, 0))
+    def design(ents):          # the γ rows of the Curtis–Reid map of these blocks
+        return curtis_reid_operator([(h, g) for h, g, _ in ents], H, G)[H:]
 
     P = design(entries)
     b = np.array([e[2] for e in entries])

@@ -164,6 +164,11 @@ class BlockSystem:
 
     Use :func:`build_fgm` for the paper's actuation models, or build one directly for another
     actuation (§8). Construction checks every block's shape and finiteness.
+
+    ``derived``: storage for results that depend on ``A`` only (not on the inputs), shared by the
+    systems :meth:`with_inputs` makes. The modules that compute such results own their keys and
+    fill it (:func:`graspkit.core.scaling.equilibration`, :func:`graspkit.core.solve.solution_space`);
+    the system itself never reads it.
     """
 
     variables: tuple[Variable, ...]
@@ -171,6 +176,7 @@ class BlockSystem:
     inputs: tuple[str, ...]
     model: str = "custom"
     lin: Linearization | None = field(default=None, compare=False, repr=False)
+    derived: dict = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self):
         names = [v.name for v in self.variables]
@@ -259,13 +265,6 @@ class BlockSystem:
         A.setflags(write=False)
         return A
 
-    @cached_property
-    def equilibration(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(D_r, D_c)`` of :func:`graspkit.core.scaling.group_scales` for ``A`` (computed once)."""
-        from .scaling import group_scales
-
-        return group_scales(self)
-
     def block(self, equation: str, variable: str) -> np.ndarray:
         """The block of ``variable`` in the equation named ``equation`` (zeros if absent)."""
         eq = self.equation(equation)
@@ -282,10 +281,8 @@ class BlockSystem:
     # variants -----------------------------------------------------------------------------------
     def with_inputs(self, inputs: Sequence[str]) -> "BlockSystem":
         """The same equations with other independent variables (same total size)."""
-        other = BlockSystem(self.variables, self.equations, tuple(inputs), self.model, self.lin)
-        for key in ("A", "equilibration", "_null_spaces"):  # same matrix: share what was computed
-            if key in self.__dict__:
-                other.__dict__[key] = self.__dict__[key]
+        other = BlockSystem(self.variables, self.equations, tuple(inputs), self.model, self.lin,
+                            derived=self.derived)         # same matrix A: share what depends on A only
         return other
 
     def extended(self, variables: Iterable[Variable] = (), equations: Iterable[Equation] = (),

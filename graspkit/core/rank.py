@@ -80,16 +80,33 @@ def decide_rank(s: np.ndarray, rtol: float = DEFAULT_RTOL, *, size: int | None =
     s = np.asarray(s, dtype=float)
     size = len(s) if size is None else size
     ref = (s[0] if len(s) else 0.0) if scale is None else scale
-    if ref <= 0.0:
-        return RankDecision(0, size, rtol, 0.0, np.inf, 0.0, np.inf, label)
-    thr = rtol * ref
-    keep = s > thr
-    rank = int(keep.sum())
-    kept = float(s[rank - 1]) if rank else np.inf
-    dropped = float(s[rank]) if rank < len(s) else 0.0
-    m_keep = kept / thr if rank else np.inf
-    m_drop = thr / dropped if dropped > 0 else np.inf
-    return RankDecision(rank, size, rtol, thr, kept, dropped, min(m_keep, m_drop), label)
+    thr = rtol * ref if ref > 0.0 else 0.0
+    rank, margin, kept, dropped = decide_ranks(s[None, :], thr)
+    return RankDecision(int(rank[0]), size, rtol, thr, float(kept[0]), float(dropped[0]), float(margin[0]), label)
+
+
+def decide_ranks(s: np.ndarray, thr) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The rank decision of :func:`decide_rank` for every row of ``s`` (N x m, each row descending) at
+    once: ``(rank, margin, sigma_kept, sigma_dropped)``, arrays of length N.
+
+    ``thr`` is the absolute threshold (``rtol`` times the reference magnitude), a scalar or one per
+    row; ``s_k > thr`` counts. The margin is ``min(sigma_kept / thr, thr / sigma_dropped)`` (inf
+    where a side is empty). A row with ``thr <= 0`` (reference magnitude 0) has rank 0 and margin inf.
+    Used by :func:`decide_rank` and by the vectorised batch path (:mod:`graspkit.batch.fast`).
+    """
+    s = np.atleast_2d(np.asarray(s, dtype=float))
+    N, m = s.shape
+    thr = np.broadcast_to(np.asarray(thr, dtype=float), (N,))
+    valid = thr > 0
+    rank = np.where(valid, (s > thr[:, None]).sum(axis=1), 0)
+    idx = np.arange(N)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        kept = np.where(rank > 0, s[idx, np.clip(rank - 1, 0, max(m - 1, 0))] if m else np.inf, np.inf)
+        dropped = np.where(valid & (rank < m), s[idx, np.clip(rank, 0, max(m - 1, 0))] if m else 0.0, 0.0)
+        m_keep = np.where(rank > 0, kept / np.where(valid, thr, 1.0), np.inf)
+        m_drop = np.where(dropped > 0, thr / np.where(dropped > 0, dropped, 1.0), np.inf)
+    margin = np.where(valid, np.minimum(m_keep, m_drop), np.inf)
+    return rank.astype(np.int64), margin, kept, dropped
 
 
 def svd_rank(M: np.ndarray, rtol: float = DEFAULT_RTOL, *, label: str = "", scale: float | None = None):

@@ -97,14 +97,23 @@ def curtis_reid(entries: Sequence[tuple[int, int, float]], n_rows: int, n_cols: 
     (or a rescaled row group) shifts its ``γ`` (``ρ``) by exactly the log of the factor, up to a
     common shift of ρ against γ, which does not change any decision.
     """
-    M = np.zeros((len(entries), n_rows + n_cols))
-    b = np.zeros(len(entries))
-    for i, (h, g, val) in enumerate(entries):
+    b = np.array([val for _, _, val in entries], dtype=float)
+    x = curtis_reid_operator([(h, g) for h, g, _ in entries], n_rows, n_cols) @ b
+    return x[:n_rows], x[n_rows:]
+
+
+def curtis_reid_operator(blocks: Sequence[tuple[int, int]], n_rows: int, n_cols: int) -> np.ndarray:
+    """The linear map ``P`` ((n_rows + n_cols) x len(blocks)) of the Curtis–Reid solution: ``(ρ; γ) = P b``
+    for the log norms ``b`` of the non-zero blocks ``(h, g)`` — the pseudo-inverse of the design
+    matrix (a 1 in the columns of ``ρ_h`` and ``γ_g`` per block), i.e. the minimum-norm least squares.
+
+    The scales are linear in the log block norms, which the batch path uses to update them when only
+    the synergy blocks change (:mod:`graspkit.batch.fast`)."""
+    M = np.zeros((len(blocks), n_rows + n_cols))
+    for i, (h, g) in enumerate(blocks):
         M[i, h] = 1.0
         M[i, n_rows + g] = 1.0
-        b[i] = val
-    x = np.linalg.lstsq(M, b, rcond=None)[0] if len(entries) else np.zeros(n_rows + n_cols)
-    return x[:n_rows], x[n_rows:]
+    return np.linalg.pinv(M) if len(blocks) else np.zeros((n_rows + n_cols, 0))
 
 
 def block_entries(A: np.ndarray, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]) -> list:
@@ -131,8 +140,8 @@ def group_scales(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
     """``(D_r, D_c)``: row and column scales with ``diag(D_r) A diag(D_c)`` of unit typical block size.
 
     Curtis–Reid on the spectral norms of the unit-homogeneous blocks of ``A`` (:func:`curtis_reid`
-    on :func:`scaling_groups`): ``D_r = exp(-ρ)``, ``D_c = exp(-γ)``. Cached per FGM as
-    :attr:`graspkit.core.fgm.BlockSystem.equilibration`.
+    on :func:`scaling_groups`): ``D_r = exp(-ρ)``, ``D_c = exp(-γ)``. Computed every call; use
+    :func:`equilibration` for the cached value.
     """
     A = system.A
     rows, cols = scaling_groups(system)
@@ -145,7 +154,16 @@ def group_scales(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
     return dr, dc
 
 
+def equilibration(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`group_scales` of ``system``, computed once per matrix ``A`` (kept in
+    ``system.derived``, which the systems of :meth:`~graspkit.core.fgm.BlockSystem.with_inputs` share)."""
+    key = "core.scaling.equilibration"
+    if key not in system.derived:
+        system.derived[key] = group_scales(system)
+    return system.derived[key]
+
+
 def column_scales(system: BlockSystem) -> np.ndarray:
     """``d = 1 / D_c`` (one per component of ``y``): ``exp(γ_g)`` of the component's column group;
     the equilibrated variables are ``ỹ = d * dy``."""
-    return 1.0 / system.equilibration[1]
+    return 1.0 / equilibration(system)[1]

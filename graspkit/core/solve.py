@@ -10,8 +10,8 @@
 
 Scaling: the FGM mixes units (N/m next to N*m/rad, forces next to lengths), so every rank
 decision on ``A`` or on one of its sub-matrices is taken on the *equilibrated* matrix
-``D_r A D_c`` (:mod:`graspkit.core.scaling`: Curtis–Reid scaling of unit-homogeneous blocks, cached as
-``BlockSystem.equilibration``). The column scales ``D_c`` define a natural unit per variable
+``D_r A D_c`` (:mod:`graspkit.core.scaling`: Curtis–Reid scaling of unit-homogeneous blocks, cached per
+matrix by :func:`graspkit.core.scaling.equilibration`). The column scales ``D_c`` define a natural unit per variable
 component; bases are returned in the user's units (``Γ = D_c Γ̃``) and their scaled counterparts
 are kept for further rank decisions.
 
@@ -31,6 +31,7 @@ import scipy.linalg as sla
 
 from ..exceptions import ArgumentError, RankError, SingularPivotError
 from .fgm import BlockSystem, match_pivots
+from .scaling import equilibration
 from .rank import DEFAULT_RTOL, RankDecision, decide_rank, null_space, svd_rank
 
 # ----------------------------------------------------------------------------------------------
@@ -73,11 +74,11 @@ def solution_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> NullSpace
     Computed once per FGM and tolerance (``N(A)`` does not depend on the choice of inputs: systems
     made by :meth:`BlockSystem.with_inputs` share it).
     """
-    cache = system.__dict__.setdefault("_null_spaces", {})
+    cache = system.derived.setdefault("core.solve.solution_space", {})     # per rtol
     if rtol in cache:
         return NullSpace(system, *cache[rtol])
     A = system.A
-    dr, dc = system.equilibration
+    dr, dc = equilibration(system)
     scaled, dec = null_space(A * dr[:, None] * dc[None, :], rtol, label="rank A (FGM, equilibrated)")
     r, c = A.shape
     if dec.rank < r:
@@ -182,10 +183,8 @@ class CanonicalForm:
 
     @property
     def col_scale(self) -> np.ndarray:
-        """``D_c`` of the FGM's equilibration (:func:`graspkit.core.scaling.group_scales`)."""
-        if self._col_scale is None:
-            object.__setattr__(self, "_col_scale", self.system.equilibration[1])
-        return self._col_scale
+        """``D_c`` of the FGM's equilibration (:func:`graspkit.core.scaling.equilibration`)."""
+        return equilibration(self.system)[1] if self._col_scale is None else self._col_scale
 
     def scaled_coef(self, var: str, inp: str) -> np.ndarray:
         """``coef[var][inp]`` in the equilibrated units ``ỹ = dy / D_c`` (for rank decisions)."""
@@ -268,7 +267,7 @@ def canonical_form(system: BlockSystem, method: str = "auto", *, check_rank: boo
     Ad, Ai = A[:, dep], A[:, ind]
     if Ad.shape[0] != Ad.shape[1]:
         raise RankError(f"A_d is {Ad.shape[0]}x{Ad.shape[1]}: the inputs leave the system under/over-determined")
-    dr, dc = system.equilibration
+    dr, dc = equilibration(system)
     cond = float("nan")
     if check_rank:
         s = np.linalg.svd(Ad * dr[:, None] * dc[None, dep], compute_uv=False)   # unit-free decision
