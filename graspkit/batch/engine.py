@@ -42,7 +42,7 @@ def _chunk_table(pres: Sequence[dict], data: Sequence[dict], start: int, n: int,
                  names: Sequence[str] | None, requirement: Requirement | None) -> dict:
     """Rows for candidates ``start .. start + n`` and every grasp (candidate-major order).
 
-    ``pres[g]``: ``ns -> GraspPre`` of grasp g; ``data[g]``: ``ns -> (positions, stack)`` from
+    ``pres[g]``: ``ns -> BatchPrecomputation`` of grasp g; ``data[g]``: ``ns -> (positions, stack)`` from
     :func:`_chunk_data` (candidates grouped by their number of synergies).
     """
     per = []

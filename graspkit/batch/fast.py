@@ -72,7 +72,7 @@ from ..core.linearization import Linearization
 from ..core.rank import DEFAULT_RTOL, NEAR_FACTOR, decide_ranks
 from ..exceptions import BlockShapeError, RankError
 
-__all__ = ["COLUMNS", "DIM_COLUMNS", "GraspPre", "precompute", "evaluate_fast"]
+__all__ = ["COLUMNS", "DIM_COLUMNS", "BatchPrecomputation", "precompute", "evaluate_fast"]
 
 #: Integer dimension columns, in output order.
 DIM_COLUMNS: tuple[str, ...] = ("rank_S", "internal_forces", "pure_squeeze", "kinematic", "spurious_squeeze",
@@ -125,7 +125,7 @@ _RIGID = FULLY_ACTUATED + ("q",)        # the blocks of the rigid canonical form
 
 
 @dataclass
-class GraspPre:
+class BatchPrecomputation:
     """What the fast path keeps per grasp (independent of the candidate synergies).
 
     Attributes:
@@ -237,7 +237,7 @@ def _scale_model(system) -> tuple:
 
 
 def precompute(lin: Linearization, ns: int, *, Ks=None, Sigma=None, name: str = "grasp",
-               rtol: float = DEFAULT_RTOL) -> GraspPre:
+               rtol: float = DEFAULT_RTOL) -> BatchPrecomputation:
     """The S-independent part of the soft-synergy analysis of ``lin`` (per grasp, once)."""
     Ks, Sigma = _synergy_params(lin, ns, Ks, Sigma)
     nq, nw = lin.nq, lin.nw
@@ -261,7 +261,7 @@ def precompute(lin: Linearization, ns: int, *, Ks=None, Sigma=None, name: str = 
         if v in E:
             Gg.append(E[v][idx].T @ E[v][idx])
             Gi.append(g)
-    return GraspPre(name, nq, nw, ns, Ks, Sigma, Wr, Rr, H, HW, MT, RtH, lin.Kq,
+    return BatchPrecomputation(name, nq, nw, ns, Ks, Sigma, Wr, Rr, H, HW, MT, RtH, lin.Kq,
                     groups, gamma0, gamma0_zero, gamma_b, np.array(Gg), np.array(Gi, dtype=int), rtol)
 
 
@@ -287,7 +287,7 @@ _CLOSURES = (("w",), ("u", "w"), ("f", "w"), ("f", "u", "w"), ("f", "u", "q", "w
 _CLOSURE_VARS = frozenset(v for z in _CLOSURES for v in z)
 
 
-def evaluate_fast(pre: GraspPre, S: np.ndarray) -> dict:
+def evaluate_fast(pre: BatchPrecomputation, S: np.ndarray) -> dict:
     """All result columns for a stack of candidates ``S`` (N x nq x ns), vectorised over N.
 
     Returns ``dict column -> array (N,)`` with the columns of :data:`RESULT_COLUMNS`.

@@ -6,7 +6,9 @@ from __future__ import annotations
 
 import os
 import warnings
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -15,16 +17,48 @@ from ..exceptions import ConfigError, GraspkitError, StiffnessError, UnknownName
 from .files import _read_matrix_file
 from .schema import GraspConfig
 
+if TYPE_CHECKING:  # the kinematics types are imported where the grasp is built (Pinocchio on first use)
+    from ..kinematics.contacts import Contact
+    from ..kinematics.grasp import Grasp, ObjectFrame
+    from ..kinematics.hand import Hand
+
 __all__ = ["build_grasp", "BuiltGrasp"]
 
 # ------------------------------------------------------------------------------------------------
 # config -> Grasp
+@dataclass(frozen=True)
 class BuiltGrasp:
-    """What :func:`build_grasp` produces: the hand, the contacts, the object frame, the Grasp, the
-    preload and its balance check, the actuation settings and the warnings collected on the way."""
+    """What :func:`build_grasp` makes of a configuration: the kinematic :class:`~graspkit.kinematics.grasp.Grasp`
+    and what was decided on the way (the role of each grasp type: ``Grasp`` is the kinematic
+    description that :func:`~graspkit.kinematics.grasp.linearize` takes, ``BuiltGrasp`` is the result
+    of reading a config, :class:`graspkit.api.GraspProblem` is the user's handle on both).
 
-    def __init__(self, **kw):
-        self.__dict__.update(kw)
+    Attributes:
+        config: the validated configuration; path: its file (or None); base: folder paths resolve against.
+        hand, contacts, object, grasp: the parts and the assembled ``Grasp`` (with the preload).
+        preload: ``f̄`` (c,) [N, N*m], object contact frames; external_wrench: ``w̄`` (nw,);
+        balance_error: ``|G f̄ + w̄|``; preload_source: ``"forces"``, ``"balance"`` or ``"squeeze"``.
+        Kq, S, Ks: joint stiffness (nq x nq), synergy matrix (nq x ns) and stiffness (or None).
+        synergy_names: names of the synergy columns; planar: plane ``xy`` problem; notes: warnings.
+    """
+
+    config: GraspConfig
+    path: str | None
+    base: Path
+    hand: Hand
+    contacts: list[Contact]
+    object: ObjectFrame
+    grasp: Grasp
+    preload: np.ndarray
+    external_wrench: np.ndarray
+    balance_error: float
+    preload_source: str
+    Kq: np.ndarray
+    S: np.ndarray | None
+    Ks: np.ndarray | None
+    synergy_names: list[str] = field(default_factory=list)
+    planar: bool = False
+    notes: list[str] = field(default_factory=list)
 
 
 def _err(msg, file, field):
@@ -144,7 +178,7 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
     shapes fit the contacts and the preload balances the external wrench (G f + w = 0).
     """
     from ..kinematics.contacts import PLANAR_MODELS, Contact
-    from ..kinematics.grasp import Grasp, ObjectFrame
+    from ..kinematics.grasp import Grasp, ObjectFrame, balancing_preload, reference_grasp_matrix
 
     file = None if path is None else str(path)
     base = Path(path).resolve().parent if path is not None else Path.cwd()
@@ -245,7 +279,7 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
 
     grasp0 = make(np.zeros(ctot))
     try:
-        G = _grasp_matrix(grasp0)
+        G = reference_grasp_matrix(grasp0)
     except GraspkitError as err:
         raise _err(str(err), file, "contacts") from None
     if G.shape != (nw, ctot):
@@ -281,20 +315,9 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
             f_bar = np.asarray(fv, dtype=float)
         how = "forces"
     else:
-        f_bar = -np.linalg.pinv(G) @ w_bar
-        if pre.squeeze:
-            fn = np.zeros(ctot)
-            k = 0
-            for c in contacts:
-                idx = [i for i, lab in enumerate(c.labels) if lab.endswith(".fy" if c.planar else ".fz")]
-                for i in idx:
-                    fn[k + i] = pre.squeeze
-                k += c.size
-            P = np.eye(ctot) - np.linalg.pinv(G) @ G
-            f_int = P @ fn
-            if np.linalg.norm(f_int) < 1e-9 * max(1.0, abs(pre.squeeze)):
-                notes.append("preload.squeeze: the normal pushes have no internal component (the contacts cannot squeeze)")
-            f_bar = f_bar + f_int
+        f_bar, squeezes = balancing_preload(G, w_bar, contacts, pre.squeeze or 0.0)
+        if pre.squeeze and not squeezes:
+            notes.append("preload.squeeze: the normal pushes have no internal component (the contacts cannot squeeze)")
         how = "squeeze" if pre.squeeze else "balance"
     residual = G @ f_bar + w_bar
     err = float(np.linalg.norm(residual))
@@ -309,16 +332,3 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
     return BuiltGrasp(config=cfg, path=file, base=base, hand=hand, contacts=contacts, object=obj, grasp=grasp,
                       preload=f_bar, external_wrench=w_bar, balance_error=err, preload_source=how,
                       Kq=Kq, S=S, Ks=Ks, synergy_names=syn_names, planar=planar, notes=notes)
-
-
-def _grasp_matrix(grasp) -> np.ndarray:
-    """G of a Grasp at its reference (eq. 6), without the Hessians a full linearisation needs."""
-    from ..kinematics.grasp import PLANAR_INDICES, contact_frames, contact_poses_world, grasp_matrix_body
-    from ..kinematics.spatial import homogeneous
-
-    g_ac = contact_poses_world(grasp.hand, contact_frames(grasp.hand, grasp.contacts))
-    p_b = (np.mean([g[:3, 3] for g in g_ac], axis=0) if grasp.obj.position is None
-           else np.asarray(grasp.obj.position, float))
-    R_b = np.eye(3) if grasp.obj.rotation is None else np.asarray(grasp.obj.rotation, float)
-    G = grasp_matrix_body(homogeneous(R_b, p_b), g_ac, [c.B for c in grasp.contacts])
-    return G[PLANAR_INDICES] if grasp.planar else G

@@ -66,6 +66,14 @@ class ObjectFrame:
         if self.rotation is not None and not is_rotation(self.rotation, 1e-6):
             raise ModelError("object: rotation is not a proper rotation matrix")
 
+    def pose_world(self, contact_poses_world: Sequence[np.ndarray]) -> np.ndarray:
+        """``g_ab`` (4x4): ``position`` (default: the centroid of the contact points) and ``rotation``
+        (default: identity, {B} parallel to {A}). The one statement of the object-frame default."""
+        p_b = (np.mean([g[:3, 3] for g in contact_poses_world], axis=0) if self.position is None
+               else np.asarray(self.position, dtype=float))
+        R_b = np.eye(3) if self.rotation is None else np.asarray(self.rotation, dtype=float)
+        return homogeneous(R_b, p_b)
+
 
 @dataclass
 class Grasp:
@@ -238,6 +246,35 @@ def contact_positions_world(grasp: Grasp, q=None) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------------------------
+def reference_grasp_matrix(grasp: Grasp) -> np.ndarray:
+    """``G`` (eq. 6) of ``grasp`` at its reference (reduced to the plane for planar grasps), without the
+    Hessians of a full :func:`linearize`: what a preload has to balance."""
+    g_ac = contact_poses_world(grasp.hand, contact_frames(grasp.hand, grasp.contacts))
+    G = grasp_matrix_body(grasp.obj.pose_world(g_ac), g_ac, [c.B for c in grasp.contacts])
+    return G[PLANAR_INDICES] if grasp.planar else G
+
+
+def balancing_preload(G: np.ndarray, w: np.ndarray, contacts: Sequence[Contact] = (), squeeze: float = 0.0):
+    """A preload ``f̄`` with ``G f̄ + w = 0`` (eq. 8): the minimum-norm balance ``-G⁺ w`` plus, when
+    ``squeeze`` is non-zero, the internal part ``(I - G⁺ G) f_n`` of a push of ``squeeze`` along every
+    contact normal (a squeeze that does not disturb the balance, §4.1). Solved by least squares.
+
+    Returns ``(f̄, squeezes)``; ``squeezes`` is False when the normal pushes have no internal component
+    (the contacts cannot squeeze the object)."""
+    G = np.asarray(G, dtype=float)
+    f_bar = -np.linalg.lstsq(G, np.asarray(w, dtype=float), rcond=None)[0]
+    if not squeeze:
+        return f_bar, False
+    fn, k = np.zeros(G.shape[1]), 0
+    for c in contacts:
+        for i, lab in enumerate(c.labels):
+            if lab.endswith(".fy" if c.planar else ".fz"):
+                fn[k + i] = squeeze
+        k += c.size
+    f_int = fn - np.linalg.lstsq(G, G @ fn, rcond=None)[0]          # (I - G⁺ G) f_n
+    return f_bar + f_int, bool(np.linalg.norm(f_int) >= 1e-9 * max(1.0, abs(squeeze)))
+
+
 def linearize(grasp: Grasp) -> Linearization:
     """Linearise ``grasp`` at the hand's reference configuration and the object pose (u = 0).
 
@@ -260,9 +297,8 @@ def linearize(grasp: Grasp) -> Linearization:
     c = grasp.c
 
     # object frame {B}
-    p_b = np.mean([g[:3, 3] for g in g_ac], axis=0) if grasp.obj.position is None else np.asarray(grasp.obj.position, float)
-    R_b = np.eye(3) if grasp.obj.rotation is None else np.asarray(grasp.obj.rotation, float)
-    g_ab = homogeneous(R_b, p_b)
+    g_ab = grasp.obj.pose_world(g_ac)
+    R_b = g_ab[:3, :3]
 
     f_bar = np.zeros(c) if grasp.preload is None else np.asarray(grasp.preload, dtype=float).reshape(-1)
     if f_bar.size != c:
