@@ -317,9 +317,9 @@ class Analysis:
         cfg, built = problem.config, problem.built
         if dec_g.rank < lin.nw:
             warnings_.append(f"G has rank {dec_g.rank} < {lin.nw}: the contacts cannot resist every external wrench")
-        meta = lin.meta
+        ref = lin.reference
         contacts = []
-        pos = meta.get("contact_positions_world")
+        pos = None if ref is None else ref.contact_positions_world
         for k, c in enumerate(built.contacts):
             contacts.append({"name": c.name, "link": c.link, "model": c.model, "size": c.size,
                              "position_world": None if pos is None else [float(x) for x in pos[k]]})
@@ -342,8 +342,8 @@ class Analysis:
                 "f_labels": list(lin.f_labels),
                 "synergies": list(built.synergy_names) if lin.S is not None else [],
                 "sizes": {"c": lin.c, "nq": lin.nq, "nw": lin.nw, "ns": lin.ns},
-                "object_pose": np.asarray(meta.get("object_pose", np.eye(4))).tolist(),
-                "object_shape": meta.get("object_shape"),
+                "object_pose": np.asarray(np.eye(4) if ref is None else ref.object_pose).tolist(),
+                "object_shape": None if ref is None else ref.object_shape,
             },
             "fgm": {
                 "shape": list(A.shape),
@@ -357,7 +357,7 @@ class Analysis:
             "preload": {"f": [float(x) for x in built.preload], "labels": list(lin.f_labels),
                         "external_wrench": [float(x) for x in built.external_wrench],
                         "balance_error": built.balance_error, "source": built.preload_source,
-                        "tau": [float(x) for x in meta.get("tau_reference", lin.J.T @ built.preload)]},
+                        "tau": [float(x) for x in (lin.J.T @ built.preload if ref is None else ref.tau_reference)]},
             "matrices": {k: (None if getattr(lin, k) is None else np.asarray(getattr(lin, k)).tolist())
                          for k in ("G", "Gt", "J", "Q", "U", "Kc", "Kq", "S", "Ks", "Sigma")},
             "properties_inputs": list(default.inputs),

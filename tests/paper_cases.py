@@ -75,7 +75,7 @@ def precision_linearization(S=None, exact=False) -> Linearization:
                          S=S, Ks=None if S is None else 10 * np.eye(S.shape[1] if S.ndim == 2 else 1),
                          planar=True, contact_names=("c1", "c2"),
                          f_labels=("c1.fx", "c1.fy", "c2.fx", "c2.fy"),
-                         preload=PRECISION_PRELOAD, meta={"source": "paper §9.1, eqs. (66)-(69), (74)"})
+                         preload=PRECISION_PRELOAD, source="paper §9.1, eqs. (66)-(69), (74)")
 
 
 def power_linearization(S=None) -> Linearization:
@@ -111,7 +111,7 @@ def power_linearization(S=None) -> Linearization:
                          S=S, Ks=None if S is None else 10 * np.eye(S.shape[1] if S.ndim == 2 else 1),
                          planar=True, contact_names=("c1", "c2", "c3", "c4"),
                          f_labels=tuple(f"c{i}.{a}" for i in range(1, 5) for a in ("fx", "fy")),
-                         preload=POWER_PRELOAD, meta={"source": "paper §9.2, eqs. (76)-(79), (83)"})
+                         preload=POWER_PRELOAD, source="paper §9.2, eqs. (76)-(79), (83)")
 
 
 def random_linearization(rng, c=4, nq=4, ns=1, nw=3, planar=True, synergy=True) -> Linearization:

@@ -14,15 +14,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from graspkit.batch.engine import close_client, dask_client
-from graspkit.batch.fast import _decide, evaluate_fast
-from graspkit.cli import cli_batch
-from graspkit.batch.fast import DIM_COLUMNS, RESULT_COLUMNS, evaluate_fast, precompute
+import graspkit.batch.engine as batch_engine
 from graspkit.batch.candidates import Candidates, align_candidates, load_candidates
+from graspkit.batch.engine import close_client, dask_client, run_batch
+from graspkit.batch.fast import DIM_COLUMNS, _decide, evaluate_fast, precompute
 from graspkit.batch.reference import evaluate_full, evaluate_full_batch
 from graspkit.batch.require import parse_require
-import graspkit.batch.engine as batch_engine
-from graspkit.batch.engine import run_batch
+from graspkit.cli import cli_batch
 from graspkit.exceptions import ConfigError
 from graspkit.core.rank import decide_rank
 from paper_cases import (POWER_S, PRECISION_S, power_linearization, precision_linearization,

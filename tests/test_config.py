@@ -189,10 +189,10 @@ def test_allegro_tripod_config():
     lin = g.linearization
     assert lin.nq == 16 and lin.c == 9 and lin.ns == 2
     # contacts sit on a sphere of radius 0.0399 m around the object frame origin
-    p = lin.meta["contact_positions_world"] - lin.meta["object_pose"][:3, 3]
+    p = lin.reference.contact_positions_world - lin.reference.object_pose[:3, 3]
     np.testing.assert_allclose(np.linalg.norm(p, axis=1), 0.0399, atol=2e-4)
     # normals (contact frame z) point to the centre
-    for k, R in enumerate(lin.meta["contact_rotations_world"]):
+    for k, R in enumerate(lin.reference.contact_rotations_world):
         assert R[:, 2] @ (-p[k] / np.linalg.norm(p[k])) > 0.999
     assert g.built.balance_error < 1e-9
     assert g.hand.configuration()["joint_12.0"] >= g.hand.lower[g.hand.joint_names.index("joint_12.0")]

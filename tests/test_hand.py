@@ -140,7 +140,7 @@ def test_mimic_J_Q_are_finite_differences(mimic):
     f = np.array([0.3, -0.2, 1.0, 0.05])
     lin = linearize(Grasp(mimic, [ct], preload=f))
     assert lin.J.shape == (4, 2) and lin.Q.shape == (2, 2)
-    g_ac = lin.meta["contact_poses"][0]
+    g_ac = lin.reference.contact_poses[0]
     m, d = mimic.model, mimic.data
     fid = mimic.link_frame_id("tip")
     from graspkit.kinematics.spatial import adjoint, inverse

@@ -47,9 +47,9 @@ def test_rigid_motion_of_the_scene(M, u_param):
     lin2 = linearize(make(moved, u_param, R_obj=M[:3, :3] @ R_obj))
     R0 = block_diag(M[:3, :3], M[:3, :3])
     # the scene really moved
-    np.testing.assert_allclose(lin2.meta["contact_positions_world"],
-                               lin.meta["contact_positions_world"] @ M[:3, :3].T + M[:3, 3], atol=1e-12)
-    np.testing.assert_allclose(lin2.meta["object_pose"], M @ lin.meta["object_pose"], atol=1e-12)
+    np.testing.assert_allclose(lin2.reference.contact_positions_world,
+                               lin.reference.contact_positions_world @ M[:3, :3].T + M[:3, 3], atol=1e-12)
+    np.testing.assert_allclose(lin2.reference.object_pose, M @ lin.reference.object_pose, atol=1e-12)
     for name in ("G", "J", "Q", "Kc"):
         np.testing.assert_allclose(getattr(lin2, name), getattr(lin, name), atol=1e-10, err_msg=name)
     if u_param == "world":
@@ -68,8 +68,8 @@ def test_contacts_given_in_world_follow_the_transform(M):
     g = make(hand, "world")
     lin = linearize(g)
     world_cts = []
-    for ct, R in zip(g.contacts, lin.meta["contact_rotations_world"]):
-        p = lin.meta["contact_positions_world"][g.contacts.index(ct)]
+    for ct, R in zip(g.contacts, lin.reference.contact_rotations_world):
+        p = lin.reference.contact_positions_world[g.contacts.index(ct)]
         world_cts.append(Contact(ct.name, ct.link, M[:3, :3] @ p + M[:3, 3], rotation=M[:3, :3] @ R, frame="world",
                                  model=ct.model, stiffness=ct.stiffness))
     moved = Hand.load("allegro_right_hand", base_placement=M)

@@ -50,7 +50,7 @@ def tau_object_fixed(hand, lin, fids, q):
     pin.updateFramePlacements(m, d)
     tau = np.zeros(m.nv)
     k = 0
-    for g_ac, B, fid in zip(lin.meta["contact_poses"], lin.meta["B"], fids):
+    for g_ac, B, fid in zip(lin.reference.contact_poses, lin.reference.B, fids):
         aJ = pin.getFrameJacobian(m, d, fid, pin.WORLD)
         Ji = B.T @ adjoint(inverse(g_ac)) @ aJ
         tau += Ji.T @ lin.preload[k:k + B.shape[1]]
@@ -70,10 +70,10 @@ def tau_hand_fixed(hand, lin, fids, g_ab_u):
     m, d = hand.model, hand.data
     pin.computeJointJacobians(m, d, hand.q)
     pin.updateFramePlacements(m, d)
-    g_ab = lin.meta["object_pose"]
+    g_ab = lin.reference.object_pose
     tau = np.zeros(m.nv)
     k = 0
-    for g_ac, B, fid in zip(lin.meta["contact_poses"], lin.meta["B"], fids):
+    for g_ac, B, fid in zip(lin.reference.contact_poses, lin.reference.B, fids):
         g_ac_u = g_ab_u @ inverse(g_ab) @ g_ac
         aJ = pin.getFrameJacobian(m, d, fid, pin.WORLD)
         tau += (B.T @ adjoint(inverse(g_ac_u)) @ aJ).T @ lin.preload[k:k + B.shape[1]]
@@ -99,7 +99,7 @@ def test_Q_U_are_finite_differences(hand, n_contacts, model, u_param, seed):
         e[k] = h
         Q_fd[:, k] = (tau_object_fixed(hand, lin, fids, q0 + e) - tau_object_fixed(hand, lin, fids, q0 - e)) / (2 * h)
     assert rel_err(lin.Q, Q_fd) < 1e-6
-    g_ab = lin.meta["object_pose"]
+    g_ab = lin.reference.object_pose
     U_fd = np.zeros((hand.nz, 6))
     for j in range(6):
         e = np.zeros(6)
@@ -108,7 +108,7 @@ def test_Q_U_are_finite_differences(hand, n_contacts, model, u_param, seed):
                       - tau_hand_fixed(hand, lin, fids, object_pose(g_ab, -e, u_param))) / (2 * h)
     assert rel_err(lin.U, U_fd) < 1e-6
     # tau-bar = J^T f-bar, and Q is not symmetric in general (no potential)
-    np.testing.assert_allclose(lin.meta["tau_reference"], lin.J.T @ lin.preload, atol=1e-12)
+    np.testing.assert_allclose(lin.reference.tau_reference, lin.J.T @ lin.preload, atol=1e-12)
     assert lin.Q.shape == (16, 16) and lin.U.shape == (16, 6)
 
 
@@ -118,18 +118,18 @@ def test_G_Gt_J_definitions(hand, u_param):
     selected by B^T (eqs. 10-14); G^T is the same map from body twists (eq. 12)."""
     grasp = random_grasp(hand, 5, 4, "soft_finger", u_param)
     lin = linearize(grasp)
-    g_ab = lin.meta["object_pose"]
+    g_ab = lin.reference.object_pose
     rng = np.random.default_rng(6)
     du, h = rng.normal(size=6), 1e-6
     rows = []
-    for g_ac, B in zip(lin.meta["contact_poses"], lin.meta["B"]):
+    for g_ac, B in zip(lin.reference.contact_poses, lin.reference.B):
         # body velocity of the object contact frame: log(g_ac^-1 g_ac(u)) / h
         g_ac_u = object_pose(g_ab, h * du, u_param) @ inverse(g_ab) @ g_ac
         g_ac_m = object_pose(g_ab, -h * du, u_param) @ inverse(g_ab) @ g_ac
         xi_c = (pin.log6(pin.SE3(inverse(g_ac) @ g_ac_u)).vector - pin.log6(pin.SE3(inverse(g_ac) @ g_ac_m)).vector) / (2 * h)
         rows.append(B.T @ xi_c)
     np.testing.assert_allclose(lin.Gt.T @ du, np.concatenate(rows), atol=1e-7)
-    np.testing.assert_allclose(lin.Gt.T, lin.G.T @ lin.meta["J_o"], atol=1e-14)
+    np.testing.assert_allclose(lin.Gt.T, lin.G.T @ lin.reference.J_o, atol=1e-14)
 
 
 def test_contact_positions_match_yourdfpy(hand):
@@ -148,7 +148,7 @@ def test_contact_positions_match_yourdfpy(hand):
     # at the reference, the linearisation's contact positions agree with yourdfpy too
     lin = linearize(grasp)
     robot.update_cfg(hand.configuration())
-    for ct, pw in zip(grasp.contacts, lin.meta["contact_positions_world"]):
+    for ct, pw in zip(grasp.contacts, lin.reference.contact_positions_world):
         T = robot.get_transform(ct.link)
         np.testing.assert_allclose(pw, T[:3, :3] @ ct.point + T[:3, 3], atol=1e-9)
 
@@ -156,7 +156,7 @@ def test_contact_positions_match_yourdfpy(hand):
 def test_contact_frame_axes(hand):
     grasp = random_grasp(hand, 9, 3, "hard_finger")
     lin = linearize(grasp)
-    for ct, R in zip(grasp.contacts, lin.meta["contact_rotations_world"]):
+    for ct, R in zip(grasp.contacts, lin.reference.contact_rotations_world):
         R_link = hand.link_placement(ct.link)[:3, :3]
         np.testing.assert_allclose(R[:, 2], R_link @ ct.normal, atol=1e-12)   # z = normal, into the object
         np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)

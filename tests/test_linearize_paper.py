@@ -49,9 +49,9 @@ def test_precision_matrices(precision):
     assert lin.planar and lin.nw == 3 and lin.c == 4 and lin.nq == 4
     assert lin.f_labels == ("c1.fx", "c1.fy", "c2.fx", "c2.fy")
     assert lin.joint_names == ("j1", "j2", "j3", "j4")
-    np.testing.assert_allclose(lin.meta["object_pose"][:3, 3], [1.5, 1 + S3, 0], atol=1e-12)
-    np.testing.assert_allclose(lin.meta["contact_positions_world"], [[0.5, 1 + S3, 0], [2.5, 1 + S3, 0]], atol=1e-12)
-    np.testing.assert_allclose(lin.meta["preload_wrench_body"], [0, 2, 0], atol=1e-12)
+    np.testing.assert_allclose(lin.reference.object_pose[:3, 3], [1.5, 1 + S3, 0], atol=1e-12)
+    np.testing.assert_allclose(lin.reference.contact_positions_world, [[0.5, 1 + S3, 0], [2.5, 1 + S3, 0]], atol=1e-12)
+    np.testing.assert_allclose(lin.reference.preload_wrench_body, [0, 2, 0], atol=1e-12)
 
 
 def test_power_matrices(power):
@@ -70,8 +70,8 @@ def test_power_matrices(power):
     np.testing.assert_allclose(lin.J, J, atol=1e-3)        # (78)
     np.testing.assert_allclose(lin.Q, Q, atol=1e-3)        # (79)
     np.testing.assert_allclose(lin.U, U, atol=1e-3)        # (79)
-    np.testing.assert_allclose(lin.meta["object_pose"][:3, 3], [1.5, 2.5, 0], atol=1e-12)
-    np.testing.assert_allclose(lin.meta["preload_wrench_body"], 0, atol=1e-12)   # w-bar = 0
+    np.testing.assert_allclose(lin.reference.object_pose[:3, 3], [1.5, 2.5, 0], atol=1e-12)
+    np.testing.assert_allclose(lin.reference.preload_wrench_body, 0, atol=1e-12)   # w-bar = 0
 
 
 def test_power_erratum_is_consistent_with_eq_80(power):

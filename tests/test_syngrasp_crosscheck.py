@@ -44,11 +44,11 @@ def problem():
 
 def test_fingertips_and_normals(case, problem):
     lin = problem.linearization
-    points = lin.meta["contact_positions_world"]
+    points = lin.reference.contact_positions_world
     np.testing.assert_allclose(points, _m(case["inputs"]["contact_points"]).T * MM, rtol=0, atol=1e-12)
-    normals = np.array([R[:, 2] for R in lin.meta["contact_rotations_world"]])   # contact z = normal
+    normals = np.array([R[:, 2] for R in lin.reference.contact_rotations_world])   # contact z = normal
     np.testing.assert_allclose(normals, _m(case["inputs"]["contact_normals"]).T, atol=1e-9)
-    np.testing.assert_allclose(lin.meta["object_pose"][:3, 3], _m(case["inputs"]["object_center"]).ravel() * MM,
+    np.testing.assert_allclose(lin.reference.object_pose[:3, 3], _m(case["inputs"]["object_center"]).ravel() * MM,
                                atol=1e-12)
 
 
@@ -70,7 +70,7 @@ def test_compliance_and_internal_forces(case, problem):
     assert props.internal_forces.shape[1] == int(_m(case["outputs"]["nh"]).item()) == 4
     # same subspace as SynGrasp's orthonormal basis E (compare projectors, bases are not unique):
     # SynGrasp's forces are world components, ours are in the contact frames: rotate ours to world
-    R = problem.linearization.meta["contact_rotations_world"]
+    R = problem.linearization.reference.contact_rotations_world
     E_world = np.vstack([R[i] @ props.internal_forces[3 * i:3 * i + 3] for i in range(5)])
     E_ref = _m(case["outputs"]["E_internal_forces"])
     np.testing.assert_allclose(E_world @ np.linalg.pinv(E_world), E_ref @ E_ref.T, atol=1e-8)

@@ -67,6 +67,46 @@ def expand_stiffness(name: str, value, n: int, what: str = "components") -> np.n
 
 
 @dataclass(frozen=True)
+class ReferenceGeometry:
+    """Where the matrices of a :class:`Linearization` were computed (filled by
+    :func:`graspkit.kinematics.grasp.linearize`; None for matrices given by hand).
+
+    Attributes (world = palm frame {A}, SI units):
+        hand, grasp: names. contact_poses: ``g_ac`` (4x4) of each contact frame (object side).
+        contact_links, contact_models: per contact. object_pose: ``g_ab`` (4x4) of the object frame {B}.
+        object_shape: display shape (dict) or None. u_param: ``"world"`` or ``"body"`` (eq. 14).
+        J_o: (nw x nw) object Jacobian (``G_t^T = G^T J_o``). B: per contact, its selection matrix.
+        preload_wrench_body: ``G f̄`` (nw,). tau_reference: ``J^T f̄`` (nq,). q_reference: joint values
+        by name. notes: warnings of the contact models.
+    """
+
+    hand: str
+    grasp: str
+    contact_poses: tuple
+    contact_links: tuple[str, ...]
+    contact_models: tuple[str, ...]
+    object_pose: np.ndarray
+    object_shape: dict | None
+    u_param: str
+    J_o: np.ndarray
+    B: tuple
+    preload_wrench_body: np.ndarray
+    tau_reference: np.ndarray
+    q_reference: dict
+    notes: tuple[str, ...] = ()
+
+    @property
+    def contact_positions_world(self) -> np.ndarray:
+        """(n_contacts x 3) contact points."""
+        return np.array([g[:3, 3] for g in self.contact_poses])
+
+    @property
+    def contact_rotations_world(self) -> np.ndarray:
+        """(n_contacts x 3 x 3) contact frame axes (columns; z = the contact normal)."""
+        return np.array([g[:3, :3] for g in self.contact_poses])
+
+
+@dataclass(frozen=True)
 class Linearization:
     """Matrices of the linearised grasp at the reference configuration (eq. 33).
 
@@ -83,6 +123,8 @@ class Linearization:
         joint_names, contact_names: labels for reports (lengths nq and number of contacts).
         f_labels: one label per contact constraint (length c), e.g. ``"c1.fx"``.
         preload: the reference contact forces f-bar (length c), for reports and figures.
+        reference: the :class:`ReferenceGeometry` of a linearised URDF grasp (None otherwise).
+        source: where the numbers come from, in words (e.g. the paper's equations).
     """
 
     G: np.ndarray
@@ -100,7 +142,8 @@ class Linearization:
     contact_names: tuple[str, ...] = ()
     f_labels: tuple[str, ...] = ()
     preload: np.ndarray | None = None
-    meta: dict = field(default_factory=dict, compare=False)
+    reference: ReferenceGeometry | None = field(default=None, compare=False)
+    source: str = field(default="", compare=False)
 
     def __post_init__(self):
         G = np.atleast_2d(np.asarray(self.G, dtype=float))

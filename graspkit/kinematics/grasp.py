@@ -36,7 +36,7 @@ import numpy as np
 from .contacts import Contact, contact_rotation_world
 from ..exceptions import ModelError
 from .hand import Hand, frame_placement_world, kinematics, world_jacobian, world_jacobian_hessian
-from ..core.linearization import Linearization, expand_stiffness
+from ..core.linearization import Linearization, ReferenceGeometry, expand_stiffness
 from .spatial import adjoint, coadjoint, dual_cross_matrix, homogeneous, inverse, is_rotation
 
 PLANAR_INDICES = [0, 1, 5]   # (vx, vy, wz) / (fx, fy, mz)
@@ -343,28 +343,17 @@ def linearize(grasp: Grasp) -> Linearization:
     if S is not None:
         Ks = np.eye(S.shape[1]) if grasp.Ks is None else expand_stiffness("Ks", grasp.Ks, S.shape[1], "synergies")
 
-    meta = {
-        "hand": hand.name,
-        "grasp": grasp.name,
-        "contact_positions_world": np.array([g[:3, 3] for g in g_ac]),
-        "contact_rotations_world": np.array([g[:3, :3] for g in g_ac]),
-        "contact_poses": g_ac,
-        "contact_links": [ct.link for ct in cts],
-        "contact_models": [ct.model for ct in cts],
-        "object_pose": g_ab,
-        "object_shape": grasp.obj.shape,
-        "u_param": grasp.obj.u_param,
-        "J_o": Jo,
-        "B": Bs,
-        "preload_wrench_body": G @ f_bar,
-        "tau_reference": tau_bar,
-        "q_reference": hand.configuration(),
-        "notes": [n for ct in cts for n in ct.notes],
-    }
+    reference = ReferenceGeometry(
+        hand=hand.name, grasp=grasp.name, contact_poses=tuple(g_ac),
+        contact_links=tuple(ct.link for ct in cts), contact_models=tuple(ct.model for ct in cts),
+        object_pose=g_ab, object_shape=grasp.obj.shape, u_param=grasp.obj.u_param, J_o=Jo, B=tuple(Bs),
+        preload_wrench_body=G @ f_bar, tau_reference=tau_bar, q_reference=hand.configuration(),
+        notes=tuple(n for ct in cts for n in ct.notes))
     return Linearization(
         G=G, Gt=Gt, J=J, Q=Q, U=U, Kc=Kc, Kq=Kq, S=S, Ks=Ks, Sigma=Sigma, planar=grasp.planar,
         joint_names=tuple(hand.joint_names), contact_names=tuple(ct.name for ct in cts),
-        f_labels=tuple(lab for ct in cts for lab in ct.labels), preload=f_bar, meta=meta)
+        f_labels=tuple(lab for ct in cts for lab in ct.labels), preload=f_bar, reference=reference,
+        source=f"linearize({grasp.name!r}) of hand {hand.name!r}")
 
 
 def _check_planar(frames, g_ac, Js, R_b, tol: float = 1e-9) -> None:

@@ -78,8 +78,8 @@ def object_pose_at(g_ab: np.ndarray, du, planar: bool, u_param: str = "world") -
 def contact_forces_world(lin, f) -> np.ndarray:
     """World force vectors (p x 3) of contact-force components ``f`` (object contact frames)."""
     f = np.asarray(f, dtype=float).ravel()
-    Rs = lin.meta["contact_rotations_world"]
-    Bs = lin.meta["B"]
+    Rs = lin.reference.contact_rotations_world
+    Bs = lin.reference.B
     out, k = [], 0
     for R, B in zip(Rs, Bs):
         n = B.shape[1]
@@ -93,7 +93,7 @@ def world_forces_to_f(lin, F) -> np.ndarray:
     """Contact-force components (length c) of world force vectors ``F`` (p x 3), projected on the
     directions each contact model transmits."""
     parts = []
-    for R, B, Fi in zip(lin.meta["contact_rotations_world"], lin.meta["B"], np.asarray(F, dtype=float)):
+    for R, B, Fi in zip(lin.reference.contact_rotations_world, lin.reference.B, np.asarray(F, dtype=float)):
         w = np.concatenate([R.T @ Fi, np.zeros(3)])
         parts.append(B.T @ w)
     return np.concatenate(parts)
@@ -113,7 +113,7 @@ def _independent(vecs: list[np.ndarray], v: np.ndarray, tol: float = 1e-6) -> bo
 def _pair_candidates(lin) -> list[tuple[str, np.ndarray]]:
     """Opposite unit forces along the line of each pair of contacts (compressive), longest first,
     ties broken by the distance of the pair's midpoint from the palm origin."""
-    P = np.asarray(lin.meta["contact_positions_world"], dtype=float)
+    P = np.asarray(lin.reference.contact_positions_world, dtype=float)
     names = list(lin.contact_names)
     cands = []
     for i, j in combinations(range(len(P)), 2):

@@ -100,9 +100,9 @@ def plot_grasp(problem=None, *, grasp=None, lin=None, out=None, modes=None, scal
         rtol = getattr(problem, "rtol", None) if problem is not None else None
         modes = compute_modes(system, lin, rtol=rtol, kinds=("kinematic", "pure_squeeze"))
     names = list(modes)
-    meta = lin.meta
-    P = np.asarray(meta["contact_positions_world"], dtype=float)
-    g0 = np.asarray(meta["object_pose"], dtype=float)
+    ref = lin.reference
+    P = np.asarray(ref.contact_positions_world, dtype=float)
+    g0 = np.asarray(ref.object_pose, dtype=float)
     segs, joints, _ = hand_segments(hand)
     pts = np.vstack([P[:, :2], np.array(joints), g0[:2, 3][None]] + [np.array(s) for s in segs])
     lo, hi = pts.min(axis=0), pts.max(axis=0)
@@ -110,7 +110,7 @@ def plot_grasp(problem=None, *, grasp=None, lin=None, out=None, modes=None, scal
     F0 = contact_forces_world(lin, lin.preload if lin.preload is not None else np.zeros(lin.c))
     fmax = float(np.linalg.norm(F0, axis=1).max(initial=0.0))
     fscale = 0.12 * L / fmax if fmax > 0 else 0.0
-    shape = meta.get("object_shape")
+    shape = ref.object_shape
 
     n = max(len(names), 1)
     ncols = ncols or min(n, 4)
@@ -137,7 +137,7 @@ def plot_grasp(problem=None, *, grasp=None, lin=None, out=None, modes=None, scal
             _arrow(ax, p, fscale * F, "#e07020", 1.4, zorder=6)
         if m.kind == "kinematic":
             a = mode_amplitude(m, L, scale, True)
-            g1 = object_pose_at(g0, a * m.get("u"), True, meta.get("u_param", "world"))
+            g1 = object_pose_at(g0, a * m.get("u"), True, ref.u_param)
             _draw_object(ax, shape, g1, P, L, fc=(0.29, 0.56, 0.85, 0.45), ec="k", lw=1.0, zorder=1.5)
             _draw_hand(ax, hand, a * m.get("q"), "0.15", 2.5, 3, L)
             v, w = u_to_twist(m.get("u"), True)

@@ -286,13 +286,13 @@ class GraspScene:
     def _contact_state(self, link_poses, du=None):
         """World contact poses (hand side, moving with their links) and the object pose."""
         poses = [link_poses[cf.link] @ cf.local for cf in self._contact_frames]
-        g_ab = self.lin.meta["object_pose"]
-        g = g_ab if du is None else object_pose_at(g_ab, du, self.planar, self.lin.meta.get("u_param", "world"))
+        g_ab = self.lin.reference.object_pose
+        g = g_ab if du is None else object_pose_at(g_ab, du, self.planar, self.lin.reference.u_param)
         return poses, g
 
     def _build(self):
         lin, hand = self.lin, self.hand
-        meta = lin.meta
+        ref = lin.reference
         model = hand.model
         visuals, notes = ({}, []) if hand.urdf_path is None else urdf_visuals(hand.urdf_path, hand.package_dirs)
         for n in notes:
@@ -304,8 +304,8 @@ class GraspScene:
         self._contact_frames = contact_frames(hand, self.grasp.contacts)
         contact_links = {cf.link for cf in self._contact_frames}
         poses0 = self._link_poses()
-        P = np.asarray(meta["contact_positions_world"], dtype=float)
-        g_ab = np.asarray(meta["object_pose"], dtype=float)
+        P = np.asarray(ref.contact_positions_world, dtype=float)
+        g_ab = np.asarray(ref.object_pose, dtype=float)
         pts = [P, g_ab[:3, 3][None]] + [T[:3, 3][None] for lk, T in poses0.items() if lk in visuals or lk in contact_links]
         for lk, items in visuals.items():      # visual extents (box corners, sphere / cylinder radius)
             if lk in poses0:
@@ -410,7 +410,7 @@ class GraspScene:
     def _object_points(self, P, g_ab) -> np.ndarray:
         """Points of the object in {B} whose displacement sets the mode amplitude: the shape's
         extreme points (box / square corners, sphere / circle / cylinder axis points) and the contacts."""
-        shape = self.lin.meta.get("object_shape") or {}
+        shape = self.lin.reference.object_shape or {}
         t = shape.get("type")
         Pb = (np.asarray(P, dtype=float) - g_ab[:3, 3]) @ g_ab[:3, :3]
         if t in ("box", "square"):
@@ -448,7 +448,7 @@ class GraspScene:
         if size < 1e-15:
             return 0.0
         t = 1e-6 / size
-        g_ab = self.lin.meta["object_pose"]
+        g_ab = self.lin.reference.object_pose
         c0, _ = self._contact_state(poses0)
         links = self._link_poses(t * q) if q is not None else poses0
         c1, g1 = self._contact_state(links, t * u if u is not None else None)
@@ -489,7 +489,7 @@ class GraspScene:
 
     def _draw_object(self, g_ab, P, L):
         vis = self.vis
-        shape = self.lin.meta.get("object_shape") or None
+        shape = self.lin.reference.object_shape or None
         mat = mg.MeshLambertMaterial(color=OBJECT_COLOR, opacity=0.55, transparent=True)
         t = shape.get("type") if shape else None
         thick = 0.03 * L if self.planar else None
@@ -524,7 +524,7 @@ class GraspScene:
         if self.planar:
             d = 1.25 * L
             return np.array([0.0, -0.02 * d, d]), np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
-        n = self.lin.meta["object_pose"][:3, 3] - self._hand_center
+        n = self.lin.reference.object_pose[:3, 3] - self._hand_center
         n = n / np.linalg.norm(n) if np.linalg.norm(n) > 1e-9 else np.array([0.9, -1.0, 0.7]) / np.linalg.norm([0.9, -1.0, 0.7])
         z = np.array([0.0, 0.0, 1.0])
         up = z - n * (n @ z)
@@ -595,7 +595,7 @@ class GraspScene:
         du = amp * m.get("u") if m and "u" in m.values else None
         links = self._link_poses(dq)
         cposes, g = self._contact_state(links, du)
-        R = g[:3, :3] @ self.lin.meta["object_pose"][:3, :3].T
+        R = g[:3, :3] @ self.lin.reference.object_pose[:3, :3].T
         return links, cposes, g, R, m
 
     def _pose(self, target, name: str | None, s: float, arrow) -> None:
