@@ -209,10 +209,9 @@ def realize(
     format: TextJson = typer.Option(TextJson.text, "--format", "-f", help="Output format."),
 ):
     """The inputs and the full response that realise a desired δu or δf (§9: eqs. 70-72, 80-82), or why not."""
-    import numpy as np
-
     from .api import load, with_default_inputs
     from .analysis.subspaces import realize as realize_target
+    from .report.modes import realization_text
 
     values = _parse_set(target)
     if zero is None:
@@ -230,15 +229,7 @@ def realize(
     if format.value == "json":
         _write(_json(r.to_dict()))
         return
-    head = (f"{'feasible' if r.feasible else 'NOT feasible'}: target " + ", ".join(
-            f"{k} = [{', '.join(f'{x:.6g}' for x in np.ravel(v))}]" for k, v in r.target.items()) + f" with {', '.join(r.zero)} = 0; residual {r.residual:.3g}"
-            + (f" (relative {r.relative_residual:.3g})" if r.target else "")
-            + (f"; {r.free_dim} more free direction(s)" if r.free_dim else "; unique" if r.feasible else ""))
-    lines = [head] + ([f"  reason: {r.reason}"] if r.reason else [])
-    lines.append("  inputs: " + ", ".join(f"{k} = {np.array2string(np.asarray(v), precision=6, suppress_small=True)}"
-                                          for k, v in r.inputs.items()))
-    lines += [f"  {k:8s} {np.array2string(np.asarray(v), precision=6, suppress_small=True)}" for k, v in r.values.items()]
-    _write("\n".join(lines))
+    _write(realization_text(r))
 
 
 @app.command()

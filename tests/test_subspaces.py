@@ -20,7 +20,7 @@ from graspkit.core.solve import find_x  # noqa: E402
 from graspkit.analysis.subspaces import SUBSPACE_NAMES, compare_methods, decompose, kinematic_displacement, realize, rref_split, scaled_null_space, squeeze
 from graspkit.analysis.subspaces import subspace_report
 from graspkit.exceptions import ArgumentError, UnknownName
-from graspkit.report.modes import modes_dict, modes_text
+from graspkit.report.modes import decomposition_text, modes_dict, modes_text
 
 PAPER = {
     # case -> (system factory, expected dims) (docs/paper_numbers.md §9)
@@ -271,7 +271,7 @@ def test_report_helpers_are_json():
     json.dumps(md)
     txt = modes_text(build_fgm(precision_linearization(), "elastic"))
     assert "pure_squeeze" in txt and "mode 1" in txt
-    assert "pure_squeeze" in str(decompose(system))
+    assert "pure_squeeze" in decomposition_text(decompose(system))
     with pytest.raises(UnknownName, match="unknown subspace 'nonsense'"):
         modes_dict(system, "nonsense")
 

@@ -398,18 +398,6 @@ class Decomposition:
                 "subspaces": {n: s.to_dict(basis=bases) for n, s in self.subspaces.items()},
                 "near": self.near, "warnings": list(self.warnings)}
 
-    def summary(self) -> str:
-        """Short text table: one line per subspace with dim and margin."""
-        lines = [f"null space dim {self.null_dim} ({self.system.model}, inputs {', '.join(self.system.inputs)}; "
-                 f"method {self.method}, rtol {self.rtol:g})"]
-        for n, s in self.subspaces.items():
-            m = "inf" if not np.isfinite(s.margin) else f"{s.margin:.3g}"
-            lines.append(f"  {n:20s} {s.dim:3d}   {s.equation:10s} margin x{m}{'  NEAR tolerance' if s.near else ''}")
-        lines += [f"  warning: {w}" for w in self.warnings]
-        return "\n".join(lines)
-
-    def __str__(self) -> str:
-        return self.summary()
 
 
 def _normalise_columns(system: BlockSystem, Y: np.ndarray, var: str) -> np.ndarray:

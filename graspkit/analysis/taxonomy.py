@@ -251,15 +251,6 @@ class Sieve:
             d["note"] = self.note()
         return d
 
-    def text(self) -> str:
-        d = self.to_dict()
-        lines = [f"generic sieve ({self.model}): {d['total']} nullity patterns of {', '.join(self.names)}"]
-        for s in d["steps"][1:]:
-            lines.append(f"  {s['equation']:6s} {s['rule']:60s} -> {s['remaining']}")
-        lines.append(f"  {self.count} combinations remain ({d['nontrivial']} non-trivial)")
-        if d.get("note"):
-            lines.append("  note: " + d["note"])
-        return "\n".join(lines)
 
 
 def _describe(ref: str, rules: Sequence[Rule], in_level: bool) -> str:
@@ -361,17 +352,6 @@ class Census:
                 "failed_assumptions": self.failed_assumptions(),
                 "near": any(p.near for p in self.feasible)}
 
-    def text(self) -> str:
-        lines = [f"census ({self.model}): {self.count} feasible nullity patterns "
-                 f"(null space dim {self.null_dim}, rtol {self.rtol:g})"]
-        for p in self.feasible:
-            m = "inf" if not np.isfinite(p.margin) else f"{p.margin:.3g}"
-            flag = "" if not p.forbidden_by else "  FORBIDDEN by " + ", ".join(f"{r.equation} {r.text}" for r in p.forbidden_by)
-            lines.append(f"  dim {p.dim:2d}  {' '.join(p.groups):22s} nonzero: {', '.join(p.nonzero) or '-'}"
-                         f"  (margin x{m}{' NEAR' if p.near else ''}){flag}")
-        for a in self.failed_assumptions():
-            lines.append(f"  failed assumption: {a}")
-        return "\n".join(lines)
 
 
 def census(system: BlockSystem, rtol: float = DEFAULT_RTOL, space: ScaledNullSpace | None = None) -> Census:

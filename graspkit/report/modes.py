@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis.subspaces import SUBSPACE_NAMES, decompose
+from ..analysis.subspaces import SUBSPACE_NAMES, Decomposition, Realization, decompose
 from ..core.fgm import BlockSystem
 from ..core.rank import DEFAULT_RTOL
 from ..exceptions import UnknownName
@@ -41,4 +41,28 @@ def modes_text(system: BlockSystem, subspace: str | None = None, rtol: float = D
             for var, v in mode["values"].items():
                 lines.append(f"    {var:8s} {fmt(v)}")
     lines += [f"warning: {w}" for w in d["warnings"]]
+    return "\n".join(lines)
+
+
+def decomposition_text(dec: Decomposition) -> str:
+    """Short text table of a decomposition (56): one line per subspace with dim and margin."""
+    lines = [f"null space dim {dec.null_dim} ({dec.system.model}, inputs {', '.join(dec.system.inputs)}; "
+             f"method {dec.method}, rtol {dec.rtol:g})"]
+    for n, s in dec.subspaces.items():
+        m = "inf" if not np.isfinite(s.margin) else f"{s.margin:.3g}"
+        lines.append(f"  {n:20s} {s.dim:3d}   {s.equation:10s} margin x{m}{'  NEAR tolerance' if s.near else ''}")
+    lines += [f"  warning: {w}" for w in dec.warnings]
+    return "\n".join(lines)
+
+
+def realization_text(r: Realization) -> str:
+    """A realisation of a desired δu or δf (``graspkit realize``): feasibility, residual, inputs, response."""
+    head = (f"{'feasible' if r.feasible else 'NOT feasible'}: target " + ", ".join(
+            f"{k} = [{', '.join(f'{x:.6g}' for x in np.ravel(v))}]" for k, v in r.target.items()) + f" with {', '.join(r.zero)} = 0; residual {r.residual:.3g}"
+            + (f" (relative {r.relative_residual:.3g})" if r.target else "")
+            + (f"; {r.free_dim} more free direction(s)" if r.free_dim else "; unique" if r.feasible else ""))
+    lines = [head] + ([f"  reason: {r.reason}"] if r.reason else [])
+    lines.append("  inputs: " + ", ".join(f"{k} = {np.array2string(np.asarray(v), precision=6, suppress_small=True)}"
+                                          for k, v in r.inputs.items()))
+    lines += [f"  {k:8s} {np.array2string(np.asarray(v), precision=6, suppress_small=True)}" for k, v in r.values.items()]
     return "\n".join(lines)
