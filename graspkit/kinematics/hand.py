@@ -255,7 +255,9 @@ class Hand:
     """A hand: Pinocchio model + data, the mimic coupling ``q = S_m z + b`` and the current ``q``.
 
     Build with :meth:`Hand.load`. Attributes: ``name``, ``urdf_path``, ``model`` (pin.Model),
-    ``data``, ``q`` (full Pinocchio configuration), ``joint_names`` (independent joints, Pinocchio
+    ``data`` (the pin.Data of the grasp's kinematics passes, owned by
+    :func:`~graspkit.kinematics.grasp.linearize` and :func:`~graspkit.kinematics.grasp.contact_frames`;
+    viewers and drawings use their own through :func:`link_placements_world`), ``q`` (full Pinocchio configuration), ``joint_names`` (independent joints, Pinocchio
     q order), ``S_m``, ``b``, ``link_names``, ``load_warnings`` (e.g. missing meshes: display only).
     """
 
