@@ -68,7 +68,7 @@ import numpy as np
 
 from ..core.closed_form import fully_actuated_blocks
 from ..core.fgm import FULLY_ACTUATED, build_fgm
-from ..core.linearization import Linearization
+from ..core.linearization import Linearization, expand_stiffness
 from ..core.rank import DEFAULT_RTOL, NEAR_FACTOR, decide_ranks
 from ..exceptions import BlockShapeError, RankError
 
@@ -185,16 +185,13 @@ def _synergy_params(lin: Linearization, ns: int, Ks=None, Sigma=None) -> tuple[n
             return float(M[0])
         return default
 
-    if Ks is None:
-        Ks = derive(lin.Ks, np.eye(ns))
-    Ks = np.asarray(Ks, dtype=float)
-    Ks = Ks * np.eye(ns) if Ks.ndim == 0 else (np.diag(Ks) if Ks.ndim == 1 else Ks)
+    Ks = expand_stiffness("synergy stiffness", derive(lin.Ks, np.eye(ns)) if Ks is None else Ks, ns, "synergies")
     if Sigma is None:
         Sigma = derive(lin.Sigma, np.zeros((ns, ns)))
     Sigma = np.asarray(Sigma, dtype=float)
-    Sigma = Sigma * np.eye(ns) if Sigma.ndim == 0 else Sigma
-    if Ks.shape != (ns, ns) or Sigma.shape != (ns, ns):
-        raise BlockShapeError(f"synergy stiffness / Sigma must be {ns}x{ns}, got {Ks.shape} and {Sigma.shape}")
+    Sigma = Sigma * np.eye(ns) if Sigma.ndim == 0 else Sigma           # Σ: symmetric, not necessarily definite
+    if Sigma.shape != (ns, ns):
+        raise BlockShapeError(f"Sigma must be {ns}x{ns}, got {Sigma.shape}")
     return Ks, Sigma
 
 
