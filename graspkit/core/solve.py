@@ -266,7 +266,7 @@ def canonical_form(system: BlockSystem, method: str = "auto", *, check_rank: boo
     dep, ind = _dep_ind_columns(system)
     Ad, Ai = A[:, dep], A[:, ind]
     if Ad.shape[0] != Ad.shape[1]:
-        raise RankError(f"A_d is {Ad.shape[0]}x{Ad.shape[1]}: the inputs leave the system under/over-determined")
+        raise ArgumentError(f"A_d is {Ad.shape[0]}x{Ad.shape[1]}: the inputs leave the system under/over-determined")
     dr, dc = equilibration(system)
     cond = float("nan")
     if check_rank:

@@ -49,7 +49,7 @@ from sympy.matrices.expressions.matexpr import MatrixExpr
 from sympy.printing.latex import LatexPrinter
 from sympy.printing.str import StrPrinter
 
-from ..exceptions import BlockShapeError, RankError, UnknownName
+from ..exceptions import ArgumentError, BlockShapeError, UnknownName
 from ..core.fgm import MODEL_VARIABLES, MODELS, model_equations
 
 __all__ = ["SIZE_SYMBOLS", "block_symbols", "symbol_table", "Block", "SymbolicSystem", "symbolic_fgm",
@@ -607,7 +607,7 @@ class SymbolicSystem:
         n_rows = sp.Add(*[self.rows_of(eq) for eq in self.equations])
         n_dep = sp.Add(*[self.variables[v] for v in self.dependent])
         if sp.expand(n_rows - n_dep) != 0:
-            raise RankError(f"inputs {', '.join(self.inputs)} leave {n_dep} dependent unknowns for {n_rows} equations")
+            raise ArgumentError(f"inputs {', '.join(self.inputs)} leave {n_dep} dependent unknowns for {n_rows} equations")
 
     @staticmethod
     def rows_of(eq: SymbolicEquation):
