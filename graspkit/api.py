@@ -149,7 +149,7 @@ class GraspProblem:
             else:
                 hint = f" (variables: {', '.join(system.names)})"
             raise ArgumentError(f"{', '.join(bad)} is not an input of the {system.model} FGM (inputs: "
-                              f"{', '.join(system.inputs)}){hint}")
+                                f"{', '.join(system.inputs)}){hint}")
         sizes = system.sizes
         for k, v in values.items():
             n = np.size(v)
