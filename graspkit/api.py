@@ -30,6 +30,7 @@ from .core.linearization import Linearization
 from .core.rank import RankDecision, null_space, svd_rank
 from .core.scaling import equilibration
 from .core.solve import find_x, solution_space
+from .report.analysis import json_ready
 
 __all__ = ["load", "GraspProblem", "Analysis", "ResponseResult", "REPORT_VERSION", "with_default_inputs"]
 
@@ -367,7 +368,7 @@ class Analysis:
             "rtol": rtol,
             "warnings": list(dict.fromkeys(warnings_)),       # each once, in order
         }
-        return cls(problem, system, _clean(report), props, sub_obj)
+        return cls(problem, system, json_ready(report), props, sub_obj)
 
     def to_dict(self) -> dict:
         return self.report
@@ -391,21 +392,3 @@ class Analysis:
         from .report.analysis import render
 
         return render(self.report, "markdown")
-
-
-def _clean(x):
-    """JSON-safe copy: numpy -> lists/floats, NaN/inf -> None, tuples -> lists."""
-    if isinstance(x, dict):
-        return {str(k): _clean(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_clean(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _clean(x.tolist())
-    if isinstance(x, (np.bool_, bool)):
-        return bool(x)
-    if isinstance(x, (np.integer,)):
-        return int(x)
-    if isinstance(x, (float, np.floating)):
-        x = float(x)
-        return x if np.isfinite(x) else None
-    return x

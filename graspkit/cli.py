@@ -114,9 +114,9 @@ def _write(text: str, out: Optional[Path] = None) -> None:
 
 def _json(obj) -> str:
     """JSON text of a result dictionary (numpy -> lists, NaN/inf -> null)."""
-    from .api import _clean
+    from .report.analysis import to_json
 
-    return json.dumps(_clean(obj), indent=2, allow_nan=False)
+    return to_json(obj)
 
 
 def _split_names(s: Optional[str]) -> Optional[list[str]]:

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..core.linearization import expand_stiffness
 from ..exceptions import ConfigError, GraspkitError, StiffnessError, UnknownName
-from .files import _read_matrix_file
+from .files import read_matrix_file
 from .schema import GraspConfig
 
 if TYPE_CHECKING:  # the kinematics types are imported where the grasp is built (Pinocchio on first use)
@@ -126,7 +126,7 @@ def _synergies(cfg: GraspConfig, hand, base: Path, file) -> tuple[np.ndarray, np
     else:
         if sc.file is not None:
             field = "synergies.file"
-            M, row_names = _read_matrix_file(_rel(base, sc.file), file, field)
+            M, row_names = read_matrix_file(_rel(base, sc.file), file, field)
         else:
             field = "synergies.set"
             urdf = getattr(hand, "urdf_path", None)
@@ -136,7 +136,7 @@ def _synergies(cfg: GraspConfig, hand, base: Path, file) -> tuple[np.ndarray, np
                 shipped = sorted(p.name[: -len("_synergies.csv")] for p in folder.glob("*_synergies.csv")) if folder else []
                 raise _err(f"no synergy set {sc.set!r} shipped with hand {hand.name!r}"
                            + (f" (available: {', '.join(shipped)})" if shipped else " (it ships none)"), file, field)
-            M, row_names = _read_matrix_file(cand, file, field)
+            M, row_names = read_matrix_file(cand, file, field)
             order = folder / "joint_order.txt"
             if row_names is None and order.is_file():
                 row_names = [ln.strip() for ln in order.read_text().splitlines() if ln.strip()]

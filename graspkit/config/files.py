@@ -10,8 +10,11 @@ import numpy as np
 
 from ..exceptions import ConfigError
 
+__all__ = ["read_matrix_file"]
 
-def _read_matrix_file(path: Path, file, field) -> tuple[np.ndarray, list[str] | None]:
+
+def read_matrix_file(path: Path, file, field) -> tuple[np.ndarray, list[str] | None]:
+    """``(M, row names or None)`` of a synergy matrix file; :class:`ConfigError` at ``file: field`` otherwise."""
     if not path.is_file():
         raise ConfigError(f"synergy file not found: {path}", file=file, field=field)
     try:

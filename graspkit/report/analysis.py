@@ -11,7 +11,7 @@ import json
 
 import numpy as np
 
-__all__ = ["render", "FORMATS", "response_text", "response_markdown", "response_json", "fmt_num", "matrix_text"]
+__all__ = ["render", "to_json", "json_ready", "FORMATS", "response_text", "response_markdown", "response_json", "fmt_num", "matrix_text"]
 
 FORMATS = ("text", "json", "markdown")
 
@@ -287,3 +287,27 @@ def response_markdown(resp) -> str:
     rows = [(f"`{n}`" + (" (input)" if n in resp.inputs else ""), "[" + ", ".join(_fixed(x) for x in v) + "]")
             for n, v in resp.values.items()]
     return _md_table(["variable", "value"], rows) + "\n"
+
+
+# JSON ---------------------------------------------------------------------------------------------
+def json_ready(x):
+    """JSON-safe copy: numpy -> lists/floats, NaN/inf -> None, tuples -> lists."""
+    if isinstance(x, dict):
+        return {str(k): json_ready(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [json_ready(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return json_ready(x.tolist())
+    if isinstance(x, (np.bool_, bool)):
+        return bool(x)
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        x = float(x)
+        return x if np.isfinite(x) else None
+    return x
+
+
+def to_json(obj) -> str:
+    """JSON text of a result dictionary (numpy -> lists, NaN/inf -> null), ending in a newline."""
+    return json.dumps(json_ready(obj), indent=2, allow_nan=False) + "\n"
