@@ -1,4 +1,7 @@
-"""Batch evaluation of many candidate synergy matrices on one or more grasps (``graspkit batch``).
+"""The vectorised fast path of ``graspkit batch``: many candidate synergy matrices on one grasp at once.
+
+(The other parts of the batch: :mod:`~graspkit.batch.reference` (full path), :mod:`~graspkit.batch.candidates`,
+:mod:`~graspkit.batch.require`, :mod:`~graspkit.batch.engine`.)
 
 For every (candidate ``S``, grasp) pair a row of the output table holds:
 

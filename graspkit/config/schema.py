@@ -1,4 +1,5 @@
-"""The YAML grasp configuration: schema (pydantic v2), loading and translation into a Grasp.
+"""The YAML grasp configuration: schema (pydantic v2), validation and loading (the grasp is built
+from it by :mod:`graspkit.config.build`; YAML is read by :mod:`graspkit.config.reader`).
 
 A configuration file describes one grasp: the hand (a URDF path relative to the YAML file, or a
 model name such as ``allegro_right_hand``), its joint configuration by joint name, the contacts,

@@ -1,7 +1,8 @@
-"""Solving the Fundamental Grasp Equation: rank decisions, Find-X, canonical form, GEROME-B.
+"""Solving the Fundamental Grasp Equation: Find-X, canonical form, GEROME-B.
 
-* :func:`svd_rank`, :func:`null_space`, :func:`range_basis`: SVD with an explicit relative
-  tolerance; each returns a :class:`RankDecision` that states the margin of the decision.
+* rank decisions (SVD with an explicit relative tolerance and a margin) come from
+  :mod:`graspkit.core.rank` (:func:`~graspkit.core.rank.svd_rank`, ``null_space``, ``range_basis``);
+* :func:`solution_space`: the null-space basis Γ of the FGM (eq. 36), decided on the equilibrated matrix;
 * :func:`find_x` (§3.1, eqs. 36–39): null-space basis Γ of the FGM, then ``x = Γ_i^{-1} dy_i`` and
   ``dy = Γ x`` for the chosen inputs.
 * :func:`canonical_form` (§3.3, eqs. 45–46): ``A_c = [I, A_d^{-1} A_i]`` numerically.
@@ -10,15 +11,15 @@
 
 Scaling: the FGM mixes units (N/m next to N*m/rad, forces next to lengths), so every rank
 decision on ``A`` or on one of its sub-matrices is taken on the *equilibrated* matrix
-``D_r A D_c`` (:mod:`graspkit.core.scaling`: Curtis–Reid scaling of unit-homogeneous blocks, cached per
-matrix by :func:`graspkit.core.scaling.equilibration`). The column scales ``D_c`` define a natural unit per variable
-component; bases are returned in the user's units (``Γ = D_c Γ̃``) and their scaled counterparts
+``D_r A D_c`` (:mod:`graspkit.core.scaling`: Curtis–Reid scaling of unit-homogeneous blocks,
+cached per matrix by :func:`graspkit.core.scaling.equilibration`). The column scales ``D_c`` define
+a natural unit per variable component; bases are returned in the user's units (``Γ = D_c Γ̃``) and their scaled counterparts
 are kept for further rank decisions.
 
 Tolerance: a singular value ``s_k`` of ``M`` counts as non-zero when ``s_k > rtol * s_max``
 (``threshold = rtol * s_max``). The *margin* of the decision is the factor by which the closest
 singular value clears the threshold, ``min(s_kept / threshold, threshold / s_dropped)``; a
-decision with margin below :data:`NEAR_FACTOR` (100) is flagged as near.
+decision with margin below :data:`~graspkit.core.rank.NEAR_FACTOR` (100) is flagged as near.
 """
 
 from __future__ import annotations
