@@ -1,5 +1,10 @@
 """Symbolic GEROME-B: the canonical form of the FGM with matrix-valued blocks (§3.2-3.3, App. D).
 
+This module holds the block algebra (:class:`Block`), the printers (text, LaTeX), the assumptions
+and :func:`symbolic_fgm`; the elimination (:func:`~graspkit.symbolic.gerome.select_pivots`,
+``null_pivot_fix``, ``eliminate``, ``canonical_formulas``) is in :mod:`graspkit.symbolic.gerome`, the
+numeric checks in :mod:`graspkit.symbolic.numeric`. Overview of the method:
+
 The numeric canonical form (eq. 46) is ``A_d^{-1} A_i``; this module derives the same blocks as
 *formulas* in the named matrices of the grasp (``G``, ``Gt``, ``J``, ``Kc``, ``Kq``, ``Ks``, ``Q``,
 ``U``, ``S``, ``Sigma``), by the paper's block Gauss-Jordan elimination:
