@@ -10,6 +10,7 @@ at module level and inside functions — is checked against these rules:
 4. there are no import cycles between subpackages (top-level modules such as ``api``, ``cli``,
    ``exceptions`` count as one node each);
 5. exception classes are defined only in ``exceptions.py``;
+5b. the numerics layers never call ``print`` (text comes from report/, viz/, cli.py);
 6. nothing under ``graspkit/`` refers to files a user of the package does not have
    (``ARCHITECTURE.md``, ``REFERENCE_NUMBERS.md``, ``../shared``).
 """
@@ -197,3 +198,16 @@ def test_curated_top_level():
     with pytest.raises(AttributeError):
         graspkit.no_such_name   # noqa: B018
     assert (PKG / "py.typed").is_file()
+
+
+def test_numerics_do_not_print():
+    """Layers below the front end return values; only report/, viz/ and cli.py write text."""
+    quiet = {"core", "analysis", "kinematics", "symbolic", "batch", "config", "api", "exceptions"}
+    hits = []
+    for m, p in MODULES.items():
+        if _layer(m) not in quiet:
+            continue
+        for n in ast.walk(ast.parse(p.read_text(encoding="utf-8"))):
+            if isinstance(n, ast.Call) and isinstance(n.func, ast.Name) and n.func.id == "print":
+                hits.append(f"{p.relative_to(PKG.parent)}:{n.lineno}")
+    assert not hits, hits
