@@ -91,3 +91,17 @@ def test_argument_errors_are_value_errors_not_rank_errors():
     assert isinstance(ei.value, ValueError) and not isinstance(ei.value, RankError)
     with pytest.raises(ArgumentError, match="needs exactly 7 input components"):
         system.with_inputs(("w",))
+
+
+def test_result_records_have_to_dict():
+    from graspkit.core.fgm import build_fgm
+    from graspkit.core.solve import canonical_form, solution_space
+    from graspkit.report.analysis import to_json
+    from paper_cases import precision_linearization
+
+    system = build_fgm(precision_linearization(), "elastic")
+    cf = canonical_form(system).to_dict()
+    assert cf["inputs"] == ["w", "q_r"] and len(cf["coef"]["u"]["w"]) == 3
+    ns = solution_space(system).to_dict()
+    assert ns["dim"] == 7 and ns["decision"]["rank"] == 23          # 23x30 FGM (125), nullity 7
+    json.loads(to_json({"cf": cf, "ns": ns}))

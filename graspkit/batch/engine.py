@@ -159,6 +159,12 @@ class BatchResult:
         sel = self.columns["grasp"] == grasp
         return {k: v[sel] for k, v in self.columns.items()}
 
+    def to_dict(self) -> dict:
+        """Run statistics and the table as column lists."""
+        return {"grasps": list(self.grasps), "n_candidates": self.n_candidates, "n_rows": self.n_rows,
+                "elapsed": self.elapsed, "engine": self.engine, "out": self.out, "requirement": self.requirement,
+                "columns": {k: np.asarray(v).tolist() for k, v in self.columns.items()}}
+
 
 def _concat(chunks: list[dict]) -> dict:
     if not chunks:

@@ -68,6 +68,13 @@ class NullSpace:
     def dim(self) -> int:
         return self.Gamma.shape[1]
 
+    def to_dict(self, basis: bool = False) -> dict:
+        """``{dim, decision[, Gamma]}`` (JSON-ready with :func:`graspkit.report.analysis.json_ready`)."""
+        out = {"dim": self.dim, "decision": self.decision.to_dict()}
+        if basis:
+            out["Gamma"] = self.Gamma.tolist()
+        return out
+
 
 def solution_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> NullSpace:
     """Γ, a basis of ``N(A)`` (eq. 36). Raises :class:`RankError` if ``A`` is rank deficient.
@@ -203,6 +210,12 @@ class CanonicalForm:
     def R(self, var: str) -> np.ndarray:
         """Coefficient of the second input (the hand input: ``q``, ``q_r``, ``sigma_r``, ``sigma``)."""
         return self.coef[var][self.inputs[1]]
+
+    def to_dict(self) -> dict:
+        """``{method, condition, inputs, dependent, coef: {var: {input: matrix}}}`` (eq. 46)."""
+        return {"method": self.method, "condition": float(self.condition), "inputs": list(self.inputs),
+                "dependent": list(self.system.dependent),
+                "coef": {v: {i: np.asarray(b).tolist() for i, b in d.items()} for v, d in self.coef.items()}}
 
     def response(self, values: Mapping[str, object]) -> dict:
         """``d var = -sum_inp coef[var][inp] d inp`` for every dependent variable."""
