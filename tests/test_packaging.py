@@ -9,7 +9,7 @@ from __future__ import annotations
 import fnmatch
 import json
 import os
-import tomllib
+import re
 from pathlib import Path
 
 import pytest
@@ -41,7 +41,9 @@ def test_bundled_configs_are_the_repository_configs():
 def test_package_data_covers_every_bundled_file():
     """Every file under graspkit/models and graspkit/configs matches a package-data pattern of
     pyproject.toml, so a wheel holds it (a new kind of data file must be added there)."""
-    patterns = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["graspkit"]
+    text = (ROOT / "pyproject.toml").read_text()          # (tomllib is 3.11+; the package supports 3.10)
+    block = re.search(r"\[tool\.setuptools\.package-data\]\s*graspkit\s*=\s*\[(.*?)\]", text, re.S).group(1)
+    patterns = re.findall(r'"([^"]+)"', block)
     files = [p.relative_to(PKG).as_posix() for d in ("models", "configs") for p in (PKG / d).rglob("*")
              if p.is_file() and "__pycache__" not in p.parts and p.suffix != ".pyc"]
     files = [f for f in files if f != "models/__init__.py"]          # a module, shipped as code
