@@ -25,7 +25,7 @@ from .config.build import BuiltGrasp, build_grasp
 from .config.reader import config_path
 from .config.schema import GraspConfig, load_config
 from .exceptions import ArgumentError, ConfigError, GraspkitError, RankError
-from .core.fgm import MODELS, BlockSystem, build_fgm
+from .core.fgm import BlockSystem, build_fgm, with_default_inputs
 from .core.linearization import Linearization
 from .core.rank import RankDecision, null_space, svd_rank
 from .core.scaling import equilibration
@@ -131,6 +131,19 @@ class GraspProblem:
         """Full analysis: FGM summary, ranks of G and J, §4 properties, task subspaces, warnings."""
         return Analysis.compute(self, model=model, inputs=inputs)
 
+    def forces(self, mu: float | None = None, *, fmin: float | None = None, fmax: float | None = None,
+               sigma_r=None, directions=None):
+        """Forces under friction (``graspkit forces``): :class:`graspkit.grasp_forces.ForcesReport`."""
+        from .grasp_forces import grasp_forces
+
+        return grasp_forces(self, mu, fmin=fmin, fmax=fmax, sigma_r=sigma_r, directions=directions)
+
+    def quality(self, mu: float | None = None, **kw):
+        """Quality indices (``graspkit quality``): :class:`graspkit.grasp_forces.QualityReport`."""
+        from .grasp_forces import grasp_quality
+
+        return grasp_quality(self, mu, **kw)
+
     def respond(self, inputs: Sequence[str] | None = None, model: str | None = None, **values) -> "ResponseResult":
         """Find-X response of every variable to the given input values (unset inputs are zero).
 
@@ -222,14 +235,6 @@ class ResponseResult:
 
 
 # ----------------------------------------------------------------------------------------------
-def with_default_inputs(system: BlockSystem) -> BlockSystem:
-    """``system`` with its model's default inputs (fgm.MODELS), the inputs of §4 and §5-6.
-
-    Shares the matrix, the scaling and the null space with ``system`` (BlockSystem.with_inputs)."""
-    default = MODELS[system.model]
-    return system if tuple(system.inputs) == default else system.with_inputs(default)
-
-
 #: the §4 entries of the report, copied from properties.GraspProperties.to_dict()
 _PROPERTY_KEYS = ("internal_forces", "force_transmission", "object_displacements", "compliance", "compliance_eigen",
                   "stiffness", "stiffness_eigen", "compliance_asymmetry", "stiffness_times_compliance_error",
@@ -299,6 +304,9 @@ class Analysis:
             warnings_ += list(props.warnings)
         except GraspkitError as err:
             warnings_.append(f"grasp properties unavailable: {err}")
+        stability, load_stiff = _stability(problem, props)
+        if stability is not None and stability.warning():
+            warnings_.append(stability.warning())
         t["properties"] = time.perf_counter() - t0
 
         t0 = time.perf_counter()
@@ -327,6 +335,8 @@ class Analysis:
         from ._version import __version__
 
         pd = {} if props is None else props.to_dict()
+        if load_stiff is not None:                       # world-fixed load: K_g - L_w, C_eff (stability.py)
+            pd.update(load_stiff)
         report = {
             "report_version": REPORT_VERSION,
             "graspkit_version": __version__,
@@ -363,6 +373,8 @@ class Analysis:
                          for k in ("G", "Gt", "J", "Q", "U", "Kc", "Kq", "S", "Ks", "Sigma")},
             "properties_inputs": list(default.inputs),
             **{k: pd.get(k) for k in _PROPERTY_KEYS},
+            "stability": None if stability is None else stability.to_dict(),
+            "load_stiffness": None if load_stiff is None else load_stiff["load_stiffness"],
             "subspaces": sub_dict,
             "subspaces_info": sub_info,
             "rtol": rtol,
@@ -392,3 +404,25 @@ class Analysis:
         from .report.analysis import render
 
         return render(self.report, "markdown")
+
+
+def _stability(problem: GraspProblem, props):
+    """The stiffness check of ``analyze`` and, for world-fixed loads, the report entries of the
+    stiffness and compliance with the load stiffness (graspkit.analysis.stability)."""
+    from .grasp_forces import check_stability, world_load_stiffness
+
+    if props is None:
+        return None, None
+    stab = check_stability(problem, props)
+    L_w = world_load_stiffness(problem)
+    if L_w is None:
+        return stab, None
+    from .analysis.properties import symmetric_eigen
+    from .analysis.stability import world_fixed_response
+
+    r = world_fixed_response(props.canonical, L_w, props.stiffness)
+    out = {"load_stiffness": L_w, "compliance": r.compliance, "compliance_eigen": symmetric_eigen(r.compliance).to_dict()}
+    if r.stiffness is not None:
+        out.update(stiffness=r.stiffness, stiffness_eigen=symmetric_eigen(r.stiffness).to_dict())
+    return stab, out
+

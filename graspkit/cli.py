@@ -339,14 +339,15 @@ EXTRA_MODELS = ("elastic", "rigid")
 
 
 def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | None = None, html=None,
-             *, wait: bool = True):
+             *, wait: bool = True, mu: float | None = None):
     """``graspkit view``: serve the scene on 127.0.0.1 and print its URL (blocks until Ctrl-C when
     ``wait``), or with ``html`` write a static page that renders offline and return.
 
     ``mode``: a mode name, kind or ``kind:k`` of the config's actuation model; ``elastic:<mode>``
     (or ``rigid:<mode>``, or just ``elastic``) adds that model's modes to the scene (named
     ``elastic_<mode>``) and shows the one asked for, e.g. the fully actuated kinematic
-    displacements next to a synergy model's."""
+    displacements next to a synergy model's. ``mu``: also the friction cones coloured by margin and
+    the optimal forces of ``graspkit forces`` (graspkit.viz.friction)."""
     from .viz import GraspScene
     from .viz.animate import resolve_mode
 
@@ -362,6 +363,18 @@ def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | No
         scene.close()
         raise ConfigError(err.message, field="--mode") from None
     scene.show_mode(name)
+    friction_line = None
+    if mu is not None:
+        from .grasp_forces import grasp_forces
+        from .viz.friction import draw_friction, friction_legend
+
+        try:
+            rep = grasp_forces(problem, mu).to_dict()
+        except GraspkitError:
+            scene.close()
+            raise
+        draw_friction(scene, rep)
+        friction_line = friction_legend(rep, scene)
     modes = ", ".join(scene.modes) or "(none)"
     for w in scene.warnings:
         print(f"warning: {w}")
@@ -375,6 +388,8 @@ def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | No
         print(f"mode: {shown}; modes: {modes} (toggle /meshcat/modes/<name> in the scene tree)")
     print(scene.legend)
     print(scene.modes_legend(name))
+    if friction_line:
+        print(friction_line)
     if html is None and wait:
         import time
 
@@ -401,19 +416,24 @@ def cli_plot(config, out) -> "object":
     return fig
 
 
-def _load_problem(path):
+def _load_problem(path, mu: float | None = None):
     g = _load(path)
     name = getattr(g.config, "name", None) or Path(path).stem
-    return name, g.linearization, getattr(g.config, "rtol", None)
+    if mu is None:
+        return name, g.linearization, getattr(g.config, "rtol", None)
+    from .grasp_forces import problem_force_model
+
+    return name, g.linearization, getattr(g.config, "rtol", None), problem_force_model(g, mu)
 
 
 def cli_batch(configs: Sequence[str], synergies: str, out: str | None = None, require: str | None = None,
               workers: int | None = None, scheduler: str | None = None, *, chunk: int | None = None,
-              console=None, progress: bool | None = None) -> int:
+              console=None, progress: bool | None = None, mu: float | None = None) -> int:
     """``graspkit batch CONFIG [CONFIG ...] --synergies FILE [--out F] [--require EXPR] [--workers N]
     [--scheduler ADDRESS]``: evaluate all candidates on all grasps, write the table, print a summary.
 
-    Uses the Dask engine when ``workers`` or ``scheduler`` is given. Returns the exit status (0);
+    Uses the Dask engine when ``workers`` or ``scheduler`` is given. ``mu`` adds the columns
+    ``mu_star`` and ``friction_margin`` (cone programs per candidate: much slower than the rest). Returns the exit status (0);
     user errors raise :class:`~graspkit.exceptions.GraspkitError` (the CLI prints them, status 2).
     """
     from rich.console import Console
@@ -437,12 +457,12 @@ def cli_batch(configs: Sequence[str], synergies: str, out: str | None = None, re
     cands = load_candidates(synergies)
     grasps, names = [], set()
     for p in configs:
-        name, lin, rtol = _load_problem(p)
+        name, lin, rtol, *friction = _load_problem(p, mu)
         base, k = name, 2
         while name in names:
             name, k = f"{base}#{k}", k + 1
         names.add(name)
-        grasps.append((name, lin, rtol))
+        grasps.append((name, lin, rtol, *friction))
     if workers is not None or scheduler is not None:
         res = run_batch_dask(grasps, cands, workers=workers, scheduler=scheduler, out=out, require=req, **opts)
     else:
@@ -465,11 +485,14 @@ def view(
     scale: float = typer.Option(1.0, "--scale", help="Scale of the animated displacement."),
     port: Optional[int] = typer.Option(None, "--port", help="MeshCat web server port (bound to 127.0.0.1)."),
     html: Optional[Path] = typer.Option(None, "--html", help="Write a static HTML scene to FILE instead of serving."),
+    mu: Optional[float] = typer.Option(None, "--mu", help="Also draw the friction cones (coloured by margin) and the "
+                                                          "optimal forces for this friction coefficient."),
 ):
     """Show the grasp in the browser (MeshCat): hand, contacts, forces, modes."""
+    _positive_option(mu, "--mu")
     if html is not None:
         _check_out(html, [config], "--html")
-    _exit(cli_view(config=config, mode=mode, scale=scale, port=port, html=html))
+    _exit(cli_view(config=config, mode=mode, scale=scale, port=port, html=html, mu=mu))
 
 
 @app.command()
@@ -494,15 +517,83 @@ def batch(
                                                                   "(e.g. 'pure_squeeze >= 1 and spurious_squeeze == 0')."),
     workers: Optional[int] = typer.Option(None, "--workers", help="Number of local workers."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler ADDRESS."),
+    mu: Optional[float] = typer.Option(None, "--mu", help="Friction coefficient: adds the columns mu_star and "
+                                                          "friction_margin (one cone program per candidate)."),
 ):
     """Evaluate many candidate synergy matrices on one or more grasps (vectorised; Dask)."""
     if workers is not None and workers < 1:
         raise ConfigError(f"must be at least 1, got {workers}", field="--workers")
+    _positive_option(mu, "--mu")
     if out is not None:
         _check_out(out, configs)
         _check_out(out, [synergies], what="the candidates file")
     _exit(cli_batch(configs=configs, synergies=synergies, out=out, require=require,
-                                               workers=workers, scheduler=scheduler))
+                                               workers=workers, scheduler=scheduler, mu=mu))
+
+
+def _floats(text: Optional[str], option: str) -> Optional[list[float]]:
+    if text is None:
+        return None
+    try:
+        vals = [float(x) for x in text.strip("[]").split(",") if x.strip()]
+    except ValueError:
+        raise ConfigError(f"expected numbers V1,V2,..., got {text!r}", field=option) from None
+    if not vals or not all(v == v and abs(v) != float("inf") for v in vals):
+        raise ConfigError(f"expected finite numbers V1,V2,..., got {text!r}", field=option)
+    return vals
+
+
+def _positive_option(x: Optional[float], option: str) -> None:
+    if x is not None and not (0 < x < float("inf")):
+        raise ConfigError(f"must be positive and finite, got {x:g}", field=option)
+
+
+@app.command()
+@_errors_as_one_line
+def forces(
+    config: Path = typer.Argument(..., help="Grasp configuration (YAML)."),
+    mu: Optional[float] = typer.Option(None, "--mu", help="Friction coefficient of every contact (default: the config's)."),
+    fmin: Optional[float] = typer.Option(None, "--fmin", help="Smallest normal force [N] (default: the config's)."),
+    fmax: Optional[float] = typer.Option(None, "--fmax", help="Largest contact force magnitude [N] (default: the config's)."),
+    sigma_r: Optional[str] = typer.Option(None, "--sigma-r", help="Command change V1,V2,... for at_command (default 0: the preload)."),
+    direction: List[str] = typer.Option([], "--direction", help="Disturbance direction w1,...,wk or an axis (+fz, -mx) (repeatable; "
+                                                               "default: ± each axis of w)."),
+    format: TextJson = typer.Option(TextJson.text, "--format", "-f", help="Output format."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write to FILE."),
+):
+    """Forces under friction: margins at a command, the optimal command, mu*, the largest disturbances."""
+    from .api import load
+    from .grasp_forces import grasp_forces
+    from .report.forces import forces_text
+
+    _positive_option(mu, "--mu")                       # limits are checked with the config's (grasp_forces)
+    cmd = _floats(sigma_r, "--sigma-r")
+    if out is not None:
+        _check_out(out, [config])
+    g = load(config)
+    d = grasp_forces(g, mu, fmin=fmin, fmax=fmax, sigma_r=cmd, directions=direction or None).to_dict()
+    _write(_json(d) if format.value == "json" else forces_text(d), out)
+
+
+@app.command()
+@_errors_as_one_line
+def quality(
+    config: Path = typer.Argument(..., help="Grasp configuration (YAML)."),
+    mu: Optional[float] = typer.Option(None, "--mu", help="Friction coefficient of every contact (default: the config's)."),
+    format: TextJson = typer.Option(TextJson.text, "--format", "-f", help="Output format."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write to FILE."),
+):
+    """Grasp quality: SynGrasp's indices, synergy-aware indices, Ferrari-Canny epsilon, stiffness."""
+    from .api import load
+    from .grasp_forces import grasp_quality
+    from .report.forces import quality_text
+
+    _positive_option(mu, "--mu")
+    if out is not None:
+        _check_out(out, [config])
+    g = load(config)
+    d = grasp_quality(g, mu).to_dict()
+    _write(_json(d) if format.value == "json" else quality_text(d), out)
 
 
 @app.command()

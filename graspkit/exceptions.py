@@ -89,3 +89,7 @@ class ConfigError(GraspkitError, ValueError):
 
 class HessianLayoutError(GraspkitError, RuntimeError):
     """Pinocchio's kinematic Hessian does not match a finite difference (layout changed)."""
+
+
+class ForceInputError(ArgumentError):
+    """A force-analysis input is unusable: friction coefficient, limits, normal, disturbance size."""

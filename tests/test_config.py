@@ -200,12 +200,13 @@ def test_allegro_tripod_config():
 
 def test_docs_cover_every_field():
     """docs/config.md documents every field of the schema (kept in sync)."""
-    from graspkit.config.schema import ContactConfig, ObjectConfig, PoseConfig, PreloadConfig, ShapeConfig, SynergyConfig
+    from graspkit.config.schema import (ContactConfig, DisturbanceConfig, ObjectConfig, PoseConfig, PreloadConfig,
+                                        ShapeConfig, SynergyConfig)
 
     text = (ROOT / "docs" / "config.md").read_text()
     for cls, prefix in [(GraspConfig, ""), (ContactConfig, "contacts[i]."), (ObjectConfig, "object."),
                         (PoseConfig, "object.pose."), (ShapeConfig, "object.shape."), (PreloadConfig, "preload."),
-                        (SynergyConfig, "synergies.")]:
+                        (SynergyConfig, "synergies."), (DisturbanceConfig, "disturbances.")]:
         for name in cls.model_fields:
             assert f"`{prefix}{name}`" in text, f"{prefix}{name} missing from docs/config.md"
     report = (ROOT / "docs" / "report.md").read_text()

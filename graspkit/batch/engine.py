@@ -8,7 +8,7 @@ import csv
 import io
 import os
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Mapping, Sequence
 
@@ -16,7 +16,7 @@ import numpy as np
 
 from ..core.rank import DEFAULT_RTOL
 from .candidates import Candidates, _err, _stack, align_candidates
-from .fast import DEFAULT_CHUNK, RESULT_COLUMNS, evaluate_fast, precompute
+from .fast import DEFAULT_CHUNK, evaluate_fast, precompute, result_columns
 from .require import Requirement, parse_require
 
 __all__ = ["run_batch", "run_batch_dask", "BatchResult"]
@@ -46,11 +46,12 @@ def _chunk_table(pres: Sequence[dict], data: Sequence[dict], start: int, n: int,
     :func:`_chunk_data` (candidates grouped by their number of synergies).
     """
     per = []
+    names_r = result_columns(next(iter(pres[0].values())))
     for pg, dg in zip(pres, data):
         cols = {}
         for ns, (pos, S) in dg.items():
             r = evaluate_fast(pg[ns], S)
-            for c in RESULT_COLUMNS:
+            for c in names_r:
                 if c not in cols:
                     cols[c] = np.zeros(n, dtype=r[c].dtype)
                 cols[c][pos] = r[c]
@@ -60,7 +61,7 @@ def _chunk_table(pres: Sequence[dict], data: Sequence[dict], start: int, n: int,
     if names is not None:
         cols["name"] = np.repeat(np.asarray(names, dtype=object), G)
     cols["grasp"] = np.tile(np.array([next(iter(p.values())).name for p in pres], dtype=object), n)
-    for c in RESULT_COLUMNS:
+    for c in names_r:
         cols[c] = np.stack([r[c] for r in per], axis=1).reshape(-1)
     cols["pass"] = requirement(cols) if requirement is not None else np.ones(n * G, dtype=bool)
     return cols
@@ -183,7 +184,7 @@ def _prepare(grasps, cands: Candidates, rtol: float | None):
     pres, S_list, seen = [], [], set()
     widths = cands.by_width()
     for item in grasps:
-        name, lin, g_rtol = (*item, None)[:3]
+        name, lin, g_rtol, friction = (*item, None, None)[:4]
         if name in seen:
             raise _err(f"two grasps are named {name!r}", None)
         seen.add(name)
@@ -192,6 +193,8 @@ def _prepare(grasps, cands: Candidates, rtol: float | None):
             A = align_candidates(Candidates(S, cands.joint_names, source=cands.source), lin.joint_names, name)
             p[ns] = precompute(lin, ns, Ks=cands.Ks, name=name,
                                rtol=rtol if rtol is not None else (g_rtol or DEFAULT_RTOL))
+            if friction is not None:
+                p[ns] = replace(p[ns], friction=friction)
             d[ns] = (idx, np.ascontiguousarray(A))
         pres.append(p)
         S_list.append(d)

@@ -75,7 +75,7 @@ from ..core.linearization import Linearization, expand_stiffness
 from ..core.rank import DEFAULT_RTOL, NEAR_FACTOR, decide_ranks
 from ..exceptions import BlockShapeError, RankError
 
-__all__ = ["COLUMNS", "DIM_COLUMNS", "BatchPrecomputation", "precompute", "evaluate_fast"]
+__all__ = ["COLUMNS", "DIM_COLUMNS", "FRICTION_COLUMNS", "BatchPrecomputation", "precompute", "evaluate_fast"]
 
 #: Integer dimension columns, in output order.
 DIM_COLUMNS: tuple[str, ...] = ("rank_S", "internal_forces", "pure_squeeze", "kinematic", "spurious_squeeze",
@@ -83,6 +83,10 @@ DIM_COLUMNS: tuple[str, ...] = ("rank_S", "internal_forces", "pure_squeeze", "ki
 #: Numeric result columns (one value per row), in output order (``candidate``, ``name``, ``grasp``
 #: come first, ``pass`` last).
 RESULT_COLUMNS: tuple[str, ...] = DIM_COLUMNS + ("margin", "near", "df_norm", "du_norm")
+#: Columns added by ``graspkit batch --mu`` (a friction template on the grasp): the smallest common
+#: friction coefficient and the best friction margin [N] of each candidate
+#: (graspkit.analysis.forces.mu_star / optimal_command; inf when unbounded, nan when none).
+FRICTION_COLUMNS: tuple[str, ...] = ("mu_star", "friction_margin")
 COLUMNS: tuple[str, ...] = ("candidate", "grasp") + RESULT_COLUMNS + ("pass",)
 #: Names a ``--require`` expression may use.
 REQUIRE_NAMES: tuple[str, ...] = ("candidate",) + RESULT_COLUMNS
@@ -165,6 +169,8 @@ class BatchPrecomputation:
     G_groups: np.ndarray
     G_index: np.ndarray
     rtol: float = DEFAULT_RTOL
+    friction: object = None       # a ForceModel template (batch --mu): mu_star, friction_margin columns
+
 
 
 def _synergy_params(lin: Linearization, ns: int, Ks=None, Sigma=None) -> tuple[np.ndarray, np.ndarray]:
@@ -303,7 +309,7 @@ def evaluate_fast(pre: BatchPrecomputation, S: np.ndarray) -> dict:
     Ks, Sg = pre.Ks, pre.Sigma
     if N == 0:
         return {c: np.zeros(0, dtype=int if c in DIM_COLUMNS else (bool if c == "near" else float))
-                for c in RESULT_COLUMNS}
+                for c in result_columns(pre)}
     St = _transpose(S)
     # --- rank of S (own scale) and the group scales d_g = exp(gamma0 + b log|S|_2) -----------------
     sS = _svals(S)
@@ -376,6 +382,30 @@ def evaluate_fast(pre: BatchPrecomputation, S: np.ndarray) -> dict:
     Y = Zb[:, :, nw:]
     out["df_norm"] = np.sqrt((_lmul(pre.Rr["f"], Y) ** 2).sum(axis=(1, 2)))
     out["du_norm"] = np.sqrt((_lmul(pre.Rr["u"], Y) ** 2).sum(axis=(1, 2)))
-    return {c: np.asarray(out[c]) for c in RESULT_COLUMNS}
+    if pre.friction is not None:
+        out.update(friction_columns(pre.friction, M["f"], nw))
+    return {c: np.asarray(out[c]) for c in result_columns(pre)}
+
+
+def result_columns(pre: GraspPre) -> tuple[str, ...]:
+    """:data:`RESULT_COLUMNS`, plus :data:`FRICTION_COLUMNS` when the grasp has a friction template."""
+    return RESULT_COLUMNS + (FRICTION_COLUMNS if pre.friction is not None else ())
+
+
+def friction_columns(template, Mf: np.ndarray, nw: int) -> dict:
+    """``mu_star`` and ``friction_margin`` per candidate: the force model of ``template``
+    (:class:`graspkit.analysis.forces.ForceModel`: preload, cones, limits, disturbances) with the
+    candidate's ``W_f = -M_f[:, :nw]`` and ``R_f = -M_f[:, nw:]`` (``df = M_f (dw, dσ_r)``)."""
+    from ..analysis.forces import UNBOUNDED, ForceModel, mu_star, optimal_command
+
+    mus, margins = np.full(len(Mf), np.nan), np.full(len(Mf), np.nan)
+    for i, M in enumerate(Mf):
+        fm = ForceModel(template.f_bar, -M[:, :nw], -M[:, nw:], template.cones, template.command, template.fmin,
+                        template.fmax, template.disturbances)
+        ms = mu_star(fm)
+        opt = optimal_command(fm)
+        mus[i] = np.nan if ms.value is None else ms.value
+        margins[i] = np.inf if opt.status == UNBOUNDED else (np.nan if opt.margin is None else opt.margin)
+    return {"mu_star": mus, "friction_margin": margins}
 
 

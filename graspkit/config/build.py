@@ -40,6 +40,9 @@ class BuiltGrasp:
         balance_error: ``|G f̄ + w̄|``; preload_source: ``"forces"``, ``"balance"`` or ``"squeeze"``.
         Kq, S, Ks: joint stiffness (nq x nq), synergy matrix (nq x ns) and stiffness (or None).
         synergy_names: names of the synergy columns; planar: plane ``xy`` problem; notes: warnings.
+        normals: per contact, the inward normal in its force components (or None), for friction;
+        world_loads: the world-fixed loads ``{force, couple, point}`` (object weight,
+        ``preload.world_fixed``); disturbances: ``{wrenches, box}`` arrays (or None) of the config.
     """
 
     config: GraspConfig
@@ -59,6 +62,9 @@ class BuiltGrasp:
     synergy_names: list[str] = field(default_factory=list)
     planar: bool = False
     notes: list[str] = field(default_factory=list)
+    normals: list = field(default_factory=list)
+    world_loads: list = field(default_factory=list)
+    disturbances: dict = field(default_factory=lambda: {"wrenches": None, "box": None})
 
 
 def _err(msg, file, field):
@@ -177,7 +183,7 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
     Checks: the hand loads, joint and link names exist, contact models fit the plane, preload
     shapes fit the contacts and the preload balances the external wrench (G f + w = 0).
     """
-    from ..kinematics.contacts import PLANAR_MODELS, Contact
+    from ..kinematics.contacts import PLANAR_MODELS, Contact, contact_normal_components
     from ..kinematics.grasp import Grasp, ObjectFrame, balancing_preload, reference_grasp_matrix
 
     file = None if path is None else str(path)
@@ -268,6 +274,8 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
             raise _err(f"must have {nw} entries ({'fx, fy, mz' if planar else 'fx, fy, fz, mx, my, mz'}), "
                        f"got {len(pre.external_wrench)}", file, "preload.external_wrench")
         w_bar = np.asarray(pre.external_wrench, dtype=float)
+    w_bar, world_loads = _world_loads(cfg, w_bar, planar, file)
+    disturbances = _disturbances(cfg, nw, planar, file)
 
     def make(preload_vec):
         try:
@@ -328,7 +336,79 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
                    f"{np.array2string(residual, precision=4, suppress_small=True, separator=', ')} "
                    f"(|error| = {err:.4g}, tolerance {pre.tolerance * scale:.2g})"
                    + (f"; note: {'; '.join(dict.fromkeys(limits))}" if limits else ""), file, "preload")
+    normals = []
+    for i, c in enumerate(contacts):
+        try:
+            normals.append(contact_normal_components(c))
+        except GraspkitError as e:
+            raise _err(str(e), file, f"contacts[{i}].normal") from None
+    _check_pull(contacts, normals, cfg, f_bar, file)
     grasp = make(f_bar)
     return BuiltGrasp(config=cfg, path=file, base=base, hand=hand, contacts=contacts, object=obj, grasp=grasp,
                       preload=f_bar, external_wrench=w_bar, balance_error=err, preload_source=how,
-                      Kq=Kq, S=S, Ks=Ks, synergy_names=syn_names, planar=planar, notes=notes)
+                      Kq=Kq, S=S, Ks=Ks, synergy_names=syn_names, planar=planar, notes=notes,
+                      normals=normals, world_loads=world_loads, disturbances=disturbances)
+
+
+_PLANAR = [0, 1, 5]
+
+
+def _world_loads(cfg: GraspConfig, w_bar: np.ndarray, planar: bool, file) -> tuple[np.ndarray, list[dict]]:
+    """Add the weight of ``object.mass`` to w-bar and list the world-fixed loads ``{force, couple,
+    point}`` (world components [N, N*m], point of application in {B} [m]) for the load stiffness."""
+    R_b = cfg.object.pose.rotation_matrix()
+    R_b = np.eye(3) if R_b is None else np.asarray(R_b, dtype=float)
+    loads = []
+    if cfg.preload.world_fixed and np.any(w_bar):
+        w6 = np.zeros(6)
+        w6[_PLANAR if planar else slice(None)] = w_bar
+        loads.append({"force": R_b @ w6[:3], "couple": R_b @ w6[3:], "point": np.zeros(3)})
+    ob = cfg.object
+    if ob.mass is not None:
+        g = np.asarray(ob.gravity if ob.gravity is not None else ([0.0, -9.81, 0.0] if planar else [0.0, 0.0, -9.81]))
+        if planar and abs(g[2]) > 0:
+            raise _err("in a planar problem gravity must lie in the plane xy (z component 0)", file, "object.gravity")
+        r = np.zeros(3) if ob.center_of_mass is None else np.asarray(ob.center_of_mass, dtype=float)
+        if planar and abs(r[2]) > 0:
+            raise _err("in a planar problem the centre of mass must lie in the plane xy", file, "object.center_of_mass")
+        F = ob.mass * g
+        fb = R_b.T @ F
+        w6 = np.r_[fb, np.cross(r, fb)]
+        w_bar = w_bar + (w6[_PLANAR] if planar else w6)
+        loads.append({"force": F, "couple": np.zeros(3), "point": r})
+    elif ob.gravity is not None or ob.center_of_mass is not None:
+        raise _err("gravity and center_of_mass need object.mass", file, "object.mass")
+    return w_bar, loads
+
+
+def _disturbances(cfg: GraspConfig, nw: int, planar: bool, file) -> dict:
+    """The disturbance set, checked against the number of wrench components."""
+    d = cfg.disturbances
+    out = {"wrenches": None, "box": None}
+    if d is None:
+        return out
+    comps = "fx, fy, mz" if planar else "fx, fy, fz, mx, my, mz"
+    if d.wrenches is not None:
+        for k, w in enumerate(d.wrenches):
+            if len(w) != nw:
+                raise _err(f"must have {nw} entries ({comps}), got {len(w)}", file, f"disturbances.wrenches[{k}]")
+        out["wrenches"] = np.asarray(d.wrenches, dtype=float).reshape(-1, nw)
+    if d.box is not None:
+        if len(d.box) != nw:
+            raise _err(f"must have {nw} half-widths ({comps}), got {len(d.box)}", file, "disturbances.box")
+        out["box"] = np.asarray(d.box, dtype=float)
+    return out
+
+
+def _check_pull(contacts, normals, cfg: GraspConfig, f_bar: np.ndarray, file) -> None:
+    """A preload whose normal force is negative (the contact pulls) is an error unless the contact
+    is ``bilateral``. Contacts without a known normal are not checked."""
+    k = 0
+    for i, (c, cc, n) in enumerate(zip(contacts, cfg.contacts, normals)):
+        if n is not None and not cc.bilateral:        # the force components lead every contact's block
+            fn = float(n @ f_bar[k:k + n.size])
+            if fn < -1e-9 * max(1.0, float(np.abs(f_bar).max())):
+                raise _err(f"the preload pulls at contact {c.name!r} (normal force {fn:.4g} N < 0): a contact can only "
+                           "push; set bilateral: true if it can pull", file, f"contacts[{i}]")
+        k += c.size
+

@@ -130,7 +130,9 @@ class ContactConfig(_Strict):
                                                          "axis; planar models: its y axis. Omit in planar problems for "
                                                          "a frame parallel to the world (palm) axes.")
     rotation: list[list[float]] | None = Field(None, description="Explicit 3x3 rotation of the contact frame (columns = "
-                                                                 "its axes in `frame` axes); overrides `normal`.")
+                                                                 "its axes in `frame` axes); overrides `normal` for the frame. With both, "
+                                                                 "`normal` is only the true normal for friction "
+                                                                 "(e.g. a frame parallel to the palm).")
     frame: Literal["link", "world"] = Field("link", description="Frame of `point`, `normal` and `rotation`: the link "
                                                                  "frame, or the world (palm) frame {A} at the "
                                                                  "reference configuration.")
@@ -140,6 +142,18 @@ class ContactConfig(_Strict):
     stiffness: Any = Field(None, description="Contact stiffness: a number k [N/m] (k*I), a mapping {normal, tangential, "
                                              "torsional, rolling} [N/m, N*m/rad], or a full SPD c_i x c_i matrix. "
                                              "Default: the top-level contact_stiffness.")
+    friction: float | None = Field(None, description="Friction coefficient mu (> 0) of this contact (graspkit forces, "
+                                                     "quality); default: the top-level friction.")
+    torsional_friction: float | None = Field(None, description="Soft fingers: torsional friction gamma [m], "
+                                                               "|m_n| <= gamma f_n; default: the top-level "
+                                                               "torsional_friction.")
+    bilateral: bool = Field(False, description="The contact can pull (glued, suction): no friction cone, and a "
+                                               "preload with a negative normal force is accepted.")
+
+    @field_validator("friction", "torsional_friction", mode="before")
+    @classmethod
+    def _mu(cls, v, info):
+        return None if v is None else _positive(v, info.field_name)
 
     @field_validator("point", mode="before")
     @classmethod
@@ -280,6 +294,22 @@ class ObjectConfig(_Strict):
                                                                    "axes [m], rotation about world-parallel axes through "
                                                                    "it [rad]) or 'body' (body twist coordinates).")
     shape: ShapeConfig | None = Field(None, description="Shape, for reports and figures.")
+    mass: float | None = Field(None, description="Mass [kg]: its weight m*gravity, fixed in the world and applied at "
+                                                 "center_of_mass, is added to preload.external_wrench (w-bar).")
+    gravity: list[float] | None = Field(None, description="Gravity acceleration [m/s^2], world components; default "
+                                                          "[0, 0, -9.81] ([0, -9.81, 0] in planar problems).")
+    center_of_mass: list[float] | None = Field(None, description="Centre of mass [m] in {B} coordinates; default "
+                                                                 "the {B} origin.")
+
+    @field_validator("mass", mode="before")
+    @classmethod
+    def _mass(cls, v):
+        return None if v is None else _positive(v, "mass")
+
+    @field_validator("gravity", "center_of_mass", mode="before")
+    @classmethod
+    def _vec3(cls, v, info):
+        return None if v is None else _vector(v, 3, info.field_name)
 
 
 class PreloadConfig(_Strict):
@@ -296,6 +326,10 @@ class PreloadConfig(_Strict):
                                                     "forces (null space of G); plus the minimum-norm forces "
                                                     "balancing external_wrench.")
     tolerance: float = Field(1e-6, description="Largest accepted |G f + w| [N, N*m] (relative to max(1, |f|)).")
+    world_fixed: bool = Field(False, description="external_wrench is fixed in the world (its {B} components turn "
+                                                 "when the object rotates: the load stiffness enters the grasp "
+                                                 "stiffness, compliance and stability check). The weight from "
+                                                 "object.mass always is.")
 
     @field_validator("forces", mode="before")
     @classmethod
@@ -394,6 +428,35 @@ class SynergyConfig(_Strict):
         return self
 
 
+class DisturbanceConfig(_Strict):
+    """The disturbance set resisted by the optimal command of ``graspkit forces``: changes of the
+    external wrench on the object, {B} components [N, N*m] (6 entries, 3 planar)."""
+
+    wrenches: list[list[float]] | None = Field(None, description="A list of disturbance wrenches (vertices); each, "
+                                                                  "and no disturbance, must be resisted.")
+    box: list[float] | None = Field(None, description="Half-widths h >= 0 of the box |dw_k| <= h_k; its 2^k "
+                                                      "vertices are resisted (exact for the box, by convexity).")
+
+    @field_validator("wrenches", mode="before")
+    @classmethod
+    def _wrenches(cls, v):
+        if v is None:
+            return v
+        if not isinstance(v, (list, tuple)) or not all(isinstance(r, (list, tuple)) for r in v):
+            raise ValueError("wrenches must be a list of wrenches (lists of numbers)")
+        return [_vector(r, what=f"wrench {k}") for k, r in enumerate(v)]
+
+    @field_validator("box", mode="before")
+    @classmethod
+    def _box(cls, v):
+        if v is None:
+            return v
+        h = _vector(v, what="box")
+        if any(x < 0 for x in h):
+            raise ValueError(f"box half-widths must be >= 0, got {h}")
+        return h
+
+
 class GraspConfig(_Strict):
     """A grasp to analyse (the top level of a graspkit YAML file)."""
 
@@ -423,6 +486,39 @@ class GraspConfig(_Strict):
                                                        "(e.g. [u, sigma_r] for the grasp stiffness).")
     rtol: float = Field(DEFAULT_RTOL, description="Relative tolerance of every rank decision (singular values below "
                                                   "rtol * s_max count as zero).")
+    friction: float | None = Field(None, description="Default friction coefficient mu (> 0) of every contact "
+                                                     "(graspkit forces, quality); --mu overrides it.")
+    torsional_friction: float | None = Field(None, description="Default torsional friction gamma [m] of soft fingers "
+                                                               "(|m_n| <= gamma f_n).")
+    fmin: float | None = Field(None, description="Smallest normal force of every (unilateral) contact [N], >= 0.")
+    fmax: float | None = Field(None, description="Largest magnitude of every contact force |f_i| [N] (force part).")
+    disturbances: DisturbanceConfig | None = Field(None, description="Disturbance set resisted by the optimal command.")
+
+    @field_validator("friction", "torsional_friction", mode="before")
+    @classmethod
+    def _friction(cls, v, info):
+        return None if v is None else _positive(v, info.field_name)
+
+    @field_validator("fmin", mode="before")
+    @classmethod
+    def _fmin(cls, v):
+        if v is None:
+            return v
+        x = _finite(v, "fmin")
+        if x < 0:
+            raise ValueError(f"fmin must be >= 0, got {x:g}")
+        return x
+
+    @field_validator("fmax", mode="before")
+    @classmethod
+    def _fmax(cls, v, info):
+        if v is None:
+            return v
+        x = _positive(v, "fmax")
+        fmin = info.data.get("fmin")
+        if fmin is not None and x < fmin:
+            raise ValueError(f"fmax ({x:g}) is smaller than fmin ({fmin:g})")
+        return x
 
     @field_validator("joints", mode="before")
     @classmethod

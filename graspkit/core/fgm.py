@@ -348,3 +348,11 @@ def build_fgm(lin: Linearization, model: str = "soft_synergy", inputs: Sequence[
     eqs = [Equation(n, b, ref) for n, b, ref in model_equations(model, blocks, lambda v: np.eye(size[v]))]
     chosen = tuple(MODELS[model] if inputs is None else inputs)
     return BlockSystem(variables, tuple(eqs), chosen, model, lin)
+
+
+def with_default_inputs(system: BlockSystem) -> BlockSystem:
+    """``system`` with its model's default inputs (:data:`MODELS`), the inputs of §4 and §5-6.
+
+    Shares the matrix, the scaling and the null space with ``system`` (BlockSystem.with_inputs)."""
+    default = MODELS[system.model]
+    return system if tuple(system.inputs) == default else system.with_inputs(default)

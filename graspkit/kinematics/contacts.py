@@ -216,3 +216,26 @@ def contact_rotation_world(contact: Contact, R_frame: np.ndarray) -> np.ndarray:
     if contact.planar:
         return np.eye(3)
     raise ModelError(f"contact {contact.name!r}: a {contact.model} contact needs a normal or a rotation")
+
+
+def contact_normal_components(contact: Contact) -> np.ndarray | None:
+    """The inward normal in the components of the contact's force part (object contact frame), or
+    None when no normal was given.
+
+    With a ``normal`` only, it is the frame's z axis (spatial: ``[0, 0, 1]``; frictionless ``[1]``)
+    or y axis (planar: ``[0, 1]``; planar frictionless ``[1]``). With both ``rotation`` and
+    ``normal`` (both in ``frame`` axes) the normal is ``rotationᵀ n`` in the frame's components: the
+    frame stays as given (e.g. parallel to the palm) and the normal is the true one for friction.
+    """
+    if contact.normal is None:
+        return None
+    if contact.model in ("frictionless", "planar_frictionless"):
+        return np.ones(1)
+    if contact.rotation is None:
+        return np.array([0.0, 1.0]) if contact.planar else np.array([0.0, 0.0, 1.0])
+    n = contact.rotation.T @ contact.normal
+    if contact.planar:
+        if abs(n[2]) > 1e-6:
+            raise ModelError(f"contact {contact.name!r}: a planar contact's normal must lie in the plane of its frame")
+        n = n[:2] / np.linalg.norm(n[:2])
+    return n
