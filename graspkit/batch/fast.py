@@ -387,7 +387,7 @@ def evaluate_fast(pre: BatchPrecomputation, S: np.ndarray) -> dict:
     return {c: np.asarray(out[c]) for c in result_columns(pre)}
 
 
-def result_columns(pre: GraspPre) -> tuple[str, ...]:
+def result_columns(pre: BatchPrecomputation) -> tuple[str, ...]:
     """:data:`RESULT_COLUMNS`, plus :data:`FRICTION_COLUMNS` when the grasp has a friction template."""
     return RESULT_COLUMNS + (FRICTION_COLUMNS if pre.friction is not None else ())
 
