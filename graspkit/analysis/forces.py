@@ -46,15 +46,11 @@ import math
 from dataclasses import dataclass, field
 from typing import Sequence
 
+import clarabel
 import numpy as np
 import scipy.sparse as sp
 
 from ..exceptions import ForceInputError
-
-try:                                    # Clarabel is a dependency; imported lazily for a clear error
-    import clarabel
-except ImportError:                     # pragma: no cover
-    clarabel = None
 
 #: Force components (within a contact's block of f) and torsional component of each contact model.
 FORCE_PART: dict[str, tuple[tuple[int, ...], int | None]] = {
@@ -391,8 +387,6 @@ class _Program:
         self.tags.append((tag[0], tag[1], m))
 
     def solve(self, q: np.ndarray):
-        if clarabel is None:                                      # pragma: no cover
-            raise ForceInputError("the clarabel package is needed for cone programs (pip install clarabel)")
         A = sp.csc_matrix(np.vstack(self.A))
         b = np.concatenate(self.b)
         cones = []
