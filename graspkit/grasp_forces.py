@@ -41,8 +41,8 @@ def world_load_stiffness(problem) -> np.ndarray | None:
     if not loads:
         return None
     lin = problem.linearization
-    R = np.asarray(lin.meta["object_pose"])[:3, :3]
-    u_param = lin.meta.get("u_param", "world")
+    R = np.asarray(lin.reference.object_pose)[:3, :3]
+    u_param = lin.reference.u_param
     return sum(load_stiffness(R, ld["force"], couple_world=ld["couple"], point_body=ld["point"], u_param=u_param,
                               planar=lin.planar) for ld in loads)
 
@@ -136,9 +136,9 @@ def parse_direction(text: str, nw: int, length: float = 1.0) -> tuple[str, np.nd
 
 def _length(problem) -> float:
     lin = problem.linearization
-    g_ab = np.asarray(lin.meta["object_pose"])
-    pos_b = (np.asarray(lin.meta["contact_positions_world"]) - g_ab[:3, 3]) @ g_ab[:3, :3]
-    return characteristic_length(lin.meta.get("object_shape"), pos_b)
+    g_ab = np.asarray(lin.reference.object_pose)
+    pos_b = (np.asarray(lin.reference.contact_positions_world) - g_ab[:3, 3]) @ g_ab[:3, :3]
+    return characteristic_length(lin.reference.object_shape, pos_b)
 
 
 @dataclass

@@ -146,8 +146,8 @@ def _config_model(path, mu, g=None, **kw):
     lin = g.linearization
     cf = canonical_form(g.system())
     normals = [[0.0, 0.0, 1.0]] * len(lin.contact_names)     # the configs' normals are the frames' z axes
-    gam = 0.005 if any(m == "soft_finger" for m in lin.meta["contact_models"]) else None
-    cones = contact_cones(lin.contact_names, lin.meta["contact_models"], normals, mu, torsion=gam)
+    gam = 0.005 if any(m == "soft_finger" for m in lin.reference.contact_models) else None
+    cones = contact_cones(lin.contact_names, lin.reference.contact_models, normals, mu, torsion=gam)
     return force_model(cf, cones, **kw), g
 
 

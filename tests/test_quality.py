@@ -130,7 +130,7 @@ def test_world_fixed_load_stiffness_against_equilibrium_differences():
     g = _allegro(2.0)
     cf = canonical_form(g.system())
     p = grasp_properties(g.system())
-    R0 = np.asarray(g.linearization.meta["object_pose"])[:3, :3]
+    R0 = np.asarray(g.linearization.reference.object_pose)[:3, :3]
     F = np.array([0.0, 0.0, -0.3 * 9.81])
     r = np.array([0.004, -0.003, 0.01])
     L = load_stiffness(R0, F, point_body=r)

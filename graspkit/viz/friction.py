@@ -47,7 +47,7 @@ def draw_friction(scene, report: dict) -> dict:
     F = contact_forces_world(lin, f)
     D = getattr(scene, "object_size", None) or scene.L
     h = CONE_FRACTION * D
-    Rs, P = lin.meta["contact_rotations_world"], np.asarray(lin.meta["contact_positions_world"])
+    Rs, P = lin.reference.contact_rotations_world, np.asarray(lin.reference.contact_positions_world)
     scale = max((abs(c["f_n"]) * k["mu"] for c, k in zip(contacts, report["contacts"])), default=1.0) or 1.0
     style = ArrowStyle.for_size(min(scene.L, 2.5 * D), FORCE_COLOR)
     paths = []
