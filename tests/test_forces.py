@@ -250,3 +250,18 @@ def test_bad_force_inputs():
         pinch_model(disturbances=[[1.0, 2.0]])
     with pytest.raises(ForceInputError, match="torsional friction"):
         contact_cones(["a"], ["soft_finger"], [[0, 0, 1]], 0.5)
+
+
+def test_mu_star_paper_92_synergy_is_scale_free():
+    """§9.2 with S of (83): the synergy scales the preload f̄ = [1, 1, 1, -1, -1, 1, -1, -1] itself (its
+    δf is along f̄), no load: the command can scale the forces down to zero, so μ* is taken over
+    nonzero forces, all at 45° to the normals ±x: μ* = 1 exactly (not 0)."""
+    import graspkit
+
+    g = graspkit.load(ROOT / "configs" / "paper_power_synergy.yaml")
+    cf = canonical_form(g.system())
+    n = [[1, 0], [1, 0], [-1, 0], [-1, 0]]
+    fm = force_model(cf, contact_cones(["c1", "c2", "c3", "c4"], ["planar_hard_finger"] * 4, n, 0.5), fmax=4.0)
+    assert fm.scale_free
+    ms = mu_star(fm)
+    assert ms.scale_free and ms.value == pytest.approx(1.0, rel=1e-6)

@@ -235,8 +235,17 @@ class ForceModel:
 
     @property
     def scale_free(self) -> bool:
-        """No preload, no disturbance and no positive ``fmin``: every feasible force can be scaled."""
-        return (not np.any(self.f_bar) and not np.any(self.disturbances) and not self.fmin)
+        """The reachable forces ``f̄ − R_f dx`` form a linear subspace and nothing bounds them from
+        below: no disturbance, no positive ``fmin``, and no preload or one the command can scale
+        away (``f̄ ∈ range(R_f)``: then there is no load either, since ``G R_f = 0``). Every feasible
+        force can then be scaled, down to zero."""
+        if np.any(self.disturbances) or self.fmin:
+            return False
+        nf = float(np.linalg.norm(self.f_bar))
+        if nf == 0.0:
+            return True
+        x = np.linalg.lstsq(self.R, self.f_bar, rcond=None)[0]
+        return float(np.linalg.norm(self.R @ x - self.f_bar)) <= 1e-9 * nf
 
 
 def force_model(canonical, cones: Sequence[ContactCone], f_bar=None, *, fmin=None, fmax=None,
@@ -576,8 +585,9 @@ class MuStar:
     force in its cone (within the limits, at every disturbance vertex).
 
     ``value`` is None when no μ ≤ :data:`MU_MAX` suffices (``certificate`` then says which contact
-    cannot be satisfied). ``scale_free``: no preload, no load, no fmin: the search is over every
-    nonzero internal force with all ``f_n > 0`` (normalised ``f_n ≥ 1``; fmax does not apply).
+    cannot be satisfied). ``scale_free`` (:attr:`ForceModel.scale_free`: no load, no fmin, and no
+    preload or one the command can scale away): zero forces would trivially do, so the search is over
+    every nonzero reachable force with all ``f_n > 0`` (normalised ``f_n ≥ 1``; fmax does not apply).
     ``bracket``: the final bisection interval; ``command`` a command feasible at the upper end.
     """
 

@@ -52,7 +52,8 @@ def forces_text(d: dict) -> str:
     m = d["mu_star"]
     out += ["", "Smallest common friction coefficient mu*: "
             + (f"{m['value']:.6g}" if m["value"] is not None else "none (no mu suffices)")
-            + (" (scale-free: no preload, no load; over all internal forces with f_n > 0)" if m["scale_free"] else "")]
+            + (" (scale-free: no load and no fixed preload; over all reachable forces with f_n > 0)"
+               if m["scale_free"] else "")]
     if m.get("certificate"):
         out.append(_certificate(m["certificate"]))
     out += ["", "Largest disturbance along each direction (d * direction resisted) [x direction]:",
