@@ -44,6 +44,7 @@ object:
 preload:
   squeeze: 2.0               # [N] along each normal, projected onto the internal forces
   external_wrench: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]          # w̄ [N, N·m]: no load (weight compensated)
+friction: 0.5                # mu of the fingertips (graspkit forces, quality); --mu overrides
 joint_stiffness: 2.0         # k_q [N·m/rad]
 actuation: soft_synergy
 synergies:

@@ -40,6 +40,8 @@ object:
   pose: {position: [-0.026486, 0.079993, -0.058113]}   # sphere centre
   shape: {type: sphere, radius: 0.0271}
 preload: {squeeze: 2.0}      # N along each normal, projected on the internal forces
+friction: 0.5                # mu of the fingertip pads (graspkit forces, quality); --mu overrides
+torsional_friction: 0.005    # soft fingers: |m_n| <= 0.005 m * f_n
 joint_stiffness: 0.5         # N*m/rad
 actuation: soft_synergy
 synergies: {set: santello, count: 2, stiffness: 1.0}

@@ -588,7 +588,9 @@ class MuStar:
     cannot be satisfied). ``scale_free`` (:attr:`ForceModel.scale_free`: no load, no fmin, and no
     preload or one the command can scale away): zero forces would trivially do, so the search is over
     every nonzero reachable force with all ``f_n > 0`` (normalised ``f_n ≥ 1``; fmax does not apply).
-    ``bracket``: the final bisection interval; ``command`` a command feasible at the upper end.
+    ``bracket``: the final bisection interval; ``command`` a command feasible at the upper end;
+    ``unloaded``: contacts left without normal force by that command (no load on them: give fmin
+    to ask for a squeeze).
     """
 
     value: float | None
@@ -598,9 +600,11 @@ class MuStar:
     certificate: Certificate | None
     iterations: int
     solve_time: float
+    unloaded: tuple[str, ...] = ()
 
     def to_dict(self) -> dict:
         return {"value": self.value, "bracket": list(self.bracket), "scale_free": self.scale_free,
+                "unloaded_contacts": list(self.unloaded),
                 "sigma_r": None if self.command is None else self.command.tolist(),
                 "certificate": None if self.certificate is None else self.certificate.to_dict(),
                 "iterations": self.iterations, "solve_time_s": self.solve_time}
@@ -641,7 +645,10 @@ def mu_star(model: ForceModel, *, rtol: float = 1e-7, atol: float = 1e-10) -> Mu
             hi = min(mid, _mu_needed(model, x_hi))
         else:
             lo = mid
-    return MuStar(hi, (lo, hi), free, x_hi, None, it, t_total)
+    cs = contact_margins(model.cones, model.forces(x_hi))
+    scale = max([abs(c.f_n) for c in cs] + [1e-300])
+    unloaded = tuple(c.name for c in cs if not c.bilateral and c.f_n <= 1e-7 * scale)
+    return MuStar(hi, (lo, hi), free, x_hi, None, it, t_total, unloaded)
 
 
 def _mu_needed(model: ForceModel, command: np.ndarray) -> float:

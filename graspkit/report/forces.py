@@ -54,6 +54,9 @@ def forces_text(d: dict) -> str:
             + (f"{m['value']:.6g}" if m["value"] is not None else "none (no mu suffices)")
             + (" (scale-free: no load and no fixed preload; over all reachable forces with f_n > 0)"
                if m["scale_free"] else "")]
+    if m.get("unloaded_contacts"):
+        out.append(f"    note: at that command {', '.join(m['unloaded_contacts'])} carry no normal force "
+                   "(give fmin to require a squeeze)")
     if m.get("certificate"):
         out.append(_certificate(m["certificate"]))
     out += ["", "Largest disturbance along each direction (d * direction resisted) [x direction]:",
