@@ -82,6 +82,7 @@
       <geometry><sphere radius="0.06"/></geometry>
       <material name="red"/>
     </visual>
+    <collision><geometry><sphere radius="0"/></geometry></collision>  <!-- point tip: give a round tip in the config (link_geometry) -->
   </link>
   <joint name="c2_joint" type="fixed">
     <parent link="f1_link4"/>
@@ -93,6 +94,7 @@
       <geometry><sphere radius="0.06"/></geometry>
       <material name="red"/>
     </visual>
+    <collision><geometry><sphere radius="0"/></geometry></collision>  <!-- point tip: give a round tip in the config (link_geometry) -->
   </link>
   <joint name="j5" type="revolute">
     <parent link="palm"/>
@@ -165,6 +167,7 @@
       <geometry><sphere radius="0.06"/></geometry>
       <material name="red"/>
     </visual>
+    <collision><geometry><sphere radius="0"/></geometry></collision>  <!-- point tip: give a round tip in the config (link_geometry) -->
   </link>
   <joint name="c4_joint" type="fixed">
     <parent link="f2_link4"/>
@@ -176,5 +179,6 @@
       <geometry><sphere radius="0.06"/></geometry>
       <material name="red"/>
     </visual>
+    <collision><geometry><sphere radius="0"/></geometry></collision>  <!-- point tip: give a round tip in the config (link_geometry) -->
   </link>
 </robot>

@@ -49,6 +49,7 @@
       <geometry><sphere radius="0.06"/></geometry>
       <material name="red"/>
     </visual>
+    <collision><geometry><sphere radius="0"/></geometry></collision>  <!-- point tip: give a round tip in the config (link_geometry) -->
   </link>
   <joint name="j3" type="revolute">
     <parent link="palm"/>
@@ -88,5 +89,6 @@
       <geometry><sphere radius="0.06"/></geometry>
       <material name="red"/>
     </visual>
+    <collision><geometry><sphere radius="0"/></geometry></collision>  <!-- point tip: give a round tip in the config (link_geometry) -->
   </link>
 </robot>
