@@ -1,0 +1,94 @@
+"""One hand out of a whole robot (Pinocchio reduced model)."""
+
+import warnings
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from graspkit.exceptions import ModelError
+from graspkit.hand import world_jacobian, kinematics
+from graspkit.kinematics.robot import hand_from_robot, models_table, resolve_robot, robot_models
+
+G1 = "g1_29dof_with_hand_rev_1_0"
+
+
+@pytest.fixture(scope="module")
+def g1_hand():
+    return hand_from_robot(G1, root_link="right_hand_palm_link")
+
+
+def test_g1_hand_alone_has_only_hand_joints(g1_hand):
+    """43 joints in the robot, 7 in the hand: the Jacobian of a fingertip has no columns of the
+    legs or of the other arm, and the kinematics below the palm equal the full model's."""
+    full = pin.buildModelFromUrdf(str(resolve_robot(G1)[0]))
+    assert full.nq == 43
+    h = g1_hand
+    assert h.nz == 7 and all(j.startswith("right_hand_") for j in h.joint_names)
+    # tips relative to the palm: full model at neutral + the same hand joints == reduced model
+    rng = np.random.default_rng(2)
+    z = np.clip(rng.normal(size=h.nz) * 0.5, h.lower, h.upper)
+    h.set_configuration(dict(zip(h.joint_names, z)))
+    qf = np.clip(np.zeros(full.nq), full.lowerPositionLimit, full.upperPositionLimit)
+    for n, v in zip(h.joint_names, z):
+        qf[full.joints[full.getJointId(n)].idx_q] = v
+    df = full.createData()
+    pin.framesForwardKinematics(full, df, qf)
+    palm = df.oMf[full.getFrameId("right_hand_palm_link")]
+    for link in ("right_hand_index_1_link", "right_hand_thumb_2_link", "right_hand_middle_1_link"):
+        expect = (palm.inverse() * df.oMf[full.getFrameId(link)]).homogeneous
+        assert np.allclose(h.link_placement(link), expect, atol=1e-12)
+    kinematics(h.model, h.data, h.q)
+    J = world_jacobian(h.model, h.data, h.link_frame_id("right_hand_index_1_link"))
+    assert J.shape == (6, 7)
+    assert np.linalg.matrix_rank(J[:, [h.joint_index("right_hand_index_0_joint"),
+                                       h.joint_index("right_hand_index_1_joint")]]) == 2
+    with pytest.raises(ModelError, match="which no joint moves"):
+        h.moving_link_frame_id("left_hand_index_1_link")
+
+
+def test_select_by_joints_and_locked_values():
+    joints = ["right_hand_index_0_joint", "right_hand_index_1_joint"]
+    h = hand_from_robot(G1, joints=joints, locked={"right_elbow_joint": 0.5})
+    assert h.joint_names == tuple(joints)
+    assert h.locked["right_elbow_joint"] == 0.5
+    with pytest.raises(ModelError, match=r"joint 'right_hand_index_9_joint' is not a moving joint of the robot; did you mean"):
+        hand_from_robot(G1, joints=["right_hand_index_9_joint"])
+    with pytest.raises(ModelError, match="exactly one of joints"):
+        hand_from_robot(G1)
+
+
+def test_every_example_robot_data_urdf_has_a_name():
+    models = robot_models()
+    for name in ("talos", "talos_reduced", "talos_full_v2", G1, "alex_psyonic_hands", "allegro_right_hand",
+                 "paper_precision", "panda"):
+        assert name in models
+    rows = {r["name"]: r["hands"] for r in models_table()}
+    assert rows["allegro_right_hand"] == ["palm_link"]
+    assert set(rows[G1]) == {"left_hand_palm_link", "right_hand_palm_link"}
+    assert "gripper_right_base_link" in rows["talos"] and rows["alex_psyonic_hands"] == ["LeftGripperYawLink", "RightGripperYawLink"]
+    assert rows["double_pendulum"] == [] and rows["go2"] == []
+
+
+def test_talos_gripper_and_fixed_mimic_warning():
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        h = hand_from_robot("talos", root_link="gripper_right_base_link")
+    assert h.joint_names == ("gripper_right_joint",)
+    assert any("is fixed; its <mimic>" in str(w.message) for w in caught)
+
+
+def test_alex_psyonic_mimic_prefix_resolved_or_mapped():
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        h = hand_from_robot("alex_psyonic_hands", root_link="RightPsyonicAbilityBaseLink")
+    assert any("mimics unknown joint 'index_q1'; read as 'Left_index_q1'" in str(w.message) for w in caught)
+    assert h.mimics["Right_index_q2"].leader == "Right_index_q1"
+    assert h.nz == 6 and h.model.nq == 10
+    # an explicit prefix map wins over the guess (here: map the unprefixed names to the right hand)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        h2 = hand_from_robot("alex_psyonic_hands", root_link="LeftPsyonicAbilityBaseLink",
+                             prefix_map={"index_q1": "Right_index_q1"})
+    assert "Left_index_q2" not in h2.mimics           # follows a locked (right-hand) joint: locked too
+    assert "Left_index_q2" not in h2.joint_names
