@@ -75,7 +75,7 @@ def test_talos_gripper_and_fixed_mimic_warning():
         warnings.simplefilter("always")
         h = hand_from_robot("talos", root_link="gripper_right_base_link")
     assert h.joint_names == ("gripper_right_joint",)
-    assert any("is fixed; its <mimic>" in str(w.message) for w in caught)
+    assert any("fixed; their <mimic> of 'gripper_right_joint' is ignored" in str(w.message) for w in caught)
 
 
 def test_alex_psyonic_mimic_prefix_resolved_or_mapped():

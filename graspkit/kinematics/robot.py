@@ -97,13 +97,13 @@ def hand_joints_below(root, link: str) -> list[str]:
 
 
 def _resolve_mimics(name, joints: dict, prefix_map: dict, notes: list) -> list[Mimic]:
-    out = []
+    out, fixed = [], {}
     for jn, info in joints.items():
         m = info["mimic"]
         if m is None:
             continue
         if info["type"] == "fixed":
-            notes.append(f"{name}: joint {jn!r} is fixed; its <mimic> of {m.leader!r} is ignored")
+            fixed.setdefault(m.leader, []).append(jn)
             continue
         leader = prefix_map.get(m.leader, m.leader)
         if leader not in joints:
@@ -121,6 +121,10 @@ def _resolve_mimics(name, joints: dict, prefix_map: dict, notes: list) -> list[M
                          f"prefix; set hand.prefix_map to choose another)")
             leader = guess
         out.append(Mimic(jn, leader, m.multiplier, m.offset))
+    for leader, js in fixed.items():
+        notes.append(f"{name}: joint{'s' if len(js) > 1 else ''} {', '.join(repr(j) for j in js)} "
+                     f"{'are' if len(js) > 1 else 'is'} fixed; {'their' if len(js) > 1 else 'its'} <mimic> of "
+                     f"{leader!r} is ignored (they do not move with it)")
     return out
 
 
