@@ -176,6 +176,9 @@ def close_hand(hgeom: HandGeometry, obj: ObjectGeometry, contacts: dict[str, str
                 found[n], touch_t[n] = now[n], t
         for n in [m for m in open_ if m in found]:
             freeze(n, t)
+        for n in open_:             # stopped by the freeze, and within gap_tol: touching too
+            if n not in found and not movable(n) and now[n].gap <= gap_tol:
+                found[n], touch_t[n] = now[n], t
     z = posture(t)
     for k in range(hand.nz):
         if not frozen[k] and d[k] != 0 and (z[k] <= lo[k] or z[k] >= hi[k]):

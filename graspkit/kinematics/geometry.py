@@ -343,9 +343,9 @@ def hand_geometry(hand, link_shapes: dict | None = None, *, base_dir: Path | Non
         if link in link_shapes:
             continue
         geo = go.geometry
-        if isinstance(geo, coal.BVHModelBase):
+        if isinstance(geo, coal.BVHModelBase):      # a mesh: its convex hull
             geo.buildConvexRepresentation(False)
-            geo = geo.convex
+            geo = _convex(np.asarray(geo.convex.points()))
         g2 = pin.GeometryObject(go.name, go.parentJoint, go.parentFrame, go.placement, geo)
         by_link.setdefault(link, []).append(out.addGeometryObject(g2))
         sources[link] = "urdf"
