@@ -17,7 +17,9 @@ Modes, when a contact link touches:
 * ``compliant``: the posture is the one of ``freeze`` (the held object stops each finger where it
   touches), but the synergy **reference** keeps running until the last contact touches (plus
   ``squeeze``): ``z_ref = clip(z0 + (t_end + squeeze) d)``; the joint springs' torques
-  ``K_q (z_ref - z)`` are the preload source (:attr:`ClosingResult.z_ref`).
+  ``K_q (z_ref - z)`` are the preload source (:attr:`ClosingResult.z_ref`). In ``freeze`` and
+  ``rigid`` mode a ``squeeze`` drives the reference on from the closed posture:
+  ``z_ref = clip(z + squeeze d)``.
 
 ``stopped`` tells, per joint that stopped, why: ``"contact <name>"``, ``"limit"`` or ``"rigid"``.
 """
@@ -41,7 +43,7 @@ class ClosingResult:
     """The closed posture: independent joints ``z`` (``hand.joint_names`` order), the closing
     parameter ``t`` at the end, the contacts' nearest pairs by contact name, ``stopped``
     (joint name -> reason), ``touch_t`` (contact name -> t of its touch) and ``z_ref`` (the
-    synergy reference at the end, = ``z`` except in ``compliant`` mode)."""
+    synergy reference at the end: ``z`` unless ``compliant`` or squeezed)."""
 
     z: np.ndarray
     t: float
@@ -196,7 +198,7 @@ def close_hand(hgeom: HandGeometry, obj: ObjectGeometry, contacts: dict[str, str
     for n in missing:
         notes.append(f"link {contacts[n]!r} does not touch (gap {final[n].gap * 1e3:.4g} mm): dropped")
     kept = {n: final[n] for n in names if n in found}
-    z_ref = np.clip(z0 + (t + squeeze) * d, lo, hi) if mode == "compliant" else z.copy()
+    z_ref = np.clip(z0 + (t + squeeze) * d, lo, hi) if mode == "compliant" else np.clip(z + squeeze * d, lo, hi)
     return ClosingResult(z=z, t=t, contacts=kept, stopped=stopped, touch_t=touch_t, z_ref=z_ref,
                          evaluations=count[0], mode=mode, notes=notes)
 
