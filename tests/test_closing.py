@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from graspkit.exceptions import ModelError
-from graspkit.hand import Hand
+from graspkit.kinematics.hand import Hand
 from graspkit.kinematics.closing import chain_joints, close_hand, closing_direction
 from graspkit.kinematics.geometry import hand_geometry, nearest_pairs, object_geometry
 

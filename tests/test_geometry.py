@@ -8,7 +8,7 @@ import pytest
 import trimesh
 
 from graspkit.exceptions import ModelError
-from graspkit.hand import Hand
+from graspkit.kinematics.hand import Hand
 from graspkit.kinematics.geometry import hand_geometry, nearest_pair, nearest_pairs, object_geometry, point_distances
 
 TIP_R = 0.1

@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 from graspkit.exceptions import ModelError
-from graspkit.hand import world_jacobian, kinematics
+from graspkit.kinematics.hand import world_jacobian, kinematics
 from graspkit.kinematics.robot import hand_from_robot, models_table, resolve_robot, robot_models
 
 G1 = "g1_29dof_with_hand_rev_1_0"

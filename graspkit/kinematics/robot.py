@@ -28,7 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import GraspkitError, ModelError
-from ..hand import Hand, Mimic, _parse_urdf, _suggest, available_models, example_robot_data_dir
+from .hand import Hand, Mimic, _parse_urdf, _suggest, available_models, example_robot_data_dir
 
 __all__ = ["ALIASES", "robot_models", "resolve_robot", "hand_from_robot", "hand_joints_below", "hand_roots", "models_table"]
 
