@@ -78,6 +78,8 @@ def load_hand(cfg: GraspConfig, base: Path, file: str | None):
     from ..kinematics.hand import Hand
 
     src = cfg.hand
+    if not isinstance(src, str):          # one hand out of a robot (HandConfig)
+        return _robot_hand(src, base, file)
     target = str(_rel(base, src)) if _looks_like_path(src) else src
     if _looks_like_path(src) and not Path(target).is_file():
         raise _err(f"URDF file not found: {target}", file, "hand")
@@ -87,6 +89,24 @@ def load_hand(cfg: GraspConfig, base: Path, file: str | None):
             hand = Hand.load(target)
         except GraspkitError as err:
             raise _err(str(err), file, "hand") from None
+    return hand, [str(w.message) for w in caught]
+
+
+def _robot_hand(hc, base: Path, file: str | None):
+    from ..kinematics.robot import hand_from_robot
+
+    model = str(_rel(base, hc.model)) if _looks_like_path(hc.model) else hc.model
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            hand = hand_from_robot(model, joints=hc.joints, root_link=hc.root_link, locked=hc.locked,
+                                   prefix_map=hc.prefix_map)
+        except GraspkitError as err:
+            msg = str(err)
+            field = ("hand.joints" if "is not a moving joint" in msg and "locked joint" not in msg else
+                     "hand.locked" if "locked joint" in msg else "hand.root_link" if "link" in msg and
+                     hc.root_link and repr(hc.root_link) in msg else "hand.prefix_map" if "mimic" in msg else "hand.model")
+            raise _err(msg, file, field) from None
     return hand, [str(w.message) for w in caught]
 
 
@@ -199,10 +219,15 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
     except GraspkitError as err:
         raise _err(str(err), file, "joints") from None
 
+    # collision scene: contacts found on the surfaces, given points checked
+    from .geometry import found_contact_link_frame
+
+    scene, contact_cfgs, found = _scene_and_contacts(cfg, hand, base, file, notes)
+
     # contacts
     contacts, seen = [], set()
-    for i, cc in enumerate(cfg.contacts):
-        where = f"contacts[{i}]"
+    for i, cc in enumerate(contact_cfgs):
+        where = f"contacts[{i}]" if cfg.contacts != "auto" else "contacts"
         name = cc.name or f"c{i + 1}"
         if name in seen:
             raise _err(f"duplicate contact name {name!r}", file, f"{where}.name")
@@ -228,17 +253,27 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
                        f"{where}.stiffness")
         if planar and cc.normal is not None and abs(cc.normal[2]) > 1e-9 and cc.frame == "world":
             raise _err("a planar contact's normal must lie in the plane xy (z component 0)", file, f"{where}.normal")
+        point, normal, frame = cc.point, cc.normal, cc.frame
+        if point is None:
+            if cc.normal is not None or cc.rotation is not None:
+                raise _err("give point together with normal/rotation, or omit all to find them on the surfaces",
+                           file, f"{where}.point")
+            pair = _find_contact(scene, name, cc.link, cfg.gap_tolerance, file, where)
+            found[name] = pair
+            point, normal = found_contact_link_frame(hand, pair)
+            frame = "link"
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             try:
-                c = Contact(name=name, link=cc.link, point=tuple(cc.point), normal=None if cc.normal is None else
-                            tuple(cc.normal), rotation=None if cc.rotation is None else np.asarray(cc.rotation),
-                            frame=cc.frame, model=model,
+                c = Contact(name=name, link=cc.link, point=tuple(point), normal=None if normal is None else
+                            tuple(normal), rotation=None if cc.rotation is None else np.asarray(cc.rotation),
+                            frame=frame, model=model,
                             stiffness=np.asarray(stiff) if isinstance(stiff, list) else stiff)
             except GraspkitError as err:
                 raise _err(str(err), file, where) from None
         notes += [str(w.message) for w in caught]
         contacts.append(c)
+    contact_geometry = _contact_geometry(hand, contacts, scene, found, cfg.gap_tolerance, notes)
 
     # object
     pose = cfg.object.pose
@@ -331,4 +366,75 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
     grasp = make(f_bar)
     return BuiltGrasp(config=cfg, path=file, base=base, hand=hand, contacts=contacts, object=obj, grasp=grasp,
                       preload=f_bar, external_wrench=w_bar, balance_error=err, preload_source=how,
-                      Kq=Kq, S=S, Ks=Ks, synergy_names=syn_names, planar=planar, notes=notes)
+                      Kq=Kq, S=S, Ks=Ks, synergy_names=syn_names, planar=planar, notes=notes,
+                      scene=scene, contact_geometry=contact_geometry)
+
+
+def _scene_and_contacts(cfg: GraspConfig, hand, base: Path, file, notes: list):
+    """The collision scene (or None), the contact entries (``contacts: auto`` expanded to every
+    distal link within ``gap_tolerance``) and the dict of found contacts (filled later)."""
+    from ..kinematics.geometry import nearest_pairs
+    from .geometry import build_scene, distal_links
+    from .schema import ContactConfig
+
+    auto = cfg.contacts == "auto"
+    need = auto or any(cc.point is None for cc in cfg.contacts)
+    scene = None
+    if need:
+        scene = build_scene(cfg, hand, base, file, need_object=True)
+    elif cfg.object.shape is not None and cfg.object.shape.type != "none" and cfg.object.pose.position is not None:
+        try:                       # for the check of given points only: never fatal
+            scene = build_scene(cfg, hand, base, file)
+        except ConfigError as err:
+            notes.append(f"contact points not checked against the surfaces: {err.problem}")
+    entries = cfg.contacts
+    if auto:
+        links = distal_links(scene.hand)
+        pairs = nearest_pairs(scene.hand, links, scene.obj, hand.q) if links else []
+        touching = [p for p in pairs if abs(p.gap) <= cfg.gap_tolerance]
+        if not touching:
+            near = min(pairs, key=lambda p: p.gap) if pairs else None
+            raise _err("no distal link touches the object within gap_tolerance"
+                       + (f" (nearest: {near.link!r} at {near.gap * 1e3:.4g} mm)" if near else
+                          " (no link has collision geometry)"), file, "contacts")
+        entries = [ContactConfig(name=p.link, link=p.link) for p in touching]
+    return scene, entries, {}
+
+
+def _find_contact(scene, name: str, link: str, tol: float, file, where: str):
+    from ..kinematics.geometry import nearest_pair
+    from .geometry import check_gap
+
+    try:
+        pair = nearest_pair(scene.hand, link, scene.obj)
+    except GraspkitError as err:
+        raise _err(str(err), file, f"{where}.link") from None
+    check_gap(name, pair, tol, file, where)
+    return pair
+
+
+def _contact_geometry(hand, contacts, scene, found: dict, tol: float, notes: list) -> list[dict]:
+    """Per contact, as used (world frame, m): ``{name, link, model, point, normal, gap}``; ``gap``
+    is the link-object gap (None without collision geometry), ``normal`` None for a planar
+    contact given without one. Adds a note for given points off the surfaces (both distances)."""
+    from ..kinematics.geometry import nearest_pair
+    from ..kinematics.grasp import contact_frames, contact_poses_world
+    from .geometry import check_given_point
+
+    g_ac = contact_poses_world(hand, contact_frames(hand, contacts))
+    out = []
+    for c, g in zip(contacts, g_ac):
+        gap = None
+        if c.name in found:
+            gap = found[c.name].gap
+        elif scene is not None and scene.obj is not None:
+            if scene.hand.by_link.get(c.link):
+                gap = nearest_pair(scene.hand, c.link, scene.obj).gap
+            note = check_given_point(scene, c.name, c.link, g[:3, 3], tol)
+            if note:
+                notes.append(note)
+        has_normal = c.normal is not None or c.rotation is not None or c.name in found
+        normal = (g[:3, 1] if c.planar else g[:3, 2]).tolist() if has_normal else None
+        out.append({"name": c.name, "link": c.link, "model": c.model, "point": g[:3, 3].tolist(), "normal": normal,
+                    "gap": gap})
+    return out

@@ -18,10 +18,9 @@ from pathlib import Path
 import numpy as np
 
 from ..exceptions import ConfigError, GraspkitError
-from ..kinematics.geometry import (HandGeometry, NearestPair, ObjectGeometry, hand_geometry, nearest_pairs,
-                                   object_geometry, point_distances)
+from ..kinematics.geometry import HandGeometry, NearestPair, ObjectGeometry, hand_geometry, object_geometry, point_distances
 
-__all__ = ["Scene", "build_scene", "distal_links", "found_contact_link_frame", "check_given_point"]
+__all__ = ["Scene", "build_scene", "distal_links", "found_contact_link_frame", "check_gap", "check_given_point"]
 
 
 @dataclass
@@ -115,17 +114,17 @@ def check_gap(name: str, pair: NearestPair, tol: float, file, where: str) -> Non
 
 def check_given_point(scene: Scene, name: str, link: str, p_world, tol: float) -> str | None:
     """A note when a given contact point is farther than ``tol`` from its link's collision surface
-    or from the object's surface (both distances named); None when it is within both."""
-    if scene.obj is None or not scene.hand.by_link.get(link):
+    or from the object's surface (both distances named); None when it is within both (a link
+    without collision geometry is not checked)."""
+    if scene.obj is None:
         return None
-    d_link, d_obj = point_distances(scene.hand, link, scene.obj, p_world)
+    if scene.hand.by_link.get(link):
+        d_link, d_obj = point_distances(scene.hand, link, scene.obj, p_world)
+        link_txt = f"{d_link * 1e3:.4g} mm from the collision surface of link {link!r}"
+    else:
+        d_link, d_obj = 0.0, abs(scene.obj.signed_distance(p_world))
+        link_txt = f"on link {link!r} (no collision geometry: not checked; give one in link_geometry.{link})"
     if d_link <= tol and d_obj <= tol:
         return None
-    return (f"contact {name!r}: the given point is {d_link * 1e3:.4g} mm from link {link!r}'s collision surface and "
-            f"{d_obj * 1e3:.4g} mm from the object's surface (gap_tolerance {tol * 1e3:.4g} mm); omit point and "
-            "normal to find them on the surfaces")
-
-
-def pairs_at(scene: Scene, links, q) -> list[NearestPair]:
-    """Nearest pairs of ``links`` with the object at the full configuration ``q``."""
-    return nearest_pairs(scene.hand, links, scene.obj, q)
+    return (f"contact {name!r}: the given point is {link_txt} and {d_obj * 1e3:.4g} mm from the object's surface "
+            f"(gap_tolerance {tol * 1e3:.4g} mm); omit point and normal to find them on the surfaces")

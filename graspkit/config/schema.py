@@ -124,7 +124,10 @@ class ContactConfig(_Strict):
     name: str | None = Field(None, description="Label of the contact (default c1, c2, ...); used in force labels "
                                                "such as c1.fx and as key of preload.forces.")
     link: str = Field(..., description="URDF link carrying the contact (e.g. link_3.0_tip).")
-    point: list[float] = Field(..., description="Contact point [m], 3 numbers, in `frame` coordinates.")
+    point: list[float] | None = Field(None, description="Contact point [m], 3 numbers, in `frame` coordinates. Omit "
+                                                      "(with normal) to find it on the surfaces: the nearest point "
+                                                      "of the link's collision geometry and object.shape, on the "
+                                                      "object, with the object's inward normal there.")
     normal: list[float] | None = Field(None, description="Contact normal pointing INTO the object, in `frame` axes "
                                                          "(normalised: silently when its length is within 0.1% of 1, with a note otherwise; not zero). Spatial models: the contact frame's z "
                                                          "axis; planar models: its y axis. Omit in planar problems for "
@@ -144,7 +147,7 @@ class ContactConfig(_Strict):
     @field_validator("point", mode="before")
     @classmethod
     def _point(cls, v):
-        return _vector(v, 3, "point")
+        return None if v is None else _vector(v, 3, "point")
 
     @field_validator("normal", mode="before")
     @classmethod
@@ -239,12 +242,26 @@ class PoseConfig(_Strict):
 class ShapeConfig(_Strict):
     """Object shape (for reports and display; the analysis needs only the contacts)."""
 
-    type: Literal["sphere", "box", "cylinder", "circle", "square", "none"] = Field(
-        ..., description="sphere (radius), box (size), cylinder (radius, length), planar circle (radius), "
-                         "planar square (size), or none.")
-    radius: float | None = Field(None, description="Radius [m] (sphere, cylinder, circle).")
+    type: Literal["sphere", "box", "cylinder", "capsule", "mesh", "circle", "square", "none"] = Field(
+        ..., description="sphere (radius), box (size), cylinder (radius, length), capsule (radius, length), mesh "
+                         "(file, scale; its convex hull is used for contact), planar circle (radius), planar square "
+                         "(size), or none. The shape is the object's collision geometry at object.pose.")
+    radius: float | None = Field(None, description="Radius [m] (sphere, cylinder, capsule, circle).")
     size: list[float] | None = Field(None, description="Side lengths [m] (box: 3, square: 2 or 1).")
-    length: float | None = Field(None, description="Length [m] along the {B} z axis (cylinder).")
+    length: float | None = Field(None, description="Length [m] along the {B} z axis (cylinder; capsule: between "
+                                                   "the centres of its end spheres).")
+    file: str | None = Field(None, description="Mesh file (STL, OBJ, PLY, ...), relative to this YAML file.")
+    scale: float | list[float] | None = Field(None, description="Mesh scale: a number or 3 numbers (default 1).")
+
+    @field_validator("scale", mode="before")
+    @classmethod
+    def _scale(cls, v):
+        if v is None or not isinstance(v, (list, tuple)):
+            return None if v is None else _positive(v, "scale")
+        s = _vector(v, 3, "scale")
+        if any(x <= 0 for x in s):
+            raise ValueError("scale entries must be positive")
+        return s
 
     @field_validator("radius", "length", mode="before")
     @classmethod
@@ -264,11 +281,91 @@ class ShapeConfig(_Strict):
     @model_validator(mode="after")
     def _needs(self):
         need = {"sphere": ["radius"], "circle": ["radius"], "cylinder": ["radius", "length"], "box": ["size"],
-                "square": ["size"], "none": []}[self.type]
+                "capsule": ["radius", "length"], "mesh": ["file"], "square": ["size"], "none": [],
+                "point": []}[self.type]
         missing = [k for k in need if getattr(self, k) is None]
         if missing:
             raise ValueError(f"a {self.type} needs {', '.join(missing)}")
         return self
+
+
+class LinkShapeConfig(ShapeConfig):
+    """Collision geometry of a hand link, in link coordinates (replaces the URDF's for that link)."""
+
+    type: Literal["sphere", "box", "cylinder", "capsule", "mesh", "point"] = Field(
+        ..., description="sphere (radius), box (size), cylinder or capsule (radius, length, along the shape's z), "
+                         "mesh (file: its convex hull), or point (a zero-size tip).")
+    position: list[float] | None = Field(None, description="Shape centre in link coordinates [m] (default origin).")
+    rotation: list[list[float]] | None = Field(None, description="3x3 rotation of the shape in the link frame.")
+    rpy: list[float] | None = Field(None, description="Alternative to rotation: roll, pitch, yaw [rad].")
+
+    @field_validator("position", "rpy", mode="before")
+    @classmethod
+    def _vec3(cls, v, info):
+        return None if v is None else _vector(v, 3, info.field_name)
+
+    @field_validator("rotation", mode="before")
+    @classmethod
+    def _rot(cls, v):
+        return _rotation(v)
+
+
+class HandConfig(_Strict):
+    """A hand selected out of a robot: the other joints are locked (Pinocchio reduced model)."""
+
+    model: str = Field(..., description="Robot: an example-robot-data name (see `graspkit models`, e.g. "
+                                        "g1_29dof_with_hand_rev_1_0, talos_full_v2) or a URDF path.")
+    joints: list[str] | None = Field(None, description="The hand's joints (every other joint is locked).")
+    root_link: str | None = Field(None, description="Alternative to joints: every moving joint below this link; "
+                                                    "the world frame is then this link's frame.")
+    locked: dict[str, float] = Field(default_factory=dict, description="Values of locked joints [rad or m] "
+                                                                        "(default 0 clipped into the limits).")
+    prefix_map: dict[str, str] = Field(default_factory=dict, description="<mimic> leader names as written -> the "
+                                                                          "real joint names (fixes URDFs whose "
+                                                                          "mimic tags miss a prefix).")
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.joints is None) == (self.root_link is None):
+            raise ValueError("select the hand with exactly one of joints or root_link")
+        return self
+
+
+class ClosingConfig(_Strict):
+    """How `graspkit close` closes the hand (command-line options override)."""
+
+    direction: dict[str, float] | None = Field(None, description="Closing direction of a fully actuated hand: "
+                                                                 "joint -> rate (unlisted joints do not move).")
+    synergy: int | None = Field(None, description="Close along synergy column K (1-based); default: all columns "
+                                                  "at equal rates.")
+    mode: Literal["freeze", "rigid", "compliant"] = Field("freeze", description="freeze: stop the joints from a "
+                                                          "touching link back to the base; rigid: stop every joint "
+                                                          "at the first touch; compliant: keep driving the "
+                                                          "synergy reference (preload from the joint springs).")
+    gap: float = Field(1e-4, description="A link touches below this gap [m] (default 0.1 mm).")
+    max_step: float = Field(0.02, description="Largest joint change per closing step [rad or m].")
+    squeeze: float = Field(0.0, description="Synergy reference driven on after the last touch (preload).")
+
+    @field_validator("direction", mode="before")
+    @classmethod
+    def _dir(cls, v):
+        if v is None:
+            return v
+        if not isinstance(v, dict) or not v:
+            raise ValueError("direction must be a mapping joint name -> rate")
+        return {str(k): _finite(x, f"rate of {k}") for k, x in v.items()}
+
+    @field_validator("gap", "max_step", mode="before")
+    @classmethod
+    def _pos(cls, v, info):
+        return _positive(v, info.field_name)
+
+    @field_validator("synergy", mode="before")
+    @classmethod
+    def _syn(cls, v):
+        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
+            raise ValueError(f"synergy must be a positive integer (1-based column), got {v!r}")
+        return v
 
 
 class ObjectConfig(_Strict):
@@ -399,15 +496,25 @@ class GraspConfig(_Strict):
 
     name: str | None = Field(None, description="A title for reports.")
     description: str | None = Field(None, description="Free text.")
-    hand: str = Field(..., description="URDF path (relative to this YAML file) or a model name: a folder of the "
-                                       "bundled graspkit/models/ (e.g. paper_precision) or an example-robot-data URDF "
-                                       "(e.g. allegro_right_hand).")
+    hand: str | HandConfig = Field(..., description="URDF path (relative to this YAML file) or a model name: a folder "
+                                                    "of the bundled graspkit/models/ (e.g. paper_precision) or an "
+                                                    "example-robot-data URDF (e.g. allegro_right_hand); or a mapping "
+                                                    "{model, joints | root_link, locked, prefix_map} selecting one "
+                                                    "hand out of a robot.")
     plane: Literal["xy"] | None = Field(None, description="'xy' for planar problems (u, w = vx, vy, wz / fx, fy, mz); "
                                                           "omit for spatial problems.")
     joints: dict[str, float] = Field(default_factory=dict, description="Reference joint configuration by joint "
                                                                         "name [rad or m]; unnamed joints are 0 clipped "
                                                                         "into their limits.")
-    contacts: list[ContactConfig] = Field(..., description="The contacts (at least one).")
+    contacts: list[ContactConfig] | Literal["auto"] = Field(..., description="The contacts (at least one), or "
+                                                                          "'auto': every distal link touching the "
+                                                                          "object (within gap_tolerance).")
+    link_geometry: dict[str, LinkShapeConfig | list[LinkShapeConfig]] = Field(
+        default_factory=dict, description="Collision geometry by link name, in link coordinates (replaces the "
+                                          "URDF's <collision> of that link), e.g. a fingertip sphere.")
+    gap_tolerance: float = Field(1e-3, description="Largest gap or penetration [m] of a contact found on the "
+                                                   "surfaces, and of a given point from both surfaces (warning).")
+    closing: ClosingConfig = Field(default_factory=ClosingConfig, description="Settings of `graspkit close`.")
     contact_stiffness: Any = Field(None, description="Default contact stiffness of every contact (same forms as "
                                                      "contacts[i].stiffness).")
     object: ObjectConfig = Field(default_factory=ObjectConfig, description="The object frame and shape.")
@@ -433,9 +540,16 @@ class GraspConfig(_Strict):
             raise ValueError("joints must be a mapping joint name -> value")
         return {str(k): _finite(x, f"joint {k}") for k, x in v.items()}
 
+    @field_validator("gap_tolerance", mode="before")
+    @classmethod
+    def _gap(cls, v):
+        return _positive(v, "gap_tolerance")
+
     @field_validator("contacts", mode="before")
     @classmethod
     def _contacts(cls, v):
+        if v == "auto":
+            return v
         if not isinstance(v, list) or not v:
             raise ValueError("contacts must be a non-empty list")
         return v
