@@ -505,6 +505,69 @@ def batch(
                                                workers=workers, scheduler=scheduler))
 
 
+class CloseMode(str, Enum):
+    freeze = "freeze"
+    rigid = "rigid"
+    compliant = "compliant"
+
+
+@app.command()
+@_errors_as_one_line
+def close(
+    config: Path = typer.Argument(..., help="Grasp configuration (YAML); its joints are the open posture."),
+    synergy: Optional[int] = typer.Option(None, "--synergy", help="Close along synergy column K (1-based); default: "
+                                                                  "all columns at equal rates."),
+    mode: Optional[CloseMode] = typer.Option(None, "--mode", help="freeze (default: stop the joints from a touching "
+                                                                  "link back to the base), rigid (stop all at the "
+                                                                  "first touch) or compliant (keep driving the "
+                                                                  "synergy reference; preload from the springs)."),
+    squeeze: Optional[float] = typer.Option(None, "--squeeze", help="Drive the synergy reference DSIGMA further "
+                                                                    "after the last touch (preload)."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the closed config (analyze accepts it) to "
+                                                                 "CLOSED.yaml."),
+    format: TextJson = typer.Option(TextJson.text, "--format", "-f", help="Output format."),
+):
+    """Close the hand onto the object along its synergies; contacts found on the collision surfaces."""
+    from .config.close import close_config, close_json, closed_yaml
+
+    if out is not None:
+        _check_out(out, [config])
+    cc = close_config(config, synergy=synergy, mode=mode.value if mode else None, squeeze=squeeze)
+    if out is not None:
+        _write(closed_yaml(cc, out), out)
+    if format.value == "json":
+        _write(_json(close_json(cc)))
+        return
+    r = cc.result
+    lines = [f"closed {config} ({cc.mode}{'' if cc.synergy is None else f', synergy {cc.synergy}'}): t = {r.t:.6g}, "
+             f"sigma = [{', '.join(f'{x:.6g}' for x in cc.sigma)}], {r.evaluations} distance evaluations"]
+    lines += [f"  contact {n:10s} {p.link:28s} gap {p.gap * 1e3:9.4g} mm at [{', '.join(f'{x:.6f}' for x in p.point)}]"
+              f" normal [{', '.join(f'{x:.4f}' for x in p.normal)}]" for n, p in r.contacts.items()]
+    lines += [f"  stopped {j}: {why}" for j, why in r.stopped.items()]
+    if cc.preload is not None:
+        lines.append(f"  preload from the joint springs: |J^T f - tau| = {cc.preload_residual:.3g}")
+    lines += [f"  note: {n}" for n in cc.notes]
+    if out is None:
+        lines.append("  (give --out CLOSED.yaml to write the closed config)")
+    _write("\n".join(lines))
+
+
+@app.command()
+@_errors_as_one_line
+def models(format: TextJson = typer.Option(TextJson.text, "--format", "-f", help="Output format.")):
+    """List the loadable hand and robot models (example-robot-data names, bundled models) and their hands."""
+    from .kinematics.robot import models_table
+
+    rows = models_table()
+    if format.value == "json":
+        _write(_json(rows))
+        return
+    w = max(len(r["name"]) for r in rows)
+    lines = [f"{'name':{w}s}  hands (root links, for hand: {{model: NAME, root_link: LINK}})"]
+    lines += [f"{r['name']:{w}s}  {', '.join(r['hands']) if r['hands'] else '-'}" for r in rows]
+    _write("\n".join(lines))
+
+
 @app.command()
 def version():
     """Print the graspkit version."""

@@ -92,6 +92,20 @@ def load_hand(cfg: GraspConfig, base: Path, file: str | None):
     return hand, [str(w.message) for w in caught]
 
 
+def set_joints(cfg: GraspConfig, hand, file: str | None) -> list[str]:
+    """Set the hand to the config's ``joints`` (names checked); returns the limit notes."""
+    for j in cfg.joints:
+        try:
+            hand.joint_index(j)
+        except GraspkitError as err:
+            raise _err(str(err).split(": ", 1)[-1] if str(err).startswith(hand.name) else str(err), file,
+                       f"joints.{j}") from None
+    try:
+        return hand.set_configuration(dict(cfg.joints))
+    except GraspkitError as err:
+        raise _err(str(err), file, "joints") from None
+
+
 def _robot_hand(hc, base: Path, file: str | None):
     from ..kinematics.robot import hand_from_robot
 
@@ -206,18 +220,7 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
     hand, hand_notes = load_hand(cfg, base, file)
     notes += hand_notes
     planar = cfg.plane == "xy"
-
-    # joints
-    for j in cfg.joints:
-        try:
-            hand.joint_index(j)
-        except GraspkitError as err:
-            raise _err(str(err).split(": ", 1)[-1] if str(err).startswith(hand.name) else str(err), file,
-                       f"joints.{j}") from None
-    try:
-        notes += hand.set_configuration(dict(cfg.joints))
-    except GraspkitError as err:
-        raise _err(str(err), file, "joints") from None
+    notes += set_joints(cfg, hand, file)
 
     # collision scene: contacts found on the surfaces, given points checked
     from .geometry import found_contact_link_frame

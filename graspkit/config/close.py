@@ -1,0 +1,229 @@
+"""``graspkit close``: close a config's hand onto its object and write the closed config.
+
+:func:`close_config` reads the config, takes its ``joints`` as the open posture, builds the
+collision scene (:mod:`graspkit.config.geometry`) and closes the hand
+(:func:`graspkit.kinematics.closing.close_hand`) along
+
+* its synergies: every column at equal unit rates, or column K (``--synergy K`` or
+  ``closing.synergy``), ``d = S a``; ``sigma`` then reports ``t a`` (the config's joints are
+  ``sigma = 0``);
+* or, for a fully actuated config, ``closing.direction`` (joint -> rate); ``sigma`` is ``[t]``.
+
+The contacts are the config's contact entries (their links; given points are ignored) or, with
+``contacts: auto``, every distal link that touches. The closed config (:func:`closed_yaml`) has
+the closed joints, link-frame contacts on both surfaces and a header comment; when the
+synergy reference ends beyond the posture (``compliant`` mode, or ``--squeeze``) its preload is
+the joint springs' one: ``tau = K_q (z_ref - z)`` balanced by contact forces ``J^T f = tau`` (least
+squares), of which the internal part (null space of G) plus the minimum-norm forces balancing the
+external wrench is written as ``preload.forces``.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..exceptions import ConfigError, GraspkitError
+from ..kinematics.closing import ClosingResult, close_hand, closing_direction
+from .build import _joint_stiffness, _looks_like_path, _rel, _synergies, build_grasp, load_hand, set_joints
+from .geometry import build_scene, distal_links, found_contact_link_frame
+from .reader import read_yaml
+from .schema import validate_mapping
+
+__all__ = ["ClosedConfig", "close_config", "closed_yaml", "close_json"]
+
+
+@dataclass
+class ClosedConfig:
+    """What :func:`close_config` found: the closing result, the contact names and links, the
+    closed config mapping (``data``, paths relative to the input's folder), ``sigma``, and the
+    spring preload (``preload`` per contact, or None) with its residual ``|J^T f - tau|``."""
+
+    path: str
+    result: ClosingResult
+    hand: object
+    contacts: dict[str, str]
+    data: dict
+    sigma: list[float]
+    mode: str
+    synergy: int | None
+    preload: dict | None
+    preload_residual: float | None
+    notes: list[str]
+
+
+def close_config(path, *, synergy: int | None = None, mode: str | None = None,
+                 squeeze: float | None = None) -> ClosedConfig:
+    """Close the hand of the config at ``path`` (module docstring). Errors are ConfigError lines."""
+    file = str(path)
+    base = Path(path).resolve().parent
+    raw = read_yaml(path)
+    cfg = validate_mapping(raw, file)
+    cl = cfg.closing
+    mode = mode or cl.mode
+    synergy = synergy if synergy is not None else cl.synergy
+    squeeze = cl.squeeze if squeeze is None else float(squeeze)
+    hand, notes = load_hand(cfg, base, file)
+    notes += set_joints(cfg, hand, file)
+    scene = build_scene(cfg, hand, base, file, need_object=True)
+
+    auto = cfg.contacts == "auto"
+    if auto:
+        links = {ln: ln for ln in distal_links(scene.hand)}
+        if not links:
+            raise ConfigError("contacts: auto needs links with collision geometry (URDF <collision> or link_geometry)",
+                              file=file, field="contacts")
+    else:
+        links = {}
+        for i, cc in enumerate(cfg.contacts):
+            name = cc.name or f"c{i + 1}"
+            if name in links:
+                raise ConfigError(f"duplicate contact name {name!r}", file=file, field=f"contacts[{i}].name")
+            try:
+                hand.moving_link_frame_id(cc.link, what=f"contact {name!r}")
+                scene.hand.link_objects(cc.link)
+            except GraspkitError as err:
+                raise ConfigError(str(err), file=file, field=f"contacts[{i}].link") from None
+            links[name] = cc.link
+
+    if cl.direction is not None:
+        d = np.zeros(hand.nz)
+        for j, rate in cl.direction.items():
+            try:
+                d[hand.joint_index(j)] = rate
+            except GraspkitError as err:
+                raise ConfigError(str(err), file=file, field=f"closing.direction.{j}") from None
+        a = None
+        if synergy is not None:
+            raise ConfigError("--synergy needs synergies; this config closes along closing.direction", file=file,
+                              field="closing.synergy")
+    elif cfg.synergies is not None:
+        S, _, _ = _synergies(cfg, hand, base, file)
+        try:
+            d = closing_direction(S, synergy)
+        except GraspkitError as err:
+            raise ConfigError(str(err), file=file, field="--synergy") from None
+        a = np.ones(S.shape[1]) if synergy is None else np.eye(S.shape[1])[synergy - 1]
+    else:
+        raise ConfigError("nothing to close along: give synergies, or closing.direction (joint: rate) for a fully "
+                          "actuated hand", file=file, field="closing.direction")
+    try:
+        res = close_hand(scene.hand, scene.obj, links, hand.z, d, mode=mode, gap_tol=cl.gap, max_step=cl.max_step,
+                         squeeze=squeeze, required=not auto)
+    except GraspkitError as err:
+        raise ConfigError(str(err), file=file, field="joints" if "start posture" in str(err) else "contacts") from None
+    notes += res.notes
+    if not res.contacts:
+        raise ConfigError("no link touches the object after closing", file=file, field="contacts")
+    sigma = (res.t * a).tolist() if a is not None else [res.t]
+
+    hand.set_configuration(res.z)
+    data = copy.deepcopy(raw)
+    data["joints"] = {n: float(v) for n, v in zip(hand.joint_names, res.z)}
+    entries = []
+    by_name = {} if auto else {(cc.name or f"c{i + 1}"): raw["contacts"][i] for i, cc in enumerate(cfg.contacts)}
+    for name, pair in res.contacts.items():
+        e = {k: v for k, v in (by_name.get(name) or {"name": name, "link": links[name]}).items()
+             if k not in ("point", "normal", "rotation", "frame")}
+        e.setdefault("name", name)
+        p, n = found_contact_link_frame(hand, pair)
+        e.update({"frame": "link", "point": [float(x) for x in p], "normal": [float(x) for x in n]})
+        entries.append(e)
+    data["contacts"] = entries
+    preload, residual = None, None
+    if np.any(np.abs(res.z_ref - res.z) > 0):
+        Kq = _joint_stiffness(cfg, list(hand.joint_names), file)
+        preload, residual = _spring_preload(data, file, Kq @ (res.z_ref - res.z))
+        pre = {k: v for k, v in (raw.get("preload") or {}).items() if k in ("external_wrench", "tolerance")}
+        data["preload"] = {"forces": preload, **pre}
+    return ClosedConfig(file, res, hand, {n: links[n] for n in res.contacts}, data, sigma, mode, synergy, preload,
+                        residual, notes)
+
+
+def _spring_preload(data: dict, file: str, tau: np.ndarray) -> tuple[dict, float]:
+    """Contact forces of the closed grasp balancing the spring torques ``tau`` (least squares),
+    internal part plus the minimum-norm balance of the external wrench."""
+    from ..kinematics.grasp import contact_frames, contact_poses_world, hand_jacobian_contact
+    from ..kinematics.hand import kinematics, world_jacobian
+    from .build import _grasp_matrix
+
+    trial = copy.deepcopy(data)
+    trial["preload"] = {k: v for k, v in (data.get("preload") or {}).items() if k == "external_wrench"}
+    b = build_grasp(validate_mapping(trial, file), file)
+    hand = b.hand
+    frames = contact_frames(hand, b.contacts)
+    g_ac = contact_poses_world(hand, frames)
+    kinematics(hand.model, hand.data, hand.q)
+    Js = [world_jacobian(hand.model, hand.data, hand.link_frame_id(c.link)) for c in b.contacts]
+    J = hand_jacobian_contact(Js, g_ac, [c.B for c in b.contacts]) @ hand.S_m
+    G = _grasp_matrix(b.grasp)
+    f, *_ = np.linalg.lstsq(J.T, tau, rcond=None)
+    residual = float(np.linalg.norm(J.T @ f - tau))
+    Gp = np.linalg.pinv(G)
+    f = f - Gp @ (G @ f) - Gp @ b.external_wrench
+    out, k = {}, 0
+    for c in b.contacts:
+        out[c.name] = [float(x) for x in f[k:k + c.size]]
+        k += c.size
+    return out, residual
+
+
+def _relocate(data: dict, src_base: Path, out_base: Path) -> dict:
+    """Rewrite the config's relative file paths (hand, hand.model, object.shape.file,
+    synergies.file, link_geometry files) from the input's folder to the output's."""
+    def move(p):
+        if not isinstance(p, str) or not _looks_like_path(p) and not p.endswith((".stl", ".obj", ".ply", ".npy", ".csv",
+                                                                                 ".dae", ".off", ".glb")):
+            return p
+        if os.path.isabs(os.path.expanduser(p)):
+            return p
+        return os.path.relpath(_rel(src_base, p), out_base)
+    d = copy.deepcopy(data)
+    if isinstance(d.get("hand"), str):
+        d["hand"] = move(d["hand"])
+    elif isinstance(d.get("hand"), dict) and "model" in d["hand"]:
+        d["hand"]["model"] = move(d["hand"]["model"])
+    shape = (d.get("object") or {}).get("shape")
+    if isinstance(shape, dict) and "file" in shape:
+        shape["file"] = move(shape["file"])
+    if isinstance(d.get("synergies"), dict) and "file" in d["synergies"]:
+        d["synergies"]["file"] = move(d["synergies"]["file"])
+    for spec in (d.get("link_geometry") or {}).values():
+        for s in (spec if isinstance(spec, list) else [spec]):
+            if isinstance(s, dict) and "file" in s:
+                s["file"] = move(s["file"])
+    return d
+
+
+def closed_yaml(cc: ClosedConfig, out: str | os.PathLike | None = None) -> str:
+    """The closed config as YAML text (paths relative to ``out``'s folder) with a header comment."""
+    import yaml
+
+    from .. import __version__
+
+    src = Path(cc.path)
+    out_base = Path(out).resolve().parent if out is not None else src.resolve().parent
+    data = _relocate(cc.data, src.resolve().parent, out_base)
+    how = f"--mode {cc.mode}" + (f" --synergy {cc.synergy}" if cc.synergy is not None else "")
+    gaps = ", ".join(f"{n} {p.gap * 1e3:.3g} mm" for n, p in cc.result.contacts.items())
+    head = [f"# Made by `graspkit close {src.name} {how}` (graspkit {__version__}) from {src.name}:",
+            f"# the hand closed from that config's joints (t = {cc.result.t:.6g}); contacts found on both",
+            f"# surfaces, in link frames (gaps: {gaps}).",
+            "# Stopped joints: " + (", ".join(f"{j} ({why})" for j, why in cc.result.stopped.items()) or "none") + "."]
+    if cc.preload is not None:
+        head.append(f"# Preload from the joint springs K_q (z_ref - z) (|J^T f - tau| = {cc.preload_residual:.3g}).")
+    return "\n".join(head) + "\n" + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=110,
+                                                   allow_unicode=True)
+
+
+def close_json(cc: ClosedConfig) -> dict:
+    """``{joints, sigma, contacts: [{name, link, point, normal, gap}], stopped}`` (world frame, m)."""
+    return {"joints": {n: float(v) for n, v in zip(cc.hand.joint_names, cc.result.z)},
+            "sigma": [float(x) for x in cc.sigma],
+            "contacts": [{"name": n, "link": p.link, "point": p.point.tolist(), "normal": p.normal.tolist(),
+                          "gap": float(p.gap)} for n, p in cc.result.contacts.items()],
+            "stopped": dict(cc.result.stopped)}
