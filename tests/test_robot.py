@@ -82,7 +82,8 @@ def test_alex_psyonic_mimic_prefix_resolved_or_mapped():
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         h = hand_from_robot("alex_psyonic_hands", root_link="RightPsyonicAbilityBaseLink")
-    assert any("mimics unknown joint 'index_q1'; read as 'Left_index_q1'" in str(w.message) for w in caught)
+    assert any("8 <mimic> tags name unknown joints, read with the follower's own prefix ('Left_index_q2' mimics "
+               "'index_q1': read as 'Left_index_q1'" in str(w.message) for w in caught)
     assert h.mimics["Right_index_q2"].leader == "Right_index_q1"
     assert h.nz == 6 and h.model.nq == 10
     # an explicit prefix map wins over the guess (here: map the unprefixed names to the right hand)

@@ -4,9 +4,9 @@
 collision scene (:mod:`graspkit.config.geometry`) and closes the hand
 (:func:`graspkit.kinematics.closing.close_hand`) along
 
-* its synergies: every column at equal unit rates, or column K (``--synergy K`` or
-  ``closing.synergy``), ``d = S a``; ``sigma`` then reports ``t a`` (the config's joints are
-  ``sigma = 0``);
+* its synergies: every column at equal unit rates (or the rates ``closing.rates``), or column K
+  (``--synergy K`` or ``closing.synergy``), ``d = S a``; ``sigma`` then reports ``t a`` (the
+  config's joints are ``sigma = 0``);
 * or, for a fully actuated config, ``closing.direction`` (joint -> rate); ``sigma`` is ``[t]``.
 
 The contacts are the config's contact entries (their links; given points are ignored) or, with
@@ -108,6 +108,12 @@ def close_config(path, *, synergy: int | None = None, mode: str | None = None,
         except GraspkitError as err:
             raise ConfigError(str(err), file=file, field="--synergy") from None
         a = np.ones(S.shape[1]) if synergy is None else np.eye(S.shape[1])[synergy - 1]
+        if synergy is None and cl.rates is not None:
+            if len(cl.rates) != S.shape[1]:
+                raise ConfigError(f"has {len(cl.rates)} entries for {S.shape[1]} synergies", file=file,
+                                  field="closing.rates")
+            a = np.asarray(cl.rates, dtype=float)
+            d = S @ a
     else:
         raise ConfigError("nothing to close along: give synergies, or closing.direction (joint: rate) for a fully "
                           "actuated hand", file=file, field="closing.direction")
@@ -208,14 +214,17 @@ def closed_yaml(cc: ClosedConfig, out: str | os.PathLike | None = None) -> str:
     src = Path(cc.path)
     out_base = Path(out).resolve().parent if out is not None else src.resolve().parent
     data = _relocate(cc.data, src.resolve().parent, out_base)
+    import textwrap
+
     how = f"--mode {cc.mode}" + (f" --synergy {cc.synergy}" if cc.synergy is not None else "")
     gaps = ", ".join(f"{n} {p.gap * 1e3:.3g} mm" for n, p in cc.result.contacts.items())
-    head = [f"# Made by `graspkit close {src.name} {how}` (graspkit {__version__}) from {src.name}:",
-            f"# the hand closed from that config's joints (t = {cc.result.t:.6g}); contacts found on both",
-            f"# surfaces, in link frames (gaps: {gaps}).",
-            "# Stopped joints: " + (", ".join(f"{j} ({why})" for j, why in cc.result.stopped.items()) or "none") + "."]
+    text = (f"Made by `graspkit close {cc.path} {how}` (graspkit {__version__}): the hand closed from that config's "
+            f"joints (t = {cc.result.t:.6g}, sigma = [{', '.join(f'{x:.6g}' for x in cc.sigma)}]); contacts found on "
+            f"both surfaces, in link frames (gaps: {gaps}). Stopped joints: "
+            + (", ".join(f"{j} ({why})" for j, why in cc.result.stopped.items()) or "none") + ".")
     if cc.preload is not None:
-        head.append(f"# Preload from the joint springs K_q (z_ref - z) (|J^T f - tau| = {cc.preload_residual:.3g}).")
+        text += f" Preload from the joint springs K_q (z_ref - z) (|J^T f - tau| = {cc.preload_residual:.3g})."
+    head = textwrap.wrap(text, 100, initial_indent="# ", subsequent_indent="# ", break_on_hyphens=False)
     return "\n".join(head) + "\n" + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=110,
                                                    allow_unicode=True)
 

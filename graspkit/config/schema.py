@@ -338,6 +338,8 @@ class ClosingConfig(_Strict):
                                                                  "joint -> rate (unlisted joints do not move).")
     synergy: int | None = Field(None, description="Close along synergy column K (1-based); default: all columns "
                                                   "at equal rates.")
+    rates: list[float] | None = Field(None, description="Synergy rates when closing along all columns (default: "
+                                                        "all 1), e.g. [-1, 0] to close along minus the first.")
     mode: Literal["freeze", "rigid", "compliant"] = Field("freeze", description="freeze: stop the joints from a "
                                                           "touching link back to the base; rigid: stop every joint "
                                                           "at the first touch; compliant: keep driving the "
@@ -359,6 +361,17 @@ class ClosingConfig(_Strict):
     @classmethod
     def _pos(cls, v, info):
         return _positive(v, info.field_name)
+
+    @field_validator("rates", mode="before")
+    @classmethod
+    def _rates(cls, v):
+        return None if v is None else _vector(v, None, "rates")
+
+    @model_validator(mode="after")
+    def _one_way(self):
+        if self.direction is not None and (self.rates is not None or self.synergy is not None):
+            raise ValueError("give either direction (fully actuated) or synergy/rates, not both")
+        return self
 
     @field_validator("synergy", mode="before")
     @classmethod

@@ -97,7 +97,7 @@ def hand_joints_below(root, link: str) -> list[str]:
 
 
 def _resolve_mimics(name, joints: dict, prefix_map: dict, notes: list) -> list[Mimic]:
-    out, fixed = [], {}
+    out, fixed, guessed = [], {}, []
     for jn, info in joints.items():
         m = info["mimic"]
         if m is None:
@@ -117,10 +117,14 @@ def _resolve_mimics(name, joints: dict, prefix_map: dict, notes: list) -> list[M
             if guess is None:
                 raise ModelError(f"{name}: joint {jn!r} mimics unknown joint {m.leader!r}{_suggest(m.leader, joints)}; "
                                  f"map it to the real joint with hand.prefix_map: {{{m.leader}: <joint name>}}")
-            notes.append(f"{name}: joint {jn!r} mimics unknown joint {m.leader!r}; read as {guess!r} (its own "
-                         f"prefix; set hand.prefix_map to choose another)")
+            guessed.append((jn, m.leader, guess))
             leader = guess
         out.append(Mimic(jn, leader, m.multiplier, m.offset))
+    if guessed:
+        ex = "; ".join(f"{j!r} mimics {w!r}: read as {g!r}" for j, w, g in guessed[:2])
+        notes.append(f"{name}: {len(guessed)} <mimic> tag{'s' if len(guessed) > 1 else ''} name unknown joints, read "
+                     f"with the follower's own prefix ({ex}{', ...' if len(guessed) > 2 else ''}); set "
+                     "hand.prefix_map to choose others")
     for leader, js in fixed.items():
         notes.append(f"{name}: joint{'s' if len(js) > 1 else ''} {', '.join(repr(j) for j in js)} "
                      f"{'are' if len(js) > 1 else 'is'} fixed; {'their' if len(js) > 1 else 'its'} <mimic> of "
