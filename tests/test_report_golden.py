@@ -52,7 +52,7 @@ def report(config: Path) -> dict:
 
 def _norm_path(s: str) -> str:
     s = s.replace("\\", "/")
-    for anchor in ("configs/", "models/"):
+    for anchor in ("configs/", "models/", "example-robot-data/"):
         if anchor in s:
             return anchor + s.rsplit(anchor, 1)[1]
     return s
