@@ -564,7 +564,7 @@ class GraspConfig(_Strict):
         if v == "auto":
             return v
         if not isinstance(v, list) or not v:
-            raise ValueError("contacts must be a non-empty list")
+            raise ValueError("contacts must be a non-empty list (or 'auto')")
         return v
 
     @field_validator("contact_stiffness", mode="before")
@@ -630,9 +630,33 @@ def format_loc(loc) -> str:
     return out
 
 
+_UNION_TAGS = ("str", "HandConfig", "LinkShapeConfig")
+_BRANCH_TYPES = ("literal_error", "string_type", "model_type", "model_attributes_type", "dict_type", "list_type")
+
+
+def _is_union_tag(part) -> bool:
+    """Pydantic names the branch of a union in error locations (``list[ContactConfig]``,
+    ``literal['auto']``, ``HandConfig``, ...): not a field of the file."""
+    return isinstance(part, str) and ("[" in part or part in _UNION_TAGS)
+
+
+def _union_errors(err: ValidationError) -> list[dict]:
+    """The errors with union branch tags removed from their locations; the errors of the branch
+    that does not match the input's kind (e.g. ``'auto'`` when a list was given) are dropped."""
+    errs = err.errors(include_url=False)
+    kept = [e for e in errs if not (e.get("type") in _BRANCH_TYPES and e.get("loc") and _is_union_tag(e["loc"][-1]))]
+    out = []
+    for e in kept or errs:
+        e = dict(e)
+        e["loc"] = tuple(p for p in e.get("loc", ()) if not _is_union_tag(p))
+        out.append(e)
+    return out
+
+
 def translate_validation_error(err: ValidationError, file: str | None) -> ConfigError:
     """The first pydantic error as a one-line ConfigError (field path + problem)."""
-    e = err.errors(include_url=False)[0]
+    errors = _union_errors(err)
+    e = errors[0]
     loc = list(e.get("loc", ()))
     typ = e.get("type", "")
     msg = e.get("msg", "invalid value")
@@ -654,7 +678,7 @@ def translate_validation_error(err: ValidationError, file: str | None) -> Config
     elif typ in ("float_parsing", "float_type", "string_type", "list_type", "dict_type", "model_type",
                  "int_type", "int_parsing", "finite_number"):
         msg = f"{msg}, got {e.get('input')!r}"
-    n = len(err.errors())
+    n = len(errors)
     if n > 1:
         msg += f" (and {n - 1} more error{'s' if n > 2 else ''})"
     return ConfigError(msg, file=file, field=format_loc(loc) or None)

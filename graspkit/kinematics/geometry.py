@@ -318,6 +318,19 @@ def _placement(spec: dict) -> pin.SE3:
     return pin.SE3(R, np.asarray(spec.get("position") or [0.0, 0.0, 0.0], dtype=float))
 
 
+def _urdf_keeping_collisions(path, links) -> str:
+    """The URDF text with the ``<collision>`` elements of every link not in ``links`` removed."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(path).getroot()
+    keep = set(links)
+    for link in root.iter("link"):
+        if link.get("name") not in keep:
+            for c in link.findall("collision"):
+                link.remove(c)
+    return ET.tostring(root, encoding="unicode")
+
+
 def hand_geometry(hand, link_shapes: dict | None = None, *, base_dir: Path | None = None,
                   urdf: bool = True) -> HandGeometry:
     """Collision geometry of ``hand`` (:class:`graspkit.hand.Hand`): the URDF's ``<collision>``
@@ -327,9 +340,14 @@ def hand_geometry(hand, link_shapes: dict | None = None, *, base_dir: Path | Non
     """
     model = hand.model
     if urdf and hand.urdf_path is not None:
+        keep = getattr(hand, "collision_links", None)    # a hand out of a robot: only its links' meshes
         try:
-            gm = pin.buildGeomFromUrdf(model, str(hand.urdf_path), pin.GeometryType.COLLISION,
-                                       package_dirs=list(hand.package_dirs))
+            if keep is None:
+                gm = pin.buildGeomFromUrdf(model, str(hand.urdf_path), pin.GeometryType.COLLISION,
+                                           package_dirs=list(hand.package_dirs))
+            else:
+                gm = pin.buildGeomFromUrdfString(model, _urdf_keeping_collisions(hand.urdf_path, keep),
+                                                 pin.GeometryType.COLLISION, package_dirs=list(hand.package_dirs))
         except Exception as err:  # noqa: BLE001 (pinocchio raises ValueError/RuntimeError)
             raise ModelError(f"{hand.name}: cannot read the URDF's collision geometry: {err}") from None
     else:

@@ -33,7 +33,7 @@ from ..exceptions import HessianLayoutError, ModelError, UnknownName
 from ..models import bundled_models
 from .spatial import se3
 
-__all__ = ["Hand", "example_robot_data_dir", "available_models", "kinematics", "world_jacobian",
+__all__ = ["Hand", "example_robot_data_dir", "available_models", "kinematics", "world_jacobian", "place_base",
            "world_jacobian_hessian", "frame_placement_world", "check_hessian_layout"]
 
 # --------------------------------------------------------------------------------------------
@@ -250,6 +250,19 @@ def kinematic_skeleton(hand: "Hand", z=None, *, data: pin.Data | None = None):
     return segs, joints, bases
 
 
+def place_base(model: pin.Model, M: pin.SE3) -> None:
+    """Put the model's root link at pose ``M`` in the world (in place): the placements of the
+    joints and frames attached to the universe are premultiplied by ``M``."""
+    for j in range(1, model.njoints):
+        if model.parents[j] == 0:
+            model.jointPlacements[j] = M * model.jointPlacements[j]
+    for k in range(1, len(model.frames)):       # not the universe frame itself
+        fr = model.frames[k]
+        if fr.parentJoint == 0:
+            fr.placement = M * fr.placement
+            model.frames[k] = fr
+
+
 # --------------------------------------------------------------------------------------------
 class Hand:
     """A hand: Pinocchio model + data, the mimic coupling ``q = S_m z + b`` and the current ``q``.
@@ -334,15 +347,7 @@ class Hand:
         for n in notes:
             warnings.warn(n, stacklevel=2)
         if base_placement is not None:
-            M = se3(base_placement)
-            for j in range(1, model.njoints):
-                if model.parents[j] == 0:
-                    model.jointPlacements[j] = M * model.jointPlacements[j]
-            for k in range(len(model.frames)):
-                fr = model.frames[k]
-                if fr.parentJoint == 0 and k > 0:     # frames on the palm (not the universe itself)
-                    fr.placement = M * fr.placement
-                    model.frames[k] = fr
+            place_base(model, se3(base_placement))
         return cls(model, name=name, urdf_path=path, mimics=_mimics(root), load_warnings=notes, package_dirs=dirs)
 
     # coordinates ----------------------------------------------------------------------------

@@ -28,7 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import GraspkitError, ModelError
-from .hand import Hand, Mimic, _parse_urdf, _suggest, available_models, example_robot_data_dir
+from .hand import Hand, Mimic, _parse_urdf, _suggest, available_models, example_robot_data_dir, place_base
 
 __all__ = ["ALIASES", "robot_models", "resolve_robot", "hand_from_robot", "hand_joints_below", "hand_roots", "models_table"]
 
@@ -82,6 +82,15 @@ def _tree(root) -> tuple[dict[str, list], dict[str, dict]]:
                                                                        float(m.get("offset", 0.0)))}
         children.setdefault(par.get("link"), []).append((j.get("name"), ch.get("link")))
     return children, joints
+
+
+def _links_below(children: dict, link: str) -> set[str]:
+    out, stack = {link}, [link]
+    while stack:
+        for _, ch in children.get(stack.pop(), []):
+            out.add(ch)
+            stack.append(ch)
+    return out
 
 
 def hand_joints_below(root, link: str) -> list[str]:
@@ -192,15 +201,7 @@ def hand_from_robot(name_or_path, *, joints=None, root_link: str | None = None, 
     if root_link is not None:            # world = the root link's frame at the locked posture
         data = full.createData()
         pin.framesForwardKinematics(full, data, q)
-        M = data.oMf[full.getFrameId(root_link, pin.FrameType.BODY)].inverse()
-        for j in range(1, model.njoints):
-            if model.parents[j] == 0:
-                model.jointPlacements[j] = M * model.jointPlacements[j]
-        for k in range(1, len(model.frames)):
-            fr = model.frames[k]
-            if fr.parentJoint == 0:
-                fr.placement = M * fr.placement
-                model.frames[k] = fr
+        place_base(model, data.oMf[full.getFrameId(root_link, pin.FrameType.BODY)].inverse())
     dirs = [str(d) for d in (package_dirs or [])]
     share = example_robot_data_dir()
     if share is not None:
@@ -212,6 +213,8 @@ def hand_from_robot(name_or_path, *, joints=None, root_link: str | None = None, 
     hand = Hand(model, name=f"{name}[{root_link or ','.join(keep)}]", urdf_path=path, mimics=kept_mimics,
                 load_warnings=notes, package_dirs=dirs)
     hand.locked = {full.names[j]: float(q[full.joints[j].idx_q]) for j in lock_ids if full.joints[j].nq == 1}
+    if root_link is not None:      # collision geometry is read for the hand's links only
+        hand.collision_links = _links_below(children, root_link)
     hand.robot_name = name
     return hand
 
