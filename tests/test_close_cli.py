@@ -252,3 +252,37 @@ def test_models_lists_robots_and_hands():
     assert "gripper_right_base_link" in rows["talos"] and rows["allegro_right_hand"] == ["palm_link"]
     text = run("models").output
     assert "g1_29dof_with_hand_rev_1_0" in text and "right_hand_palm_link" in text
+
+
+def test_mesh_object_end_to_end_and_drawn(tmp_path):
+    """A mesh object (an icosphere written as STL, relative to the config): `close` finds the
+    contacts on its convex hull (within 0.1 mm of the hull's faces), `analyze` accepts the closed
+    file, and the viewer draws the mesh itself."""
+    import trimesh
+
+    import graspkit
+    from graspkit.viz import GraspScene, scene_paths_in_html
+
+    (tmp_path / "meshes").mkdir()
+    ico = trimesh.creation.icosphere(subdivisions=3, radius=0.0399)
+    ico.export(tmp_path / "meshes" / "ball.stl")
+    data = yaml.safe_load((OPEN / "allegro_tripod.yaml").read_text())
+    data["object"]["shape"] = {"type": "mesh", "file": "meshes/ball.stl"}
+    src = _write(tmp_path, data)
+    (tmp_path / "out").mkdir()
+    res = run("close", src, "--out", tmp_path / "out" / "closed.yaml", "--format", "json")
+    assert res.exit_code == 0, res.output
+    closed_text = (tmp_path / "out" / "closed.yaml").read_text()
+    assert "file: ../meshes/ball.stl" in closed_text            # relative to the new file's folder
+    rep = analyze_json(tmp_path / "out" / "closed.yaml")
+    c0 = np.asarray(data["object"]["pose"]["position"])
+    N = ico.face_normals
+    d = np.einsum("ij,ij->i", N, ico.vertices[ico.faces[:, 0]])
+    for c in rep["contacts"]:
+        p = np.asarray(c["point"]) - c0
+        assert abs((N @ p - d).max()) < 1e-4 and c["gap"] < 1e-4
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        with GraspScene(graspkit.load(tmp_path / "out" / "closed.yaml")) as sc:
+            html = sc.static_html()
+    assert "/meshcat/object/shape" in scene_paths_in_html(html)

@@ -283,6 +283,8 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
     shape = None
     if cfg.object.shape is not None and cfg.object.shape.type != "none":
         shape = {k: v for k, v in cfg.object.shape.model_dump().items() if v is not None}
+        if "file" in shape:                  # a mesh: the file as found from this config's folder
+            shape["file"] = str(_rel(base, shape["file"]))
     obj = ObjectFrame(position=None if pose.position is None else tuple(pose.position),
                       rotation=pose.rotation_matrix(), u_param=cfg.object.u_param, shape=shape)
 

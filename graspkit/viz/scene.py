@@ -66,6 +66,23 @@ VIEW_TURN = (0.7, -0.5)  # default 3D camera: palm->object direction + these mul
 ARROW_FRACTION = 0.4     # the largest preload (and each mode's largest δf) arrow: this fraction of the object size
 
 
+def _trimesh_shape(shape: dict):
+    """A trimesh of a capsule (radius, length between the sphere centres, along z) or of a mesh
+    file (``file`` resolved by the config loader, ``scale``), in {B} coordinates."""
+    import trimesh
+
+    if shape["type"] == "capsule":
+        return trimesh.creation.capsule(height=float(shape["length"]), radius=float(shape["radius"]))
+    mesh = trimesh.load(str(shape["file"]), force="mesh")
+    mesh.apply_scale(shape.get("scale") or 1.0)
+    return mesh
+
+
+def _trimesh_geometry(shape: dict):
+    m = _trimesh_shape(shape)
+    return mg.TriangularMeshGeometry(np.asarray(m.vertices, dtype=float), np.asarray(m.faces, dtype=np.uint32))
+
+
 # ----------------------------------------------------------------------------------------------
 # server on 127.0.0.1
 def _serve(port: int | None) -> None:   # runs in the subprocess
@@ -413,7 +430,10 @@ class GraspScene:
         shape = self.lin.reference.object_shape or {}
         t = shape.get("type")
         Pb = (np.asarray(P, dtype=float) - g_ab[:3, 3]) @ g_ab[:3, :3]
-        if t in ("box", "square"):
+        if t in ("capsule", "mesh"):
+            v = _trimesh_shape(shape).bounds
+            pts = np.array([[a, b, c] for a in v[:, 0] for b in v[:, 1] for c in v[:, 2]])
+        elif t in ("box", "square"):
             sz = list(shape["size"]) * (2 if len(shape["size"]) == 1 else 1)
             h = np.array((sz + [0.0])[:3], dtype=float) / 2
             pts = np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)]) * h
@@ -505,6 +525,8 @@ class GraspScene:
         elif t in ("cylinder", "circle"):
             geo = mg.Cylinder(shape.get("length") or thick or shape["radius"], shape["radius"])
             Ts = _scaled_pose(Rz)
+        elif t in ("capsule", "mesh"):   # the collision geometry's own surface (a mesh is drawn, its hull touches)
+            geo = _trimesh_geometry(shape)
         else:   # no shape given: a sphere through the nearest contact
             r = max(float(np.min(np.linalg.norm(P - g_ab[:3, 3], axis=1))), 0.02 * L)
             geo = mg.Cylinder(thick, r) if self.planar else mg.Sphere(r)
