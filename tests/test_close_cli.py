@@ -242,7 +242,8 @@ def test_hand_joints_not_in_robot_one_line(tmp_path):
     res = run("analyze", _write(tmp_path, data))
     assert res.exit_code == 2
     line = res.output.strip()
-    assert "\n" not in line and "hand.joints: talos_full_v2: joint 'gripper_rigth_joint' is not a moving joint" in line
+    assert "\n" not in line and ("hand.joints: unknown joint 'gripper_rigth_joint' of talos_full_v2 (not a moving "
+                                  "joint of the robot); did you mean 'gripper_right_joint'") in line
 
 
 def test_models_lists_robots_and_hands():

@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from graspkit.exceptions import ModelError
+from graspkit.exceptions import ModelError, UnknownName
 from graspkit.kinematics.hand import world_jacobian, kinematics
 from graspkit.kinematics.robot import hand_from_robot, models_table, resolve_robot, robot_models
 
@@ -52,7 +52,8 @@ def test_select_by_joints_and_locked_values():
     h = hand_from_robot(G1, joints=joints, locked={"right_elbow_joint": 0.5})
     assert h.joint_names == tuple(joints)
     assert h.locked["right_elbow_joint"] == 0.5
-    with pytest.raises(ModelError, match=r"joint 'right_hand_index_9_joint' is not a moving joint of the robot; did you mean"):
+    with pytest.raises(UnknownName, match=r"unknown joint 'right_hand_index_9_joint' of g1_29dof_with_hand_rev_1_0 \(not "
+                                          r"a moving joint of the robot\); did you mean"):
         hand_from_robot(G1, joints=["right_hand_index_9_joint"])
     with pytest.raises(ModelError, match="exactly one of joints"):
         hand_from_robot(G1)

@@ -115,12 +115,12 @@ def _robot_hand(hc, base: Path, file: str | None):
         try:
             hand = hand_from_robot(model, joints=hc.joints, root_link=hc.root_link, locked=hc.locked,
                                    prefix_map=hc.prefix_map)
+        except UnknownName as err:
+            field = {"joint": "hand.joints", "locked joint": "hand.locked", "link": "hand.root_link"}.get(err.kind,
+                                                                                                    "hand.model")
+            raise _err(str(err), file, field) from None
         except GraspkitError as err:
-            msg = str(err)
-            field = ("hand.joints" if "is not a moving joint" in msg and "locked joint" not in msg else
-                     "hand.locked" if "locked joint" in msg else "hand.root_link" if "link" in msg and
-                     hc.root_link and repr(hc.root_link) in msg else "hand.prefix_map" if "mimic" in msg else "hand.model")
-            raise _err(msg, file, field) from None
+            raise _err(str(err), file, "hand.prefix_map" if "mimic" in str(err) else "hand") from None
     return hand, [str(w.message) for w in caught]
 
 

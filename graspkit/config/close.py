@@ -209,7 +209,7 @@ def closed_yaml(cc: ClosedConfig, out: str | os.PathLike | None = None) -> str:
     """The closed config as YAML text (paths relative to ``out``'s folder) with a header comment."""
     import yaml
 
-    from .. import __version__
+    from .._version import __version__
 
     src = Path(cc.path)
     out_base = Path(out).resolve().parent if out is not None else src.resolve().parent

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..exceptions import ConfigError, GraspkitError
+from ..exceptions import ConfigError, GraspkitError, UnknownName
 from ..kinematics.geometry import HandGeometry, NearestPair, ObjectGeometry, hand_geometry, object_geometry, point_distances
 
 __all__ = ["Scene", "build_scene", "distal_links", "found_contact_link_frame", "check_gap", "check_given_point"]
@@ -44,12 +44,8 @@ def build_scene(cfg, hand, base: Path, file: str | None, *, need_object: bool = 
     shapes = {}
     for link, spec in (cfg.link_geometry or {}).items():
         if link not in hand.link_names:
-            import difflib
-
-            close = difflib.get_close_matches(link, hand.link_names, n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise ConfigError(f"unknown link {link!r} of hand {hand.name!r}{hint}", file=file,
-                              field=f"link_geometry.{link}")
+            raise ConfigError(str(UnknownName("link", link, hand.link_names, where=f"of hand {hand.name!r}",
+                                              list_max=0)), file=file, field=f"link_geometry.{link}")
         shapes[link] = [_spec(s) for s in spec] if isinstance(spec, list) else _spec(spec)
     try:
         hg = hand_geometry(hand, shapes, base_dir=base)

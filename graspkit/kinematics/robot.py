@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import GraspkitError, ModelError
-from .hand import Hand, Mimic, _parse_urdf, _suggest, available_models, example_robot_data_dir, place_base
+from ..exceptions import GraspkitError, ModelError, UnknownName
+from .hand import Hand, Mimic, _parse_urdf, available_models, example_robot_data_dir, place_base
 
 __all__ = ["ALIASES", "robot_models", "resolve_robot", "hand_from_robot", "hand_joints_below", "hand_roots", "models_table"]
 
@@ -63,7 +63,7 @@ def resolve_robot(name_or_path) -> tuple[Path, str]:
         return p.resolve(), p.stem
     models = robot_models()
     if s not in models:
-        raise ModelError(f"unknown robot model {s!r}{_suggest(s, models)} (see `graspkit models`)")
+        raise UnknownName("robot model", s, models, n=3, note="see `graspkit models`")
     return models[s], s
 
 
@@ -124,7 +124,7 @@ def _resolve_mimics(name, joints: dict, prefix_map: dict, notes: list) -> list[M
                         guess = pref + m.leader
                         break
             if guess is None:
-                raise ModelError(f"{name}: joint {jn!r} mimics unknown joint {m.leader!r}{_suggest(m.leader, joints)}; "
+                raise ModelError(f"{name}: joint {jn!r} mimics unknown joint {m.leader!r}{UnknownName('joint', m.leader, joints).hint}; "
                                  f"map it to the real joint with hand.prefix_map: {{{m.leader}: <joint name>}}")
             guessed.append((jn, m.leader, guess))
             leader = guess
@@ -161,7 +161,7 @@ def hand_from_robot(name_or_path, *, joints=None, root_link: str | None = None, 
     if root_link is not None:
         links = {f.name for f in full.frames if f.type == pin.FrameType.BODY}
         if root_link not in links:
-            raise ModelError(f"{name}: unknown link {root_link!r}{_suggest(root_link, links)}")
+            raise UnknownName("link", root_link, sorted(links), where=f"of {name}", list_max=0)
         keep = hand_joints_below(root, root_link)
         if not keep:
             raise ModelError(f"{name}: no moving joint below link {root_link!r}")
@@ -169,7 +169,7 @@ def hand_from_robot(name_or_path, *, joints=None, root_link: str | None = None, 
         keep = [str(j) for j in joints]
         for j in keep:
             if j not in moving:
-                raise ModelError(f"{name}: joint {j!r} is not a moving joint of the robot{_suggest(j, moving)}")
+                raise UnknownName("joint", j, moving, where=f"of {name} (not a moving joint of the robot)", list_max=0)
     keep_set = set(keep)
     by_name = {m.joint: m for m in mimics}
     for j in list(keep):                 # a kept follower of a locked leader is locked with it
@@ -182,7 +182,8 @@ def hand_from_robot(name_or_path, *, joints=None, root_link: str | None = None, 
     locked = dict(locked or {})
     for j in locked:
         if j not in moving:
-            raise ModelError(f"{name}: locked joint {j!r} is not a moving joint of the robot{_suggest(j, moving)}")
+            raise UnknownName("locked joint", j, moving, where=f"of {name} (not a moving joint of the robot)",
+                              list_max=0)
         if j in keep_set:
             raise ModelError(f"{name}: joint {j!r} is both selected and locked")
     q = pin.neutral(full)
