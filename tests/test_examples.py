@@ -16,6 +16,7 @@ EXPECT = {
                           "+0.5129", "+0.1633", "+0.9039", "+0.5043", "ERRATUM (71)", "ERRATUM (72)"],
     "allegro_tripod.py": ["FGM 85x93, nullity 8", "rank G = 6", "controllable internal forces: 2",
                           "close_all", "thumb_opposition", "graspkit analysis"],
+    "close_bundled.py": ["all 7 bundled grasps from geometry are up to date", "g1_dex3_tripod", "paper_precision_close"],
 }
 
 

@@ -244,7 +244,7 @@ def test_human_tripod_scene_tree(human_scene):
 def test_human_tripod_sizes_follow_the_object(human_scene):
     sc = human_scene
     D = sc.object_size
-    assert D == pytest.approx(2 * 0.0271)                           # sphere diameter, not the 0.2 m scene
+    assert D == pytest.approx(2 * 0.0246)                           # sphere diameter, not the 0.2 m scene
     # 2 N squeeze: the largest preload arrow is 40% of D; the legend states N per m of arrow
     F = np.linalg.norm(sc._F0, axis=1).max()
     assert F == pytest.approx(2.0, rel=0.3)

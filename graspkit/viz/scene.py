@@ -68,14 +68,19 @@ ARROW_FRACTION = 0.4     # the largest preload (and each mode's largest δf) arr
 
 def _trimesh_shape(shape: dict):
     """A trimesh of a capsule (radius, length between the sphere centres, along z) or of a mesh
-    file (``file`` resolved by the config loader, ``scale``), in {B} coordinates."""
+    file (``file`` resolved by the config loader, ``scale``), in {B} coordinates; None (with a
+    warning) for an unreadable mesh."""
     import trimesh
 
     if shape["type"] == "capsule":
         return trimesh.creation.capsule(height=float(shape["length"]), radius=float(shape["radius"]))
-    mesh = trimesh.load(str(shape["file"]), force="mesh")
-    mesh.apply_scale(shape.get("scale") or 1.0)
-    return mesh
+    try:
+        mesh = trimesh.load(str(shape["file"]), force="mesh")
+        mesh.apply_scale(shape.get("scale") or 1.0)
+    except Exception as err:  # noqa: BLE001 (display only: a warning, never a failure)
+        warnings.warn(f"object mesh not drawn: {shape['file']}: {err}", stacklevel=2)
+        return None
+    return mesh if len(mesh.vertices) else None
 
 
 def _trimesh_geometry(shape: dict):
@@ -430,8 +435,9 @@ class GraspScene:
         shape = self.lin.reference.object_shape or {}
         t = shape.get("type")
         Pb = (np.asarray(P, dtype=float) - g_ab[:3, 3]) @ g_ab[:3, :3]
-        if t in ("capsule", "mesh"):
-            v = _trimesh_shape(shape).bounds
+        mesh = _trimesh_shape(shape) if t in ("capsule", "mesh") else None
+        if mesh is not None:
+            v = mesh.bounds
             pts = np.array([[a, b, c] for a in v[:, 0] for b in v[:, 1] for c in v[:, 2]])
         elif t in ("box", "square"):
             sz = list(shape["size"]) * (2 if len(shape["size"]) == 1 else 1)
@@ -525,9 +531,9 @@ class GraspScene:
         elif t in ("cylinder", "circle"):
             geo = mg.Cylinder(shape.get("length") or thick or shape["radius"], shape["radius"])
             Ts = _scaled_pose(Rz)
-        elif t in ("capsule", "mesh"):   # the collision geometry's own surface (a mesh is drawn, its hull touches)
-            geo = _trimesh_geometry(shape)
-        else:   # no shape given: a sphere through the nearest contact
+        elif t in ("capsule", "mesh") and _trimesh_shape(shape) is not None:
+            geo = _trimesh_geometry(shape)     # the surface itself (a mesh is drawn, its hull touches)
+        else:   # no shape given (or an unreadable mesh): a sphere through the nearest contact
             r = max(float(np.min(np.linalg.norm(P - g_ab[:3, 3], axis=1))), 0.02 * L)
             geo = mg.Cylinder(thick, r) if self.planar else mg.Sphere(r)
             Ts = _scaled_pose(Rz) if self.planar else Ts
