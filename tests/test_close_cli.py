@@ -287,3 +287,16 @@ def test_mesh_object_end_to_end_and_drawn(tmp_path):
         with GraspScene(graspkit.load(tmp_path / "out" / "closed.yaml")) as sc:
             html = sc.static_html()
     assert "/meshcat/object/shape" in scene_paths_in_html(html)
+
+
+def test_close_with_auto_contacts(tmp_path):
+    """contacts: auto closes onto every distal link that touches: the two point tips."""
+    data = _paper_open()
+    data["contacts"] = "auto"
+    data["preload"] = {"external_wrench": [0.0, 0.0, 0.0]}
+    res = run("close", _write(tmp_path, data), "--format", "json", "--out", tmp_path / "closed.yaml")
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout)
+    assert sorted(c["link"] for c in out["contacts"]) == ["f1_tip", "f2_tip"]
+    assert max(abs(v) for v in out["joints"].values()) < 1e-6
+    assert analyze_json(tmp_path / "closed.yaml")["fgm"]["shape"] == [29, 33]   # soft synergy, as paper_precision_synergy
