@@ -300,3 +300,20 @@ def test_close_with_auto_contacts(tmp_path):
     assert sorted(c["link"] for c in out["contacts"]) == ["f1_tip", "f2_tip"]
     assert max(abs(v) for v in out["joints"].values()) < 1e-6
     assert analyze_json(tmp_path / "closed.yaml")["fgm"]["shape"] == [29, 33]   # soft synergy, as paper_precision_synergy
+
+
+def test_viewer_draws_contact_gaps(tmp_path):
+    """Given contacts 3 mm off the object: the viewer draws each gap as a segment gaps/<name>."""
+    import graspkit
+    from graspkit.viz import GraspScene, scene_paths_in_html
+
+    data = yaml.safe_load((ROOT / "configs" / "allegro_tripod.yaml").read_text())
+    data["object"]["shape"]["radius"] -= 0.003
+    p = _write(tmp_path, data)
+    rep = analyze_json(p)
+    assert all(abs(c["gap"] - 0.003) < 1e-9 for c in rep["contacts"])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        with GraspScene(graspkit.load(p)) as sc:
+            paths = scene_paths_in_html(sc.static_html())
+    assert {"/meshcat/gaps/thumb", "/meshcat/gaps/index", "/meshcat/gaps/middle"} <= set(paths)

@@ -12,6 +12,7 @@ Scene tree (MeshCat paths below ``/meshcat``; ``.`` in URDF names becomes ``_``)
 * ``hand/<link>/visual_<k>`` the link's URDF visuals (``hand/<link>`` carries the link pose);
 * ``object/shape``, ``object/frame``  the object at pose ``g_ab`` (``object`` carries it);
 * ``contacts/<name>``  contact frame triads; ``preload/<name>``  preload force arrows;
+  ``gaps/<name>``  the link-object gap of a contact (a red segment, when above 1 micrometre);
 * ``modes/<mode>/forces/<name>``  the mode's δf arrows, ``modes/<mode>/twist``  its object twist
   (screw axis + velocity arrow); one ``modes/<mode>`` group per mode, toggled visible;
 * ``legend/text``, ``legend/force_bar``  the scale legend (also printed and overlaid in HTML);
@@ -291,8 +292,10 @@ class GraspScene:
             with _quiet():
                 vis = meshcat.Visualizer(zmq_url=self.server.zmq_url)
         self.vis = vis
-        self.paths: dict = {"hand": {}, "contacts": {}, "preload": {}, "modes": {}, "mode_forces": {}}
+        self.paths: dict = {"hand": {}, "contacts": {}, "preload": {}, "modes": {}, "mode_forces": {}, "gaps": {}}
         self.current_mode: str | None = None
+        # contacts as used, with their link-object gaps (config problems): drawn as segments
+        self._contact_geometry = list(getattr(getattr(problem, "built", None), "contact_geometry", None) or [])
         self._build()
 
     # geometry of the grasp ------------------------------------------------------------------------
@@ -394,6 +397,7 @@ class GraspScene:
             pp = f"preload/{_safe(name)}"
             self.paths["preload"][name] = pp
             draw_arrow(vis[pp], T[:3, 3], self.force_scale * F, self.style_preload)
+        self._draw_gaps()
 
         # modes
         self._mode_amp, self._df_scale, self._mode_dF, self.mode_info = {}, {}, {}, {}
@@ -512,6 +516,20 @@ class GraspScene:
             parts.append(f"δf arrows 1 m = {1 / i['force_scale']:.3g} N (largest {i['force_max']:.3g} N "
                          f"= {_length(i['force_max'] * i['force_scale'])})")
         return "; ".join(parts)
+
+    def _draw_gaps(self, min_gap: float = 1e-6):
+        """A red segment ``gaps/<name>`` from the link's nearest point ``p - gap n`` to the contact
+        point ``p`` for every contact whose link-object gap exceeds ``min_gap`` (m); penetrations
+        (gap < 0) too."""
+        for c in self._contact_geometry:
+            gap, n = c.get("gap"), c.get("normal")
+            if gap is None or n is None or abs(gap) <= min_gap:
+                continue
+            p = np.asarray(c["point"], dtype=float)
+            ends = np.column_stack([p - gap * np.asarray(n, dtype=float), p]).astype(np.float32)
+            path = f"gaps/{_safe(c['name'])}"
+            self.paths["gaps"][c["name"]] = path
+            self.vis[path].set_object(mg.Line(mg.PointsGeometry(ends), mg.LineBasicMaterial(color=0xD02020)))
 
     def _draw_object(self, g_ab, P, L):
         vis = self.vis
