@@ -94,3 +94,24 @@ def test_alex_psyonic_mimic_prefix_resolved_or_mapped():
                              prefix_map={"index_q1": "Right_index_q1"})
     assert "Left_index_q2" not in h2.mimics           # follows a locked (right-hand) joint: locked too
     assert "Left_index_q2" not in h2.joint_names
+
+
+def test_every_robot_with_a_hand_loads_it_or_says_why():
+    """Every example-robot-data robot with a hand root found loads that hand alone (nz >= 1 and
+    only joints below the root), or fails with one ModelError line (never another exception)."""
+    from graspkit.kinematics.robot import _parse_urdf, hand_joints_below
+
+    loaded = 0
+    for row in models_table():
+        for root in row["hands"][:1]:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                try:
+                    h = hand_from_robot(row["name"], root_link=root)
+                except ModelError as err:
+                    assert "\n" not in str(err)
+                    continue
+            below = set(hand_joints_below(_parse_urdf(resolve_robot(row["name"])[0]), root))
+            assert h.nz >= 1 and set(h.all_joint_names) <= below
+            loaded += 1
+    assert loaded >= 25

@@ -186,9 +186,7 @@ def hand_from_robot(name_or_path, *, joints=None, root_link: str | None = None, 
                               list_max=0)
         if j in keep_set:
             raise ModelError(f"{name}: joint {j!r} is both selected and locked")
-    q = pin.neutral(full)
-    q = np.clip(np.where(np.isfinite(q), 0.0, 0.0), full.lowerPositionLimit, full.upperPositionLimit) \
-        if full.nq == full.nv else q
+    q = pin.neutral(full)              # continuous joints (nq = 2): their neutral; the others below
     for j in range(1, full.njoints):
         n = full.names[j]
         jm = full.joints[j]
@@ -198,7 +196,11 @@ def hand_from_robot(name_or_path, *, joints=None, root_link: str | None = None, 
         elif n in locked:
             raise ModelError(f"{name}: locked joint {n!r} ({jm.shortname()}) takes no single value")
     lock_ids = [j for j in range(1, full.njoints) if full.names[j] not in keep_set]
-    model = pin.buildReducedModel(full, lock_ids, q)
+    try:
+        model = pin.buildReducedModel(full, lock_ids, q)
+    except Exception as err:  # noqa: BLE001 (pinocchio raises ValueError/RuntimeError)
+        raise ModelError(f"{name}: Pinocchio cannot lock the other joints of this URDF ({err}); select the hand "
+                         "with joints: [...] or use a URDF whose link and joint names are distinct") from None
     if root_link is not None:            # world = the root link's frame at the locked posture
         data = full.createData()
         pin.framesForwardKinematics(full, data, q)
