@@ -515,16 +515,16 @@ class CloseMode(str, Enum):
 @_errors_as_one_line
 def close(
     config: Path = typer.Argument(..., help="Grasp configuration (YAML); its joints are the open posture."),
-    synergy: Optional[int] = typer.Option(None, "--synergy", help="Close along synergy column K (1-based); default: "
+    synergy: Optional[int] = typer.Option(None, "--synergy", metavar="K", help="Close along synergy column K (1-based); default: "
                                                                   "all columns at equal rates."),
     mode: Optional[CloseMode] = typer.Option(None, "--mode", help="freeze (default: stop the joints from a touching "
                                                                   "link back to the base), rigid (stop all at the "
                                                                   "first touch) or compliant (keep driving the "
                                                                   "synergy reference; preload from the springs)."),
-    squeeze: Optional[float] = typer.Option(None, "--squeeze", help="Drive the synergy reference DSIGMA further "
+    squeeze: Optional[float] = typer.Option(None, "--squeeze", metavar="DSIGMA", help="Drive the synergy reference DSIGMA further "
                                                                     "after the last touch (preload)."),
-    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the closed config (analyze accepts it) to "
-                                                                 "CLOSED.yaml."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", metavar="CLOSED.yaml", help="Write the closed config "
+                                                                                     "(analyze accepts it) to CLOSED.yaml."),
     format: TextJson = typer.Option(TextJson.text, "--format", "-f", help="Output format."),
 ):
     """Close the hand onto the object along its synergies; contacts found on the collision surfaces."""
