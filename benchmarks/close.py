@@ -73,7 +73,7 @@ def main() -> None:
     subprocess.run([sys.executable, "-m", "graspkit", "close", str(CONFIG), "--format", "json"], cwd=ROOT, env=env,
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
     t_cmd = 1e3 * (time.perf_counter() - t0)
-    print(f"Allegro tripod ({CONFIG.relative_to(ROOT)}), {len(links)} contacts, {res.evaluations} distance "
+    print(f"Allegro tripod ({CONFIG.relative_to(ROOT)}), {len(links)} contacts, {res.evaluations} gap "
           f"evaluations per closing, gaps {', '.join(f'{p.gap:.1e}' for p in res.contacts.values())} m")
     print(f"{'stage':34s} {'median [ms]':>12s} {'target [ms]':>12s} {'ratio':>7s}")
     for label, t, target in (("closing (close_hand)", t_close, 10.0), ("contact detection at fixed joints", t_detect, 1.0)):

@@ -540,7 +540,7 @@ def close(
         return
     r = cc.result
     lines = [f"closed {config} ({cc.mode}{'' if cc.synergy is None else f', synergy {cc.synergy}'}): t = {r.t:.6g}, "
-             f"sigma = [{', '.join(f'{x:.6g}' for x in cc.sigma)}], {r.evaluations} distance evaluations"]
+             f"sigma = [{', '.join(f'{x:.6g}' for x in cc.sigma)}], {r.evaluations} gap evaluations"]
     lines += [f"  contact {n:10s} {p.link:28s} gap {p.gap * 1e3:9.4g} mm at [{', '.join(f'{x:.6f}' for x in p.point)}]"
               f" normal [{', '.join(f'{x:.4f}' for x in p.normal)}]" for n, p in r.contacts.items()]
     lines += [f"  stopped {j}: {why}" for j, why in r.stopped.items()]

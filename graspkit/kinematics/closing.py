@@ -42,7 +42,8 @@ MODES = ("freeze", "rigid", "compliant")
 class ClosingResult:
     """The closed posture: independent joints ``z`` (``hand.joint_names`` order), the closing
     parameter ``t`` at the end, the contacts' nearest pairs by contact name, ``stopped``
-    (joint name -> reason), ``touch_t`` (contact name -> t of its touch) and ``z_ref`` (the
+    (joint name -> reason), ``touch_t`` (contact name -> t of its touch), ``evaluations`` (gap
+    evaluations: one forward kinematics and one coal distance per open contact) and ``z_ref`` (the
     synergy reference at the end: ``z`` unless ``compliant`` or squeezed)."""
 
     z: np.ndarray
@@ -101,7 +102,6 @@ def close_hand(hgeom: HandGeometry, obj: ObjectGeometry, contacts: dict[str, str
         raise ModelError("the closing direction is zero: no joint moves")
     lo, hi = hand.lower, hand.upper
     names = list(contacts)
-    links = [contacts[n] for n in names]
     chains = {n: chain_joints(hand, contacts[n]) for n in names}
     frozen = np.zeros(hand.nz, dtype=bool)
     zf = z0.copy()
