@@ -317,3 +317,27 @@ def test_viewer_draws_contact_gaps(tmp_path):
         with GraspScene(graspkit.load(p)) as sc:
             paths = scene_paths_in_html(sc.static_html())
     assert {"/meshcat/gaps/thumb", "/meshcat/gaps/index", "/meshcat/gaps/middle"} <= set(paths)
+
+
+def test_paper_hand_with_round_tips(tmp_path):
+    """Optional round tips (link_geometry spheres of radius 0.1 replacing the URDF's point tips):
+    the fingers stop earlier, with the tip centres 1.1 from the circle's centre and the contact
+    points on the circle, between the centres."""
+    from graspkit.kinematics.hand import Hand
+
+    data = _paper_open()
+    data["joints"] = {"j1": 0.1433, "j2": -0.0017, "j3": -0.1433, "j4": 0.0017}      # -0.5 S: wider
+    data["link_geometry"] = {t: {"type": "sphere", "radius": 0.1} for t in ("f1_tip", "f2_tip")}
+    res = run("close", _write(tmp_path, data), "--format", "json")
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout)
+    hand = Hand.load("paper_precision")
+    hand.set_configuration(out["joints"])
+    c = np.array(data["object"]["pose"]["position"])
+    for contact, tip in zip(out["contacts"], ("f1_tip", "f2_tip")):
+        centre = hand.link_placement(tip)[:3, 3]
+        assert abs(np.linalg.norm(centre - c) - 1.1) < 1e-6
+        p = np.asarray(contact["point"])
+        assert abs(np.linalg.norm(p - c) - 1.0) < 1e-9
+        assert np.linalg.norm(np.cross(p - c, centre - c)) < 1e-6            # on the line of centres
+    assert out["sigma"][0] < 0.5                                              # stopped before q = 0
