@@ -115,3 +115,15 @@ def test_every_robot_with_a_hand_loads_it_or_says_why():
             assert h.nz >= 1 and set(h.all_joint_names) <= below
             loaded += 1
     assert loaded >= 25
+
+
+def test_whole_robots_load_by_name_as_hands():
+    """hand: <name> works for every example-robot-data folder layout (robots/*/robots/ too)."""
+    from graspkit.kinematics.hand import Hand
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        talos = Hand.load("talos")
+        full = Hand.load("talos_full_v2")
+    assert talos.urdf_path.name == "talos_reduced.urdf" and talos.nz > 30
+    assert full.mimics and full.nz < full.model.nq           # the gripper fingers follow their motor joint

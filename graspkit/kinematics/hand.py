@@ -47,15 +47,25 @@ def example_robot_data_dir() -> Path | None:
     return share if share.is_dir() else None
 
 
+# example-robot-data loader names that are not a URDF file stem
+MODEL_ALIASES = {"talos": "talos_reduced", "talos_full": "talos_full_v2", "g1": "g1_29dof_with_hand_rev_1_0",
+                 "allegro_hand": "allegro_right_hand"}
+
+
 def available_models() -> dict[str, Path]:
-    """Model names -> URDF paths: the bundled ``graspkit/models/<name>/hand.urdf`` and every
-    ``robots/*/urdf/<name>.urdf`` of example-robot-data (e.g. ``allegro_right_hand``)."""
+    """Model names -> URDF paths: the bundled ``graspkit/models/<name>/hand.urdf``, every
+    ``robots/*/urdf/<name>.urdf`` and ``robots/*/robots/<name>.urdf`` of example-robot-data (e.g.
+    ``allegro_right_hand``, ``talos_full_v2``) and the aliases of :data:`MODEL_ALIASES`."""
     found: dict[str, Path] = {}
     share = example_robot_data_dir()
     if share is not None:
-        for f in sorted(glob.glob(str(share / "example-robot-data" / "robots" / "*" / "urdf" / "*.urdf"))):
-            found.setdefault(Path(f).stem, Path(f))
+        for sub in ("urdf", "robots"):
+            for f in sorted(glob.glob(str(share / "example-robot-data" / "robots" / "*" / sub / "*.urdf"))):
+                found.setdefault(Path(f).stem, Path(f))
     found.update(bundled_models())
+    for alias, target in MODEL_ALIASES.items():
+        if target in found:
+            found.setdefault(alias, found[target])
     return found
 
 

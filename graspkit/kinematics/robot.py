@@ -20,7 +20,6 @@ otherwise a ModelError says which prefix_map entry would fix it.
 
 from __future__ import annotations
 
-import glob
 import warnings
 from pathlib import Path
 
@@ -30,27 +29,13 @@ import pinocchio as pin
 from ..exceptions import GraspkitError, ModelError, UnknownName
 from .hand import Hand, Mimic, _parse_urdf, available_models, example_robot_data_dir, place_base
 
-__all__ = ["ALIASES", "robot_models", "resolve_robot", "hand_from_robot", "hand_joints_below", "hand_roots", "models_table"]
-
-# example-robot-data loader names that are not a URDF file stem
-ALIASES = {"talos": "talos_reduced", "talos_full": "talos_full_v2", "g1": "g1_29dof_with_hand_rev_1_0",
-           "allegro_hand": "allegro_right_hand"}
-
+__all__ = ["robot_models", "resolve_robot", "hand_from_robot", "hand_joints_below", "hand_roots", "models_table"]
 
 def robot_models() -> dict[str, Path]:
-    """Every URDF of example-robot-data by name (``robots/*/urdf/*.urdf`` and
-    ``robots/*/robots/*.urdf``, e.g. Talos), the aliases of :data:`ALIASES`, and the bundled models."""
-    found: dict[str, Path] = {}
-    share = example_robot_data_dir()
-    if share is not None:
-        for pat in ("urdf", "robots"):
-            for f in sorted(glob.glob(str(share / "example-robot-data" / "robots" / "*" / pat / "*.urdf"))):
-                found.setdefault(Path(f).stem, Path(f))
-    found.update(available_models())
-    for alias, target in ALIASES.items():
-        if target in found:
-            found.setdefault(alias, found[target])
-    return found
+    """Every loadable model name -> URDF path (:func:`graspkit.kinematics.hand.available_models`:
+    example-robot-data's ``robots/*/urdf`` and ``robots/*/robots`` URDFs, e.g. Talos, the aliases
+    such as ``talos``, and the bundled models)."""
+    return available_models()
 
 
 def resolve_robot(name_or_path) -> tuple[Path, str]:
