@@ -346,7 +346,7 @@ class Analysis:
                 "object_pose": np.asarray(np.eye(4) if ref is None else ref.object_pose).tolist(),
                 "object_shape": None if ref is None else ref.object_shape,
             },
-            "contacts": list(getattr(built, "contact_geometry", None) or []),   # as used: world frame, m
+            "contacts": list(built.contact_geometry),          # as used: world frame, m
             "fgm": {
                 "shape": list(A.shape),
                 "nullity": int(nullity),

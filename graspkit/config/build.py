@@ -8,7 +8,7 @@ import os
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -40,6 +40,8 @@ class BuiltGrasp:
         balance_error: ``|G f̄ + w̄|``; preload_source: ``"forces"``, ``"balance"`` or ``"squeeze"``.
         Kq, S, Ks: joint stiffness (nq x nq), synergy matrix (nq x ns) and stiffness (or None).
         synergy_names: names of the synergy columns; planar: plane ``xy`` problem; notes: warnings.
+        scene: the collision scene (:class:`graspkit.config.geometry.Scene`) or None;
+        contact_geometry: per contact as used, ``{name, link, model, point, normal, gap}`` (world, m).
     """
 
     config: GraspConfig
@@ -59,6 +61,8 @@ class BuiltGrasp:
     synergy_names: list[str] = field(default_factory=list)
     planar: bool = False
     notes: list[str] = field(default_factory=list)
+    scene: Any = None
+    contact_geometry: list[dict] = field(default_factory=list)
 
 
 def _err(msg, file, field):

@@ -153,9 +153,8 @@ def close_config(path, *, synergy: int | None = None, mode: str | None = None,
 def _spring_preload(data: dict, file: str, tau: np.ndarray) -> tuple[dict, float]:
     """Contact forces of the closed grasp balancing the spring torques ``tau`` (least squares),
     internal part plus the minimum-norm balance of the external wrench."""
-    from ..kinematics.grasp import contact_frames, contact_poses_world, hand_jacobian_contact
+    from ..kinematics.grasp import contact_frames, contact_poses_world, hand_jacobian_contact, reference_grasp_matrix
     from ..kinematics.hand import kinematics, world_jacobian
-    from .build import _grasp_matrix
 
     trial = copy.deepcopy(data)
     trial["preload"] = {k: v for k, v in (data.get("preload") or {}).items() if k == "external_wrench"}
@@ -166,7 +165,7 @@ def _spring_preload(data: dict, file: str, tau: np.ndarray) -> tuple[dict, float
     kinematics(hand.model, hand.data, hand.q)
     Js = [world_jacobian(hand.model, hand.data, hand.link_frame_id(c.link)) for c in b.contacts]
     J = hand_jacobian_contact(Js, g_ac, [c.B for c in b.contacts]) @ hand.S_m
-    G = _grasp_matrix(b.grasp)
+    G = reference_grasp_matrix(b.grasp)
     f, *_ = np.linalg.lstsq(J.T, tau, rcond=None)
     residual = float(np.linalg.norm(J.T @ f - tau))
     Gp = np.linalg.pinv(G)
