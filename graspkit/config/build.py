@@ -8,7 +8,7 @@ import os
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -43,6 +43,8 @@ class BuiltGrasp:
         normals: per contact, the inward normal in its force components (or None), for friction;
         world_loads: the world-fixed loads ``{force, couple, point}`` (object weight,
         ``preload.world_fixed``); disturbances: ``{wrenches, box}`` arrays (or None) of the config.
+        scene: the collision scene (:class:`graspkit.config.geometry.Scene`) or None;
+        contact_geometry: per contact as used, ``{name, link, model, point, normal, gap}`` (world, m).
     """
 
     config: GraspConfig
@@ -65,6 +67,8 @@ class BuiltGrasp:
     normals: list = field(default_factory=list)
     world_loads: list = field(default_factory=list)
     disturbances: dict = field(default_factory=lambda: {"wrenches": None, "box": None})
+    scene: Any = None
+    contact_geometry: list[dict] = field(default_factory=list)
 
 
 def _err(msg, file, field):
@@ -84,6 +88,8 @@ def load_hand(cfg: GraspConfig, base: Path, file: str | None):
     from ..kinematics.hand import Hand
 
     src = cfg.hand
+    if not isinstance(src, str):          # one hand out of a robot (HandConfig)
+        return _robot_hand(src, base, file)
     target = str(_rel(base, src)) if _looks_like_path(src) else src
     if _looks_like_path(src) and not Path(target).is_file():
         raise _err(f"URDF file not found: {target}", file, "hand")
@@ -93,6 +99,38 @@ def load_hand(cfg: GraspConfig, base: Path, file: str | None):
             hand = Hand.load(target)
         except GraspkitError as err:
             raise _err(str(err), file, "hand") from None
+    return hand, [str(w.message) for w in caught]
+
+
+def set_joints(cfg: GraspConfig, hand, file: str | None) -> list[str]:
+    """Set the hand to the config's ``joints`` (names checked); returns the limit notes."""
+    for j in cfg.joints:
+        try:
+            hand.joint_index(j)
+        except GraspkitError as err:
+            raise _err(str(err).split(": ", 1)[-1] if str(err).startswith(hand.name) else str(err), file,
+                       f"joints.{j}") from None
+    try:
+        return hand.set_configuration(dict(cfg.joints))
+    except GraspkitError as err:
+        raise _err(str(err), file, "joints") from None
+
+
+def _robot_hand(hc, base: Path, file: str | None):
+    from ..kinematics.robot import hand_from_robot
+
+    model = str(_rel(base, hc.model)) if _looks_like_path(hc.model) else hc.model
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            hand = hand_from_robot(model, joints=hc.joints, root_link=hc.root_link, locked=hc.locked,
+                                   prefix_map=hc.prefix_map)
+        except UnknownName as err:
+            field = {"joint": "hand.joints", "locked joint": "hand.locked", "link": "hand.root_link"}.get(err.kind,
+                                                                                                    "hand.model")
+            raise _err(str(err), file, field) from None
+        except GraspkitError as err:
+            raise _err(str(err), file, "hand.prefix_map" if "mimic" in str(err) else "hand") from None
     return hand, [str(w.message) for w in caught]
 
 
@@ -192,23 +230,17 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
     hand, hand_notes = load_hand(cfg, base, file)
     notes += hand_notes
     planar = cfg.plane == "xy"
+    notes += set_joints(cfg, hand, file)
 
-    # joints
-    for j in cfg.joints:
-        try:
-            hand.joint_index(j)
-        except GraspkitError as err:
-            raise _err(str(err).split(": ", 1)[-1] if str(err).startswith(hand.name) else str(err), file,
-                       f"joints.{j}") from None
-    try:
-        notes += hand.set_configuration(dict(cfg.joints))
-    except GraspkitError as err:
-        raise _err(str(err), file, "joints") from None
+    # collision scene: contacts found on the surfaces, given points checked
+    from .geometry import found_contact_link_frame
+
+    scene, contact_cfgs, found = _scene_and_contacts(cfg, hand, base, file, notes)
 
     # contacts
     contacts, seen = [], set()
-    for i, cc in enumerate(cfg.contacts):
-        where = f"contacts[{i}]"
+    for i, cc in enumerate(contact_cfgs):
+        where = f"contacts[{i}]" if cfg.contacts != "auto" else "contacts"
         name = cc.name or f"c{i + 1}"
         if name in seen:
             raise _err(f"duplicate contact name {name!r}", file, f"{where}.name")
@@ -234,23 +266,35 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
                        f"{where}.stiffness")
         if planar and cc.normal is not None and abs(cc.normal[2]) > 1e-9 and cc.frame == "world":
             raise _err("a planar contact's normal must lie in the plane xy (z component 0)", file, f"{where}.normal")
+        point, normal, frame = cc.point, cc.normal, cc.frame
+        if point is None:
+            if cc.normal is not None or cc.rotation is not None:
+                raise _err("give point together with normal/rotation, or omit all to find them on the surfaces",
+                           file, f"{where}.point")
+            pair = _find_contact(scene, name, cc.link, cfg.gap_tolerance, file, where)
+            found[name] = pair
+            point, normal = found_contact_link_frame(hand, pair)
+            frame = "link"
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             try:
-                c = Contact(name=name, link=cc.link, point=tuple(cc.point), normal=None if cc.normal is None else
-                            tuple(cc.normal), rotation=None if cc.rotation is None else np.asarray(cc.rotation),
-                            frame=cc.frame, model=model,
+                c = Contact(name=name, link=cc.link, point=tuple(point), normal=None if normal is None else
+                            tuple(normal), rotation=None if cc.rotation is None else np.asarray(cc.rotation),
+                            frame=frame, model=model,
                             stiffness=np.asarray(stiff) if isinstance(stiff, list) else stiff)
             except GraspkitError as err:
                 raise _err(str(err), file, where) from None
         notes += [str(w.message) for w in caught]
         contacts.append(c)
+    contact_geometry = _contact_geometry(hand, contacts, scene, found, cfg.gap_tolerance, notes)
 
     # object
     pose = cfg.object.pose
     shape = None
     if cfg.object.shape is not None and cfg.object.shape.type != "none":
         shape = {k: v for k, v in cfg.object.shape.model_dump().items() if v is not None}
+        if "file" in shape:                  # a mesh: the file as found from this config's folder
+            shape["file"] = str(_rel(base, shape["file"]))
     obj = ObjectFrame(position=None if pose.position is None else tuple(pose.position),
                       rotation=pose.rotation_matrix(), u_param=cfg.object.u_param, shape=shape)
 
@@ -342,12 +386,13 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
             normals.append(contact_normal_components(c))
         except GraspkitError as e:
             raise _err(str(e), file, f"contacts[{i}].normal") from None
-    _check_pull(contacts, normals, cfg, f_bar, file)
+    _check_pull(contacts, normals, contact_cfgs, f_bar, file)
     grasp = make(f_bar)
     return BuiltGrasp(config=cfg, path=file, base=base, hand=hand, contacts=contacts, object=obj, grasp=grasp,
                       preload=f_bar, external_wrench=w_bar, balance_error=err, preload_source=how,
                       Kq=Kq, S=S, Ks=Ks, synergy_names=syn_names, planar=planar, notes=notes,
-                      normals=normals, world_loads=world_loads, disturbances=disturbances)
+                      normals=normals, world_loads=world_loads, disturbances=disturbances,
+                      scene=scene, contact_geometry=contact_geometry)
 
 
 _PLANAR = [0, 1, 5]
@@ -400,11 +445,11 @@ def _disturbances(cfg: GraspConfig, nw: int, planar: bool, file) -> dict:
     return out
 
 
-def _check_pull(contacts, normals, cfg: GraspConfig, f_bar: np.ndarray, file) -> None:
+def _check_pull(contacts, normals, contact_cfgs, f_bar: np.ndarray, file) -> None:
     """A preload whose normal force is negative (the contact pulls) is an error unless the contact
     is ``bilateral``. Contacts without a known normal are not checked."""
     k = 0
-    for i, (c, cc, n) in enumerate(zip(contacts, cfg.contacts, normals)):
+    for i, (c, cc, n) in enumerate(zip(contacts, contact_cfgs, normals)):
         if n is not None and not cc.bilateral:        # the force components lead every contact's block
             fn = float(n @ f_bar[k:k + n.size])
             if fn < -1e-9 * max(1.0, float(np.abs(f_bar).max())):
@@ -412,3 +457,73 @@ def _check_pull(contacts, normals, cfg: GraspConfig, f_bar: np.ndarray, file) ->
                            "push; set bilateral: true if it can pull", file, f"contacts[{i}]")
         k += c.size
 
+
+
+def _scene_and_contacts(cfg: GraspConfig, hand, base: Path, file, notes: list):
+    """The collision scene (or None), the contact entries (``contacts: auto`` expanded to every
+    distal link within ``gap_tolerance``) and the dict of found contacts (filled later)."""
+    from ..kinematics.geometry import nearest_pairs
+    from .geometry import build_scene, distal_links
+    from .schema import ContactConfig
+
+    auto = cfg.contacts == "auto"
+    need = auto or any(cc.point is None for cc in cfg.contacts)
+    scene = None
+    if need:
+        scene = build_scene(cfg, hand, base, file, need_object=True)
+    elif cfg.object.shape is not None and cfg.object.shape.type != "none" and cfg.object.pose.position is not None:
+        try:                       # for the check of given points only: never fatal
+            scene = build_scene(cfg, hand, base, file)
+        except ConfigError as err:
+            notes.append(f"contact points not checked against the surfaces: {err.problem}")
+    entries = cfg.contacts
+    if auto:
+        links = distal_links(scene.hand)
+        pairs = nearest_pairs(scene.hand, links, scene.obj, hand.q) if links else []
+        touching = [p for p in pairs if abs(p.gap) <= cfg.gap_tolerance]
+        if not touching:
+            near = min(pairs, key=lambda p: p.gap) if pairs else None
+            raise _err("no distal link touches the object within gap_tolerance"
+                       + (f" (nearest: {near.link!r} at {near.gap * 1e3:.4g} mm)" if near else
+                          " (no link has collision geometry)"), file, "contacts")
+        entries = [ContactConfig(name=p.link, link=p.link) for p in touching]
+    return scene, entries, {}
+
+
+def _find_contact(scene, name: str, link: str, tol: float, file, where: str):
+    from ..kinematics.geometry import nearest_pair
+    from .geometry import check_gap
+
+    try:
+        pair = nearest_pair(scene.hand, link, scene.obj)
+    except GraspkitError as err:
+        raise _err(str(err), file, f"{where}.link") from None
+    check_gap(name, pair, tol, file, where)
+    return pair
+
+
+def _contact_geometry(hand, contacts, scene, found: dict, tol: float, notes: list) -> list[dict]:
+    """Per contact, as used (world frame, m): ``{name, link, model, point, normal, gap}``; ``gap``
+    is the link-object gap (None without collision geometry), ``normal`` None for a planar
+    contact given without one. Adds a note for given points off the surfaces (both distances)."""
+    from ..kinematics.geometry import nearest_pair
+    from ..kinematics.grasp import contact_frames, contact_poses_world
+    from .geometry import check_given_point
+
+    g_ac = contact_poses_world(hand, contact_frames(hand, contacts))
+    out = []
+    for c, g in zip(contacts, g_ac):
+        gap = None
+        if c.name in found:
+            gap = found[c.name].gap
+        elif scene is not None and scene.obj is not None:
+            if scene.hand.by_link.get(c.link):
+                gap = nearest_pair(scene.hand, c.link, scene.obj).gap
+            note = check_given_point(scene, c.name, c.link, g[:3, 3], tol)
+            if note:
+                notes.append(note)
+        has_normal = c.normal is not None or c.rotation is not None or c.name in found
+        normal = (g[:3, 1] if c.planar else g[:3, 2]).tolist() if has_normal else None
+        out.append({"name": c.name, "link": c.link, "model": c.model, "point": g[:3, 3].tolist(), "normal": normal,
+                    "gap": gap})
+    return out

@@ -33,7 +33,7 @@ from ..exceptions import HessianLayoutError, ModelError, UnknownName
 from ..models import bundled_models
 from .spatial import se3
 
-__all__ = ["Hand", "example_robot_data_dir", "available_models", "kinematics", "world_jacobian",
+__all__ = ["Hand", "example_robot_data_dir", "available_models", "kinematics", "world_jacobian", "place_base",
            "world_jacobian_hessian", "frame_placement_world", "check_hessian_layout"]
 
 # --------------------------------------------------------------------------------------------
@@ -47,15 +47,25 @@ def example_robot_data_dir() -> Path | None:
     return share if share.is_dir() else None
 
 
+# example-robot-data loader names that are not a URDF file stem
+MODEL_ALIASES = {"talos": "talos_reduced", "talos_full": "talos_full_v2", "g1": "g1_29dof_with_hand_rev_1_0",
+                 "allegro_hand": "allegro_right_hand"}
+
+
 def available_models() -> dict[str, Path]:
-    """Model names -> URDF paths: the bundled ``graspkit/models/<name>/hand.urdf`` and every
-    ``robots/*/urdf/<name>.urdf`` of example-robot-data (e.g. ``allegro_right_hand``)."""
+    """Model names -> URDF paths: the bundled ``graspkit/models/<name>/hand.urdf``, every
+    ``robots/*/urdf/<name>.urdf`` and ``robots/*/robots/<name>.urdf`` of example-robot-data (e.g.
+    ``allegro_right_hand``, ``talos_full_v2``) and the aliases of :data:`MODEL_ALIASES`."""
     found: dict[str, Path] = {}
     share = example_robot_data_dir()
     if share is not None:
-        for f in sorted(glob.glob(str(share / "example-robot-data" / "robots" / "*" / "urdf" / "*.urdf"))):
-            found.setdefault(Path(f).stem, Path(f))
+        for sub in ("urdf", "robots"):
+            for f in sorted(glob.glob(str(share / "example-robot-data" / "robots" / "*" / sub / "*.urdf"))):
+                found.setdefault(Path(f).stem, Path(f))
     found.update(bundled_models())
+    for alias, target in MODEL_ALIASES.items():
+        if target in found:
+            found.setdefault(alias, found[target])
     return found
 
 
@@ -250,6 +260,19 @@ def kinematic_skeleton(hand: "Hand", z=None, *, data: pin.Data | None = None):
     return segs, joints, bases
 
 
+def place_base(model: pin.Model, M: pin.SE3) -> None:
+    """Put the model's root link at pose ``M`` in the world (in place): the placements of the
+    joints and frames attached to the universe are premultiplied by ``M``."""
+    for j in range(1, model.njoints):
+        if model.parents[j] == 0:
+            model.jointPlacements[j] = M * model.jointPlacements[j]
+    for k in range(1, len(model.frames)):       # not the universe frame itself
+        fr = model.frames[k]
+        if fr.parentJoint == 0:
+            fr.placement = M * fr.placement
+            model.frames[k] = fr
+
+
 # --------------------------------------------------------------------------------------------
 class Hand:
     """A hand: Pinocchio model + data, the mimic coupling ``q = S_m z + b`` and the current ``q``.
@@ -334,15 +357,7 @@ class Hand:
         for n in notes:
             warnings.warn(n, stacklevel=2)
         if base_placement is not None:
-            M = se3(base_placement)
-            for j in range(1, model.njoints):
-                if model.parents[j] == 0:
-                    model.jointPlacements[j] = M * model.jointPlacements[j]
-            for k in range(len(model.frames)):
-                fr = model.frames[k]
-                if fr.parentJoint == 0 and k > 0:     # frames on the palm (not the universe itself)
-                    fr.placement = M * fr.placement
-                    model.frames[k] = fr
+            place_base(model, se3(base_placement))
         return cls(model, name=name, urdf_path=path, mimics=_mimics(root), load_warnings=notes, package_dirs=dirs)
 
     # coordinates ----------------------------------------------------------------------------

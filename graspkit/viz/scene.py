@@ -12,6 +12,7 @@ Scene tree (MeshCat paths below ``/meshcat``; ``.`` in URDF names becomes ``_``)
 * ``hand/<link>/visual_<k>`` the link's URDF visuals (``hand/<link>`` carries the link pose);
 * ``object/shape``, ``object/frame``  the object at pose ``g_ab`` (``object`` carries it);
 * ``contacts/<name>``  contact frame triads; ``preload/<name>``  preload force arrows;
+  ``gaps/<name>``  the link-object gap of a contact (a red segment, when above 1 micrometre);
 * ``modes/<mode>/forces/<name>``  the mode's δf arrows, ``modes/<mode>/twist``  its object twist
   (screw axis + velocity arrow); one ``modes/<mode>`` group per mode, toggled visible;
 * ``legend/text``, ``legend/force_bar``  the scale legend (also printed and overlaid in HTML);
@@ -64,6 +65,28 @@ DF_COLOR = 0x20A040
 OBJECT_COLOR = 0x4A90D9
 VIEW_TURN = (0.7, -0.5)  # default 3D camera: palm->object direction + these multiples of its side / up axes
 ARROW_FRACTION = 0.4     # the largest preload (and each mode's largest δf) arrow: this fraction of the object size
+
+
+def _trimesh_shape(shape: dict):
+    """A trimesh of a capsule (radius, length between the sphere centres, along z) or of a mesh
+    file (``file`` resolved by the config loader, ``scale``), in {B} coordinates; None (with a
+    warning) for an unreadable mesh."""
+    import trimesh
+
+    if shape["type"] == "capsule":
+        return trimesh.creation.capsule(height=float(shape["length"]), radius=float(shape["radius"]))
+    try:
+        mesh = trimesh.load(str(shape["file"]), force="mesh")
+        mesh.apply_scale(shape.get("scale") or 1.0)
+    except Exception as err:  # noqa: BLE001 (display only: a warning, never a failure)
+        warnings.warn(f"object mesh not drawn: {shape['file']}: {err}", stacklevel=2)
+        return None
+    return mesh if len(mesh.vertices) else None
+
+
+def _trimesh_geometry(shape: dict):
+    m = _trimesh_shape(shape)
+    return mg.TriangularMeshGeometry(np.asarray(m.vertices, dtype=float), np.asarray(m.faces, dtype=np.uint32))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -269,8 +292,10 @@ class GraspScene:
             with _quiet():
                 vis = meshcat.Visualizer(zmq_url=self.server.zmq_url)
         self.vis = vis
-        self.paths: dict = {"hand": {}, "contacts": {}, "preload": {}, "modes": {}, "mode_forces": {}}
+        self.paths: dict = {"hand": {}, "contacts": {}, "preload": {}, "modes": {}, "mode_forces": {}, "gaps": {}}
         self.current_mode: str | None = None
+        # contacts as used, with their link-object gaps (config problems): drawn as segments
+        self._contact_geometry = list(getattr(getattr(problem, "built", None), "contact_geometry", None) or [])
         self._build()
 
     # geometry of the grasp ------------------------------------------------------------------------
@@ -372,6 +397,7 @@ class GraspScene:
             pp = f"preload/{_safe(name)}"
             self.paths["preload"][name] = pp
             draw_arrow(vis[pp], T[:3, 3], self.force_scale * F, self.style_preload)
+        self._draw_gaps()
 
         # modes
         self._mode_amp, self._df_scale, self._mode_dF, self.mode_info = {}, {}, {}, {}
@@ -413,7 +439,11 @@ class GraspScene:
         shape = self.lin.reference.object_shape or {}
         t = shape.get("type")
         Pb = (np.asarray(P, dtype=float) - g_ab[:3, 3]) @ g_ab[:3, :3]
-        if t in ("box", "square"):
+        mesh = _trimesh_shape(shape) if t in ("capsule", "mesh") else None
+        if mesh is not None:
+            v = mesh.bounds
+            pts = np.array([[a, b, c] for a in v[:, 0] for b in v[:, 1] for c in v[:, 2]])
+        elif t in ("box", "square"):
             sz = list(shape["size"]) * (2 if len(shape["size"]) == 1 else 1)
             h = np.array((sz + [0.0])[:3], dtype=float) / 2
             pts = np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)]) * h
@@ -487,6 +517,20 @@ class GraspScene:
                          f"= {_length(i['force_max'] * i['force_scale'])})")
         return "; ".join(parts)
 
+    def _draw_gaps(self, min_gap: float = 1e-6):
+        """A red segment ``gaps/<name>`` from the link's nearest point ``p - gap n`` to the contact
+        point ``p`` for every contact whose link-object gap exceeds ``min_gap`` (m); penetrations
+        (gap < 0) too."""
+        for c in self._contact_geometry:
+            gap, n = c.get("gap"), c.get("normal")
+            if gap is None or n is None or abs(gap) <= min_gap:
+                continue
+            p = np.asarray(c["point"], dtype=float)
+            ends = np.column_stack([p - gap * np.asarray(n, dtype=float), p]).astype(np.float32)
+            path = f"gaps/{_safe(c['name'])}"
+            self.paths["gaps"][c["name"]] = path
+            self.vis[path].set_object(mg.Line(mg.PointsGeometry(ends), mg.LineBasicMaterial(color=0xD02020)))
+
     def _draw_object(self, g_ab, P, L):
         vis = self.vis
         shape = self.lin.reference.object_shape or None
@@ -505,7 +549,9 @@ class GraspScene:
         elif t in ("cylinder", "circle"):
             geo = mg.Cylinder(shape.get("length") or thick or shape["radius"], shape["radius"])
             Ts = _scaled_pose(Rz)
-        else:   # no shape given: a sphere through the nearest contact
+        elif t in ("capsule", "mesh") and _trimesh_shape(shape) is not None:
+            geo = _trimesh_geometry(shape)     # the surface itself (a mesh is drawn, its hull touches)
+        else:   # no shape given (or an unreadable mesh): a sphere through the nearest contact
             r = max(float(np.min(np.linalg.norm(P - g_ab[:3, 3], axis=1))), 0.02 * L)
             geo = mg.Cylinder(thick, r) if self.planar else mg.Sphere(r)
             Ts = _scaled_pose(Rz) if self.planar else Ts
