@@ -117,7 +117,9 @@ def _allegro(tmp_path, **changes):
 
 
 def test_analyze_stability_warning_allegro_10N(tmp_path):
-    p = _allegro(tmp_path, preload={"squeeze": 10.0})
+    d = yaml.safe_load((ROOT / "tests" / "data" / "allegro_tripod_origins.yaml").read_text())
+    d["preload"]["squeeze"] = 10.0          # the tripod issue #15 measured (contacts at the tip origins)
+    p = _write(tmp_path, "allegro_origins.yaml", d)
     r = run("analyze", p, "--format", "json")
     assert r.exit_code == 0, r.output
     d = json.loads(r.stdout)

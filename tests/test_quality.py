@@ -95,10 +95,10 @@ def test_characteristic_length():
 
 
 # ----------------------------------------------------------------------------------------------
-def _allegro(squeeze):
-    d = yaml.safe_load((ROOT / "configs" / "allegro_tripod.yaml").read_text())
+def _allegro(squeeze, path=ROOT / "tests" / "data" / "allegro_tripod_origins.yaml"):
+    d = yaml.safe_load(path.read_text())
     d["preload"]["squeeze"] = squeeze
-    return GraspProblem.from_dict(d, ROOT / "configs")
+    return GraspProblem.from_dict(d, path.parent)
 
 
 def test_stability_warning_allegro_10N_squeeze():
@@ -115,6 +115,13 @@ def test_stability_warning_allegro_10N_squeeze():
     assert u @ p.stiffness @ u < 0
     ok = stiffness_check(grasp_properties(_allegro(2.0).system()).stiffness, 0.0399)
     assert ok.stable and ok.warning() is None
+    # the bundled tripod closed from geometry: unstable at 10 N too, its eigenvalue the smallest of the
+    # symmetric part of K_g with rotations scaled by the radius (checked by numpy's eigvalsh here)
+    K = grasp_properties(_allegro(10.0, ROOT / "configs" / "allegro_tripod.yaml").system()).stiffness
+    new = stiffness_check(K, 0.0399)
+    D = np.diag([1.0, 1.0, 1.0, 1 / 0.0399, 1 / 0.0399, 1 / 0.0399])
+    assert not new.stable and new.eigenvalues_scaled[0] == pytest.approx(
+        np.linalg.eigvalsh(D @ (K + K.T) / 2 @ D)[0], rel=1e-9)
 
 
 def _rot(theta):
