@@ -23,6 +23,10 @@ from ..exceptions import BlockShapeError, NonFiniteError, StiffnessError
 
 
 def _as_matrix(name: str, value, shape: tuple[int, int]) -> np.ndarray:
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == shape:
+        total = float(np.add.reduce(value, axis=None)) if value.size else 0.0
+        if total - total == 0.0:       # a finite sum: no NaN or inf entry (they propagate)
+            return value
     a = np.atleast_2d(np.asarray(value, dtype=float))
     if a.shape != shape:
         raise BlockShapeError(f"{name}: expected shape {shape[0]}x{shape[1]}, got {a.shape[0]}x{a.shape[1]}")
@@ -37,6 +41,10 @@ def check_stiffness(name: str, K: np.ndarray, *, sym_rtol: float = 1e-6, pd_rtol
     entry) and positive definite (smallest eigenvalue above ``pd_rtol`` of its largest entry)."""
     if K.ndim != 2 or K.shape[0] != K.shape[1]:
         raise StiffnessError(f"{name}: stiffness must be square, got {K.shape}")
+    if K.size:
+        d = np.diagonal(K)
+        if np.count_nonzero(K) == np.count_nonzero(d) and d.min() > pd_rtol * max(np.abs(d).max(), 1e-300):
+            return                     # diagonal (symmetric, eigenvalues d) and positive definite
     scale = max(np.abs(K).max(), 1e-300)
     if np.abs(K - K.T).max() > sym_rtol * scale:
         raise StiffnessError(f"{name}: stiffness must be symmetric (max |K - K^T| = {np.abs(K - K.T).max():.3g})")

@@ -197,6 +197,31 @@ def planar_frame_from_normal(n, plane_normal=(0.0, 0.0, 1.0), *, name: str = "co
     return np.column_stack([hat(y) @ z, y, z])
 
 
+_FRAME_MEMO: dict[bytes, np.ndarray] = {}
+
+
+def contact_rotation_local(contact: Contact) -> np.ndarray | None:
+    """Rotation of a contact frame in the axes of the frame it is given in (link or world):
+    ``contact_rotation_world(contact, R_frame) == R_frame @ contact_rotation_local(contact)``.
+
+    None for planar contacts given by a normal (or by nothing), whose frame depends on the given
+    frame's world pose (the plane normal is the world z axis). :func:`frame_from_normal` is memoised by the normal's value
+    (read-only results), as ``linearize`` asks for it on every call.
+    """
+    if contact.rotation is not None:
+        return contact.rotation
+    if contact.planar or contact.normal is None:
+        return None
+    key = np.asarray(contact.normal, dtype=float).tobytes()
+    F = _FRAME_MEMO.get(key)
+    if F is None:
+        if len(_FRAME_MEMO) > 4096:
+            _FRAME_MEMO.clear()
+        F = _FRAME_MEMO[key] = frame_from_normal(contact.normal)
+        F.setflags(write=False)
+    return F
+
+
 def contact_rotation_world(contact: Contact, R_frame: np.ndarray) -> np.ndarray:
     """World rotation of the contact frame; ``R_frame`` is the world rotation of the frame the
     contact is given in (the link's at the reference configuration, or I for ``"world"``).

@@ -33,9 +33,10 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .contacts import Contact, contact_rotation_world
+from .contacts import CONTACT_MODELS, Contact, contact_rotation_local, contact_rotation_world
 from ..exceptions import ModelError
-from .hand import Hand, frame_placement_world, kinematics, world_jacobian, world_jacobian_hessian
+from .hand import (Hand, frame_placement_world, hessian_wrench_product, joint_world_jacobians, kinematics,
+                   world_jacobian, world_jacobian_hessian)
 from ..core.linearization import Linearization, ReferenceGeometry, expand_stiffness
 from .spatial import adjoint, coadjoint, dual_cross_matrix, homogeneous, inverse, is_rotation
 
@@ -275,6 +276,61 @@ def balancing_preload(G: np.ndarray, w: np.ndarray, contacts: Sequence[Contact] 
     return f_bar + f_int, bool(np.linalg.norm(f_int) >= 1e-9 * max(1.0, abs(squeeze)))
 
 
+# hat(v) = (v @ _HAT).reshape(3, 3) for a 3-vector v (rows of a stack: one product for all):
+# _HAT[k, 3 i + j] = -eps_ijk
+_HAT = np.zeros((3, 9))
+for _i, _j, _k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+    _HAT[_k, 3 * _i + _j], _HAT[_k, 3 * _j + _i] = -1.0, 1.0
+_I3 = np.eye(3)
+_I3.setflags(write=False)
+_LAYOUTS: dict = {}
+
+
+def _contact_layout(cts: Sequence[Contact]) -> tuple:
+    """Per contact model sequence (memoised by names and models): for each of the c constraints the
+    wrench component it transmits (``comp``) and its contact (``owner``), the block sizes and starts,
+    the selection matrices ``B_i`` (read-only), the labels and the contact names."""
+    key = tuple((ct.name, ct.model) for ct in cts)
+    lay = _LAYOUTS.get(key)
+    if lay is None:
+        sizes = [ct.size for ct in cts]
+        comp = np.array([k for ct in cts for k in CONTACT_MODELS[ct.model]], dtype=int)
+        owner = np.repeat(np.arange(len(cts)), sizes)
+        starts = np.cumsum([0] + sizes[:-1])
+        Bs = [ct.B for ct in cts]
+        for B in Bs:
+            B.setflags(write=False)
+        if len(_LAYOUTS) > 256:
+            _LAYOUTS.clear()
+        lay = _LAYOUTS[key] = (comp, owner, tuple(sizes), starts, Bs,
+                               tuple(lab for ct in cts for lab in ct.labels), tuple(ct.name for ct in cts))
+    return lay
+
+
+def _contact_poses(hand: Hand, cts: Sequence[Contact], fids: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+    """World rotations (p x 3 x 3) and origins (p x 3) of the contact frames ``g_{a c_i}``, at the
+    configuration of the last kinematics pass (the same frames as :func:`contact_frames`)."""
+    data = hand.data
+    Ls = [contact_rotation_local(ct) for ct in cts]
+    pts = np.array([ct.point for ct in cts])
+    world = [ct.frame == "world" for ct in cts]
+    if all(world):
+        R = np.array([contact_rotation_world(ct, _I3) if L is None else L for ct, L in zip(cts, Ls)])
+        return R, pts
+    g_al = np.array([data.oMf[f].homogeneous for f in fids])
+    R_al = g_al[:, :3, :3]
+    if any(L is None for L in Ls):
+        R = np.array([contact_rotation_world(ct, _I3 if w else Ra) for ct, w, Ra in zip(cts, world, R_al)])
+    else:
+        R = R_al @ np.array(Ls)
+    p = (R_al @ pts[:, :, None])[:, :, 0] + g_al[:, :3, 3]
+    for i, w in enumerate(world):
+        if w:
+            R[i] = contact_rotation_world(cts[i], _I3) if Ls[i] is None else Ls[i]
+            p[i] = pts[i]
+    return R, p
+
+
 def linearize(grasp: Grasp) -> Linearization:
     """Linearise ``grasp`` at the hand's reference configuration and the object pose (u = 0).
 
@@ -285,49 +341,82 @@ def linearize(grasp: Grasp) -> Linearization:
     ``object_pose`` (4x4 g_ab), ``object_shape``, ``B`` (list of 6 x c_i), ``contact_links``,
     ``contact_models``, ``hand``, ``u_param``, ``J_o``, ``preload_wrench_body`` (G f-bar),
     ``q_reference`` (independent joints), ``notes``.
+
+    One kinematics pass (joint Jacobians, frame placements, kinematic Hessians), then every
+    contact at once: with ``X_i = Ad_{g_{a c_i}}^{-T} = [[R_i, 0], [p_i^ R_i, R_i]]`` and ``X_i B_i``
+    its selected columns, ``^bG = Ad_{g_{ba}}^{-T} [X_i B_i]`` (6), the rows of ``J`` are
+    ``(X_i B_i)^T ^aJ_i`` (17, since ``Ad_{g_{c a}} = X_i^T``), ``w_i^a = X_i B_i f_i``, ``Q`` one
+    contraction of the joints' Hessians with those wrenches (107) and ``U = sum_i ^aJ_i^T D(w_i^a)
+    xi_o`` (120) as two matrix products over the stacked contacts.
     """
     hand, cts = grasp.hand, grasp.contacts
     model, data = hand.model, hand.data
     kinematics(model, data, hand.q, hessians=True)      # the one kinematics pass
-    frames = _attach(hand, cts)
-    g_ac = _poses(hand, frames)
-    Js = [world_jacobian(model, data, cf.frame_id) for cf in frames]
-    Hs = [world_jacobian_hessian(model, data, cf.frame_id) for cf in frames]
-    Bs = [ct.B for ct in cts]
-    c = grasp.c
+    P, nv = len(cts), model.nv
+    comp, owner, sizes, starts, Bs, f_labels, names = _contact_layout(cts)
+    c = comp.size
+    links = [hand.moving_link_joint(ct.link, what=f"contact {ct.name!r}") for ct in cts]
+    R, p = _contact_poses(hand, cts, [fj[0] for fj in links])
+    jids = [fj[1] for fj in links]
+    uniq = list(dict.fromkeys(jids))                    # contacts on one link share J and H
+    Jw = joint_world_jacobians(model, data, uniq)
+    sel = None if len(uniq) == P else [uniq.index(j) for j in jids]
+    if sel is not None:
+        Jw = Jw[sel]
 
     # object frame {B}
-    g_ab = grasp.obj.pose_world(g_ac)
-    R_b = g_ab[:3, :3]
+    obj = grasp.obj
+    g_ac = np.zeros((P, 4, 4))
+    g_ac[:, :3, :3], g_ac[:, :3, 3], g_ac[:, 3, 3] = R, p, 1.0
+    g_ab = obj.pose_world(g_ac)
+    R_b, p_b = g_ab[:3, :3], g_ab[:3, 3]
 
     f_bar = np.zeros(c) if grasp.preload is None else np.asarray(grasp.preload, dtype=float).reshape(-1)
     if f_bar.size != c:
         raise ModelError(f"preload has {f_bar.size} values, the contacts transmit c = {c} components")
-    splits = np.cumsum([B.shape[1] for B in Bs])[:-1]
-    f_blocks = np.split(f_bar, splits)
-
     if grasp.planar:
-        _check_planar(frames, g_ac, Js, R_b)
+        _check_planar(cts, g_ac, Jw, R_b)
 
-    G = grasp_matrix_body(g_ab, g_ac, Bs)
-    Jo = object_jacobian(R_b, grasp.obj.u_param)
-    Gt = Jo.T @ G
-    J = hand_jacobian_contact(Js, g_ac, Bs)
-    w_a = preload_wrenches_world(g_ac, Bs, f_blocks)
-    Q = q_matrix(Hs, w_a)
-    U = u_matrix(Js, w_a, object_twists_world(g_ab, grasp.obj.u_param))
+    sk = (np.concatenate([p, p_b[None]]) @ _HAT).reshape(P + 1, 3, 3)   # p_i^, p_b^
+    X = np.zeros((P, 6, 6))
+    X[:, :3, :3] = X[:, 3:, 3:] = R
+    X[:, 3:, :3] = sk[:P] @ R
+    XB = X[owner, :, comp]                              # (c, 6): column of X_i B_i per constraint
+    C_ba = np.zeros((6, 6))                             # Ad_{g_ba}^{-T}, g_ba = g_ab^{-1}
+    C_ba[:3, :3] = C_ba[3:, 3:] = R_b.T
+    C_ba[3:, :3] = -R_b.T @ sk[P]
+    G = C_ba @ XB.T                                     # (6)
+    Jo = object_jacobian(R_b, obj.u_param)
+    Gt = G if obj.u_param == "body" else Jo.T @ G       # (14)
+    J = (XB[:, None, :] @ Jw[owner])[:, 0]              # (17)
+    W = np.add.reduceat(XB * f_bar[:, None], starts, axis=0)            # w_i^a (p x 6)
+    if sel is None:
+        Wj = W
+    else:                                               # wrenches summed per joint
+        Wj = np.zeros((len(uniq), 6))
+        np.add.at(Wj, sel, W)
+    Q = hessian_wrench_product(model, data, uniq, Wj)   # (22), (107)
+    # U (120): sum_i ^aJ_i^T D(w_i) xi_o, D(w) = [[0, -f^], [-f^, -m^]] (spatial.dual_cross_matrix)
+    skw = (W.reshape(2 * P, 3) @ _HAT).reshape(P, 6, 3)                  # [f_i^; m_i^]
+    A1 = -(Jw[:, 3:].reshape(3 * P, nv).T @ skw[:, :3].reshape(3 * P, 3))   # sum_i -w_i^T f_i^
+    A2 = -(Jw.reshape(6 * P, nv).T @ skw.reshape(6 * P, 3))               # sum_i -(v_i^T f_i^ + w_i^T m_i^)
+    if obj.u_param == "body":                           # xi_o = Ad_{g_ab}
+        U = np.hstack([A1 @ R_b, (A1 @ sk[P] + A2) @ R_b])
+    else:                                               # xi_o = Ad_{g_ab} J_o = [[I, p_b^], [0, I]]
+        U = np.hstack([A1, A1 @ sk[P] + A2])
 
     # mimic coupling q = S_m z + b
-    Sm = hand.S_m
-    J, Q, U = J @ Sm, Sm.T @ Q @ Sm, Sm.T @ U
+    if hand.mimics:
+        Sm = hand.S_m
+        J, Q, U = J @ Sm, Sm.T @ Q @ Sm, Sm.T @ U
     nz = hand.nz
 
     if grasp.planar:
         G, Gt, U = G[PLANAR_INDICES], Gt[PLANAR_INDICES], U[:, PLANAR_INDICES]
 
     Kc = np.zeros((c, c))
-    for ct, a in zip(cts, np.r_[0, splits]):
-        Kc[a:a + ct.size, a:a + ct.size] = ct.K
+    for ct, a, n in zip(cts, starts, sizes):
+        Kc[a:a + n, a:a + n] = ct.K
     Kq = expand_stiffness("Kq", grasp.Kq, nz, "joints")
 
     S = Sigma = Ks = None
@@ -346,13 +435,13 @@ def linearize(grasp: Grasp) -> Linearization:
     reference = ReferenceGeometry(
         hand=hand.name, grasp=grasp.name, contact_poses=tuple(g_ac),
         contact_links=tuple(ct.link for ct in cts), contact_models=tuple(ct.model for ct in cts),
-        object_pose=g_ab, object_shape=grasp.obj.shape, u_param=grasp.obj.u_param, J_o=Jo, B=tuple(Bs),
+        object_pose=g_ab, object_shape=obj.shape, u_param=obj.u_param, J_o=Jo, B=tuple(Bs),
         preload_wrench_body=G @ f_bar, tau_reference=tau_bar, q_reference=hand.configuration(),
         notes=tuple(n for ct in cts for n in ct.notes))
     return Linearization(
         G=G, Gt=Gt, J=J, Q=Q, U=U, Kc=Kc, Kq=Kq, S=S, Ks=Ks, Sigma=Sigma, planar=grasp.planar,
-        joint_names=tuple(hand.joint_names), contact_names=tuple(ct.name for ct in cts),
-        f_labels=tuple(lab for ct in cts for lab in ct.labels), preload=f_bar, reference=reference,
+        joint_names=tuple(hand.joint_names), contact_names=names,
+        f_labels=f_labels, preload=f_bar, reference=reference,
         source=f"linearize({grasp.name!r}) of hand {hand.name!r}")
 
 

@@ -34,7 +34,8 @@ from ..models import bundled_models
 from .spatial import se3
 
 __all__ = ["Hand", "example_robot_data_dir", "available_models", "kinematics", "world_jacobian",
-           "world_jacobian_hessian", "frame_placement_world", "check_hessian_layout"]
+           "world_jacobian_hessian", "frame_placement_world", "check_hessian_layout", "joint_world_jacobians",
+           "hessian_wrench_product"]
 
 # --------------------------------------------------------------------------------------------
 # finding URDFs
@@ -250,6 +251,31 @@ def kinematic_skeleton(hand: "Hand", z=None, *, data: pin.Data | None = None):
     return segs, joints, bases
 
 
+def joint_world_jacobians(model: pin.Model, data: pin.Data, joint_ids) -> np.ndarray:
+    """``^aJ`` (n x 6 x nv) of the joints ``joint_ids``, after :func:`kinematics`: the WORLD
+    Jacobian of any frame rigidly attached to joint j's body (eq. 100), one array for all."""
+    return np.array([pin.getJointJacobian(model, data, j, pin.WORLD) for j in joint_ids])
+
+
+def hessian_wrench_product(model: pin.Model, data: pin.Data, joint_ids, wrenches) -> np.ndarray:
+    """``Q[i, k] = sum_j w_j . H_j[:, i, k]`` (nv x nv), ``H_j[:, i, k] = d ^aJ_j,i / d q_k`` the
+    WORLD kinematic Hessian of joint ``joint_ids[j]`` and ``w_j`` (6) a world wrench (eq. 107).
+
+    Needs :func:`kinematics` with ``hessians=True``. One contraction over every joint at once;
+    Pinocchio's memory layout of the Hessian is read as :func:`check_hessian_layout` decided
+    (the same reading as :func:`world_jacobian_hessian`).
+    """
+    layout = check_hessian_layout()
+    nv = model.nv
+    W = np.asarray(wrenches, dtype=float).reshape(len(joint_ids), 6)
+    raw = [pin.getJointKinematicHessian(model, data, j, pin.WORLD) for j in joint_ids]
+    if layout == "native":
+        return (W.reshape(-1) @ np.array(raw).reshape(6 * len(raw), nv * nv)).reshape(nv, nv)
+    # buffer of each tensor read in Fortran order (_fix_layout): element [a, i, k] at a + 6 i + 6 nv k
+    buf = np.array([np.ravel(h, order="K") for h in raw]).reshape(len(raw), nv * nv, 6)
+    return (buf @ W[:, :, None]).sum(axis=0).reshape(nv, nv).T
+
+
 # --------------------------------------------------------------------------------------------
 class Hand:
     """A hand: Pinocchio model + data, the mimic coupling ``q = S_m z + b`` and the current ``q``.
@@ -308,6 +334,7 @@ class Hand:
         self.lower = np.array(model.lowerPositionLimit)[self._z_index]
         self.upper = np.array(model.upperPositionLimit)[self._z_index]
         self.z_default = np.clip(0.0, self.lower, self.upper)
+        self._link_joints: dict[str, tuple[int, int]] = {}
         self.q = self.full_q(self.z_default)
 
     # loading ------------------------------------------------------------------------------------
@@ -420,6 +447,15 @@ class Hand:
             raise ModelError(f"{self.name}: {what} on link {link!r}, which no joint moves (it is fixed to the "
                              "palm); its Jacobian is zero")
         return fid
+
+    def moving_link_joint(self, link: str, *, what: str = "contact") -> tuple[int, int]:
+        """``(frame id, parent joint id)`` of a moving link (:meth:`moving_link_frame_id`), cached
+        per link name (frame ids and the kinematic tree do not change after loading)."""
+        hit = self._link_joints.get(link)
+        if hit is None:
+            fid = self.moving_link_frame_id(link, what=what)
+            hit = self._link_joints[link] = (fid, self.model.frames[fid].parentJoint)
+        return hit
 
     def link_placement(self, link: str, q=None) -> np.ndarray:
         """``g_a,link`` (4x4) at the full configuration ``q`` (default: the current one)."""
