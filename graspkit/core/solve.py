@@ -28,7 +28,6 @@ from dataclasses import dataclass, field
 from typing import Mapping
 
 import numpy as np
-import scipy.linalg as sla
 
 from ..exceptions import ArgumentError, RankError, SingularPivotError
 from .fgm import BlockSystem, match_pivots
@@ -291,7 +290,7 @@ def canonical_form(system: BlockSystem, method: str = "auto", *, check_rank: boo
         raise RankError(
             f"inputs {', '.join(system.inputs)} do not determine the system: A_d has rank {dec.rank} < {Ad.shape[0]} "
             f"(smallest singular value {dec.sigma_dropped:.3g}, threshold {dec.threshold:.3g})")
-    C = sla.lu_solve(sla.lu_factor(Ad), Ai)
+    C = np.linalg.solve(Ad, Ai)                      # LU with partial pivoting (LAPACK gesv)
     return CanonicalForm(system, C, _coef_dict(system, C), "A_d^-1 A_i (eq. 46)", cond, dc)
 
 

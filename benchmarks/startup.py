@@ -1,0 +1,78 @@
+"""Wall time of a CLI start: ``graspkit validate CONFIG`` beside the floor of its imports.
+
+    python3 benchmarks/startup.py [--repeat 15] [--config configs/allegro_tripod.yaml]
+
+Each command runs ``--repeat`` times in a fresh interpreter (alternating, so that the machine's load
+hits them alike); printed are the median and the minimum wall time of
+
+* ``python3 -c pass``                          the interpreter alone;
+* ``python3 -c "import numpy, pinocchio"``     what ``validate`` cannot avoid (it loads the URDF);
+* ``python3 -m graspkit validate CONFIG``      the command;
+* ``<bin>/graspkit validate CONFIG``           the console script next to ``sys.executable``, if any;
+
+and the command's time above the floor and its ratio to the target of 0.25 s. Python byte-code is
+cached in a temporary ``PYTHONPYCACHEPREFIX`` (warmed first), as an installed package has its
+``.pyc`` files: with ``PYTHONDONTWRITEBYTECODE`` set and no cache every graspkit module would be
+compiled again on every start. The repository root is put first on ``PYTHONPATH``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+TARGET = 0.25
+
+
+def wall(cmd: list[str], env: dict) -> float:
+    t0 = time.perf_counter()
+    res = subprocess.run(cmd, env=env, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    dt = time.perf_counter() - t0
+    if res.returncode != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed ({res.returncode}): {res.stderr.decode()[-500:]}")
+    return dt
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=15)
+    ap.add_argument("--config", default="configs/allegro_tripod.yaml")
+    args = ap.parse_args()
+    py = sys.executable
+    script = Path(py).parent / "graspkit"
+    cmds = {
+        "python3 -c pass": [py, "-c", "pass"],
+        "import numpy, pinocchio": [py, "-c", "import numpy, pinocchio"],
+        "python3 -m graspkit validate": [py, "-m", "graspkit", "validate", args.config],
+    }
+    if script.is_file():
+        cmds["graspkit validate (console script)"] = [str(script), "validate", args.config]
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep),
+                   PYTHONPYCACHEPREFIX=cache)
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        for cmd in cmds.values():                      # warm the byte-code cache and the file cache
+            wall(cmd, env)
+        times: dict[str, list[float]] = {k: [] for k in cmds}
+        for _ in range(args.repeat):
+            for k, cmd in cmds.items():
+                times[k].append(wall(cmd, env))
+    print(f"wall time of {args.repeat} fresh starts each (median / min), config {args.config}")
+    for k, ts in times.items():
+        print(f"  {k:36s} {statistics.median(ts):6.3f} s  / {min(ts):6.3f} s")
+    floor = statistics.median(times["import numpy, pinocchio"])
+    cmd = statistics.median(times["python3 -m graspkit validate"])
+    print(f"validate above the numpy + pinocchio import floor: {cmd - floor:.3f} s (median)")
+    print(f"validate: {cmd:.3f} s median, {min(times['python3 -m graspkit validate']):.3f} s min; "
+          f"target {TARGET} s -> ratio {TARGET / cmd:.2f} (>= 1 meets it)")
+
+
+if __name__ == "__main__":
+    main()
