@@ -21,7 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..exceptions import ArgumentError
-from ..core.fgm import BlockSystem
+from ..core.closed_form import closed_form_stiffness
+from ..core.fgm import MODELS, BlockSystem
 from ..core.rank import DEFAULT_RTOL, COND_WARN, RankDecision, range_basis, svd_rank
 from ..core.solve import CanonicalForm, canonical_form
 
@@ -38,7 +39,13 @@ class Eigen:
 
 
 def symmetric_eigen(M: np.ndarray) -> Eigen:
+    """Eigenvalues (ascending) and unit eigenvectors of ``(M + M^T) / 2``; each vector's sign is
+    fixed so that its entry of largest magnitude (the first of equal ones) is positive, so that a
+    report does not flip with the rounding of ``M``."""
     vals, vecs = np.linalg.eigh(0.5 * (M + M.T))
+    if vecs.size:
+        lead = vecs[np.argmax(np.abs(vecs) > np.abs(vecs).max(axis=0) * (1 - 1e-9), axis=0), np.arange(vecs.shape[1])]
+        vecs = vecs * np.where(lead < 0, -1.0, 1.0)[None, :]
     return Eigen(vals, vecs)
 
 
@@ -102,11 +109,19 @@ def grasp_stiffness(system: BlockSystem, *, rank_decided: bool = False) -> np.nd
     The FGM is solved with ``u`` in place of the first input (``w``); the canonical row of ``w``
     reads ``dw + coef[w][u] du + ... = 0``, so ``K_g = -coef[w][u]``. ``rank_decided=True`` when
     the caller has already decided that ``C_g`` is invertible (then so is the swapped ``A_d``, by
-    the Schur complement of the exchanged columns), to skip a second rank decision.
+    the Schur complement of the exchanged columns), to skip a second rank decision; a paper model
+    with its default inputs then uses :func:`~graspkit.core.closed_form.closed_form_stiffness`
+    (the same equations solved for ``dq/du`` directly, one ``(nq + ns)`` solve instead of the
+    FGM's), which the tests compare with the swapped FGM.
     """
     ext, hand_in = system.inputs[0], system.inputs[1:]
     if ext != "w":
         raise ArgumentError(f"grasp stiffness needs w as the first input, got {system.inputs}")
+    if rank_decided and system.lin is not None and system.inputs == MODELS.get(system.model):
+        try:                                         # a paper model with its default inputs
+            return closed_form_stiffness(system.lin, system.model)
+        except np.linalg.LinAlgError:
+            pass
     swapped = system.with_inputs(("u", *hand_in))
     return -canonical_form(swapped, "lu", check_rank=not rank_decided).coef["w"]["u"]
 
@@ -131,7 +146,11 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
     # rounding noise next to the rest of the response (du for the printed synergy (74)) counts as 0.
     # The bases are the ranges found there, mapped back to the user's units.
     x = system.inputs[1]
-    scale = float(np.linalg.norm(np.vstack([cf.scaled_coef(v, x) for v in system.dependent]), 2))
+    d = cf.col_scale
+    d_dep = np.concatenate([d[system.slice(v)] for v in system.dependent])
+    Cx = cf.C[:, system.sizes[system.inputs[0]]:] * (d[system.slice(x)][None, :] / d_dep[:, None])
+    # |C̃_x|_2 from its (ns x ns) Gram: the largest eigenvalue is exact to a few ulps
+    scale = float(np.sqrt(max(np.linalg.eigvalsh(Cx.T @ Cx)[-1], 0.0))) if Cx.size else 0.0
     internal, dec_f = _range_in_user_units(cf, "f", x, rtol, scale, "rank R_f (controllable internal forces)")
     disp, dec_u = _range_in_user_units(cf, "u", x, rtol, scale, "rank R_u (controllable object displacements)")
     Cg = -Wu                                                    # §4.4

@@ -100,3 +100,40 @@ def closed_form_coefficients(lin: Linearization, model: str) -> tuple[dict, list
     coef["sigma"] = {"w": -LT, "sigma_r": -LKs}
     coef["eta"] = {k: S.T @ coef["tau"][k] + Sg @ coef["sigma"][k] for k in ("w", "sigma_r")}  # (31)
     return coef, log
+
+
+def closed_form_stiffness(lin: Linearization, model: str) -> np.ndarray:
+    """``K_g = dw/du`` with the hand input of ``model`` held (its default: ``q``, ``q_r``, ``σ_r``,
+    ``σ``), from the equations directly (§4.4), without the swapped FGM.
+
+    With ``f = K_c (J q - G_t^T u)`` (25, 19, 14), ``w = -G f`` (8) and ``τ = J^T f + U u + Q q``
+    (23): rigid and eigengrasp (``q = S σ = 0``, 62) give ``K_g = G K_c G_t^T``; with joint springs
+    ``τ = -K_q q`` (27, ``q_r = 0``), ``H_e q = (J^T K_c G_t^T - U) u`` with
+    ``H_e = K_q + Q + J^T K_c J``; soft synergies add ``q_r = S σ`` (29) and
+    ``(K_σ + Σ + S^T K_q S) σ = S^T K_q q`` (31, 32, ``σ_r = 0``), one solve of size ``nq + ns``.
+    Then ``K_g = G K_c G_t^T - G K_c J (dq/du)``. Raises ``numpy.linalg.LinAlgError`` when that
+    solve is singular (the caller falls back to the swapped FGM).
+    """
+    G, Gt, J, Kc = lin.G, lin.Gt, lin.J, lin.Kc
+    KcGtT = Kc @ Gt.T
+    M = G @ KcGtT                                            # G K_c G_t^T
+    if model in ("rigid", "eigengrasp"):
+        return M
+    JtKc = J.T @ Kc
+    He = lin.Kq + lin.Q + JtKc @ J
+    rhs = JtKc @ Gt.T - lin.U                                # nq x nw
+    if model == "elastic":
+        dq = np.linalg.solve(He, rhs)
+    elif model == "soft_synergy":
+        S, Kq = lin.S, lin.Kq
+        KqS = Kq @ S
+        nq, ns = S.shape
+        big = np.empty((nq + ns, nq + ns))
+        big[:nq, :nq], big[:nq, nq:] = He, -KqS
+        big[nq:, :nq], big[nq:, nq:] = -KqS.T, lin.Ks + lin.Sigma + S.T @ KqS
+        dq = np.linalg.solve(big, np.vstack([rhs, np.zeros((ns, rhs.shape[1]))]))[:nq]
+    else:
+        raise UnknownName("actuation model", model, MODELS)
+    if not np.all(np.isfinite(dq)):
+        raise np.linalg.LinAlgError("singular")
+    return M - (G @ Kc @ J) @ dq

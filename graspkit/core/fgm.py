@@ -192,11 +192,12 @@ class BlockSystem:
             for vname, block in eq.blocks.items():
                 if vname not in sizes:
                     raise BlockShapeError(f"equation {eq.name} {eq.ref}: unknown variable {vname!r}")
-                b = np.asarray(block, dtype=float)
+                b = block if type(block) is np.ndarray and block.dtype == np.float64 else np.asarray(block, dtype=float)
                 if b.ndim != 2 or b.shape[1] != sizes[vname]:
                     raise BlockShapeError(
                         f"equation {eq.name} {eq.ref}, block of {vname}: expected {sizes[vname]} columns, got shape {b.shape}")
-                if not np.all(np.isfinite(b)):
+                total = float(np.add.reduce(b, axis=None)) if b.size else 0.0
+                if total - total != 0.0 and not np.all(np.isfinite(b)):   # a finite sum has no NaN/inf
                     raise NonFiniteError(f"equation {eq.name} {eq.ref}, block of {vname}: contains NaN or inf")
         for name in self.inputs:
             if name not in sizes:
@@ -211,7 +212,7 @@ class BlockSystem:
                 f"{c} unknowns and {r} equations: it needs exactly {c - r} input components")
 
     # structure ----------------------------------------------------------------------------------
-    @property
+    @cached_property
     def names(self) -> tuple[str, ...]:
         return tuple(v.name for v in self.variables)
 
@@ -219,11 +220,11 @@ class BlockSystem:
     def sizes(self) -> dict[str, int]:
         return {v.name: v.size for v in self.variables}
 
-    @property
+    @cached_property
     def dependent(self) -> tuple[str, ...]:
         return tuple(n for n in self.names if n not in self.inputs)
 
-    @property
+    @cached_property
     def shape(self) -> tuple[int, int]:
         return sum(eq.rows for eq in self.equations), sum(v.size for v in self.variables)
 

@@ -89,16 +89,36 @@ def scaling_groups(system: BlockSystem) -> tuple[list, list]:
     return rows, cols
 
 
+def _design_pinv(pattern: tuple, n_rows: int, n_cols: int) -> np.ndarray:
+    """:func:`curtis_reid_operator` of a block pattern ``((h, g), ...)``, memoised (the pattern of
+    an FGM depends on its structure, not on its numbers; read-only result)."""
+    key = (pattern, n_rows, n_cols)
+    P = _PINV_MEMO.get(key)
+    if P is None:
+        P = curtis_reid_operator(list(pattern), n_rows, n_cols)
+        P.setflags(write=False)
+        if len(_PINV_MEMO) > 256:
+            _PINV_MEMO.clear()
+        _PINV_MEMO[key] = P
+    return P
+
+
+_PINV_MEMO: dict = {}
+
+
 def curtis_reid(entries: Sequence[tuple[int, int, float]], n_rows: int, n_cols: int) -> tuple[np.ndarray, np.ndarray]:
     """Curtis–Reid scaling on block norms: ``(ρ, γ)`` minimising ``Σ (log N_hg − ρ_h − γ_g)^2`` over
     the non-zero blocks ``entries = [(h, g, log N_hg), ...]`` (minimum-norm least squares).
 
     ``exp(ρ_h + γ_g)`` is the typical size of block (h, g); a change of unit of a column group
     (or a rescaled row group) shifts its ``γ`` (``ρ``) by exactly the log of the factor, up to a
-    common shift of ρ against γ, which does not change any decision.
+    common shift of ρ against γ, which does not change any decision. The minimum-norm solution is
+    ``pinv(M) b`` with ``M`` the 0/1 design matrix of the pattern, memoised per pattern.
     """
-    b = np.array([val for _, _, val in entries], dtype=float)
-    x = curtis_reid_operator([(h, g) for h, g, _ in entries], n_rows, n_cols) @ b
+    if not len(entries):
+        return np.zeros(n_rows), np.zeros(n_cols)
+    P = _design_pinv(tuple((h, g) for h, g, _ in entries), n_rows, n_cols)
+    x = P @ np.array([e[2] for e in entries])
     return x[:n_rows], x[n_rows:]
 
 
@@ -116,24 +136,91 @@ def curtis_reid_operator(blocks: Sequence[tuple[int, int]], n_rows: int, n_cols:
     return np.linalg.pinv(M) if len(blocks) else np.zeros((n_rows + n_cols, 0))
 
 
+class _Blocks:
+    """Rows and columns of ``A`` permuted so that every group is a contiguous range, with the
+    masks that find the non-zero and the (rectangular-)diagonal blocks in a few array operations."""
+
+    def __init__(self, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray], shape: tuple[int, int]):
+        self.rows = [np.asarray(r, dtype=int) for r in rows if len(r)]
+        self.cols = [np.asarray(c, dtype=int) for c in cols if len(c)]
+        self.rid = [h for h, r in enumerate(rows) if len(r)]
+        self.cid = [g for g, c in enumerate(cols) if len(c)]
+        self.rperm = np.concatenate(self.rows) if self.rows else np.zeros(0, int)
+        self.cperm = np.concatenate(self.cols) if self.cols else np.zeros(0, int)
+        rl = [len(r) for r in self.rows]
+        cl = [len(c) for c in self.cols]
+        self.rstart = np.cumsum([0] + rl[:-1]).astype(int)
+        self.cstart = np.cumsum([0] + cl[:-1]).astype(int)
+        self.rbounds = np.cumsum([0] + rl)
+        self.cbounds = np.cumsum([0] + cl)
+        # local index of each permuted row / column inside its group; off the block diagonal
+        # where they differ
+        rloc = np.concatenate([np.arange(n) for n in rl]) if rl else np.zeros(0, int)
+        cloc = np.concatenate([np.arange(n) for n in cl]) if cl else np.zeros(0, int)
+        self.offdiag = rloc[:, None] != cloc[None, :]
+
+    def norms(self, A: np.ndarray) -> list:
+        """``[(h, g, |A_hg|_2)]`` of the non-zero blocks (h, g: indices into the original groups)."""
+        if not self.rows or not self.cols:
+            return []
+        Ap = A[self.rperm][:, self.cperm]
+        nz = Ap != 0
+        rs, cs = self.rstart, self.cstart
+        any_nz = np.logical_or.reduceat(np.logical_or.reduceat(nz, rs, axis=0), cs, axis=1)
+        any_off = np.logical_or.reduceat(np.logical_or.reduceat(nz & self.offdiag, rs, axis=0), cs, axis=1)
+        absmax = np.maximum.reduceat(np.maximum.reduceat(np.abs(Ap), rs, axis=0), cs, axis=1)
+        hs, gs = np.nonzero(any_nz)
+        hs, gs = hs.tolist(), gs.tolist()
+        vals = absmax[hs, gs].tolist()          # diagonal blocks: the largest |entry|, exactly
+        # the other blocks: sqrt of the largest eigenvalue of the smaller Gram (B B^T or B^T B),
+        # one batched eigvalsh per Gram size
+        by_size: dict = {}
+        for i in np.nonzero(any_off[hs, gs])[0].tolist():
+            h, g = hs[i], gs[i]
+            B = Ap[self.rbounds[h]:self.rbounds[h + 1], self.cbounds[g]:self.cbounds[g + 1]]
+            Gm = B @ B.T if B.shape[0] <= B.shape[1] else B.T @ B
+            by_size.setdefault(Gm.shape[0], []).append((i, Gm))
+        for items in by_size.values():
+            lam = np.linalg.eigvalsh(np.array([Gm for _, Gm in items]))[:, -1]
+            for (i, _), v in zip(items, lam.tolist()):
+                vals[i] = max(v, 0.0) ** 0.5
+        return [(self.rid[h], self.cid[g], v) for h, g, v in zip(hs, gs, vals)]
+
+
 def block_entries(A: np.ndarray, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]) -> list:
-    """``[(h, g, log |A[rows_h, cols_g]|_2)]`` for the non-zero blocks."""
-    out = []
-    for h, r in enumerate(rows):
-        Ar = A[r]
-        for g, c in enumerate(cols):
-            B = Ar[:, c]
-            if B.size and np.any(B):
-                out.append((h, g, float(np.log(_spectral_norm(B)))))
-    return out
+    """``[(h, g, log |A[rows_h, cols_g]|_2)]`` for the non-zero blocks, in row-major block order.
+
+    Exact for (rectangular-)diagonal blocks (identities, diagonal stiffnesses: the largest
+    ``|entry|``); the others from the largest eigenvalue of the smaller Gram ``B B^T`` or ``B^T B``
+    (relative accuracy of a few ulps, as the SVD's largest singular value).
+    """
+    return [(h, g, float(np.log(v))) for h, g, v in _Blocks(rows, cols, A.shape).norms(A)]
 
 
-def _spectral_norm(B: np.ndarray) -> float:
-    """``|B|_2``; exact shortcut for (rectangular-)diagonal blocks such as identities and stiffnesses."""
-    d = np.diagonal(B)
-    if np.count_nonzero(B) == np.count_nonzero(d):
-        return float(np.abs(d).max())
-    return float(np.linalg.norm(B, 2))
+_LAYOUT_MEMO: dict = {}
+
+
+def _layout(system: BlockSystem) -> tuple:
+    """(rows, cols, _Blocks, row group of each row, column group of each column) of ``system``,
+    memoised by what :func:`scaling_groups` reads: variables, equation names and sizes, labels."""
+    lin = system.lin
+    labels = tuple(getattr(lin, "f_labels", ()) or ()) if lin is not None else ()
+    key = (tuple((v.name, v.size) for v in system.variables), tuple((eq.name, eq.rows) for eq in system.equations),
+           labels)
+    hit = _LAYOUT_MEMO.get(key)
+    if hit is None:
+        rows, cols = scaling_groups(system)
+        r, c = system.shape
+        rg, cg = np.full(r, -1), np.full(c, -1)
+        for h, idx in enumerate(rows):
+            rg[idx] = h
+        for g, idx in enumerate(cols):
+            cg[idx] = g
+        hit = (rows, cols, _Blocks(rows, cols, (r, c)), rg, cg)
+        if len(_LAYOUT_MEMO) > 256:
+            _LAYOUT_MEMO.clear()
+        _LAYOUT_MEMO[key] = hit
+    return hit
 
 
 def group_scales(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
@@ -144,13 +231,11 @@ def group_scales(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
     :func:`equilibration` for the cached value.
     """
     A = system.A
-    rows, cols = scaling_groups(system)
-    rho, gamma = curtis_reid(block_entries(A, rows, cols), len(rows), len(cols))
-    dr, dc = np.ones(A.shape[0]), np.ones(A.shape[1])
-    for h, r in enumerate(rows):
-        dr[r] = np.exp(-rho[h])
-    for g, c in enumerate(cols):
-        dc[c] = np.exp(-gamma[g])
+    rows, cols, blocks, rg, cg = _layout(system)
+    entries = [(h, g, float(np.log(v))) for h, g, v in blocks.norms(A)]
+    rho, gamma = curtis_reid(entries, len(rows), len(cols))
+    dr = np.where(rg >= 0, np.exp(-np.append(rho, 0.0)[rg]), 1.0)
+    dc = np.where(cg >= 0, np.exp(-np.append(gamma, 0.0)[cg]), 1.0)
     return dr, dc
 
 

@@ -75,18 +75,62 @@ class NullSpace:
         return out
 
 
+_RANK_A = "rank A (FGM, equilibrated)"
+
+
+def _null_space_from_inputs(system: BlockSystem, As: np.ndarray, rtol: float):
+    """The decision and an orthonormal basis of ``N(As)`` without the SVD of ``As`` (r x n), or None.
+
+    The singular values are the square roots of the eigenvalues of ``As As^T``; they are used only
+    when ``As`` is well conditioned (``s_min / s_max > 1e-3``: the relative error of ``s_min`` is then
+    below ``1e-10``) and of full row rank with a margin of at least 1.01, else None (the caller
+    takes the SVD). The basis: with the system's inputs, ``ỹ_d = -As_d^{-1} As_i ỹ_i`` (one LU solve),
+    orthonormalised by QR; None if ``As_d`` is singular or the basis leaves a residual above
+    ``1e-10 s_max``. It spans the same space as the SVD's (a rotation of it, which changes no
+    singular value of any of its blocks).
+    """
+    r, n = As.shape
+    if r == 0 or r >= n:
+        return None
+    lam = np.linalg.eigvalsh(As @ As.T)
+    if not lam[0] > 1e-6 * lam[-1]:
+        return None
+    s = np.sqrt(lam[::-1])
+    dec = decide_rank(s, rtol, label=_RANK_A)
+    if dec.rank < r or dec.margin < 1.01:
+        return None
+    dep, ind = _dep_ind_columns(system)
+    if len(dep) != r:
+        return None
+    try:
+        Ct = np.linalg.solve(As[:, dep], As[:, ind])
+    except np.linalg.LinAlgError:
+        return None
+    N = np.empty((n, n - r))
+    N[dep] = -Ct
+    N[ind] = np.eye(n - r)
+    Q = np.linalg.qr(N)[0]
+    if not np.abs(As @ Q).max() <= 1e-10 * s[0]:
+        return None
+    return Q, dec
+
+
 def solution_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> NullSpace:
     """Γ, a basis of ``N(A)`` (eq. 36). Raises :class:`RankError` if ``A`` is rank deficient.
 
     Computed once per FGM and tolerance (``N(A)`` does not depend on the choice of inputs: systems
-    made by :meth:`BlockSystem.with_inputs` share it).
+    made by :meth:`BlockSystem.with_inputs` share it). The rank decision is taken on the
+    equilibrated ``D_r A D_c``; a well-conditioned one is decided from the eigenvalues of its Gram
+    and its null space solved from the inputs' columns (:func:`_null_space_from_inputs`), else by SVD.
     """
     cache = system.derived.setdefault("core.solve.solution_space", {})     # per rtol
     if rtol in cache:
         return NullSpace(system, *cache[rtol])
     A = system.A
     dr, dc = equilibration(system)
-    scaled, dec = null_space(A * dr[:, None] * dc[None, :], rtol, label="rank A (FGM, equilibrated)")
+    As = A * dr[:, None] * dc[None, :]
+    found = _null_space_from_inputs(system, As, rtol)
+    scaled, dec = found if found is not None else null_space(As, rtol, label=_RANK_A)
     r, c = A.shape
     if dec.rank < r:
         raise RankError(

@@ -1,0 +1,125 @@
+"""The shortcuts of the analysis (issue #14) agree with the computations they replace.
+
+* block norms of the equilibration (exact for diagonal blocks, Gram eigenvalues otherwise) = the
+  SVD's spectral norms of every block, on every model of every bundled config;
+* ``closed_form_stiffness`` = ``-coef[w][u]`` of the FGM solved with ``u`` in place of ``w``;
+* the null space solved from the inputs' columns spans the SVD's null space, and its rank decision
+  (Gram eigenvalues) = the SVD's; an ill-conditioned FGM takes the SVD path;
+* eigenvector signs of the reported eigen-decompositions do not depend on the input's sign.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from graspkit.analysis.properties import grasp_properties, symmetric_eigen
+from graspkit.core.closed_form import closed_form_stiffness
+from graspkit.core.fgm import MODELS, build_fgm
+from graspkit.core.rank import null_space
+from graspkit.core.scaling import block_entries, equilibration, scaling_groups
+from graspkit.core.solve import _null_space_from_inputs, canonical_form, solution_space
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
+
+
+def systems():
+    import warnings
+
+    from graspkit.api import load
+
+    out = []
+    for cfg in CONFIGS:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            lin = load(cfg).linearization
+        for m in MODELS:
+            if m in ("soft_synergy", "eigengrasp") and lin.S is None:
+                continue
+            out.append(pytest.param(lin, m, id=f"{cfg.stem}-{m}"))
+    return out
+
+
+SYSTEMS = systems()
+
+
+@pytest.mark.parametrize("lin,model", SYSTEMS)
+def test_block_norms_equal_svd(lin, model):
+    system = build_fgm(lin, model)
+    rows, cols = scaling_groups(system)
+    A = system.A
+    ref = []
+    for h, r in enumerate(rows):
+        for g, c in enumerate(cols):
+            B = A[np.ix_(r, c)]
+            if B.size and np.any(B):
+                ref.append((h, g, float(np.log(np.linalg.norm(B, 2)))))
+    new = block_entries(A, rows, cols)
+    assert [e[:2] for e in new] == [e[:2] for e in ref]
+    assert max(abs(a[2] - b[2]) for a, b in zip(new, ref)) < 1e-13
+
+
+@pytest.mark.parametrize("lin,model", SYSTEMS)
+def test_closed_form_stiffness_equals_swapped_fgm(lin, model):
+    system = build_fgm(lin, model)
+    swapped = system.with_inputs(("u",) + system.inputs[1:])
+    ref = -canonical_form(swapped, "lu").coef["w"]["u"]
+    K = closed_form_stiffness(lin, model)
+    assert np.abs(K - ref).max() <= 1e-12 * np.abs(ref).max()
+    props = grasp_properties(system)
+    assert np.abs(props.stiffness - ref).max() <= 1e-12 * np.abs(ref).max()
+
+
+@pytest.mark.parametrize("lin,model", SYSTEMS)
+def test_null_space_from_inputs_equals_svd(lin, model):
+    system = build_fgm(lin, model)
+    dr, dc = equilibration(system)
+    As = system.A * dr[:, None] * dc[None, :]
+    found = _null_space_from_inputs(system, As, 1e-5)
+    assert found is not None                    # every bundled FGM is well conditioned
+    Q, dec = found
+    X, ref = null_space(As, 1e-5, label=dec.label)
+    assert Q.shape == X.shape
+    assert np.allclose(Q.T @ Q, np.eye(Q.shape[1]), atol=1e-12)
+    assert np.abs(As @ Q).max() < 1e-12 * np.abs(As).max()
+    # same subspace: the projector onto one annihilates the other's complement
+    assert np.abs(Q - X @ (X.T @ Q)).max() < 1e-10
+    assert dec.rank == ref.rank and dec.size == ref.size
+    for k in ("threshold", "sigma_kept", "margin"):
+        assert getattr(dec, k) == pytest.approx(getattr(ref, k), rel=1e-10)
+    assert solution_space(system).decision.margin == pytest.approx(ref.margin, rel=1e-10)
+
+
+def test_ill_conditioned_fgm_takes_the_svd_path():
+    """Scaling one joint's stiffness far apart makes D_r A D_c ill conditioned: no fast path, and
+    solution_space still returns the SVD's decision."""
+    import warnings
+
+    from graspkit.api import load
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        lin = load(ROOT / "configs" / "paper_precision.yaml").linearization
+    from dataclasses import replace
+
+    Kq = lin.Kq.copy()
+    Kq[0, 0] *= 1e4
+    system = build_fgm(replace(lin, Kq=Kq), "elastic")
+    dr, dc = equilibration(system)
+    As = system.A * dr[:, None] * dc[None, :]
+    s = np.linalg.svd(As, compute_uv=False)
+    if s[-1] / s[0] > 1e-3:
+        pytest.skip("the perturbation did not make the FGM ill conditioned")
+    assert _null_space_from_inputs(system, As, 1e-5) is None
+    _, ref = null_space(As, 1e-5)
+    assert solution_space(system).decision.margin == pytest.approx(ref.margin, rel=1e-12)
+
+
+def test_eigenvector_signs_do_not_flip():
+    rng = np.random.default_rng(1)
+    M = rng.normal(size=(6, 6))
+    a, b = symmetric_eigen(M), symmetric_eigen(M + 1e-15 * rng.normal(size=(6, 6)))
+    assert np.allclose(a.vectors, b.vectors, atol=1e-9)
+    lead = a.vectors[np.argmax(np.abs(a.vectors), axis=0), np.arange(6)]
+    assert np.all(lead > 0)
