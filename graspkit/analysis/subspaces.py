@@ -222,16 +222,26 @@ def scaled_null_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> Scaled
     Gs = space.scaled                                   # N(D_r A D_c), orthonormal, ỹ = dy / D_c
     d = 1.0 / space.col_scale
     groups = unit_groups(system)
-    col_scale, block_norm = {}, {}
+    col_scale, parts = {}, []
     for v in system.variables:
         s = system.slice(v.name)
         col_scale[v.name] = d[s].copy()
         b = Gs[s]
-        norms = []
-        for g in groups[v.name]:
-            nrm = float(np.linalg.norm(b[g], 2)) if b[g].size else 0.0
-            norms.append(nrm if nrm > rtol else 0.0)
-        block_norm[v.name] = tuple(norms)
+        parts += [(v.name, b[g]) for g in groups[v.name]]
+    # |Γ̃_g|_2 of every group: the largest eigenvalue of the smaller Gram, one eigvalsh per size
+    norm_of = [0.0] * len(parts)
+    by_size: dict = {}
+    for i, (_, B) in enumerate(parts):
+        if B.size:
+            Gm = B @ B.T if B.shape[0] <= B.shape[1] else B.T @ B
+            by_size.setdefault(Gm.shape[0], []).append((i, Gm))
+    for items in by_size.values():
+        lam = np.linalg.eigvalsh(np.array([Gm for _, Gm in items]))[:, -1]
+        for (i, _), val in zip(items, lam.tolist()):
+            norm_of[i] = max(val, 0.0) ** 0.5
+    block_norm: dict = {v.name: () for v in system.variables}
+    for (name, _), nrm in zip(parts, norm_of):
+        block_norm[name] += (nrm if nrm > rtol else 0.0,)
     return ScaledNullSpace(system, Gs, col_scale, block_norm, space.decision, rtol, groups)
 
 
@@ -419,7 +429,7 @@ def _top_directions(M: np.ndarray, X: np.ndarray, m: int) -> tuple[np.ndarray, n
     k = X.shape[1]
     if M.shape[0] == 0 or k == 0:
         return X[:, :max(m, 0)], np.zeros(k)
-    _, s, Vt = np.linalg.svd(M @ X)
+    _, s, Vt = np.linalg.svd(M @ X, full_matrices=False)      # m <= rank(M X) rows of Vt suffice
     s = np.concatenate([s, np.zeros(k - len(s))])
     return (X @ Vt[:m].T if m > 0 else np.zeros((X.shape[0], 0))), s
 

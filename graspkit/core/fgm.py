@@ -236,12 +236,16 @@ class BlockSystem:
             k += v.size
         return out
 
+    @cached_property
+    def _slices(self) -> dict[str, slice]:
+        return {n: slice(k, k + self.sizes[n]) for n, k in self._offsets.items()}
+
     def slice(self, name: str) -> slice:
         """Columns of variable ``name`` in ``A`` (entries of ``y``)."""
-        if name not in self.sizes:
-            raise KeyError(f"no variable {name!r} in this system (variables: {', '.join(self.names)})")
-        k = self._offsets[name]
-        return slice(k, k + self.sizes[name])
+        try:
+            return self._slices[name]
+        except KeyError:
+            raise KeyError(f"no variable {name!r} in this system (variables: {', '.join(self.names)})") from None
 
     def row_slices(self) -> list[slice]:
         out, k = [], 0

@@ -123,7 +123,12 @@ def null_space(M: np.ndarray, rtol: float = DEFAULT_RTOL, *, label: str = "null 
                scale: float | None = None) -> tuple[np.ndarray, RankDecision]:
     """Orthonormal basis (columns) of ``N(M)`` and the rank decision that fixed its dimension."""
     M = np.atleast_2d(np.asarray(M, dtype=float))
-    _, _, Vt, dec = svd_rank(M, rtol, label=label, scale=scale)
+    m, k = M.shape
+    if M.size == 0 or m < k:
+        _, _, Vt, dec = svd_rank(M, rtol, label=label, scale=scale)
+    else:                              # all of V is in the thin SVD; no m x m U
+        _, s, Vt = np.linalg.svd(M, full_matrices=False)
+        dec = decide_rank(s, rtol, label=label, scale=scale)
     return Vt[dec.rank:].T.copy(), dec
 
 

@@ -53,16 +53,27 @@ def unit_groups(system: BlockSystem) -> dict:
     """
     lin = system.lin
     labels = tuple(getattr(lin, "f_labels", ()) or ()) if lin is not None else ()
-    out = {}
-    for v in system.variables:
-        n = v.size
-        if v.name in ("u", "w") and n in _OBJECT_GROUPS:
-            out[v.name] = tuple(np.arange(n)[s] for s in _OBJECT_GROUPS[n])
-        elif v.name in ("f", "C_h", "C_o") and n:
-            out[v.name] = _contact_groups(labels, n)
-        else:
-            out[v.name] = (np.arange(n),)
-    return out
+    key = (tuple((v.name, v.size) for v in system.variables), labels)
+    out = _UNIT_MEMO.get(key)
+    if out is None:                     # memoised by sizes and labels (read-only index arrays)
+        out = {}
+        for v in system.variables:
+            n = v.size
+            if v.name in ("u", "w") and n in _OBJECT_GROUPS:
+                out[v.name] = tuple(np.arange(n)[s] for s in _OBJECT_GROUPS[n])
+            elif v.name in ("f", "C_h", "C_o") and n:
+                out[v.name] = _contact_groups(labels, n)
+            else:
+                out[v.name] = (np.arange(n),)
+            for g in out[v.name]:
+                g.setflags(write=False)
+        if len(_UNIT_MEMO) > 256:
+            _UNIT_MEMO.clear()
+        _UNIT_MEMO[key] = out
+    return dict(out)
+
+
+_UNIT_MEMO: dict = {}
 
 
 def scaling_groups(system: BlockSystem) -> tuple[list, list]:
@@ -158,18 +169,18 @@ class _Blocks:
         rloc = np.concatenate([np.arange(n) for n in rl]) if rl else np.zeros(0, int)
         cloc = np.concatenate([np.arange(n) for n in cl]) if cl else np.zeros(0, int)
         self.offdiag = rloc[:, None] != cloc[None, :]
+        self.ondiag = ~self.offdiag
 
     def norms(self, A: np.ndarray) -> list:
         """``[(h, g, |A_hg|_2)]`` of the non-zero blocks (h, g: indices into the original groups)."""
         if not self.rows or not self.cols:
             return []
         Ap = A[self.rperm][:, self.cperm]
-        nz = Ap != 0
-        rs, cs = self.rstart, self.cstart
-        any_nz = np.logical_or.reduceat(np.logical_or.reduceat(nz, rs, axis=0), cs, axis=1)
-        any_off = np.logical_or.reduceat(np.logical_or.reduceat(nz & self.offdiag, rs, axis=0), cs, axis=1)
-        absmax = np.maximum.reduceat(np.maximum.reduceat(np.abs(Ap), rs, axis=0), cs, axis=1)
-        hs, gs = np.nonzero(any_nz)
+        both = np.abs(Ap)[None].repeat(2, axis=0)
+        both[1][self.ondiag] = 0.0                   # [|A|, |A| off each block's diagonal]
+        mx = np.maximum.reduceat(np.maximum.reduceat(both, self.rstart, axis=1), self.cstart, axis=2)
+        absmax, any_off = mx[0], mx[1] > 0
+        hs, gs = np.nonzero(absmax)
         hs, gs = hs.tolist(), gs.tolist()
         vals = absmax[hs, gs].tolist()          # diagonal blocks: the largest |entry|, exactly
         # the other blocks: sqrt of the largest eigenvalue of the smaller Gram (B B^T or B^T B),
