@@ -270,13 +270,91 @@ def precompute(lin: Linearization, ns: int, *, Ks=None, Sigma=None, name: str = 
 # ================================================================================================
 
 def _norm2(B: np.ndarray) -> np.ndarray:
-    """Spectral norm of each matrix of the stack ``B`` (N x r x k), from the smaller Gram."""
+    """Spectral norm of each matrix of the stack ``B`` (N x r x k), from the smaller Gram (its
+    largest eigenvalue, to a few ulps: in closed form for 1 x 1 and 2 x 2 Grams)."""
     if B.shape[1] == 0 or B.shape[2] == 0:
         return np.zeros(B.shape[0])
     Gm = B @ _transpose(B) if B.shape[1] <= B.shape[2] else _transpose(B) @ B
     if Gm.shape[1] == 1:
         return np.sqrt(np.maximum(Gm[:, 0, 0], 0.0))
+    if Gm.shape[1] == 2:
+        a, b, c = Gm[:, 0, 0], Gm[:, 0, 1], Gm[:, 1, 1]
+        return np.sqrt(0.5 * (a + c) + np.hypot(0.5 * (a - c), b))
     return np.sqrt(np.maximum(np.linalg.eigvalsh(Gm)[:, -1], 0.0))
+
+
+def _svals_tall(S: np.ndarray) -> np.ndarray:
+    """Singular values (descending) of each matrix of the stack ``S`` (N x n x p, n >= p): in closed
+    form for p <= 2 (``p = 2``: Gram–Schmidt ``S = Q [[r11, r12], [0, r22]]``, then LAPACK's
+    ``dlas2`` formulas for the 2 x 2 triangle; errors of order ``eps |S|``, as the SVD's), else SVD."""
+    N, n, p = S.shape
+    if p == 0 or n < p:
+        return _svals(S)
+    if p == 1:
+        return np.sqrt((S[:, :, 0] ** 2).sum(axis=1))[:, None]
+    if p > 2:
+        return _svals(S)
+    s1, s2 = S[:, :, 0], S[:, :, 1]
+    f = np.sqrt((s1 ** 2).sum(axis=1))                        # r11
+    with np.errstate(divide="ignore", invalid="ignore"):
+        q1 = s1 / np.where(f > 0, f, 1.0)[:, None]
+        g = (q1 * s2).sum(axis=1)                             # r12
+        h = np.sqrt(((s2 - g[:, None] * q1) ** 2).sum(axis=1))  # r22
+        h = np.where(f > 0, h, 0.0)
+        g = np.where(f > 0, g, np.sqrt((s2 ** 2).sum(axis=1)))
+        fa, ga, ha = np.abs(f), np.abs(g), np.abs(h)
+        mn, mx = np.minimum(fa, ha), np.maximum(fa, ha)
+        # dlas2: singular values of [[f, g], [0, h]]
+        big = np.maximum(mx, ga)
+        small = np.minimum(mx, ga)
+        z_max = np.where(big > 0, big * np.sqrt(1.0 + (small / np.where(big > 0, big, 1.0)) ** 2), 0.0)
+        safe_mx = np.where(mx > 0, mx, 1.0)
+        as_, at = 1.0 + mn / safe_mx, (mx - mn) / safe_mx
+        au = (ga / safe_mx) ** 2
+        c1 = 2.0 / (np.sqrt(as_ * as_ + au) + np.sqrt(at * at + au))
+        safe_ga = np.where(ga > 0, ga, 1.0)
+        au2 = mx / safe_ga
+        c2 = 1.0 / (np.sqrt(1.0 + (as_ * au2) ** 2) + np.sqrt(1.0 + (at * au2) ** 2))
+        smin = np.where(mn == 0, 0.0, np.where(ga < mx, mn * c1, np.where(au2 == 0, mn * mx / safe_ga, 2.0 * mn * c2 * au2)))
+        smax = np.where(mn == 0, z_max, np.where(ga < mx, mx / c1, np.where(au2 == 0, ga, ga / (2.0 * c2))))
+    return np.stack([smax, smin], axis=1)
+
+
+#: A closure decided from Gram eigenvalues is kept when its smallest eigenvalue clears the threshold
+#: by this relative factor and its estimated rounding error by ``_GRAM_TRUST`` (relative error of
+#: the singular value then below ~1e-7); other candidates are decided by the SVD.
+_GRAM_CLEAR = 1e-6
+_GRAM_TRUST = 1e7
+
+
+def _closure_decisions(Bz: np.ndarray, rtol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(rank, margin, full)`` of the stacked normalised blocks ``Bz`` (N x m x k) per candidate,
+    as ``_decide(_svals(Bz), rtol)``.
+
+    From the eigenvalues of the smaller Gram where every singular value is kept clearly and
+    accurately (``full``: rank ``min(m, k)``, no dropped value, margin ``s_min / rtol``); the SVD on
+    the other candidates (any value near the tolerance, dropped or too small to be read from a
+    Gram: the dimensions are then exactly the SVD's)."""
+    N, m, k = Bz.shape
+    rank = np.zeros(N, dtype=np.int64)
+    margin = np.full(N, np.inf)
+    full = np.zeros(N, dtype=bool)
+    if N == 0 or m == 0 or k == 0:
+        if m == 0 or k == 0:
+            full[:] = m >= k and k == 0
+        return rank, margin, full
+    Gm = _transpose(Bz) @ Bz if m >= k else Bz @ _transpose(Bz)
+    lam = np.linalg.eigvalsh(Gm)
+    lmin, lmax = lam[:, 0], lam[:, -1]
+    err = 20.0 * (m + k) * np.finfo(float).eps * np.maximum(lmax, 0.0)
+    full = (lmin > rtol * rtol * (1.0 + _GRAM_CLEAR)) & (lmin > _GRAM_TRUST * err)
+    rank[full] = min(m, k)
+    margin[full] = np.sqrt(lmin[full]) / rtol
+    rest = ~full
+    if rest.any():
+        r, mg = _decide(_svals(Bz[rest]), rtol)
+        rank[rest], margin[rest] = r, mg
+    return rank, margin, full
 
 
 #: The closures of the decomposition (zero sets), as in subspaces._decompose_svd (the actuation
@@ -306,7 +384,7 @@ def evaluate_fast(pre: BatchPrecomputation, S: np.ndarray) -> dict:
                 for c in RESULT_COLUMNS}
     St = _transpose(S)
     # --- rank of S (own scale) and the group scales d_g = exp(gamma0 + b log|S|_2) -----------------
-    sS = _svals(S)
+    sS = _svals_tall(S)
     rank_S, marg_S = _decide(sS, rtol * sS[:, 0])
     s0 = sS[:, 0]
     with np.errstate(divide="ignore"):
@@ -336,7 +414,8 @@ def evaluate_fast(pre: BatchPrecomputation, S: np.ndarray) -> dict:
          "eta": _lmul(Ks, eye_sr[None] - Msig), "q_r": S @ Msig, "sigma": Msig,
          "w": np.broadcast_to(Iw, (N, nw, k)), "sigma_r": np.broadcast_to(eye_sr, (N, ns, k))}
     # --- Gram of the scaled solution basis D M and its Cholesky factor ----------------------------
-    Grig = np.einsum("ng,gij->nij", d[:, pre.G_index] ** 2, pre.G_groups)
+    nG = pre.G_groups.shape[-1]
+    Grig = ((d[:, pre.G_index] ** 2) @ pre.G_groups.reshape(len(pre.G_index), -1)).reshape(N, nG, nG)   # one GEMM
     Kg = _transpose(Z) @ (Grig @ Z)
     for g, (v, idx) in enumerate(pre.groups):
         if v in M and v not in _RIGID:
@@ -355,12 +434,29 @@ def evaluate_fast(pre: BatchPrecomputation, S: np.ndarray) -> dict:
         parts.setdefault(v, []).append(B / np.where(ok, nrm, 1.0)[:, None, None])
     blocks = {v: np.concatenate(p, axis=1) for v, p in parts.items()}
 
-    def closure(names):
-        s = _svals(np.concatenate([blocks[n] for n in names], axis=1))
-        r, m = _decide(s, rtol)
-        return k - r, m
+    def closure(names, todo=None):
+        """(d(Z), margin, full column rank) of the closure of ``names``; only the candidates in
+        ``todo`` are decided, the others get d = 0, margin inf (their closure has full column
+        rank: see below)."""
+        Bz = np.concatenate([blocks[n] for n in names], axis=1)
+        if todo is None:
+            r, mg, full = _closure_decisions(Bz, rtol)
+            return k - r, mg, full & (Bz.shape[1] >= k)
+        dz, mg, full = np.zeros(N, dtype=np.int64), np.full(N, np.inf), np.ones(N, dtype=bool)
+        idx = np.nonzero(todo)[0]
+        if idx.size:
+            r, m_, f_ = _closure_decisions(Bz[idx], rtol)
+            dz[idx], mg[idx], full[idx] = k - r, m_, f_ & (Bz.shape[1] >= k)
+        return dz, mg, full
 
-    cw, cwu, cwf, cwuf, cwufq, ca, caw = (closure(z) for z in _CLOSURES)
+    # A closure stacks more rows than any closure it contains (its zero set is larger): its
+    # singular values are at least theirs (interlacing). Where a contained closure has full column
+    # rank (every one of its k values kept), the larger one has too, with a margin at least as
+    # large: d = 0, and it cannot lower the row's margin; only the other candidates decide it.
+    cw, cwu, cwf, ca, caw = (closure(z) for z in (("w",), ("u", "w"), ("f", "w"), ("eta", "sigma_r"),
+                                                    ("eta", "w", "sigma_r")))
+    cwuf = closure(("f", "u", "w"), ~(cwu[2] | cwf[2]))
+    cwufq = closure(("f", "u", "q", "w"), ~(cwu[2] | cwf[2] | cwuf[2]))
     out = {"rank_S": rank_S,
            "internal_forces": cw[0] - cwf[0],
            "pure_squeeze": cwu[0] - cwuf[0],
