@@ -1,0 +1,113 @@
+"""The batch fast path's shortcuts (issue #14) keep the full path's dimensions on candidates built
+to sit at the tolerance, and its margins to 1e-6.
+
+* a family of Allegro-tripod candidates ``S = [s1, s1 + t s2]`` whose second synergy fades
+  through the tolerance: rank S, the internal forces, the pure / spurious squeezes, the
+  kinematic, redundant and external structural subspaces all change dimension inside the family,
+  with margins down to 1.003; fast path = full path (build_fgm -> decompose -> Find-X) on every one;
+* the closure decision from Gram eigenvalues = the SVD decision on stacks whose smallest singular
+  value is put at ``rtol (1 + e)`` for |e| from 1e-9 to 10, with dropped values, rank-deficient and
+  empty stacks;
+* the closed-form singular values of n x 2 stacks = LAPACK's, including parallel, zero and
+  tiny columns.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from graspkit.batch import fast
+from graspkit.batch.reference import evaluate_full_batch
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def tripod():
+    import warnings
+
+    from graspkit.api import load
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        lin = load(ROOT / "configs" / "allegro_tripod.yaml").linearization
+    return lin, fast.precompute(lin, 2)
+
+
+def fading(lin, seed=1):
+    rng = np.random.default_rng(seed)
+    s1, s2 = rng.standard_normal(lin.nq), rng.standard_normal(lin.nq)
+    ts = np.concatenate([np.logspace(-8, -1, 29), np.linspace(4e-6, 2.5e-5, 43)])
+    return np.stack([np.column_stack([s1, s1 + t * s2]) for t in ts])
+
+
+def test_fading_synergy_crosses_the_tolerance(tripod):
+    lin, pre = tripod
+    S = fading(lin)
+    a = fast.evaluate_fast(pre, S)
+    b = evaluate_full_batch(lin, S)
+    for c in fast.DIM_COLUMNS:
+        assert np.array_equal(a[c], b[c]), c
+    # the family really crosses decisions: several columns change, margins come close to 1
+    changed = [c for c in fast.DIM_COLUMNS if len(np.unique(b[c])) > 1]
+    assert len(changed) >= 5, changed
+    assert b["margin"].min() < 1.1
+    both = (a["margin"] < 1e6) & (b["margin"] < 1e6)
+    assert np.abs(a["margin"][both] / b["margin"][both] - 1).max() < 1e-6
+    assert np.array_equal(a["near"], b["near"])
+    for c in ("df_norm", "du_norm"):
+        assert np.allclose(a[c], b[c], rtol=1e-9, atol=0)
+
+
+def _stack(N, m, k, svals, rng):
+    out = np.zeros((N, m, k))
+    for n in range(N):
+        U = np.linalg.qr(rng.standard_normal((m, m)))[0]
+        V = np.linalg.qr(rng.standard_normal((k, k)))[0]
+        s = np.zeros(min(m, k))
+        s[:len(svals[n])] = svals[n]
+        out[n] = U[:, :len(s)] @ np.diag(s) @ V[:len(s)]
+    return out
+
+
+@pytest.mark.parametrize("m,k", [(6, 8), (12, 8), (8, 8), (4, 8), (20, 5)])
+def test_gram_closure_decision_equals_svd(m, k):
+    rng = np.random.default_rng(m * 10 + k)
+    rtol = 1e-5
+    p = min(m, k)
+    svals = []
+    for e in (-10, -1e-1, -1e-3, -1e-6, -1e-9, 1e-9, 1e-6, 1e-3, 1e-1, 1.0, 10.0, 1e3, 1e5):
+        s = np.sort(rng.uniform(0.1, 1.0, p))[::-1]
+        s[-1] = rtol * (1 + e) if e > -1 else rtol * 1e-3
+        svals.append(s)
+    svals.append(np.concatenate([np.ones(p - 1), [1e-16]]))            # a dropped rounding value
+    svals.append(np.concatenate([np.ones(p - 2), [3e-6, 1e-9]]))        # dropped near the threshold
+    svals.append(np.ones(p))
+    svals.append(np.zeros(p))
+    B = _stack(len(svals), m, k, svals, rng)
+    rank, margin, full = fast._closure_decisions(B, rtol)
+    r_ref, m_ref = fast._decide(fast._svals(B), rtol)
+    assert np.array_equal(rank, r_ref)
+    fin = np.isfinite(m_ref) & (m_ref < 1e6)
+    assert np.allclose(margin[fin], m_ref[fin], rtol=1e-7, atol=0)
+    assert np.array_equal(np.isfinite(margin), np.isfinite(m_ref))
+    assert full.any() and not full.all()          # both paths were taken
+
+
+def test_closed_form_singular_values_of_two_columns():
+    rng = np.random.default_rng(3)
+    n = 16
+    a, b = rng.standard_normal(n), rng.standard_normal(n)
+    cases = [np.column_stack([a, b]), np.column_stack([a, a]), np.column_stack([a, -2 * a]),
+             np.column_stack([a, a + 1e-9 * b]), np.column_stack([a, np.zeros(n)]),
+             np.column_stack([np.zeros(n), b]), np.zeros((n, 2)), np.column_stack([1e-200 * a, b]),
+             np.column_stack([1e150 * a, 1e150 * b]), np.column_stack([a, 1e-12 * b])]
+    cases += list(rng.standard_normal((200, n, 2)))
+    S = np.array(cases)
+    got = fast._svals_tall(S)
+    ref = np.linalg.svd(S, compute_uv=False)
+    scale = ref[:, :1]
+    assert np.all(np.abs(got - ref) <= 1e-14 * np.where(scale > 0, scale, 1.0))
+    one = fast._svals_tall(S[:, :, :1])
+    assert np.allclose(one[:, 0], np.linalg.norm(S[:, :, 0], axis=1), rtol=1e-15, atol=0)
