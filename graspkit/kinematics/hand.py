@@ -18,6 +18,7 @@ range excludes 0, like the Allegro thumb base, sits at its nearest limit).
 
 from __future__ import annotations
 
+import functools
 import glob
 import importlib.metadata
 import os
@@ -39,8 +40,10 @@ __all__ = ["Hand", "example_robot_data_dir", "available_models", "kinematics", "
 
 # --------------------------------------------------------------------------------------------
 # finding URDFs
+@functools.lru_cache(maxsize=1)
 def example_robot_data_dir() -> Path | None:
-    """The ``share`` folder of the example-robot-data package (to pass as ``package_dirs``), or None."""
+    """The ``share`` folder of the example-robot-data package (to pass as ``package_dirs``), or None
+    (looked up once per process: installed packages do not move under a running process)."""
     try:
         share = Path(importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix/share"))
     except importlib.metadata.PackageNotFoundError:
@@ -51,13 +54,20 @@ def example_robot_data_dir() -> Path | None:
 def available_models() -> dict[str, Path]:
     """Model names -> URDF paths: the bundled ``graspkit/models/<name>/hand.urdf`` and every
     ``robots/*/urdf/<name>.urdf`` of example-robot-data (e.g. ``allegro_right_hand``)."""
+    found = dict(_example_robot_data_models())
+    found.update(bundled_models())
+    return found
+
+
+@functools.lru_cache(maxsize=1)
+def _example_robot_data_models() -> tuple[tuple[str, Path], ...]:
+    """``(name, URDF path)`` of example-robot-data's robots (listed once per process)."""
     found: dict[str, Path] = {}
     share = example_robot_data_dir()
     if share is not None:
         for f in sorted(glob.glob(str(share / "example-robot-data" / "robots" / "*" / "urdf" / "*.urdf"))):
             found.setdefault(Path(f).stem, Path(f))
-    found.update(bundled_models())
-    return found
+    return tuple(found.items())
 
 
 def _resolve(name_or_path) -> tuple[Path, str]:
