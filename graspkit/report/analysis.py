@@ -291,7 +291,24 @@ def response_markdown(resp) -> str:
 
 # JSON ---------------------------------------------------------------------------------------------
 def json_ready(x):
-    """JSON-safe copy: numpy -> lists/floats, NaN/inf -> None, tuples -> lists."""
+    """JSON-safe copy: numpy -> lists/floats, NaN/inf -> None, tuples -> lists.
+
+    Exact types first (a report is mostly lists of Python floats from ``tolist()``): a list of
+    floats with a finite sum has no NaN or inf and is copied whole."""
+    t = type(x)
+    if t is float:
+        return x if x - x == 0.0 else None
+    if t is list or t is tuple:
+        if x and type(x[0]) is float and all(type(v) is float for v in x):
+            total = sum(x)
+            return list(x) if total - total == 0.0 else [v if v - v == 0.0 else None for v in x]
+        return [json_ready(v) for v in x]
+    if t is dict:
+        return {str(k): json_ready(v) for k, v in x.items()}
+    if t is str or t is int or t is bool or x is None:
+        return x
+    if t is np.ndarray:
+        return json_ready(x.tolist())
     if isinstance(x, dict):
         return {str(k): json_ready(v) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
