@@ -9,12 +9,16 @@ including the canonical form A_d^-1 A_i of eq. 46: internal forces, compliance, 
 subspaces (decomposition (56), SVD and RREF); total is the wall time of the whole call, ranks of
 G and J and the report included. Prints a plain table (milliseconds).
 
-Then the SynGrasp comparison (issue #9): SynGrasp 2.2's recorded Octave timings for its example
+The column ``analyze`` is ``total - load``. Then the SynGrasp comparison (issue #9): SynGrasp 2.2's recorded Octave timings for its example
 grasp on the paradigmatic hand (benchmarks/data/syngrasp_timings.json) beside graspkit's median on
 the same grasp (configs/human_syngrasp_example.yaml), "from a loaded model": the URDF is parsed
 once; each run linearises (contacts, G, J, Q, U), assembles the FGM, and computes what SynGrasp's
 analysis gives (the input-output maps of the canonical form, grasp compliance and stiffness, the
 controllable internal forces, and the rigid-body motions = kinematic + redundant subspaces).
+
+Last, the issue #14 targets on that grasp with their ratios (target / measured: >= 1 meets it):
+the SynGrasp-equivalent analysis (<= 0.5 ms, i.e. >= 4x SynGrasp's 1.96 ms), the full analyze
+(<= 2 ms) and the config load (<= 3 ms).
 
 BLAS threads are limited to one (the matrices are small: threads only add overhead on 2 cores).
 """
@@ -24,6 +28,9 @@ from __future__ import annotations
 import os
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")   # before numpy is imported
+if "OPENBLAS_CORETYPE" in os.environ:                # a workaround for old OpenBLAS builds: it slows a
+    os.environ.pop("OPENBLAS_CORETYPE")              # current numpy; unset (with L2_SIZE) in this
+    os.environ.pop("OPENBLAS_L2_SIZE", None)         # process only, never in tests or CI
 
 import argparse
 import json
@@ -35,7 +42,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 CASES = ["paper_precision", "paper_precision_synergy", "paper_power", "paper_power_synergy", "allegro_tripod",
          "human_syngrasp_example", "human_tripod"]
-STAGES = ["load", "linearize", "fgm", "properties", "subspaces", "total"]
+STAGES = ["load", "linearize", "fgm", "properties", "subspaces", "analyze", "total"]
+#: issue #14 targets, milliseconds (SynGrasp-equivalent analysis, full analyze, config load)
+TARGETS = {"syngrasp": 0.5, "analyze": 2.0, "load": 3.0}
 
 
 def one(path: Path) -> dict:
@@ -46,7 +55,7 @@ def one(path: Path) -> dict:
     g.linearization
     g.analyze()
     total = time.perf_counter() - t0
-    return {**{s: g.timings[s] for s in STAGES[:-1]}, "total": total}
+    return {**{s: g.timings[s] for s in STAGES[:-2]}, "analyze": total - g.timings["load"], "total": total}
 
 
 def main() -> None:
@@ -61,11 +70,29 @@ def main() -> None:
     head = f"{'case':26s}" + "".join(f"{s:>11s}" for s in STAGES)
     print(head)
     print("-" * len(head))
+    meds = {}
     for case in CASES:
         runs = [one(ROOT / "configs" / f"{case}.yaml") for _ in range(args.repeat)]
-        med = {s: statistics.median(r[s] for r in runs) * 1e3 for s in STAGES}
+        meds[case] = med = {s: statistics.median(r[s] for r in runs) * 1e3 for s in STAGES}
         print(f"{case:26s}" + "".join(f"{med[s]:11.2f}" for s in STAGES))
-    syngrasp_comparison(args.repeat)
+    print("(analyze = total - load: linearize + FGM + properties + subspaces + ranks of G, J + the report)")
+    same, rich = syngrasp_comparison(args.repeat)
+    # the issue #14 targets on SynGrasp's grasp, in this run
+    case = ROOT / "configs" / "human_syngrasp_example.yaml"
+    runs = [one(case) for _ in range(max(args.repeat, 25))]
+    analyze = statistics.median(r["analyze"] for r in runs) * 1e3
+    load = statistics.median(r["load"] for r in runs) * 1e3
+    ref = json.loads((ROOT / "benchmarks" / "data" / "syngrasp_timings.json").read_text())["timings"]
+    print()
+    print("targets (issue #14), human_syngrasp_example, medians of this run:")
+    print(f"  SynGrasp-equivalent analysis  {same:8.3f} ms  target {TARGETS['syngrasp']:.2f} ms "
+          f"(ratio {TARGETS['syngrasp'] / same:.2f}); SynGrasp analysis / graspkit = "
+          f"{ref['analysis'][1] * 1e3 / same:.2f}x (target >= 4x)")
+    print(f"  with the decomposition (56)   {rich:8.3f} ms")
+    print(f"  full analyze (analyze column) {analyze:8.3f} ms  target {TARGETS['analyze']:.2f} ms "
+          f"(ratio {TARGETS['analyze'] / analyze:.2f})")
+    print(f"  config load                   {load:8.3f} ms  target {TARGETS['load']:.2f} ms "
+          f"(ratio {TARGETS['load'] / load:.2f})")
 
 
 def syngrasp_analysis(problem, *, subspaces: bool) -> float:
@@ -91,7 +118,7 @@ def syngrasp_analysis(problem, *, subspaces: bool) -> float:
     return t1 - t0
 
 
-def syngrasp_comparison(repeat: int) -> None:
+def syngrasp_comparison(repeat: int) -> tuple[float, float]:
     from graspkit.api import load
 
     ref = json.loads((ROOT / "benchmarks" / "data" / "syngrasp_timings.json").read_text())["timings"]
@@ -111,6 +138,8 @@ def syngrasp_comparison(repeat: int) -> None:
           f" {same * 1e3:8.2f} ms  -> SynGrasp full / graspkit = {full / same:.1f}x")
     print(f"  graspkit, with the task-subspace decomposition as well                                     "
           f" {rich * 1e3:8.2f} ms  -> SynGrasp full / graspkit = {full / rich:.1f}x")
+    print(f"  SynGrasp analysis only / graspkit same analysis = {analysis / same:.2f}x")
+    return same * 1e3, rich * 1e3
 
 
 if __name__ == "__main__":

@@ -11,6 +11,13 @@ ratio fast / full).
 
 from __future__ import annotations
 
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")   # before numpy is imported (as benchmarks/analyze.py)
+if "OPENBLAS_CORETYPE" in os.environ:                # old-OpenBLAS workaround that slows a current
+    os.environ.pop("OPENBLAS_CORETYPE")              # numpy: unset in this process only
+    os.environ.pop("OPENBLAS_L2_SIZE", None)
+
 import argparse
 import time
 from pathlib import Path
@@ -18,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+TARGET = 100_000                                     # candidates/s (issue #14)
 
 
 def main() -> None:
@@ -96,6 +104,7 @@ def main() -> None:
     merr = float(np.max(np.abs(fast["margin"][small] / full["margin"][small] - 1))) if small.any() else 0.0
     nerr = max(float(np.max(np.abs(fast[c] - full[c]) / np.abs(full[c]))) for c in ("df_norm", "du_norm"))
     print(f"agreement on {m}: dims identical {dims_ok}; margin max rel err {merr:.2e}; norms max rel err {nerr:.2e}")
+    print(f"target {TARGET:,} candidates/s: fast path {rate_fast:,.0f}/s -> ratio {rate_fast / TARGET:.2f} (>= 1 meets it)")
     print(f"speedup: {rate_fast / rate_full:.0f}")
 
 
