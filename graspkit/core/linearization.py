@@ -43,8 +43,11 @@ def check_stiffness(name: str, K: np.ndarray, *, sym_rtol: float = 1e-6, pd_rtol
         raise StiffnessError(f"{name}: stiffness must be square, got {K.shape}")
     if K.size:
         d = np.diagonal(K)
-        if np.count_nonzero(K) == np.count_nonzero(d) and d.min() > pd_rtol * max(np.abs(d).max(), 1e-300):
-            return                     # diagonal (symmetric, eigenvalues d) and positive definite
+        if np.count_nonzero(K) == np.count_nonzero(d):     # diagonal: symmetric, eigenvalues d
+            dl = d.tolist()
+            lo, total = min(dl), sum(dl)
+            if total - total == 0.0 and lo > pd_rtol * max(max(dl), -lo, 1e-300):
+                return                 # finite and positive definite
     scale = max(np.abs(K).max(), 1e-300)
     if np.abs(K - K.T).max() > sym_rtol * scale:
         raise StiffnessError(f"{name}: stiffness must be symmetric (max |K - K^T| = {np.abs(K - K.T).max():.3g})")
@@ -61,7 +64,10 @@ def expand_stiffness(name: str, value, n: int, what: str = "components") -> np.n
     ``what`` names the ``n`` things in the messages (``"joints"``, ``"synergies"``)."""
     K = np.asarray(value, dtype=float)
     if K.ndim == 0:
-        K = float(K) * np.eye(n)
+        k = float(K)
+        K = k * np.eye(n)
+        if k > 0.0 and k - k == 0.0:   # k I with a finite k > 0: symmetric positive definite
+            return K
     elif K.ndim == 1:
         if K.size != n:
             raise StiffnessError(f"{name}: has {K.size} entries for {n} {what}")

@@ -70,10 +70,15 @@ class ObjectFrame:
     def pose_world(self, contact_poses_world: Sequence[np.ndarray]) -> np.ndarray:
         """``g_ab`` (4x4): ``position`` (default: the centroid of the contact points) and ``rotation``
         (default: identity, {B} parallel to {A}). The one statement of the object-frame default."""
-        p_b = (np.mean([g[:3, 3] for g in contact_poses_world], axis=0) if self.position is None
-               else np.asarray(self.position, dtype=float))
-        R_b = np.eye(3) if self.rotation is None else np.asarray(self.rotation, dtype=float)
-        return homogeneous(R_b, p_b)
+        g = np.eye(4)
+        if self.rotation is not None:
+            g[:3, :3] = np.asarray(self.rotation, dtype=float)
+        if self.position is None:
+            poses = np.asarray(contact_poses_world, dtype=float)
+            g[:3, 3] = poses[:, :3, 3].sum(axis=0) / len(poses)        # the mean, as np.mean computes it
+        else:
+            g[:3, 3] = np.asarray(self.position, dtype=float).reshape(3)
+        return g
 
 
 @dataclass
