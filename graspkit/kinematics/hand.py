@@ -282,7 +282,10 @@ def hessian_wrench_product(model: pin.Model, data: pin.Data, joint_ids, wrenches
     if layout == "native":
         return (W.reshape(-1) @ np.array(raw).reshape(6 * len(raw), nv * nv)).reshape(nv, nv)
     # buffer of each tensor read in Fortran order (_fix_layout): element [a, i, k] at a + 6 i + 6 nv k
-    buf = np.array([np.ravel(h, order="K") for h in raw]).reshape(len(raw), nv * nv, 6)
+    if all(h.flags.c_contiguous for h in raw):        # the buffer in index order: one copy for all
+        buf = np.array(raw).reshape(len(raw), nv * nv, 6)
+    else:
+        buf = np.array([np.ravel(h, order="K") for h in raw]).reshape(len(raw), nv * nv, 6)
     return (buf @ W[:, :, None]).sum(axis=0).reshape(nv, nv).T
 
 
