@@ -123,3 +123,22 @@ def test_eigenvector_signs_do_not_flip():
     assert np.allclose(a.vectors, b.vectors, atol=1e-9)
     lead = a.vectors[np.argmax(np.abs(a.vectors), axis=0), np.arange(6)]
     assert np.all(lead > 0)
+
+
+def test_decide_rank_equals_decide_ranks():
+    """The scalar rank decision follows the vectorised rule exactly (edge cases included)."""
+    from graspkit.core.rank import decide_rank, decide_ranks
+
+    rng = np.random.default_rng(4)
+    rows = [np.sort(rng.random(8) * 10.0 ** rng.integers(-9, 1, 8))[::-1] for _ in range(200)]
+    rows += [np.zeros(4), np.array([1.0, 1e-5, 1e-5, 0.0]), np.array([np.inf, 1.0]), np.zeros(0),
+             np.array([2e-5, 1e-5]), np.array([1.0, 1e-5 * (1 + 1e-12)])]
+    for s in rows:
+        for rtol in (1e-5, 1e-2):
+            for scale in (None, 1.0, 0.0):
+                d = decide_rank(s, rtol, scale=scale)
+                ref = (s[0] if len(s) else 0.0) if scale is None else scale
+                thr = rtol * ref if ref > 0 else 0.0
+                r, m, k, dr = decide_ranks(s[None, :] if len(s) else np.zeros((1, 0)), thr)
+                assert (d.rank, d.threshold) == (int(r[0]), thr)
+                assert np.array_equal([d.margin, d.sigma_kept, d.sigma_dropped], [m[0], k[0], dr[0]], equal_nan=True)

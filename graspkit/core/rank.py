@@ -77,12 +77,19 @@ def decide_rank(s: np.ndarray, rtol: float = DEFAULT_RTOL, *, size: int | None =
     ``scale`` replaces ``s[0]`` as the reference magnitude (use it to decide the rank of a
     sub-block relative to the whole matrix it was cut from).
     """
-    s = np.asarray(s, dtype=float)
-    size = len(s) if size is None else size
-    ref = (s[0] if len(s) else 0.0) if scale is None else scale
+    sl = np.asarray(s, dtype=float).reshape(-1).tolist()
+    size = len(sl) if size is None else size
+    ref = (sl[0] if sl else 0.0) if scale is None else float(scale)
     thr = rtol * ref if ref > 0.0 else 0.0
-    rank, margin, kept, dropped = decide_ranks(s[None, :], thr)
-    return RankDecision(int(rank[0]), size, rtol, thr, float(kept[0]), float(dropped[0]), float(margin[0]), label)
+    # decide_ranks' rule for one row, on Python floats (a few us instead of a dozen array
+    # operations; tests/test_fast_paths.py checks that both agree)
+    if not thr > 0.0:
+        return RankDecision(0, size, rtol, thr, np.inf, 0.0, np.inf, label)
+    rank = sum(1 for v in sl if v > thr)
+    kept = sl[rank - 1] if rank else np.inf
+    dropped = sl[rank] if rank < len(sl) else 0.0
+    margin = min(kept / thr, thr / dropped if dropped > 0 else np.inf)
+    return RankDecision(rank, size, rtol, thr, float(kept), float(dropped), float(margin), label)
 
 
 def decide_ranks(s: np.ndarray, thr) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
