@@ -1,12 +1,12 @@
 """Benchmark of ``graspkit batch``: fast path vs the full FGM path per candidate.
 
 Allegro tripod (configs/allegro_tripod.yaml), n_sigma = 2, N random candidates (default 100,000)
-through the fast path (graspkit.batch.engine.run_batch, chunks of 5000, table kept in memory, no file),
+through the fast path (graspkit.batch.engine.run_batch, chunks of DEFAULT_CHUNK = 1000, table kept in memory, no file),
 and the full path (build_fgm -> subspaces.decompose -> Find-X per candidate) on a subset (default
 200). The two are checked to agree on that subset. The LAST line is ``speedup: X`` (throughput
 ratio fast / full).
 
-    python3 benchmarks/batch.py [--n 100000] [--full 200] [--chunk 5000] [--dask-workers 0]
+    python3 benchmarks/batch.py [--n 100000] [--full 200] [--chunk 1000] [--dask-workers 0]
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=100_000, help="candidates for the fast path")
     ap.add_argument("--full", type=int, default=200, help="candidates for the full path (subset)")
-    ap.add_argument("--chunk", type=int, default=5000)
+    ap.add_argument("--chunk", type=int, default=1000)
     ap.add_argument("--dask-workers", type=int, default=0, help="also time the Dask engine (LocalCluster)")
     ap.add_argument("--config", default=str(ROOT / "configs" / "allegro_tripod.yaml"))
     args = ap.parse_args()

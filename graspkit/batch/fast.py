@@ -87,8 +87,10 @@ COLUMNS: tuple[str, ...] = ("candidate", "grasp") + RESULT_COLUMNS + ("pass",)
 #: Names a ``--require`` expression may use.
 REQUIRE_NAMES: tuple[str, ...] = ("candidate",) + RESULT_COLUMNS
 
-#: Default number of candidates evaluated together by the fast path.
-DEFAULT_CHUNK: int = 5000
+#: Default number of candidates evaluated together by the fast path: large enough that the per-call
+#: overhead is spread thin, small enough that a chunk's (N x rows x k) temporaries stay in cache
+#: (on the 2-core test machine chunks of 1000 ran 15-40% faster than 5000, one or two threads).
+DEFAULT_CHUNK: int = 1000
 
 
 # ================================================================================================
