@@ -35,8 +35,7 @@ import numpy as np
 
 from .contacts import CONTACT_MODELS, Contact, contact_rotation_local, contact_rotation_world
 from ..exceptions import ModelError
-from .hand import (Hand, frame_placement_world, hessian_wrench_product, joint_world_jacobians, kinematics,
-                   world_jacobian, world_jacobian_hessian)
+from .hand import Hand, frame_placement_world, hessian_wrench_product, joint_world_jacobians, kinematics
 from ..core.linearization import Linearization, ReferenceGeometry, expand_stiffness
 from .spatial import adjoint, coadjoint, dual_cross_matrix, homogeneous, inverse, is_rotation
 
