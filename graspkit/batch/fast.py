@@ -341,9 +341,8 @@ def _closure_decisions(Bz: np.ndarray, rtol: float) -> tuple[np.ndarray, np.ndar
     rank = np.zeros(N, dtype=np.int64)
     margin = np.full(N, np.inf)
     full = np.zeros(N, dtype=bool)
-    if N == 0 or m == 0 or k == 0:
-        if m == 0 or k == 0:
-            full[:] = m >= k and k == 0
+    if N == 0 or m == 0 or k == 0:          # no singular value: rank 0, margin inf
+        full[:] = k == 0                     # (full column rank only when there is no column)
         return rank, margin, full
     Gm = _transpose(Bz) @ Bz if m >= k else Bz @ _transpose(Bz)
     lam = np.linalg.eigvalsh(Gm)
