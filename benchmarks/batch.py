@@ -1,15 +1,22 @@
 """Benchmark of ``graspkit batch``: fast path vs the full FGM path per candidate.
 
 Allegro tripod (configs/allegro_tripod.yaml), n_sigma = 2, N random candidates (default 100,000)
-through the fast path (graspkit.batch.engine.run_batch, chunks of 5000, table kept in memory, no file),
+through the fast path (graspkit.batch.engine.run_batch, chunks of DEFAULT_CHUNK = 1000, table kept in memory, no file),
 and the full path (build_fgm -> subspaces.decompose -> Find-X per candidate) on a subset (default
 200). The two are checked to agree on that subset. The LAST line is ``speedup: X`` (throughput
 ratio fast / full).
 
-    python3 benchmarks/batch.py [--n 100000] [--full 200] [--chunk 5000] [--dask-workers 0]
+    python3 benchmarks/batch.py [--n 100000] [--full 200] [--chunk 1000] [--dask-workers 0]
 """
 
 from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")   # before numpy is imported (as benchmarks/analyze.py)
+if "OPENBLAS_CORETYPE" in os.environ:                # old-OpenBLAS workaround that slows a current
+    os.environ.pop("OPENBLAS_CORETYPE")              # numpy: unset in this process only
+    os.environ.pop("OPENBLAS_L2_SIZE", None)
 
 import argparse
 import time
@@ -18,13 +25,14 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+TARGET = 100_000                                     # candidates/s (issue #14)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=100_000, help="candidates for the fast path")
     ap.add_argument("--full", type=int, default=200, help="candidates for the full path (subset)")
-    ap.add_argument("--chunk", type=int, default=5000)
+    ap.add_argument("--chunk", type=int, default=1000)
     ap.add_argument("--dask-workers", type=int, default=0, help="also time the Dask engine (LocalCluster)")
     ap.add_argument("--config", default=str(ROOT / "configs" / "allegro_tripod.yaml"))
     args = ap.parse_args()
@@ -96,6 +104,7 @@ def main() -> None:
     merr = float(np.max(np.abs(fast["margin"][small] / full["margin"][small] - 1))) if small.any() else 0.0
     nerr = max(float(np.max(np.abs(fast[c] - full[c]) / np.abs(full[c]))) for c in ("df_norm", "du_norm"))
     print(f"agreement on {m}: dims identical {dims_ok}; margin max rel err {merr:.2e}; norms max rel err {nerr:.2e}")
+    print(f"target {TARGET:,} candidates/s: fast path {rate_fast:,.0f}/s -> ratio {rate_fast / TARGET:.2f} (>= 1 meets it)")
     print(f"speedup: {rate_fast / rate_full:.0f}")
 
 

@@ -18,6 +18,7 @@ range excludes 0, like the Allegro thumb base, sits at its nearest limit).
 
 from __future__ import annotations
 
+import functools
 import glob
 import importlib.metadata
 import os
@@ -34,12 +35,15 @@ from ..models import bundled_models
 from .spatial import se3
 
 __all__ = ["Hand", "example_robot_data_dir", "available_models", "kinematics", "world_jacobian", "place_base",
-           "world_jacobian_hessian", "frame_placement_world", "check_hessian_layout"]
+           "world_jacobian_hessian", "frame_placement_world", "check_hessian_layout", "joint_world_jacobians",
+           "hessian_wrench_product"]
 
 # --------------------------------------------------------------------------------------------
 # finding URDFs
+@functools.lru_cache(maxsize=1)
 def example_robot_data_dir() -> Path | None:
-    """The ``share`` folder of the example-robot-data package (to pass as ``package_dirs``), or None."""
+    """The ``share`` folder of the example-robot-data package (to pass as ``package_dirs``), or None
+    (looked up once per process: installed packages do not move under a running process)."""
     try:
         share = Path(importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix/share"))
     except importlib.metadata.PackageNotFoundError:
@@ -56,17 +60,24 @@ def available_models() -> dict[str, Path]:
     """Model names -> URDF paths: the bundled ``graspkit/models/<name>/hand.urdf``, every
     ``robots/*/urdf/<name>.urdf`` and ``robots/*/robots/<name>.urdf`` of example-robot-data (e.g.
     ``allegro_right_hand``, ``talos_full_v2``) and the aliases of :data:`MODEL_ALIASES`."""
+    found = dict(_example_robot_data_models())
+    found.update(bundled_models())
+    for alias, target in MODEL_ALIASES.items():
+        if target in found:
+            found.setdefault(alias, found[target])
+    return found
+
+
+@functools.lru_cache(maxsize=1)
+def _example_robot_data_models() -> tuple[tuple[str, Path], ...]:
+    """``(name, URDF path)`` of example-robot-data's robots (listed once per process)."""
     found: dict[str, Path] = {}
     share = example_robot_data_dir()
     if share is not None:
         for sub in ("urdf", "robots"):
             for f in sorted(glob.glob(str(share / "example-robot-data" / "robots" / "*" / sub / "*.urdf"))):
                 found.setdefault(Path(f).stem, Path(f))
-    found.update(bundled_models())
-    for alias, target in MODEL_ALIASES.items():
-        if target in found:
-            found.setdefault(alias, found[target])
-    return found
+    return tuple(found.items())
 
 
 def _resolve(name_or_path) -> tuple[Path, str]:
@@ -273,6 +284,34 @@ def place_base(model: pin.Model, M: pin.SE3) -> None:
             model.frames[k] = fr
 
 
+def joint_world_jacobians(model: pin.Model, data: pin.Data, joint_ids) -> np.ndarray:
+    """``^aJ`` (n x 6 x nv) of the joints ``joint_ids``, after :func:`kinematics`: the WORLD
+    Jacobian of any frame rigidly attached to joint j's body (eq. 100), one array for all."""
+    return np.array([pin.getJointJacobian(model, data, j, pin.WORLD) for j in joint_ids])
+
+
+def hessian_wrench_product(model: pin.Model, data: pin.Data, joint_ids, wrenches) -> np.ndarray:
+    """``Q[i, k] = sum_j w_j . H_j[:, i, k]`` (nv x nv), ``H_j[:, i, k] = d ^aJ_j,i / d q_k`` the
+    WORLD kinematic Hessian of joint ``joint_ids[j]`` and ``w_j`` (6) a world wrench (eq. 107).
+
+    Needs :func:`kinematics` with ``hessians=True``. One contraction over every joint at once;
+    Pinocchio's memory layout of the Hessian is read as :func:`check_hessian_layout` decided
+    (the same reading as :func:`world_jacobian_hessian`).
+    """
+    layout = check_hessian_layout()
+    nv = model.nv
+    W = np.asarray(wrenches, dtype=float).reshape(len(joint_ids), 6)
+    raw = [pin.getJointKinematicHessian(model, data, j, pin.WORLD) for j in joint_ids]
+    if layout == "native":
+        return (W.reshape(-1) @ np.array(raw).reshape(6 * len(raw), nv * nv)).reshape(nv, nv)
+    # buffer of each tensor read in Fortran order (_fix_layout): element [a, i, k] at a + 6 i + 6 nv k
+    if all(h.flags.c_contiguous for h in raw):        # the buffer in index order: one copy for all
+        buf = np.array(raw).reshape(len(raw), nv * nv, 6)
+    else:
+        buf = np.array([np.ravel(h, order="K") for h in raw]).reshape(len(raw), nv * nv, 6)
+    return (buf @ W[:, :, None]).sum(axis=0).reshape(nv, nv).T
+
+
 # --------------------------------------------------------------------------------------------
 class Hand:
     """A hand: Pinocchio model + data, the mimic coupling ``q = S_m z + b`` and the current ``q``.
@@ -331,6 +370,7 @@ class Hand:
         self.lower = np.array(model.lowerPositionLimit)[self._z_index]
         self.upper = np.array(model.upperPositionLimit)[self._z_index]
         self.z_default = np.clip(0.0, self.lower, self.upper)
+        self._link_joints: dict[str, tuple[int, int]] = {}
         self.q = self.full_q(self.z_default)
 
     # loading ------------------------------------------------------------------------------------
@@ -435,6 +475,15 @@ class Hand:
             raise ModelError(f"{self.name}: {what} on link {link!r}, which no joint moves (it is fixed to the "
                              "palm); its Jacobian is zero")
         return fid
+
+    def moving_link_joint(self, link: str, *, what: str = "contact") -> tuple[int, int]:
+        """``(frame id, parent joint id)`` of a moving link (:meth:`moving_link_frame_id`), cached
+        per link name (frame ids and the kinematic tree do not change after loading)."""
+        hit = self._link_joints.get(link)
+        if hit is None:
+            fid = self.moving_link_frame_id(link, what=what)
+            hit = self._link_joints[link] = (fid, self.model.frames[fid].parentJoint)
+        return hit
 
     def link_placement(self, link: str, q=None) -> np.ndarray:
         """``g_a,link`` (4x4) at the full configuration ``q`` (default: the current one)."""
