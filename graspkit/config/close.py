@@ -158,6 +158,8 @@ def _spring_preload(data: dict, file: str, tau: np.ndarray) -> tuple[dict, float
 
     trial = copy.deepcopy(data)
     trial["preload"] = {k: v for k, v in (data.get("preload") or {}).items() if k == "external_wrench"}
+    for entry in trial["contacts"]:     # this build is for G, J and w-bar only: its balancing preload may pull
+        entry["bilateral"] = True
     b = build_grasp(validate_mapping(trial, file), file)
     hand = b.hand
     frames = contact_frames(hand, b.contacts)
