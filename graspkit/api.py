@@ -26,13 +26,15 @@ from .config.reader import config_path
 from .config.schema import GraspConfig, load_config
 from .exceptions import ArgumentError, ConfigError, GraspkitError, RankError
 from .core.fgm import MODELS, BlockSystem, build_fgm
+from .core.labelled import UNITS, LabelledArray, variable_labels
 from .core.linearization import Linearization
 from .core.rank import RankDecision, null_space, svd_rank
 from .core.scaling import equilibration
 from .core.solve import find_x, solution_space
 from .report.analysis import json_ready
 
-__all__ = ["load", "GraspProblem", "Analysis", "ResponseResult", "REPORT_VERSION", "with_default_inputs"]
+__all__ = ["load", "GraspProblem", "Analysis", "ResponseResult", "LabelledArray", "variable_labels", "REPORT_VERSION",
+           "with_default_inputs"]
 
 #: Version of the JSON report layout (docs/report.md); bumped on incompatible changes.
 REPORT_VERSION = 1
@@ -44,19 +46,79 @@ def load(path: str | os.PathLike) -> "GraspProblem":
     return GraspProblem.from_file(path)
 
 
+class _ReadOnly:
+    """A read-only view of a (pydantic) config section: attribute reads pass through (lists become
+    tuples, dicts read-only mappings, sections views again); any assignment raises."""
+
+    __slots__ = ("_obj",)
+
+    def __init__(self, obj):
+        object.__setattr__(self, "_obj", obj)
+
+    def __getattr__(self, name):
+        v = getattr(self._obj, name)
+        return v if callable(v) else _freeze(v)
+
+    def __setattr__(self, name, value):
+        raise TypeError(f"a grasp's config is read-only; make a changed grasp with g.with_joints(...), "
+                        f"g.with_preload(...), g.with_synergies(...), g.with_contacts(...) or g.with_object_pose(...)")
+
+    def __repr__(self) -> str:
+        return f"read-only {self._obj!r}"
+
+    def model_dump(self, **kw) -> dict:
+        return self._obj.model_dump(**kw)
+
+
+def _freeze(v):
+    from types import MappingProxyType
+
+    from pydantic import BaseModel
+
+    if isinstance(v, BaseModel):
+        return _ReadOnly(v)
+    if isinstance(v, dict):
+        return MappingProxyType({k: _freeze(x) for k, x in v.items()})
+    if isinstance(v, (list, tuple)):
+        return tuple(_freeze(x) for x in v)
+    return v
+
+
 class GraspProblem:
     """A configured grasp: the validated config, the built Grasp and (lazily) its linearisation.
 
-    Attributes: ``config`` (:class:`~graspkit.config.schema.GraspConfig`), ``path``, ``built``
-    (:class:`~graspkit.config.build.BuiltGrasp`: hand, contacts, object, preload, notes), ``hand``,
-    ``grasp``; ``linearization`` is computed on first use.
+    Attributes: ``config`` (a read-only view of the :class:`~graspkit.config.schema.GraspConfig`),
+    ``path``, ``built`` (:class:`~graspkit.config.build.BuiltGrasp`: hand, contacts, object,
+    preload, notes), ``hand``, ``grasp``; ``linearization`` is computed on first use.
+
+    A GraspProblem never changes. What-if variants are new grasps, each equal to loading the
+    config with that change (the loaded hand model is re-used, not parsed again)::
+
+        g2 = g.with_joints({"joint_1.0": 0.9})          # g is unchanged
+        g3 = g.with_preload(squeeze=5.0)
+        g4 = g.with_synergies(S, names=["close", "spread"])
+        g5 = g.with_contacts({"thumb": {"model": "soft_finger"}})
+        g6 = g.with_object_pose(position=[0.1, 0.02, 0.01])
     """
 
     def __init__(self, config: GraspConfig, built: BuiltGrasp, path: str | None = None):
-        self.config = config
-        self.built = built
-        self.path = path
-        self.timings: dict[str, float] = {}
+        d = self.__dict__
+        d["_config"] = config
+        d["built"] = built
+        d["path"] = path
+        d["timings"] = {}
+        for k in ("preload", "external_wrench", "Kq", "S", "Ks"):       # the built arrays are the grasp's own
+            v = getattr(built, k, None)
+            if isinstance(v, np.ndarray):
+                v.setflags(write=False)
+
+    def __setattr__(self, name, value):
+        raise TypeError(f"GraspProblem is immutable (cannot set {name!r}); use its with_* methods for a changed grasp")
+
+    @property
+    def config(self):
+        """The configuration (read-only view; ``config.model_dump()`` gives a plain, editable dict)."""
+        return _ReadOnly(self._config)
 
     @classmethod
     def from_file(cls, path: str | os.PathLike) -> "GraspProblem":
@@ -77,6 +139,122 @@ class GraspProblem:
         cfg = validate_mapping(dict(data), None)
         fake = Path(base_dir) / "<dict>.yaml"
         return cls(cfg, build_grasp(cfg, fake), None)
+
+    # what-if ------------------------------------------------------------------------------------
+    def _with(self, change: Mapping, field: str) -> "GraspProblem":
+        """A new grasp from this config with the top-level sections of ``change`` replaced."""
+        from .config.schema import validate_mapping
+
+        data = self._config.model_dump(exclude_none=True)
+        data.update({k: v for k, v in change.items()})
+        data = {k: v for k, v in data.items() if v is not None}
+        where = f"{self.path or '<grasp>'} + {field}"
+        t0 = time.perf_counter()
+        cfg = validate_mapping(_plain(data), where)
+        base = self.path if self.path is not None else Path.cwd() / "<dict>.yaml"
+        try:
+            built = build_grasp(cfg, base, hand=self.hand.copy())
+        except ConfigError as err:                  # name the change, not only the file
+            raise ConfigError(err.problem, file=where, field=err.field) from None
+        g = GraspProblem(cfg, built, self.path)
+        g.timings["load"] = time.perf_counter() - t0
+        return g
+
+    def with_joints(self, values: Mapping[str, float] | None = None, **more: float) -> "GraspProblem":
+        """This grasp at other joint values (``{"joint_1.0": 0.9}``; names that are Python
+        identifiers may be keywords). Unnamed joints keep the config's values; contacts given in a
+        link frame move with their links, ``frame: world`` ones stay where the config put them."""
+        joints = dict(self._config.joints)
+        joints.update({str(k): float(v) for k, v in dict(values or {}, **more).items()})
+        return self._with({"joints": joints}, "with_joints")
+
+    def with_preload(self, forces=None, *, squeeze: float | None = None, external_wrench=None) -> "GraspProblem":
+        """This grasp with another preload: ``forces`` (mapping contact -> components, a list per
+        contact, or one vector of length c in contact order), or ``squeeze`` [N] (normal pushes
+        projected on the internal forces); ``external_wrench`` (w̄, {B} components) is kept unless
+        given. As the config's ``preload`` section (docs/config.md)."""
+        if forces is not None and squeeze is not None:
+            raise ConfigError("give either forces or squeeze, not both", file=self.path, field="with_preload")
+        pre = self._config.preload.model_dump(exclude_none=True)
+        if forces is not None or squeeze is not None:
+            pre.pop("forces", None)
+            pre.pop("squeeze", None)
+        if forces is not None:
+            pre["forces"] = _plain(forces)
+        if squeeze is not None:
+            pre["squeeze"] = float(squeeze)
+        if external_wrench is not None:
+            pre["external_wrench"] = [float(x) for x in np.ravel(external_wrench)]
+        return self._with({"preload": pre}, "with_preload")
+
+    def with_synergies(self, S, *, names: Sequence[str] | None = None, stiffness=None,
+                       actuation: str | None = None) -> "GraspProblem":
+        """This grasp with the synergy matrix ``S`` (n_q x n_σ, rows in ``hand.joint_names`` order,
+        or a mapping joint -> row). ``names``/``stiffness`` default to the config's when the count
+        of synergies is unchanged. The actuation stays the config's when it uses synergies,
+        otherwise becomes ``soft_synergy`` (or ``actuation``)."""
+        joints = list(self.hand.joint_names)
+        if isinstance(S, Mapping):
+            matrix = {str(j): [float(x) for x in np.ravel(r)] for j, r in S.items()}
+        else:
+            M = np.atleast_2d(np.asarray(S, dtype=float))
+            if M.ndim != 2 or M.shape[0] != len(joints):
+                raise ConfigError(f"S must have {len(joints)} rows (the hand's joints: {', '.join(joints)}), got "
+                                  f"shape {M.shape}", file=self.path, field="with_synergies")
+            matrix = {j: [float(x) for x in row] for j, row in zip(joints, M) if np.any(row)}
+        ns = len(next(iter(matrix.values()))) if matrix else 0
+        syn = {"matrix": matrix}
+        old = self._config.synergies
+        if names is not None:
+            syn["names"] = list(names)
+        elif old is not None and old.names and len(old.names) == ns:
+            syn["names"] = list(old.names)
+        if stiffness is not None:
+            syn["stiffness"] = _plain(stiffness)
+        elif old is not None and (isinstance(old.stiffness, float) or len(old.stiffness) == ns):
+            syn["stiffness"] = _plain(old.stiffness)
+        act = actuation or (self._config.actuation if self._config.actuation in ("soft_synergy", "eigengrasp")
+                            else "soft_synergy")
+        return self._with({"synergies": syn, "actuation": act}, "with_synergies")
+
+    def with_contacts(self, contacts) -> "GraspProblem":
+        """This grasp with other contacts: a list of contact entries (as the config's ``contacts``:
+        replaces them all), or a mapping contact name -> fields to change, e.g.
+        ``{"thumb": {"model": "soft_finger"}, "index": {"stiffness": 500.0}}``."""
+        current = [c.model_dump(exclude_none=True) for c in self._config.contacts]
+        if isinstance(contacts, Mapping):
+            names = [c.get("name") or f"c{i + 1}" for i, c in enumerate(current)]
+            for k in contacts:
+                if k not in names:
+                    import difflib
+
+                    close = difflib.get_close_matches(str(k), names, n=1)
+                    raise ConfigError(f"unknown contact {k!r}" + (f"; did you mean {close[0]!r}?" if close else "")
+                                      + f" (contacts: {', '.join(names)})", file=self.path, field="with_contacts")
+            new = []
+            for name, c in zip(names, current):
+                c = dict(c, **_plain(dict(contacts.get(name, {}))))
+                new.append(c)
+        else:
+            new = [_plain(dict(c)) for c in contacts]
+        return self._with({"contacts": new}, "with_contacts")
+
+    def with_object_pose(self, position=None, *, rotation=None, rpy=None) -> "GraspProblem":
+        """This grasp with the object frame {B} at ``position`` [m] and/or ``rotation`` (3x3) or
+        ``rpy`` [rad] (world frame); what is not given stays."""
+        obj = self._config.object.model_dump(exclude_none=True)
+        pose = dict(obj.get("pose", {}))
+        if position is not None:
+            pose["position"] = [float(x) for x in np.ravel(position)]
+        if rotation is not None or rpy is not None:
+            pose.pop("rotation", None)
+            pose.pop("rpy", None)
+            if rotation is not None:
+                pose["rotation"] = np.asarray(rotation, dtype=float).tolist()
+            if rpy is not None:
+                pose["rpy"] = [float(x) for x in np.ravel(rpy)]
+        obj["pose"] = pose
+        return self._with({"object": obj}, "with_object_pose")
 
     # pieces -------------------------------------------------------------------------------------
     @property
@@ -159,6 +337,15 @@ class GraspProblem:
         resp = find_x(system, values, rtol=self.rtol)     # RankError when the inputs do not determine it
         return ResponseResult(resp, self)
 
+    def modes(self, subspace: str | None = None, model: str | None = None) -> dict[str, LabelledArray]:
+        """The named basis of each task subspace (``graspkit modes``; the viewer and the figures
+        show the same modes): ``{subspace: LabelledArray}``, rows the components of f, u, q and the
+        inputs, columns the modes (``pure_squeeze_1`` ...). Model default: the config's actuation."""
+        from .report.modes import modes_tables
+
+        return modes_tables(with_default_inputs(self.system(model)), subspace, self.rtol,
+                            synergy_names=self.built.synergy_names)
+
     def __repr__(self) -> str:
         lin = self.__dict__.get("linearization")
         size = f", c={lin.c}, nq={lin.nq}" if lin is not None else ""
@@ -193,22 +380,28 @@ class ResponseResult:
         return {n: [float(x) for x in v] for n, v in self.response.values.items()}
 
     def labels(self, name: str) -> list[str]:
-        lin = self.response.system.lin
-        n = self.response.values[name].size
-        if lin is None:
-            return [f"{name}[{k}]" for k in range(n)]
-        if name in ("f", "C_h", "C_o"):
-            return list(lin.f_labels)
-        if name in ("tau", "q", "q_r"):
-            return list(lin.joint_names)
-        if name in ("eta", "sigma", "sigma_r") and self.problem is not None and self.problem.built.synergy_names:
-            names = self.problem.built.synergy_names
-            if len(names) == n:
-                return [f"{name}.{s}" for s in names]
-        if name in ("u", "w"):
-            comp = ("x", "y", "rz") if lin.planar else ("x", "y", "z", "rx", "ry", "rz")
-            return [f"{name}.{c}" for c in comp]
-        return [f"{name}[{k}]" for k in range(n)]
+        """Names of the components of variable ``name`` (see :func:`variable_labels`)."""
+        syn = self.problem.built.synergy_names if self.problem is not None else ()
+        return variable_labels(self.response.system.lin, name, self.response.values[name].size, syn)
+
+    def labelled(self, name: str) -> LabelledArray:
+        """Variable ``name`` of the response as a labelled vector (``r.labelled("f")["c1.fx"]``)."""
+        return LabelledArray(self.response.values[name], self.labels(name), name=name, unit=UNITS.get(name, ""))
+
+    def to_frame(self):
+        """A pandas DataFrame, one row per component: variable, label, value (optional extra pandas)."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise GraspkitError("to_frame() needs pandas: pip install 'graspkit[pandas]'") from None
+        rows = [(n, lab, float(x)) for n, v in self.response.values.items() for lab, x in zip(self.labels(n), v)]
+        return pd.DataFrame(rows, columns=["variable", "label", "value"])
+
+    def to_json(self) -> str:
+        import json
+
+        return json.dumps({n: {"labels": self.labels(n), "values": [float(x) for x in v]}
+                           for n, v in self.response.values.items()}, indent=2)
 
     def __repr__(self) -> str:
         from .report.analysis import response_text
@@ -370,6 +563,49 @@ class Analysis:
         }
         return cls(problem, system, json_ready(report), props, sub_obj)
 
+    # labelled results -------------------------------------------------------------------------
+    def _lab(self, name: str, n: int) -> list[str]:
+        return variable_labels(self.problem.linearization, name, n, self.problem.built.synergy_names)
+
+    def _prop(self, key):
+        return None if self.properties is None else getattr(self.properties, key)
+
+    @property
+    def compliance(self) -> LabelledArray | None:
+        """Grasp compliance C_g = -W_u (§4): δu = C_g δw; rows u, columns w."""
+        C = self._prop("compliance")
+        return None if C is None else LabelledArray(C, self._lab("u", C.shape[0]), self._lab("w", C.shape[1]),
+                                                    name="compliance", unit="m/N, rad/(N·m)")
+
+    @property
+    def stiffness(self) -> LabelledArray | None:
+        """Grasp stiffness K_g = C_g^-1 (§4): δw = K_g δu; rows w, columns u."""
+        K = self._prop("stiffness")
+        return None if K is None else LabelledArray(K, self._lab("w", K.shape[0]), self._lab("u", K.shape[1]),
+                                                    name="stiffness", unit="N/m, N·m/rad")
+
+    @property
+    def force_transmission(self) -> LabelledArray | None:
+        """-W_f (§4): the contact forces that balance an external wrench; rows f, columns w."""
+        W = self._prop("force_transmission")
+        return None if W is None else LabelledArray(W, self._lab("f", W.shape[0]), self._lab("w", W.shape[1]),
+                                                    name="force_transmission")
+
+    @property
+    def internal_forces(self) -> LabelledArray | None:
+        """Orthonormal basis of the controllable internal forces range(R_f) (§4); rows f, columns h1, h2, ..."""
+        B = self._prop("internal_forces")
+        return None if B is None else LabelledArray(B, self._lab("f", B.shape[0]),
+                                                    [f"h{k + 1}" for k in range(B.shape[1])], name="internal_forces")
+
+    @property
+    def object_displacements(self) -> LabelledArray | None:
+        """Orthonormal basis of the controllable object displacements range(R_u) (§4); rows u, columns d1, ..."""
+        B = self._prop("object_displacements")
+        return None if B is None else LabelledArray(B, self._lab("u", B.shape[0]),
+                                                    [f"d{k + 1}" for k in range(B.shape[1])],
+                                                    name="object_displacements")
+
     def to_dict(self) -> dict:
         return self.report
 
@@ -392,3 +628,16 @@ class Analysis:
         from .report.analysis import render
 
         return render(self.report, "markdown")
+
+
+def _plain(x):
+    """Plain Python data (lists, dicts, floats) of numpy arrays and nested containers, for the schema."""
+    if isinstance(x, Mapping):
+        return {str(k): _plain(v) for k, v in x.items()}
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, (list, tuple)):
+        return [_plain(v) for v in x]
+    if isinstance(x, np.generic):
+        return x.item()
+    return x

@@ -29,6 +29,21 @@ app = typer.Typer(
 )
 
 
+def _print_version(value: bool) -> None:
+    if value:
+        from . import __version__
+
+        typer.echo(f"graspkit {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(version: bool = typer.Option(False, "--version", "-V", callback=_print_version, is_eager=True,
+                                       help="Print the graspkit version and exit.")) -> None:
+    """Quasi-static grasp analysis for synergistic underactuated hands (Fundamental Grasp Matrix,
+    GEROME-B, task subspaces)."""
+
+
 class Fmt(str, Enum):
     text = "text"
     json = "json"
@@ -43,6 +58,7 @@ class TextJson(str, Enum):
 class SymFmt(str, Enum):
     text = "text"
     latex = "latex"
+    markdown = "markdown"
     json = "json"
 
 
@@ -281,7 +297,8 @@ def modes(
     format: TextJson = typer.Option(TextJson.text, "--format", "-f", help="Output format."),
     method: str = typer.Option("svd", "--method", help="svd or rref."),
 ):
-    """The task-subspace modes (bases and the inputs that produce them)."""
+    """The task-subspace modes: the named basis of each subspace (rows f, u, q and input components,
+    columns modes), the one the viewer and the figures show."""
     from .api import load, with_default_inputs
     from .analysis.subspaces import SUBSPACE_NAMES
     from .report.modes import modes_dict, modes_text
@@ -293,9 +310,9 @@ def modes(
     g = load(config)
     system = with_default_inputs(g.system())
     if format.value == "json":
-        _write(_json(modes_dict(system, subspace, g.rtol, method)))
+        _write(_json(modes_dict(system, subspace, g.rtol, method, g.built.synergy_names)))
     else:
-        _write(modes_text(system, subspace, g.rtol, method))
+        _write(modes_text(system, subspace, g.rtol, method, g.built.synergy_names))
 
 
 @app.command()
@@ -343,10 +360,11 @@ def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | No
     """``graspkit view``: serve the scene on 127.0.0.1 and print its URL (blocks until Ctrl-C when
     ``wait``), or with ``html`` write a static page that renders offline and return.
 
-    ``mode``: a mode name, kind or ``kind:k`` of the config's actuation model; ``elastic:<mode>``
-    (or ``rigid:<mode>``, or just ``elastic``) adds that model's modes to the scene (named
+    ``mode``: a mode name, kind or ``kind:k`` of the config's actuation model (default: the first
+    mode); ``none``: the scene alone; ``all``: every mode in sequence. ``elastic:<mode>`` (or
+    ``rigid:<mode>``, or just ``elastic``) adds that model's modes to the scene (named
     ``elastic_<mode>``) and shows the one asked for, e.g. the fully actuated kinematic
-    displacements next to a synergy model's."""
+    displacements next to a synergy model's. The page's selector shows any other mode."""
     from .viz import GraspScene
     from .viz.animate import resolve_mode
 
@@ -357,24 +375,28 @@ def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | No
         extra = (head,)          # e.g. --mode elastic:kinematic: the fully actuated modes as well
     scene = GraspScene(problem, port=port, scale=scale, extra_models=extra)
     try:
-        name = resolve_mode(scene.modes, mode)
+        name = resolve_mode(scene.modes, mode) if mode is not None else next(iter(scene.modes), "none")
     except UnknownName as err:
         scene.close()
         raise ConfigError(err.message, field="--mode") from None
-    scene.show_mode(name)
-    modes = ", ".join(scene.modes) or "(none)"
+    if html is not None and name is None and scene.modes:
+        scene.show_mode(next(iter(scene.modes)), animate=False)   # the page plays the modes in turn itself
+        scene.current_mode = None
+    else:
+        scene.show_mode(name)
     for w in scene.warnings:
         print(f"warning: {w}")
-    shown = name or "all, in sequence"
+    shown = {None: "all, in sequence", "none": "none (the scene alone)"}.get(name, name)
     if html is not None:
         out = scene.save_html(html)
         scene.close()
-        print(f"wrote {out} (mode: {shown}; modes: {modes})")
+        print(f"wrote {out} (mode: {shown}; {len(scene.modes)} modes in its selector)")
     else:
-        print(f"MeshCat viewer: {scene.url}")
-        print(f"mode: {shown}; modes: {modes} (toggle /meshcat/modes/<name> in the scene tree)")
+        print(f"graspkit viewer: {scene.url}  (Ctrl-C stops it)")
+        print(f"mode: {shown}; {len(scene.modes)} modes in the page's selector")
     print(scene.legend)
-    print(scene.modes_legend(name))
+    if name != "none":
+        print(scene.modes_legend(name))
     if html is None and wait:
         import time
 
@@ -388,16 +410,17 @@ def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | No
     return scene
 
 
-def cli_plot(config, out) -> "object":
-    """``graspkit plot``: Figure 4 / 6 style panels of a planar grasp to ``out`` (PNG)."""
+def cli_plot(config, out, model: str | None = None) -> "object":
+    """``graspkit plot``: Figure 4 / 6 style panels of a planar grasp to ``out`` (PNG), one per mode
+    of the config's actuation model (or ``model``)."""
     from .viz import plot_grasp
 
     problem = _load(config)
     if not problem.linearization.planar:
         raise ConfigError("graspkit plot draws planar grasps (plane: xy); use graspkit view for this grasp",
                           file=str(config))
-    fig = plot_grasp(problem, out=Path(out))
-    print(f"wrote {out} ({len(fig.graspkit_modes)} panels: {', '.join(fig.graspkit_modes)})")
+    fig = plot_grasp(problem, out=Path(out), model=model)
+    print(f"wrote {out} ({fig.graspkit_model} model, {len(fig.graspkit_modes)} panels: {', '.join(fig.graspkit_modes)})")
     return fig
 
 
@@ -461,7 +484,9 @@ def cli_batch(configs: Sequence[str], synergies: str, out: str | None = None, re
 @_errors_as_one_line
 def view(
     config: Path = typer.Argument(..., help="Grasp configuration (YAML)."),
-    mode: Optional[str] = typer.Option(None, "--mode", help="Animate this mode (e.g. pure_squeeze, kinematic:1)."),
+    mode: Optional[str] = typer.Option(None, "--mode", help="Mode shown first (e.g. pure_squeeze, kinematic:1; "
+                                                            "default: the first; none: the scene alone; all: "
+                                                            "every mode in sequence). The page selects any other."),
     scale: float = typer.Option(1.0, "--scale", help="Scale of the animated displacement."),
     port: Optional[int] = typer.Option(None, "--port", help="MeshCat web server port (bound to 127.0.0.1)."),
     html: Optional[Path] = typer.Option(None, "--html", help="Write a static HTML scene to FILE instead of serving."),
@@ -477,10 +502,11 @@ def view(
 def plot(
     config: Path = typer.Argument(..., help="Grasp configuration (YAML)."),
     out: Path = typer.Option(..., "--out", "-o", help="Figure file (PNG)."),
+    model: Optional[Model] = typer.Option(None, "--model", help="Actuation model (default: the config's)."),
 ):
-    """Draw a planar grasp (matplotlib) to FILE.png."""
+    """Draw a planar grasp (matplotlib) to FILE.png: one panel per mode of its actuation model."""
     _check_out(out, [config])
-    _exit(cli_plot(config=config, out=out))
+    _exit(cli_plot(config=config, out=out, model=model.value if model else None))
 
 
 @app.command()

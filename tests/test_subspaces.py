@@ -270,7 +270,7 @@ def test_report_helpers_are_json():
     assert md["subspaces"]["kinematic"]["dim"] == 3 and len(md["subspaces"]["kinematic"]["modes"]) == 3
     json.dumps(md)
     txt = modes_text(build_fgm(precision_linearization(), "elastic"))
-    assert "pure_squeeze" in txt and "mode 1" in txt
+    assert "pure_squeeze" in txt and "pure_squeeze_1: pure squeeze s1" in txt and "c1.fx" in txt
     assert "pure_squeeze" in decomposition_text(decompose(system))
     with pytest.raises(UnknownName, match="unknown subspace 'nonsense'"):
         modes_dict(system, "nonsense")

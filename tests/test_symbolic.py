@@ -346,8 +346,8 @@ def test_runs_in_well_under_a_second(model):
 
 def test_report_formats():
     latex = symbolic_report("soft_synergy", "latex")
-    assert r"W_{f} = W^{f}_{f} + R^{f}_{f} H \left(W^{f}_{\tau} + K_{q} \bar{S} L T\right)" in latex
-    assert r"H = \left(K_{q} - R^{f}_{\tau}\right)^{-1}" in latex
+    assert r"W_{f} &= W^{f}_{f} + R^{f}_{f} H \left(W^{f}_{\tau} + K_{q} \bar{S} L T\right)" in latex
+    assert r"H &= \left(K_{q} - R^{f}_{\tau}\right)^{-1}" in latex
     assert r"{}^{b}G K_{c} {}^{b}\bar{G}_{t}^{T}" in latex
     text = symbolic_report("soft_synergy", "text")
     assert "W_u = Wf_u + Rf_u*H*(Wf_tau + Kq*S*L*T)" in text
@@ -359,3 +359,36 @@ def test_report_formats():
                                    for k, s in shapes.items()})
     with pytest.raises(ValueError):
         symbolic_report("soft_synergy", "html")
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_latex_is_one_align_block(model):
+    """``--format latex``: comments, then one complete amsmath ``align`` environment: one ``&=`` per
+    line, lines joined by ``\\\\``, each equation number tagged once, and every line parses as math
+    (matplotlib's mathtext, an independent TeX-subset parser)."""
+    import re
+
+    from matplotlib.mathtext import MathTextParser
+
+    latex = symbolic_report(model, "latex")
+    lines = latex.splitlines()
+    assert all(ln.startswith("%") for ln in lines[:lines.index(r"\begin{align}")])
+    assert lines[-1] == r"\end{align}" and latex.count(r"\begin{align}") == 1
+    body = lines[lines.index(r"\begin{align}") + 1:-1]
+    assert all(ln.endswith(" \\\\") for ln in body[:-1]) and not body[-1].endswith("\\\\")
+    tags = re.findall(r"\\tag\{([^}]*)\}", latex)
+    assert "44" in tags and len(tags) == len(set(tags))
+    parser = MathTextParser("agg")
+    for ln in body:
+        assert ln.count("&=") == 1, ln
+        assert ln.count("{") == ln.count("}"), ln
+        math = re.sub(r"\\tag\{[^}]*\}|\\notag|\\\\$", "", ln).replace("&=", "=").strip()
+        parser.parse(f"${math}$")
+
+
+def test_markdown_for_notebooks():
+    md = symbolic_report("soft_synergy", "markdown")
+    assert md.startswith("### GEROME-B canonical form, model `soft_synergy`")
+    assert md.count("$$\n\\begin{aligned}") == 3 and md.count("\\end{aligned}\n$$") == 3   # definitions, W, R
+    assert r"W_{f} &= W^{f}_{f} + R^{f}_{f} H" in md and r"&& \text{(123)}" in md
+    assert "REFERENCE_NUMBERS" not in md + symbolic_report("soft_synergy", "text")

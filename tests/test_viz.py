@@ -152,7 +152,7 @@ def test_cli_view_html(tmp_path, capsys):
     assert out.is_file() and out.stat().st_size > 100_000
     html = out.read_text()
     assert "MeshCat.Viewer" in html and "kinematic grasp displacement" in html
-    assert "preload arrows" in text and "kinematic_3" in text
+    assert "orange: preload" in text and "kinematic_3" in text
     assert not sc.server.running
 
 
@@ -249,7 +249,9 @@ def test_human_tripod_sizes_follow_the_object(human_scene):
     F = np.linalg.norm(sc._F0, axis=1).max()
     assert F == pytest.approx(2.0, rel=0.3)
     assert F * sc.force_scale == pytest.approx(0.4 * D)
-    assert f"1 m of arrow = {1 / sc.force_scale:.3g} N" in sc.legend
+    unit = sc.arrow_unit                                            # a round length near D / 4
+    assert 0.1 * D < unit < 0.5 * D
+    assert f"{1000 * unit:.3g} mm = {unit / sc.force_scale:.3g} N" in sc.legend
     assert sc.style_preload.radius < 0.05 * D
 
 
@@ -261,7 +263,8 @@ def test_human_modes_amplitude_and_animation(human_scene):
             assert info["point_displacement"] == pytest.approx(0.2 * sc.object_size, rel=1e-3), name
     info = sc.mode_info["response_sigma_r_1"]
     assert info["basis"] == "points" and info["force_max"] > 0
-    assert "% of D" in sc.mode_legend("response_sigma_r_1") and "δf arrows 1 m =" in sc.mode_legend("response_sigma_r_1")
+    leg = sc.mode_legend("response_sigma_r_1")
+    assert "% of D" in leg and f"violet δf: {1000 * sc.arrow_unit:.3g} mm = {sc.arrow_unit / info['force_scale']:.3g} N" in leg
     clips = {p.lower(): c for p, c in sc.animation("response_sigma_r_1").clips.items()}
     obj = np.array(clips["/meshcat/object"].tracks["position"].values)
     assert np.ptp(obj, axis=0).max() > 1e-4                        # the sphere moves
@@ -286,7 +289,7 @@ def test_cli_view_human_configs(tmp_path, capsys):
     out = tmp_path / "tripod.html"
     cli_view(CFG / "human_tripod.yaml", mode="elastic:kinematic", html=out)
     text = capsys.readouterr().out
-    assert "elastic_kinematic_1" in text and "1 m of arrow" in text and "% of D" in text
+    assert "elastic_kinematic_1" in text and "orange: preload, " in text and "% of D" in text
     assert 'id="graspkit-legend"' in out.read_text()
     out5 = tmp_path / "five.html"
     sc = cli_view(CFG / "human_syngrasp_example.yaml", html=out5)
@@ -294,3 +297,125 @@ def test_cli_view_human_configs(tmp_path, capsys):
     for finger in FINGERS:                                          # five hard-finger tips
         assert f"/meshcat/contacts/{finger}/z" in paths and f"/meshcat/preload/{finger}/shaft" in paths
     assert "no preload" in sc.legend
+
+
+# figures that follow the model (issue #16) ---------------------------------------------------------
+def _label_boxes(fig):
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    for ax in fig.graspkit_panels:
+        for t in ax.texts:
+            if t.get_gid() == "graspkit-label":
+                yield ax, t, t.get_window_extent(r)
+
+
+@pytest.mark.parametrize("config", ["paper_power", "paper_precision", "paper_power_synergy"])
+def test_plot_labels_clear_links_and_arrows(tmp_path, config):
+    """Every s_k label's box misses every link (line padded by half its width), joint and arrow shaft
+    (matplotlib's own path / box intersection, independent of the placement code)."""
+    from matplotlib.path import Path as MPath
+    from matplotlib.transforms import Bbox
+
+    fig = cli_plot(CFG / f"{config}.yaml", tmp_path / "f.png")
+    n = 0
+    for ax, t, box in _label_boxes(fig):
+        n += 1
+        for ln in ax.lines:
+            if ln.get_gid() == "graspkit-link":
+                half = 0.5 * ln.get_linewidth() * fig.dpi / 72
+                b = Bbox.from_extents(box.x0 - half, box.y0 - half, box.x1 + half, box.y1 + half)
+                xy = ax.transData.transform(np.column_stack(ln.get_data()))
+                assert not MPath(xy).intersects_bbox(b, filled=False), (config, t.get_text(), "link")
+        for a in ax.texts:
+            if a.get_gid() == "graspkit-arrow":
+                xy = ax.transData.transform([a.xyann, a.xy])
+                assert not MPath(xy).intersects_bbox(box, filled=False), (config, t.get_text(), "arrow")
+        for p in ax.patches:
+            if p.get_gid() == "graspkit-joint":
+                ext = p.get_window_extent(fig.canvas.get_renderer())
+                assert not ext.overlaps(box) or not MPath.circle(
+                    ax.transData.transform(p.center), ext.width / 2).intersects_bbox(box), (config, t.get_text(), "joint")
+    assert n == (10 if config == "paper_power" else 2 if config == "paper_precision" else 0)
+
+
+@pytest.mark.parametrize("config", ["paper_power", "paper_precision", "paper_power_synergy"])
+def test_plot_object_whole_and_panels_filled(tmp_path, config):
+    fig = cli_plot(CFG / f"{config}.yaml", tmp_path / "f.png")
+    g = graspkit.load(CFG / f"{config}.yaml")
+    shape = g.linearization.meta["object_shape"]
+    c = np.asarray(g.linearization.meta["object_pose"])[:2, 3]
+    r = shape["radius"] if "radius" in shape else shape["size"][0] / 2      # circle, or the axis-aligned square
+    for ax in fig.graspkit_panels:
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        assert x0 < c[0] - r and c[0] + r < x1 and y0 < c[1] - r and c[1] + r < y1     # the object is whole
+    W, H = fig.get_size_inches() * fig.dpi
+    used = sum(ax.get_window_extent().width * ax.get_window_extent().height for ax in fig.graspkit_panels)
+    assert used / (W * H) > 0.55, f"panels cover only {used / (W * H):.0%} of the figure"
+
+
+def test_plot_follows_the_actuation_model(tmp_path, capsys):
+    syn = cli_plot(CFG / "paper_power_synergy.yaml", tmp_path / "s.png")
+    full = cli_plot(CFG / "paper_power.yaml", tmp_path / "f.png")
+    el = cli_plot(CFG / "paper_power_synergy.yaml", tmp_path / "e.png", model="elastic")
+    assert syn.graspkit_model == "soft_synergy" and full.graspkit_model == el.graspkit_model == "elastic"
+    assert "response_sigma_r_1" in syn.graspkit_modes and "kinematic_1" not in syn.graspkit_modes
+    assert el.graspkit_modes == full.graspkit_modes
+    assert (tmp_path / "s.png").read_bytes() != (tmp_path / "f.png").read_bytes()
+    typer_testing = pytest.importorskip("typer.testing")
+    from graspkit.cli import app
+
+    res = typer_testing.CliRunner().invoke(app, ["plot", str(CFG / "paper_power_synergy.yaml"), "--model", "elastic",
+                                                 "--out", str(tmp_path / "c.png")])
+    assert res.exit_code == 0 and "elastic model, 8 panels" in res.output
+
+
+def test_only_the_hand_of_a_robot_is_drawn(tmp_path):
+    """A hand inside a whole robot (Unitree G1 with Dex3 hands, example-robot-data): only the links
+    below the contacts' common ancestor (the right hand) are embedded; the camera frames the grasp."""
+    import yaml
+
+    cfg = {"name": "G1 right hand", "hand": "g1_29dof_with_hand_rev_1_0", "contact_stiffness": 1000.0,
+           "joint_stiffness": 5.0, "actuation": "elastic",
+           "contacts": [{"name": n, "link": f"right_hand_{n}_link", "point": [0, 0, 0], "normal": [0, 0, 1]}
+                        for n in ("thumb_2", "index_1", "middle_1")]}
+    p = tmp_path / "g1.yaml"
+    p.write_text(yaml.safe_dump(cfg))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        g = graspkit.load(p)
+        sc = GraspScene(g, modes={}, vis=None)
+    try:
+        drawn = set(sc.paths["hand"])
+        assert drawn and all(lk.startswith("right_hand_") or lk == "right_wrist_yaw_link" for lk in drawn), sorted(drawn)
+        assert "right_hand_palm_link" in drawn and "pelvis" in sc.hidden_links and len(sc.hidden_links) > 30
+        paths = scene_paths_in_html(sc.static_html())
+        assert not [q for q in paths if "/hand/left_" in q or "/hand/pelvis" in q or "/hand/torso" in q]
+        assert f"{len(sc.hidden_links)} links of the robot not drawn" in sc.legend
+        assert sc.view_radius < 0.2                           # framed on the hand's grasp, not the 1.3 m robot
+    finally:
+        sc.close()
+
+
+def test_live_page_has_the_panel(power):
+    """The served page (/graspkit) carries the selector and the legend of the mode shown, updated by show_mode."""
+    import urllib.request
+
+    with GraspScene(power) as sc:
+        assert sc.url.startswith("http://127.0.0.1:") and sc.url.endswith("/graspkit")
+        sc.show_mode("pure_squeeze_2")
+        with urllib.request.urlopen(sc.url, timeout=20) as r:
+            page = r.read().decode()
+        assert 'id="graspkit-mode"' in page and 'id="graspkit-legend"' in page and "viewer.connect()" in page
+        legend = page.split('id="graspkit-legend">', 1)[1].split("</div>", 1)[0]
+        assert sc.modes["pure_squeeze_2"].label in legend and "pure_squeeze_2 (5 of 8)" in legend
+        with urllib.request.urlopen(sc.url.replace("/graspkit", "/static/main.min.js"), timeout=20) as r:
+            assert r.status == 200                           # MeshCat's viewer script, served alongside
+
+
+def test_mode_none_is_the_scene_alone(tmp_path, capsys):
+    out = tmp_path / "none.html"
+    sc = cli_view(CFG / "paper_power.yaml", mode="none", html=out)
+    assert sc.current_mode == "none" and "mode: none (the scene alone)" in capsys.readouterr().out
+    html = out.read_text()
+    legend = html.split('id="graspkit-legend">', 1)[1].split("</div>", 1)[0]
+    assert legend.startswith("scene only")

@@ -3,53 +3,30 @@
 Each scene is exported at two phases of one mode (static pages, no animation), both pages are
 screenshot in parallel, and the test asserts that the picture is not blank (pixel spread and
 fraction of non-background pixels) and that the two frames differ (joints and object moved).
+The page panel (issue #16): the legend after the page's scripts names the mode on screen (the
+default, and one chosen with ``#mode=``), choosing a mode changes the picture, and the object
+(found as the pixels that change when it is hidden, ``#hide=object``) lies inside the frame.
 Scenes: the Allegro tripod (meshes), the paper's planar power grasp, and the SynGrasp human hand
 tripod (issue #9: capsule / box visuals, 0.1 m scale, the first synergy's Find-X response).
 """
 
+import html as html_lib
 import os
-import shutil
-import subprocess
-import tempfile
+import re
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from browser import CHROMIUM, content_box, content_fraction, dump_dom, screenshot
+
 ROOT = Path(__file__).resolve().parents[1]
-CHROMIUM = next((p for p in (shutil.which(n) for n in ("chromium", "chromium-browser", "google-chrome")) if p), None)
 if CHROMIUM is None and os.environ.get("GRASPKIT_REQUIRE_BROWSER"):     # .ci/run: must run, not skip
     raise RuntimeError("GRASPKIT_REQUIRE_BROWSER is set but no chromium / chromium-browser / google-chrome is on PATH")
 
 pytestmark = [pytest.mark.browser,
               pytest.mark.skipif(CHROMIUM is None, reason="headless Chromium not installed")]
-
-# The flags that render MeshCat in headless Chromium (software WebGL, virtual time). The virtual time
-# budget is shorter than the usual 8000 ms: static pages render in well under a second of
-# virtual time, and every second costs wall time with the software renderer.
-BUDGET_MS = 2500
-
-
-def screenshot(html: Path, png: Path, budget_ms: int = BUDGET_MS) -> np.ndarray:
-    from PIL import Image
-
-    with tempfile.TemporaryDirectory() as profile:
-        subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
-                        "--disable-quic", "--no-first-run", "--disable-background-networking",
-                        "--disable-component-update", "--disable-sync", f"--user-data-dir={profile}",
-                        "--window-size=1200,900", f"--virtual-time-budget={budget_ms}", f"--screenshot={png}",
-                        html.resolve().as_uri()],
-                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=90, check=False)
-    assert png.is_file(), f"Chromium wrote no screenshot of {html}"
-    return np.asarray(Image.open(png).convert("RGB"), dtype=np.int16)
-
-
-def content_fraction(img: np.ndarray, tol: int = 40) -> float:
-    """Fraction of pixels that differ from the background. MeshCat's background is a vertical
-    gradient, so the background colour of each row is that row's median colour."""
-    bg = np.median(img, axis=1, keepdims=True)
-    return float((np.abs(img - bg).max(axis=2) > tol).mean())
 
 
 def _moving_mode(scene):
@@ -109,3 +86,73 @@ def test_human_hand_colours_present(shots):
     assert skin.mean() > 0.01, f"only {skin.mean():.2%} skin-coloured pixels ({out})"
     orange = (r > 150) & (g > 50) & (g < 160) & (b < 90) & (r > g + 50)   # preload legend bar / arrows
     assert orange.sum() > 300
+
+
+# the page panel: legend, selector, framing -----------------------------------------------------------
+SCENES = (("allegro", "configs/allegro_tripod.yaml"), ("power", "configs/paper_power.yaml"),
+          ("human", "configs/human_tripod.yaml"))
+
+
+@pytest.fixture(scope="module")
+def panel_pages(tmp_path_factory):
+    """One static page per scene (its first mode shown), screenshot with ``#mode=none``, with the
+    object hidden too, and with the second mode chosen; its DOM read with and without ``#mode=``."""
+    import graspkit
+    from graspkit.viz import GraspScene
+
+    out = tmp_path_factory.mktemp("viz_panel")
+    info, shots, doms = {}, [], []
+    for key, cfg in SCENES:
+        with GraspScene(graspkit.load(ROOT / cfg)) as sc:
+            names = list(sc.modes)
+            sc.show_mode(names[0])
+            page = sc.save_html(out / f"{key}.html")
+            info[key] = (page, names, {n: m.label for n, m in sc.modes.items()})
+        for tag, frag in (("none", "#mode=none"), ("noobj", "#mode=none&hide=object"), ("other", f"#mode={names[1]}")):
+            shots.append((key, tag, page, frag))
+        doms += [(key, "default", page, ""), (key, "other", page, f"#mode={names[1]}")]
+    with ThreadPoolExecutor(max_workers=4) as ex:
+        imgs = list(ex.map(lambda j: screenshot(j[2], out / f"{j[0]}_{j[1]}.png", fragment=j[3]), shots))
+        texts = list(ex.map(lambda j: dump_dom(j[2], fragment=j[3]), doms))
+    return (info, {(k, t): im for (k, t, _, _), im in zip(shots, imgs)},
+            {(k, t): d for (k, t, _, _), d in zip(doms, texts)}, out)
+
+
+def _legend(dom: str) -> str:
+    m = re.search(r'<div id="graspkit-legend"[^>]*>(.*?)</div>', dom, re.S)
+    assert m, "no legend in the page"
+    return html_lib.unescape(m.group(1))
+
+
+@pytest.mark.parametrize("key", [k for k, _ in SCENES])
+def test_legend_names_the_shown_mode(panel_pages, key):
+    info, _, doms, _ = panel_pages
+    _, names, labels = info[key]
+    first, second = _legend(doms[key, "default"]), _legend(doms[key, "other"])
+    assert labels[names[0]] in first and f"{names[0]} (1 of {len(names)})" in first
+    assert labels[names[1]] in second and f"{names[1]} (2 of {len(names)})" in second
+    assert len(second.splitlines()) <= 4                          # a short legend, not a wall of text
+    assert "orange: preload" in second and "violet: δf" in second
+    sel = re.search(r'<select id="graspkit-mode"[^>]*>(.*?)</select>', doms[key, "other"], re.S).group(1)
+    assert sel.count("<option") == len(names) + 2                  # every mode, scene only, all in sequence
+
+
+@pytest.mark.parametrize("key", [k for k, _ in SCENES])
+def test_selector_changes_the_picture(panel_pages, key):
+    _, imgs, _, out = panel_pages
+    a, b = imgs[key, "none"], imgs[key, "other"]
+    changed = float((np.abs(a - b).max(axis=2) > 40).mean())
+    assert changed > 0.003, f"{key}: choosing a mode changed {changed:.3%} of the pixels ({out})"
+
+
+@pytest.mark.parametrize("key", [k for k, _ in SCENES])
+def test_object_inside_the_frame(panel_pages, key):
+    _, imgs, _, out = panel_pages
+    a, b = imgs[key, "none"], imgs[key, "noobj"]
+    mask = np.abs(a - b).max(axis=2) > 12                        # the pixels the object covers
+    frac = float(mask.mean())
+    assert 0.02 < frac < 0.7, f"{key}: the object covers {frac:.1%} of the view ({out})"
+    x0, y0, x1, y1 = content_box(a, mask)
+    H, W = mask.shape
+    assert x0 > 0.02 * W and x1 < 0.98 * W and y0 > 0.02 * H and y1 < 0.98 * H, (key, (x0, y0, x1, y1))
+    assert content_fraction(a) > 0.05

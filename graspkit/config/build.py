@@ -171,11 +171,32 @@ def _synergies(cfg: GraspConfig, hand, base: Path, file) -> tuple[np.ndarray, np
     return S, Ks, list(names)
 
 
-def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> BuiltGrasp:
+def _synergy_hessian(cfg: GraspConfig, joint_names: list[str], ns: int, file) -> np.ndarray | None:
+    """``synergies.hessian`` as an n_q x n_sigma x n_sigma array (None when not given)."""
+    hs = cfg.synergies.hessian
+    if hs is None:
+        return None
+    H = np.zeros((len(joint_names), ns, ns))
+    for j, M in hs.items():
+        if j not in joint_names:
+            close = difflib.get_close_matches(j, joint_names, n=1)
+            raise _err(f"unknown joint {j!r}" + (f"; did you mean {close[0]!r}?" if close else ""), file,
+                       f"synergies.hessian.{j}")
+        M = np.asarray(M, dtype=float)
+        if M.shape != (ns, ns):
+            raise _err(f"must be {ns}x{ns} (one row and column per synergy), got {M.shape[0]}x{M.shape[1]}", file,
+                       f"synergies.hessian.{j}")
+        H[joint_names.index(j)] = M
+    return H
+
+
+def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None, *, hand=None) -> BuiltGrasp:
     """Check a validated config against its hand and build the :class:`graspkit.kinematics.grasp.Grasp`.
 
     Checks: the hand loads, joint and link names exist, contact models fit the plane, preload
     shapes fit the contacts and the preload balances the external wrench (G f + w = 0).
+    ``hand``: an already loaded :class:`~graspkit.kinematics.hand.Hand` of ``cfg.hand`` (a fresh
+    copy, which this call poses), instead of loading the URDF again.
     """
     from ..kinematics.contacts import PLANAR_MODELS, Contact
     from ..kinematics.grasp import Grasp, ObjectFrame, balancing_preload, reference_grasp_matrix
@@ -183,7 +204,7 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
     file = None if path is None else str(path)
     base = Path(path).resolve().parent if path is not None else Path.cwd()
     notes: list[str] = []
-    hand, hand_notes = load_hand(cfg, base, file)
+    hand, hand_notes = load_hand(cfg, base, file) if hand is None else (hand, list(hand.load_warnings))
     notes += hand_notes
     planar = cfg.plane == "xy"
 
@@ -250,10 +271,11 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
 
     # joint stiffness and synergies
     Kq = _joint_stiffness(cfg, list(hand.joint_names), file)
-    S = Ks = None
+    S = Ks = H = None
     syn_names: list[str] = []
     if cfg.synergies is not None:
         S, Ks, syn_names = _synergies(cfg, hand, base, file)
+        H = _synergy_hessian(cfg, list(hand.joint_names), S.shape[1], file)
         if cfg.actuation in ("rigid", "elastic"):
             notes.append(f"synergies are ignored by the {cfg.actuation} model")
 
@@ -271,9 +293,9 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None) -> Buil
 
     def make(preload_vec):
         try:
-            return Grasp(hand, contacts, obj, preload=preload_vec, Kq=Kq,
-                         S=S if cfg.actuation in ("soft_synergy", "eigengrasp") else None,
-                         Ks=Ks if cfg.actuation in ("soft_synergy", "eigengrasp") else None, planar=planar)
+            syn = cfg.actuation in ("soft_synergy", "eigengrasp")
+            return Grasp(hand, contacts, obj, preload=preload_vec, Kq=Kq, S=S if syn else None,
+                         Ks=Ks if syn else None, S_hessian=H if syn else None, planar=planar)
         except GraspkitError as err:
             raise _err(str(err), file, None) from None
 

@@ -347,6 +347,26 @@ class SynergyConfig(_Strict):
     stiffness: Any = Field(1.0, description="Synergy stiffness K_sigma: a number (k*I), a list (diagonal) or an SPD "
                                             "n_sigma x n_sigma matrix (units of the synergy generalised force per "
                                             "unit sigma).")
+    hessian: Any = Field(None, description="Non-constant synergies (Sigma != 0, eqs. 30-33): the map q_r = f(sigma) "
+                                           "given by its Jacobian S (matrix/file/set) and, here, its second "
+                                           "derivatives at the reference: joint -> symmetric n_sigma x n_sigma matrix "
+                                           "d2 q_r,j / d sigma2 [rad per unit sigma^2] (a number for one synergy). "
+                                           "Joints not listed: zero. Then Sigma = sum_j tau_j H_j (eq. 31).")
+
+    @field_validator("hessian", mode="before")
+    @classmethod
+    def _hessian(cls, v):
+        if v is None:
+            return v
+        if not isinstance(v, dict) or not v:
+            raise ValueError("hessian must be a mapping joint name -> n_sigma x n_sigma matrix (a number for one synergy)")
+        out = {}
+        for j, m in v.items():
+            M = [[_finite(m, f"hessian of {j}")]] if not isinstance(m, (list, tuple)) else _matrix(m, what=f"hessian of {j}")
+            if len(M) != len(M[0]) or not np.allclose(M, np.transpose(M), rtol=1e-9, atol=1e-12):
+                raise ValueError(f"hessian of {j} must be a symmetric square matrix")
+            out[str(j)] = M
+        return out
 
     @field_validator("matrix", mode="before")
     @classmethod

@@ -54,9 +54,17 @@ CONTACT_MODELS: dict[str, tuple[int, ...]] = {
 }
 PLANAR_MODELS = frozenset(m for m in CONTACT_MODELS if m.startswith("planar_"))
 COMPONENT_NAMES = ("fx", "fy", "fz", "mx", "my", "mz")
-# which stiffness kind ("normal", "tangential", "torsional", "rolling") each component has
+# which stiffness kind ("normal", "tangential", "torsional", "rolling") each component has: forces
+# along the normal / in the tangent plane, moments about the normal (torsional: soft_finger's mz,
+# complete's mz) or about a tangent axis (rolling / bending: complete's mx, my, and planar_complete's
+# mz, a rotation about the plane's normal z, which is perpendicular to the contact normal y)
 _KIND_SPATIAL = ("tangential", "tangential", "normal", "rolling", "rolling", "torsional")
-_KIND_PLANAR = ("tangential", "normal", "tangential", "rolling", "rolling", "torsional")
+_KIND_PLANAR = ("tangential", "normal", "tangential", "rolling", "rolling", "rolling")
+
+#: model -> stiffness kind of each transmitted component (docs/config.md, "Contact stiffness")
+STIFFNESS_KINDS: dict[str, tuple[str, ...]] = {
+    m: tuple((_KIND_PLANAR if m.startswith("planar_") else _KIND_SPATIAL)[k] for k in idx)
+    for m, idx in CONTACT_MODELS.items()}
 
 
 def _check_model(model: str) -> None:
@@ -79,9 +87,11 @@ def component_labels(model: str) -> tuple[str, ...]:
 def stiffness_matrix(model: str, stiffness, *, name: str = "contact") -> np.ndarray:
     """Contact stiffness block ``K_ci`` (c_i x c_i, eq. 24), in the contact frame's components.
 
-    ``stiffness`` is a scalar (``k I``), a dict with keys ``normal``, ``tangential``, ``torsional``
-    (and ``rolling`` for the moments mx, my of ``complete``; missing kinds default to ``normal``),
-    or a full symmetric positive definite c_i x c_i matrix. Units N/m for forces, N*m/rad for moments.
+    ``stiffness`` is a scalar (``k I``), a dict with keys ``normal``, ``tangential``, ``torsional``,
+    ``rolling`` (component kinds: :data:`STIFFNESS_KINDS`; ``torsional`` for the moment about the
+    normal, ``rolling`` for moments about a tangent axis: complete's mx, my and planar_complete's mz;
+    missing kinds default to ``normal``), or a full symmetric positive definite c_i x c_i matrix.
+    Units N/m for forces, N*m/rad for moments.
     """
     _check_model(model)
     idx = CONTACT_MODELS[model]

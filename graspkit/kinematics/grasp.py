@@ -12,7 +12,8 @@ pose (``u = 0``), the matrices of the Fundamental Grasp Equation (33):
 * ``U``  (eqs. 22, 114-120): ``U_j = sum_i ^aJ_i^T (xi_oj x* w_i^a)``, ``xi_oj`` the world twist of
   object coordinate j (the preload moves rigidly with the object).
 * ``S``, ``Sigma`` (eqs. 29, 31): from a synergy function ``q_r = f(sigma)`` by central finite
-  differences, ``Sigma = d(S^T tau-bar)/d sigma`` with ``tau-bar = J^T f-bar``.
+  differences, ``Sigma = d(S^T tau-bar)/d sigma`` with ``tau-bar = J^T f-bar``; or, for a map given
+  by its Jacobian ``S`` and Hessians ``S_hessian``, ``Sigma = sum_j tau-bar_j S_hessian[j]``.
 
 Object coordinates ``u`` ("world", default): translation of the {B} origin along world axes, then
 rotation about world-parallel axes through the {B} origin (Pinocchio LOCAL_WORLD_ALIGNED):
@@ -86,6 +87,9 @@ class Grasp:
         preload: reference contact forces f-bar (length c, object contact frames, N / N*m); default 0.
         Kq: joint stiffness (scalar, vector of nz, or nz x nz SPD), N*m/rad.
         S: synergy matrix (nz x ns), or None; ignored when ``synergy_function`` is given.
+        S_hessian: with ``S``, a non-constant synergy map given by its derivatives at the reference:
+            ``S_hessian[j] = d^2 q_r,j / d sigma^2`` (nz x ns x ns); then (eq. 31)
+            ``Sigma = sum_j tau-bar_j S_hessian[j]``. None: a constant S (Sigma = 0).
         Ks: synergy stiffness (scalar, vector or matrix); default identity when synergies exist.
         synergy_function: ``q_r = f(sigma)`` (independent joints), evaluated around ``sigma_ref``.
         sigma_ref: reference synergy values (default zeros of size ``n_sigma``, else ``S``'s columns, else 1).
@@ -100,6 +104,7 @@ class Grasp:
     Kq: float | Sequence[float] | np.ndarray = 1.0
     S: np.ndarray | None = None
     Ks: float | Sequence[float] | np.ndarray | None = None
+    S_hessian: np.ndarray | None = None
     synergy_function: Callable | None = None
     sigma_ref: Sequence[float] | None = None
     n_sigma: int | None = None
@@ -340,6 +345,12 @@ def linearize(grasp: Grasp) -> Linearization:
     elif grasp.S is not None:
         S = np.asarray(grasp.S, dtype=float).reshape(nz, -1)
         Sigma = np.zeros((S.shape[1], S.shape[1]))
+        if grasp.S_hessian is not None:            # eq. (31): d(S^T tau)/d sigma at constant tau-bar
+            H = np.asarray(grasp.S_hessian, dtype=float)
+            if H.shape != (nz, S.shape[1], S.shape[1]):
+                raise ModelError(f"S_hessian must be {nz} x {S.shape[1]} x {S.shape[1]}, got {H.shape}")
+            Sigma = np.einsum("j,jab->ab", tau_bar, H)
+            Sigma = 0.5 * (Sigma + Sigma.T)
     if S is not None:
         Ks = np.eye(S.shape[1]) if grasp.Ks is None else expand_stiffness("Ks", grasp.Ks, S.shape[1], "synergies")
 

@@ -345,6 +345,15 @@ class Hand:
                     model.frames[k] = fr
         return cls(model, name=name, urdf_path=path, mimics=_mimics(root), load_warnings=notes, package_dirs=dirs)
 
+    def copy(self) -> "Hand":
+        """A new Hand on the same (read-only) Pinocchio model: its own data and configuration,
+        starting at this hand's ``q``. What-if grasps (:mod:`graspkit.api`) re-use a loaded
+        model this way instead of parsing the URDF again."""
+        h = Hand(self.model, name=self.name, urdf_path=self.urdf_path, mimics=list(self.mimics.values()),
+                 load_warnings=self.load_warnings, package_dirs=self.package_dirs)
+        h.q = self.q.copy()
+        return h
+
     # coordinates ----------------------------------------------------------------------------
     @property
     def nz(self) -> int:

@@ -1,15 +1,11 @@
 """The grasp's modes for display, and their poses (joints and object moved by δq, δu).
 
-A :class:`Mode` is one solution ``dy`` of the FGM (blocks by variable name) with a name such as
-``kinematic_1``, ``pure_squeeze_2``, ``spurious_squeeze_1``, ``redundant_1`` or
-``response_sigma_r_1`` (Find-X response to a unit synergy reference).
-
-The subspaces come from :func:`graspkit.analysis.subspaces.decompose`; bases are then re-chosen where the
-paper does so for its figures: kinematic displacements with ``δu`` along the object axes (eqs.
-70-72, 80-82, via :func:`graspkit.analysis.subspaces.kinematic_displacement`) and pure squeezes as
-pairs of opposite forces along the line joining two contacts (Figure 6(d), via
-:func:`graspkit.analysis.subspaces.squeeze`), longest pairs first; directions these do not reach are
-filled from the decomposition's basis.
+A :class:`Mode` (= :class:`graspkit.analysis.modes.NamedMode`) is one solution ``dy`` of the FGM
+(blocks by variable name) with a name such as ``kinematic_1``, ``pure_squeeze_2``,
+``spurious_squeeze_1``, ``redundant_1`` or ``response_sigma_r_1`` (Find-X response to a unit
+synergy reference). The bases are the named ones of :mod:`graspkit.analysis.modes` (kinematic
+displacements along the object axes, pure squeezes as contact pairs), computed there once for
+``graspkit modes``, the viewer, the figures and the Python API.
 
 Display amplitude (3D scenes, :func:`display_amplitude`): a mode is scaled so that the largest
 displacement of a contact point (hand or object side) or of an object "corner" is 20% of the
@@ -23,11 +19,9 @@ or object translation 0.15 L (L the scene size).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from itertools import combinations
-
 import numpy as np
 
+from ..analysis.modes import NamedMode, contact_forces_world, named_modes, world_forces_to_f
 from ..exceptions import UnknownName
 from ..kinematics.spatial import exp_so3
 
@@ -36,18 +30,8 @@ __all__ = ["Mode", "compute_modes", "resolve_mode", "mode_amplitude", "display_a
            "contact_forces_world", "world_forces_to_f"]
 
 
-@dataclass
-class Mode:
-    """One displayed solution of the FGM: ``values[var]`` is its block of ``dy``."""
-
-    name: str
-    kind: str            # kinematic, pure_squeeze, spurious_squeeze, redundant, response
-    label: str
-    values: dict = field(default_factory=dict)
-
-    def get(self, var: str, n: int = 0) -> np.ndarray:
-        v = self.values.get(var)
-        return np.zeros(n) if v is None else np.asarray(v, dtype=float)
+#: a displayed mode (the analysis' named mode: ``name``, ``kind``, ``label``, ``values``, ``get``)
+Mode = NamedMode
 
 
 # ----------------------------------------------------------------------------------------------
@@ -75,121 +59,22 @@ def object_pose_at(g_ab: np.ndarray, du, planar: bool, u_param: str = "world") -
     return out
 
 
-def contact_forces_world(lin, f) -> np.ndarray:
-    """World force vectors (p x 3) of contact-force components ``f`` (object contact frames)."""
-    f = np.asarray(f, dtype=float).ravel()
-    Rs = lin.reference.contact_rotations_world
-    Bs = lin.reference.B
-    out, k = [], 0
-    for R, B in zip(Rs, Bs):
-        n = B.shape[1]
-        w = B @ f[k:k + n]
-        out.append(R @ w[:3])
-        k += n
-    return np.array(out)
-
-
-def world_forces_to_f(lin, F) -> np.ndarray:
-    """Contact-force components (length c) of world force vectors ``F`` (p x 3), projected on the
-    directions each contact model transmits."""
-    parts = []
-    for R, B, Fi in zip(lin.reference.contact_rotations_world, lin.reference.B, np.asarray(F, dtype=float)):
-        w = np.concatenate([R.T @ Fi, np.zeros(3)])
-        parts.append(B.T @ w)
-    return np.concatenate(parts)
-
-
-# ----------------------------------------------------------------------------------------------
-def _independent(vecs: list[np.ndarray], v: np.ndarray, tol: float = 1e-6) -> bool:
-    if np.linalg.norm(v) < 1e-12:
-        return False
-    if not vecs:
-        return True
-    M = np.column_stack(vecs + [v])
-    s = np.linalg.svd(M / np.linalg.norm(M, axis=0), compute_uv=False)
-    return s[-1] > tol
-
-
-def _pair_candidates(lin) -> list[tuple[str, np.ndarray]]:
-    """Opposite unit forces along the line of each pair of contacts (compressive), longest first,
-    ties broken by the distance of the pair's midpoint from the palm origin."""
-    P = np.asarray(lin.reference.contact_positions_world, dtype=float)
-    names = list(lin.contact_names)
-    cands = []
-    for i, j in combinations(range(len(P)), 2):
-        d = P[j] - P[i]
-        L = np.linalg.norm(d)
-        if L < 1e-12:
-            continue
-        F = np.zeros_like(P)
-        F[i] = d / L
-        F[j] = -d / L
-        key = (-round(L, 6), float(np.linalg.norm((P[i] + P[j]) / 2)))
-        cands.append((key, f"{names[i]}-{names[j]}", world_forces_to_f(lin, F)))
-    cands.sort(key=lambda t: t[0])
-    return [(lab, f) for _, lab, f in cands]
-
-
-def _from_basis(sub, system):
-    return [system.split(sub.basis[:, i]) for i in range(sub.dim)]
+#: the subspaces whose modes the viewer and the figures show, in display order
+DISPLAY_KINDS = ("kinematic", "pure_squeeze", "spurious_squeeze", "redundant")
 
 
 def compute_modes(system, lin, *, rtol: float | None = None, kinds=None) -> dict[str, Mode]:
     """The displayed modes of ``system`` (a BlockSystem of ``lin``), in order: kinematic, pure
-    squeeze, spurious squeeze, redundant, then Find-X responses to unit synergy inputs."""
+    squeeze, spurious squeeze, redundant (the named bases of :func:`graspkit.analysis.modes.named_modes`,
+    the same as ``graspkit modes``), then Find-X responses to unit synergy inputs (``response``)."""
     from ..core.rank import DEFAULT_RTOL
     from ..core.solve import find_x
-    from ..analysis.subspaces import decompose, kinematic_displacement, scaled_null_space, squeeze
 
     rtol = DEFAULT_RTOL if rtol is None else rtol
-    space = scaled_null_space(system, rtol)
-    dec = decompose(system, rtol=rtol, space=space)
-    kinds = kinds or ("kinematic", "pure_squeeze", "spurious_squeeze", "redundant", "response")
-    modes: dict[str, Mode] = {}
-    nw = lin.nw
-    axes = ["x", "y", "alpha"] if lin.planar else ["x", "y", "z", "rx", "ry", "rz"]
-
-    if "kinematic" in kinds and dec["kinematic"].dim:
-        found, us = [], []
-        for j in range(nw):
-            if len(found) == dec["kinematic"].dim:
-                break
-            e = np.zeros(nw)
-            e[j] = 1.0
-            r = kinematic_displacement(system, e, rtol, space=space)
-            if r.feasible and _independent(us, r.values["u"]):
-                found.append((f"δu_{axes[j]} = 1", r.values))
-                us.append(r.values["u"])
-        if len(found) < dec["kinematic"].dim:       # no axis-aligned displacement: decomposition basis
-            for vals in _from_basis(dec["kinematic"], system):
-                if len(found) < dec["kinematic"].dim and _independent(us, vals["u"]):
-                    found.append(("kinematic grasp displacement", vals))
-                    us.append(vals["u"])
-        for k, (lab, vals) in enumerate(found, 1):
-            modes[f"kinematic_{k}"] = Mode(f"kinematic_{k}", "kinematic", f"kinematic grasp displacement {lab}", vals)
-
-    if "pure_squeeze" in kinds and dec["pure_squeeze"].dim:
-        found, fs = [], []
-        for lab, f in _pair_candidates(lin):
-            if len(found) == dec["pure_squeeze"].dim:
-                break
-            r = squeeze(system, f, rtol, space=space)
-            if r.feasible and _independent(fs, r.values["f"]):
-                found.append((f"pair {lab}", r.values))
-                fs.append(r.values["f"])
-        for vals in _from_basis(dec["pure_squeeze"], system):
-            if len(found) < dec["pure_squeeze"].dim and _independent(fs, vals["f"]):
-                found.append(("", vals))
-                fs.append(vals["f"])
-        for k, (lab, vals) in enumerate(found, 1):
-            modes[f"pure_squeeze_{k}"] = Mode(f"pure_squeeze_{k}", "pure_squeeze",
-                                              f"pure squeeze s{k}" + (f" ({lab})" if lab else ""), vals)
-
-    for kind, title in (("spurious_squeeze", "spurious squeeze"), ("redundant", "redundant motion of the hand")):
-        if kind in kinds:
-            for k, vals in enumerate(_from_basis(dec[kind], system), 1):
-                modes[f"{kind}_{k}"] = Mode(f"{kind}_{k}", kind, f"{title} {k}", vals)
-
+    kinds = tuple(kinds or DISPLAY_KINDS + ("response",))
+    sub = [k for k in DISPLAY_KINDS if k in kinds]
+    named = named_modes(system, rtol, kinds=sub, lin=lin) if sub else {}
+    modes: dict[str, Mode] = {n: m for kind in sub for n, m in named.items() if m.kind == kind}
     if "response" in kinds:
         for inp in system.inputs:
             if inp in ("sigma_r", "sigma", "eta"):
@@ -208,9 +93,12 @@ def compute_modes(system, lin, *, rtol: float | None = None, kinds=None) -> dict
 
 def resolve_mode(modes: dict, name: str | None) -> str | None:
     """Mode name from a user string: exact name, ``kind`` (first of that kind), ``kind:k`` or
-    ``kind_k``; None / "all" -> None (all modes in sequence). :class:`UnknownName` lists the choices."""
+    ``kind_k``; None / "all" -> None (all modes in sequence); "none" -> "none" (the scene alone, no
+    mode). :class:`UnknownName` lists the choices."""
     if name is None or name == "all":
         return None
+    if name.strip().lower() == "none":
+        return "none"
     s = name.strip().replace(":", "_").replace("-", "_")
     if s in modes:
         return s
@@ -220,7 +108,8 @@ def resolve_mode(modes: dict, name: str | None) -> str | None:
     for m in modes.values():
         if m.kind == s or m.name.startswith(s + "_"):
             return m.name
-    raise UnknownName("mode", name, modes, list_max=10**6, note=None if modes else "the grasp has no modes")
+    raise UnknownName("mode", name, [*modes, "none", "all"], list_max=10**6,
+                      note=None if modes else "the grasp has no modes; none (the scene alone) remains")
 
 
 def mode_amplitude(mode: Mode, L: float, scale: float = 1.0, planar: bool = False) -> float:

@@ -22,7 +22,7 @@ import numpy as np
 import meshcat.geometry as mg
 
 __all__ = ["ArrowStyle", "rotation_y_to", "arrow_pose", "arrow_parts", "draw_arrow", "animate_arrow",
-           "draw_screw", "screw_of_twist", "draw_triad", "text_label", "color_hex", "TINY"]
+           "draw_screw", "screw_of_twist", "clip_line_to_sphere", "draw_triad", "text_label", "color_hex", "TINY"]
 
 TINY = 1e-6          # scale used for "invisible" (zero-length) parts; three.js dislikes exact zeros
 
@@ -136,24 +136,46 @@ def screw_of_twist(v, w, p_ref, *, eps: float = 1e-12):
     return p, (v / nv if nv > 0 else np.array([0.0, 0.0, 1.0])), np.inf, nv, "translation"
 
 
-def draw_screw(vis, v, w, p_ref, *, L: float, color: int = 0xC040C0, translation_color: int = 0x2060E0):
-    """Draw the object twist ``(v, w)`` at ``p_ref``: the screw axis (thin cylinder of length ``L``
-    through the axis point, with an arrow along ``w``: right-hand rotation sense) and the velocity of
-    ``p_ref`` (arrow). Lengths are normalised (the mode's amplitude is arbitrary): axis ``L``,
-    translation arrow ``0.5 L`` along ``v``. Returns the screw tuple of :func:`screw_of_twist`."""
+def clip_line_to_sphere(point, d, center, radius):
+    """The segment ``(start, end)`` of the line ``point + t d`` (``d`` unit) inside the sphere
+    ``|x - center| <= radius``, or None when the line misses it."""
+    point, d, c = (np.asarray(a, dtype=float) for a in (point, d, center))
+    t0 = float((c - point) @ d)
+    closest = point + t0 * d
+    gap = float(np.linalg.norm(c - closest))
+    if gap >= radius:
+        return None
+    h = float(np.sqrt(radius ** 2 - gap ** 2))
+    return closest - h * d, closest + h * d
+
+
+def draw_screw(vis, v, w, p_ref, *, L: float, color: int = 0x202020, translation_color: int | None = None,
+               clip_center=None, clip_radius: float | None = None):
+    """Draw the object twist ``(v, w)`` at ``p_ref``: the screw axis (thin arrow along ``w``:
+    right-hand rotation sense, with a dot at the point of the axis nearest ``p_ref``) and the
+    velocity of ``p_ref`` (arrow, ``0.5 L`` long for a pure translation). The axis is the part of
+    the line inside the sphere ``clip_center``, ``clip_radius`` (default: ``p_ref``, ``L / 2``); a
+    line that misses it is not drawn. Returns the screw tuple of :func:`screw_of_twist` and whether
+    the axis was drawn."""
     scr = screw_of_twist(v, w, p_ref)
     point, d, pitch, mag, kind = scr
     st = ArrowStyle.for_size(L, color, weight=0.35)
+    drawn = False
     if kind == "rotation":
-        draw_arrow(vis["axis"], point - 0.5 * L * d, L * d, st)
-        mat = mg.MeshLambertMaterial(color=color)
-        vis["axis_point"].set_object(mg.Sphere(2.5 * st.radius), mat)
-        vis["axis_point"].set_transform(_scaled_pose(p=point))
+        c = np.asarray(p_ref if clip_center is None else clip_center, dtype=float)
+        seg = clip_line_to_sphere(point, d, c, 0.5 * L if clip_radius is None else clip_radius)
+        if seg is not None:
+            a, b = seg
+            draw_arrow(vis["axis"], a, b - a, st)
+            mat = mg.MeshLambertMaterial(color=color)
+            vis["axis_point"].set_object(mg.Sphere(2.5 * st.radius), mat)
+            vis["axis_point"].set_transform(_scaled_pose(p=point + float((c - point) @ d) * d))
+            drawn = True
     vn = np.linalg.norm(v)
     if vn > 1e-12:
         draw_arrow(vis["velocity"], p_ref, 0.5 * L * np.asarray(v) / max(vn, np.linalg.norm(w) * L, 1e-300),
-                   ArrowStyle.for_size(L, translation_color, weight=0.5))
-    return scr
+                   ArrowStyle.for_size(L, translation_color or color, weight=0.5))
+    return scr, drawn
 
 
 def draw_triad(vis, T, size: float, radius: float | None = None) -> None:

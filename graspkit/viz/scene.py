@@ -54,21 +54,24 @@ from ..kinematics.hand import link_placements_world, resolve_mesh
 from ..kinematics.spatial import rotation_rpy
 from .animate import (JOINT_CAP, POINT_TARGET, Mode, compute_modes, contact_forces_world, display_amplitude, mode_amplitude,
                       object_pose_at, resolve_mode, saturate, u_to_twist)
-from .primitives import (TINY, ArrowStyle, animate_arrow, color_hex, draw_arrow, draw_screw, draw_triad, set_arrow,
-                         text_label, _scaled_pose)
+from .primitives import (TINY, ArrowStyle, animate_arrow, color_hex, draw_arrow, draw_screw, draw_triad,
+                         rotation_y_to, set_arrow, text_label, _scaled_pose)
 
 __all__ = ["ViewerServer", "GraspScene", "urdf_visuals", "scene_paths_in_html", "extra_model_modes"]
 
-PRELOAD_COLOR = 0xE07020
-DF_COLOR = 0x20A040
+PRELOAD_COLOR = 0xE07020   # orange
+DF_COLOR = 0x8040D0        # violet: no frame axis is violet (frames are red / green / blue)
+TWIST_COLOR = 0x202020     # object velocity and screw axis: near black
+SKELETON_COLOR = 0x404040  # planar hands: links as segments, joints as white balls
 OBJECT_COLOR = 0x4A90D9
+FOV_DEG = 75.0             # MeshCat's default camera: vertical field of view
 VIEW_TURN = (0.7, -0.5)  # default 3D camera: palm->object direction + these multiples of its side / up axes
 ARROW_FRACTION = 0.4     # the largest preload (and each mode's largest δf) arrow: this fraction of the object size
 
 
 # ----------------------------------------------------------------------------------------------
 # server on 127.0.0.1
-def _serve(port: int | None) -> None:   # runs in the subprocess
+def _serve(port: int | None, page: str | None = None) -> None:   # runs in the subprocess
     import tornado.web
     from meshcat.servers.zmqserver import ZMQWebSocketBridge
 
@@ -78,6 +81,27 @@ def _serve(port: int | None) -> None:   # runs in the subprocess
         return orig(self, p, address="127.0.0.1", **kw)
 
     tornado.web.Application.listen = listen
+
+    class Page(tornado.web.RequestHandler):
+        """``/graspkit``: the scene's page (MeshCat viewer + graspkit panel), written by GraspScene."""
+
+        def get(self):
+            try:
+                html = Path(page).read_text(encoding="utf-8")
+            except (OSError, TypeError):
+                html = "<p>graspkit: the scene is being drawn; reload in a moment.</p>"
+            self.set_header("Cache-Control", "no-store")
+            self.set_header("Content-Type", "text/html; charset=utf-8")
+            self.write(html)
+
+    make_app = ZMQWebSocketBridge.make_app
+
+    def make_app_with_page(self):
+        app = make_app(self)
+        app.add_handlers(r".*", [(r"/graspkit/?", Page)])
+        return app
+
+    ZMQWebSocketBridge.make_app = make_app_with_page
     bridge = ZMQWebSocketBridge(host="127.0.0.1", port=port)
     print(f"zmq_url={bridge.zmq_url}", flush=True)
     print(f"web_url={bridge.web_url}", flush=True)
@@ -89,10 +113,16 @@ def _serve(port: int | None) -> None:   # runs in the subprocess
 
 class ViewerServer:
     """A MeshCat server subprocess bound to 127.0.0.1 (web server on ``port`` or the first free
-    port from 7000). ``stop()`` (also at exit) terminates it and waits for it."""
+    port from 7000). It also serves ``page_url`` (``/graspkit``): the file ``page_path`` (in a
+    private temporary folder), which :class:`GraspScene` writes. ``stop()`` (also at exit)
+    terminates it, waits for it and removes the folder."""
 
     def __init__(self, port: int | None = None, timeout: float = 20.0):
-        code = f"from graspkit.viz.scene import _serve; _serve({port!r})"
+        import tempfile
+
+        self._dir = tempfile.mkdtemp(prefix="graspkit-viewer-")
+        self.page_path = Path(self._dir) / "page.html"
+        code = f"from graspkit.viz.scene import _serve; _serve({port!r}, {str(self.page_path)!r})"
         self.proc = subprocess.Popen([sys.executable, "-u", "-c", code], stdout=subprocess.PIPE,
                                      stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL, start_new_session=True)
         self.pid = self.proc.pid
@@ -116,6 +146,11 @@ class ViewerServer:
     def running(self) -> bool:
         return self.proc.poll() is None
 
+    @property
+    def page_url(self) -> str:
+        """The graspkit page (MeshCat viewer + mode selector and legend)."""
+        return self.web_url.rsplit("/static/", 1)[0] + "/graspkit"
+
     def stop(self) -> None:
         if self.proc.poll() is None:
             self.proc.terminate()
@@ -126,6 +161,9 @@ class ViewerServer:
                 self.proc.wait(5)
         if self.proc.stdout:
             self.proc.stdout.close()
+        import shutil
+
+        shutil.rmtree(self._dir, ignore_errors=True)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -270,13 +308,15 @@ class GraspScene:
                 vis = meshcat.Visualizer(zmq_url=self.server.zmq_url)
         self.vis = vis
         self.paths: dict = {"hand": {}, "contacts": {}, "preload": {}, "modes": {}, "mode_forces": {}}
-        self.current_mode: str | None = None
+        self.current_mode: str | None = "none"     # nothing shown until show_mode()
         self._build()
+        self._write_live_page()
 
     # geometry of the grasp ------------------------------------------------------------------------
     @property
     def url(self) -> str | None:
-        return self.vis.url() if self.server is not None else None
+        """The live page (``/graspkit``: MeshCat + mode selector and legend), None without a server."""
+        return self.server.page_url if self.server is not None else None
 
     def _link_poses(self, dq=None) -> dict:
         hand = self.hand
@@ -303,10 +343,14 @@ class GraspScene:
         # the contact frames fixed to their links (g_{link,c}), as linearize() attached them
         self._contact_frames = contact_frames(hand, self.grasp.contacts)
         contact_links = {cf.link for cf in self._contact_frames}
+        shown = self._hand_links(contact_links)          # a hand inside a robot: only the hand
+        self.hidden_links = sorted(lk for lk in visuals if lk not in shown)
+        visuals = {lk: v for lk, v in visuals.items() if lk in shown}
         poses0 = self._link_poses()
         P = np.asarray(ref.contact_positions_world, dtype=float)
         g_ab = np.asarray(ref.object_pose, dtype=float)
-        pts = [P, g_ab[:3, 3][None]] + [T[:3, 3][None] for lk, T in poses0.items() if lk in visuals or lk in contact_links]
+        pts = [P, g_ab[:3, 3][None]] + [T[:3, 3][None] for lk, T in poses0.items()
+                                        if lk in shown and (lk in visuals or lk in contact_links or self.planar)]
         for lk, items in visuals.items():      # visual extents (box corners, sphere / cylinder radius)
             if lk in poses0:
                 pts += [_visual_extent(poses0[lk], kind, prm, T) for kind, prm, T, _ in items]
@@ -318,6 +362,12 @@ class GraspScene:
         shape_pts = self._obj_points[:self._n_shape_points] if self._n_shape_points else self._obj_points
         D = self.object_size = max(float(np.ptp(shape_pts, axis=0).max()), 0.02 * L)
         self._hand_center = self._palm_center(poses0, visuals)
+        # what the camera frames: planar, the whole hand; 3D, the object and the contacts
+        obj_world = (g_ab[:3, :3] @ self._obj_points.T).T + g_ab[:3, 3]
+        frame_pts = pts if self.planar else np.vstack([P, obj_world])
+        self.view_center = 0.5 * (frame_pts.min(axis=0) + frame_pts.max(axis=0))
+        self.view_radius = max(float(np.linalg.norm(frame_pts - self.view_center, axis=1).max()), 0.5 * D)
+        self._frame_extent = np.ptp(frame_pts, axis=0)
         vis = self.vis
         vis.delete()
 
@@ -349,6 +399,8 @@ class GraspScene:
                     continue
                 node.set_transform(Tv)
             vis[p].set_transform(poses0[link])
+        if self.planar:
+            self._draw_skeleton(poses0, shown)
 
         # object
         self.paths["object"] = "object"
@@ -356,7 +408,7 @@ class GraspScene:
 
         # contacts and preload
         # arrows are sized by the object (a 0.1 m hand and a 2 m planar hand read alike)
-        La = min(L, 2.5 * D)
+        La = min(L, 2.5 * D) if self.planar else 1.5 * D
         self.style_preload = ArrowStyle.for_size(La, PRELOAD_COLOR)
         self.style_df = ArrowStyle.for_size(La, DF_COLOR, weight=1.25)
         F0 = contact_forces_world(lin, lin.preload if lin.preload is not None else np.zeros(lin.c))
@@ -368,10 +420,10 @@ class GraspScene:
         for name, T, F in zip(lin.contact_names, cposes, F0):
             pc = f"contacts/{_safe(name)}"
             self.paths["contacts"][name] = pc
-            draw_triad(vis[pc], T, min(0.08 * L, 0.35 * D))
+            draw_triad(vis[pc], T, min(0.08 * L, 0.22 * D), radius=0.035 * min(0.08 * L, 0.22 * D))
             pp = f"preload/{_safe(name)}"
             self.paths["preload"][name] = pp
-            draw_arrow(vis[pp], T[:3, 3], self.force_scale * F, self.style_preload)
+            draw_arrow(vis[pp], *self._force_arrow(T[:3, 3], self.force_scale * F), self.style_preload)
 
         # modes
         self._mode_amp, self._df_scale, self._mode_dF, self.mode_info = {}, {}, {}, {}
@@ -396,16 +448,100 @@ class GraspScene:
             for cname, T, d in zip(lin.contact_names, cposes, dF):
                 fp = f"{mp}/forces/{_safe(cname)}"
                 self.paths["mode_forces"][name][cname] = fp
-                draw_arrow(vis[fp], T[:3, 3], self._df_scale[name] * d, self.style_df)
+                draw_arrow(vis[fp], *self._force_arrow(T[:3, 3], self._df_scale[name] * d), self.style_df)
+            self.mode_info[name]["screw_axis"] = None
             if "u" in m.values:
                 v, w = u_to_twist(m.get("u"), self.planar)
                 if max(np.linalg.norm(v), np.linalg.norm(w)) > 1e-9 * max(1.0, np.abs(m.get("q")).max(initial=0.0)):
-                    # display the twist with w normalised by L so rotations and translations compare
-                    draw_screw(vis[f"{mp}/twist"], v, w, g_ab[:3, 3], L=0.6 * L)
+                    # the twist with w normalised by the view size so rotations and translations compare;
+                    # the screw axis is the part of its line within the view around the object
+                    Lt = 1.2 * self.view_radius
+                    _, drawn = draw_screw(vis[f"{mp}/twist"], v, w, g_ab[:3, 3], L=Lt, color=TWIST_COLOR,
+                                          clip_center=self.view_center, clip_radius=self.view_radius)
+                    self.mode_info[name]["screw_axis"] = ("drawn" if drawn else "outside the view") \
+                        if np.linalg.norm(w) > 1e-12 else None
             vis[mp].set_property("visible", False)
 
         self._draw_legend(L)
         self._set_camera()
+
+    def _force_arrow(self, p, vec):
+        """``(tail, vector)`` of a contact force arrow at contact point ``p``: in 3D the arrow ends at
+        the contact (the finger pushes there; its shaft stays outside the object), planar scenes
+        start it there (as in ``graspkit plot`` and the paper's figures)."""
+        vec = np.asarray(vec, dtype=float)
+        return (np.asarray(p, dtype=float), vec) if self.planar else (np.asarray(p, dtype=float) - vec, vec)
+
+    def _hand_links(self, contact_links) -> set:
+        """Links drawn: those moved by the joints of the contacts' deepest common ancestor (the
+        hand, when it is part of a robot), or every link when that ancestor is the root."""
+        model = self.hand.model
+        chains = []
+        for lk in contact_links:
+            j = model.frames[self._link_frames[lk]].parentJoint if lk in self._link_frames else 0
+            chain = []
+            while True:
+                chain.append(j)
+                if j == 0:
+                    break
+                j = model.parents[j]
+            chains.append(chain[::-1])                       # root ... joint
+        lca = 0
+        if len(chains) >= 2:
+            for level in zip(*chains):
+                if len(set(level)) != 1:
+                    break
+                lca = level[0]
+        if lca == 0:
+            return set(self._link_frames)
+
+        def below(j):
+            while j != 0:
+                if j == lca:
+                    return True
+                j = model.parents[j]
+            return False
+
+        return {lk for lk, fid in self._link_frames.items() if below(model.frames[fid].parentJoint)}
+
+    def _draw_skeleton(self, poses0, shown) -> None:
+        """Planar hands: each link as a segment between its joint and the next (and its tip frames),
+        each joint as a ball, drawn under ``hand/<link>/skeleton`` so they move with the links.
+        A joint's origin is the origin of the first link it moves (URDF child links sit on their joint)."""
+        model = self.hand.model
+        r = 0.01 * self.L
+        link_mat = mg.MeshLambertMaterial(color=SKELETON_COLOR)
+        joint_mat = mg.MeshLambertMaterial(color=0xF4F4F4)
+        owner = {}                                           # joint -> the first body link it moves
+        for lk, fid in self._link_frames.items():
+            owner.setdefault(model.frames[fid].parentJoint, lk)
+        origin = {j: poses0[lk][:3, 3] for j, lk in owner.items() if lk in poses0}
+        ends = {j: [] for j in range(model.njoints)}
+        for j in range(1, model.njoints):
+            if j in origin:
+                ends[model.parents[j]].append(origin[j])
+        for lk, fid in self._link_frames.items():
+            j = model.frames[fid].parentJoint
+            if j > 0 and owner.get(j) != lk and lk in poses0:
+                ends[j].append(poses0[lk][:3, 3])            # tip frames on the joint's body
+        for j in range(1, model.njoints):
+            lk = owner.get(j)
+            if lk is None or lk not in shown or j not in origin:
+                continue
+            p = self.paths["hand"].setdefault(lk, f"hand/{_safe(lk)}")
+            Tinv = np.linalg.inv(poses0[lk])
+            a = (Tinv @ np.append(origin[j], 1.0))[:3]
+            node = self.vis[p]["skeleton"]
+            node["joint"].set_object(mg.Sphere(1.6 * r), joint_mat)
+            node["joint"].set_transform(_scaled_pose(p=a))
+            for k, e in enumerate(ends[j]):
+                b = (Tinv @ np.append(e, 1.0))[:3]
+                n = float(np.linalg.norm(b - a))
+                if n < 1e-9:
+                    continue
+                node[f"link_{k}"].set_object(mg.Cylinder(n, r), link_mat)
+                node[f"link_{k}"].set_transform(_scaled_pose(rotation_y_to(b - a), 0.5 * (a + b)))
+            self.vis[p].set_transform(poses0[lk])
 
     def _object_points(self, P, g_ab) -> np.ndarray:
         """Points of the object in {B} whose displacement sets the mode amplitude: the shape's
@@ -468,24 +604,43 @@ class GraspScene:
                 "force_max": amp * dmax if amp > 0 and dmax > 0 else 0.0}
 
     def modes_legend(self, name: str | None = None) -> str:
-        """:meth:`mode_legend` of mode ``name``, or of every mode (None)."""
-        names = [name] if name in self.modes else list(self.modes)
+        """:meth:`mode_legend` of mode ``name``, or of every mode (None, "all")."""
+        names = [name] if name in self.modes else [] if name == "none" else list(self.modes)
         return "\n".join(self.mode_legend(n) for n in names)
 
-    def mode_legend(self, name: str) -> str:
-        """One line: what the displayed amplitude and the δf arrows of mode ``name`` mean."""
+    def mode_lines(self, name: str) -> list[str]:
+        """The legend of mode ``name`` on screen: what it is, then its scale (two short lines)."""
         i, m = self.mode_info[name], self.modes[name]
-        parts = [f"{name} ({m.label}): ×{i['amplitude']:.3g} of the mode vector"]
+        k = list(self.modes).index(name) + 1
+        head = f"{m.label} — {name} ({k} of {len(self.modes)})"
+        parts = [f"shown ×{i['amplitude']:.3g}"]
         if i["point_displacement"] > 0:
-            parts.append(f"contact/object points move ≤ {_length(i['point_displacement'])} "
+            parts.append(f"points move ≤ {_length(i['point_displacement'])} "
                          f"({100 * i['point_displacement'] / self.object_size:.0f}% of D)")
         if i["joint_displacement"] > 0:
             parts.append(f"joints ≤ {i['joint_displacement']:.2g} rad"
-                         + (f" (shown saturated at {JOINT_CAP:g} rad)" if i["joint_saturated"] else ""))
+                         + (f" (saturated at {JOINT_CAP:g})" if i["joint_saturated"] else ""))
         if i["force_max"] > 0:
-            parts.append(f"δf arrows 1 m = {1 / i['force_scale']:.3g} N (largest {i['force_max']:.3g} N "
-                         f"= {_length(i['force_max'] * i['force_scale'])})")
-        return "; ".join(parts)
+            unit = self.arrow_unit
+            parts.append(f"violet δf: {_length(unit)} = {unit / i['force_scale']:.3g} N"
+                         f" (largest {i['force_max']:.3g} N)")
+        if i.get("screw_axis") == "outside the view":
+            parts.append("screw axis outside the view")
+        return [head, "; ".join(parts)]
+
+    def mode_legend(self, name: str) -> str:
+        """One line: mode ``name``, what it is, and what its displayed amplitude and δf arrows mean."""
+        return ": ".join(self.mode_lines(name))
+
+    def legend_lines(self, name: str | None) -> list[str]:
+        """The page legend (at most four lines) with mode ``name`` on screen ("none": scene only)."""
+        if name == "none" or not self.modes:
+            top = ["scene only (no mode shown)" + ("" if self.modes else ": this grasp has no modes")]
+        elif name is None or name == "all":
+            top = [f"all {len(self.modes)} modes in sequence, {self.seconds_per_mode:g} s each"]
+        else:
+            top = self.mode_lines(name)
+        return top + self._legend_lines
 
     def _draw_object(self, g_ab, P, L):
         vis = self.vis
@@ -513,16 +668,19 @@ class GraspScene:
             Ts = _scaled_pose(p=[0.0, 0.0, -0.6 * thick]) @ Ts
         vis["object/shape"].set_object(geo, mat)
         vis["object/shape"].set_transform(Ts)
-        draw_triad(vis["object/frame"], np.eye(4), 0.12 * L)
+        size = min(0.12 * L, 0.3 * self.object_size)
+        draw_triad(vis["object/frame"], np.eye(4), size, radius=0.03 * size)
         vis["object"].set_transform(g_ab)
 
     def _view(self):
-        """Default camera: offset ``v`` from the scene centre (world, z up) and the screen's right
-        and up axes. 3D: looking from the object's side of the palm (palm centre -> object
-        centre), turned 35° sideways and raised, so the palm never hides the grasp."""
-        L = self.L
+        """Default camera: offset ``v`` from the view centre (world, z up) and the screen's right
+        and up axes. Planar: from the top, the whole hand in the frame. 3D: looking from the
+        object's side of the palm (palm centre -> object centre), turned sideways and raised, so the
+        palm never hides the grasp; the object and the contacts fill the frame."""
+        half = math.tan(math.radians(FOV_DEG) / 2)
         if self.planar:
-            d = 1.25 * L
+            ext = self._frame_extent
+            d = 1.3 * max(0.5 * ext[1] / half, 0.5 * ext[0] / (1.33 * half), 1e-3)
             return np.array([0.0, -0.02 * d, d]), np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
         n = self.lin.reference.object_pose[:3, 3] - self._hand_center
         n = n / np.linalg.norm(n) if np.linalg.norm(n) > 1e-9 else np.array([0.9, -1.0, 0.7]) / np.linalg.norm([0.9, -1.0, 0.7])
@@ -532,7 +690,7 @@ class GraspScene:
         side = np.cross(n, up)
         a, b = VIEW_TURN
         v = n + a * side + b * up
-        v = 0.75 * L * v / np.linalg.norm(v)
+        v = 1.8 * self.view_radius / math.sin(math.radians(FOV_DEG) / 2) * v / np.linalg.norm(v)
         f = -v / np.linalg.norm(v)
         right = np.cross(f, z)
         right = right / np.linalg.norm(right) if np.linalg.norm(right) > 1e-6 else np.array([1.0, 0.0, 0.0])
@@ -542,43 +700,45 @@ class GraspScene:
         D = self.object_size
         fref = _nice(self._fref)
         bar = fref * self.force_scale
-        head = f"object size D = {_length(D)} (scene {_length(L)})"
-        lines = [head,
-                 f"preload arrows (orange): 1 m of arrow = {1 / self.force_scale:.3g} N; bar = {fref:g} N = {_length(bar)}"
-                 + ("" if np.any(self._F0) else " (this grasp has no preload)"),
-                 ("mode amplitude: largest contact/object point displacement = "
-                  f"{100 * POINT_TARGET * self.scale:.0f}% of D (joints shown saturated at ±{JOINT_CAP:g} rad)"
-                  if not self.planar else
-                  f"mode amplitude: ×{self.scale:g} of max 0.3 rad / 0.15 L"),
-                 f"mode force arrows (green): δf at full amplitude, largest = {_length(ARROW_FRACTION * D)} (scale per mode below)",
-                 "screw axis (magenta), object velocity (blue); frames x/y/z = red/green/blue"]
-        self.legend = "\n".join(lines)
+        self.arrow_unit = unit = _nice(0.25 * D)          # "1 cm of arrow = ... N"
+        pre = (f"orange: preload, {_length(unit)} = {unit / self.force_scale:.3g} N (bar {fref:g} N)"
+               if np.any(self._F0) else "no preload (this grasp has no preload)")
+        self._legend_lines = [
+            f"{pre}; object size D = {_length(D)}",
+            "violet: δf · black: object velocity, screw axis · frames x y z: red green blue"]
+        if self.hidden_links:
+            self._legend_lines[-1] += f" · {len(self.hidden_links)} links of the robot not drawn"
+        self.legend = "\n".join(self._legend_lines)
         v, right, up = self._view()
         self._screen = (right, up)
-        if self.planar:
-            lo = self.center - 0.5 * L * np.array([1.0, 1.0, 0.0])
-            base = lo + np.array([0.0, -0.12 * L, 0.0])
-        else:      # bottom left of the default view, in the screen plane through the centre
-            base = self.center - 0.5 * L * right - 0.45 * L * up
+        dist = float(np.linalg.norm(v))
+        h = dist * math.tan(math.radians(FOV_DEG) / 2)     # half height of the view at its centre
+        # below the framed content, in the margin the camera leaves (left half of the view)
+        content = 0.5 * self._frame_extent[1] if self.planar else self.view_radius
+        base = self.view_center - 0.6 * h * right - 0.5 * (content + h) * up
+        if not np.any(self._F0):                 # no preload: no force bar to read arrows against
+            self.paths["legend"] = "legend"
+            return
         draw_arrow(self.vis["legend/force_bar"], base, bar * right, self.style_preload)
         try:       # a textured plane facing the default camera (+z of the label toward the viewer)
             R = np.column_stack([right, up, np.cross(right, up)])
-            text_label(self.vis["legend/text"], f"preload {fref:g} N", position=base + (bar + 0.03 * L) * right,
-                       height=0.05 * L if self.planar else 0.035 * L, R=R)
+            text_label(self.vis["legend/text"], f"preload {fref:g} N", position=base + (bar + 0.03 * h) * right,
+                       height=0.06 * h, R=R)
         except Exception:  # noqa: BLE001 (PIL missing a font: keep the printed legend)
             pass
         self.paths["legend"] = "legend"
 
     def _set_camera(self):
         # OrbitControls aims at the world origin (Object3D.lookAt takes world coordinates), so the
-        # content is centred there: /meshcat carries the translation -center.
-        vis, L, c = self.vis, self.L, self.center
+        # content is centred there: /meshcat carries the translation -view_center.
+        vis, c = self.vis, self.view_center
         v, _, _ = self._view()
         vis["/meshcat"].set_transform(_scaled_pose(p=-c))
         pos = [v[0], v[2], -v[1]]          # rotated frame (x, y, z) -> world (x, -z, y)
+        dist = float(np.linalg.norm(v))
         vis["/Cameras/default/rotated/<object>"].set_property("position", [float(x) for x in pos])
-        vis["/Cameras/default/rotated/<object>"].set_property("far", float(50 * L))
-        vis["/Cameras/default/rotated/<object>"].set_property("near", float(0.01 * L))
+        vis["/Cameras/default/rotated/<object>"].set_property("far", float(50 * max(dist, self.L)))
+        vis["/Cameras/default/rotated/<object>"].set_property("near", float(0.01 * dist))
         # MeshCat's 1 m grid and world axes cut through a hand-sized scene (the palm plane is z = 0)
         vis["/Grid"].set_property("visible", False)
         vis["/Axes"].set_property("visible", False)
@@ -608,10 +768,11 @@ class GraspScene:
         target["object"].set_transform(g)
         for (cname, pc), T, F in zip(self.paths["contacts"].items(), cposes, self._F0):
             target[pc].set_transform(T)
-            arrow(target[self.paths["preload"][cname]], T[:3, 3], self.force_scale * (R @ F), self.style_preload)
+            arrow(target[self.paths["preload"][cname]], *self._force_arrow(T[:3, 3], self.force_scale * (R @ F)),
+                  self.style_preload)
         if m is not None:
             for (cname, fp), T, d in zip(self.paths["mode_forces"][name].items(), cposes, self._mode_dF[name]):
-                arrow(target[fp], T[:3, 3], self._df_scale[name] * s * (R @ d), self.style_df)
+                arrow(target[fp], *self._force_arrow(T[:3, 3], self._df_scale[name] * s * (R @ d)), self.style_df)
 
     def set_phase(self, name: str | None, s: float) -> None:
         """Pose the scene statically at ``s`` (in [-1, 1]) of mode ``name``'s displayed amplitude."""
@@ -619,19 +780,34 @@ class GraspScene:
 
     def show_mode(self, name: str | None = None, *, animate: bool = True, phase: float | None = None,
                   repetitions: int = 1000) -> str | None:
-        """Make mode ``name`` visible (others hidden; None or "all": every mode, animated in turn)
-        and start its animation (or pose it at ``phase``). Returns the resolved mode name."""
+        """Make mode ``name`` visible (others hidden) and start its animation (or pose it at
+        ``phase``). ``"none"``: the scene alone (no mode, reference pose); None or ``"all"``: every
+        mode, animated in turn. Returns the resolved mode name (None for the sequence)."""
         name = resolve_mode(self.modes, name)
         self.current_mode = name
         for n, p in self.paths["modes"].items():
             self.vis[p].set_property("visible", name is None or n == name)
+        if name == "none":
+            self.vis.set_animation(self._rest_animation(), play=True, repetitions=1)
+            self.set_phase(None, 0.0)
+            self._write_live_page()
+            return name
         if phase is not None:
             self.set_phase(name, phase)
         elif name is not None:
             self.set_phase(name, 0.0)
         if animate and self.modes:
             self.vis.set_animation(self.animation(name), play=True, repetitions=repetitions)
+        self._write_live_page()
         return name
+
+    def _rest_animation(self) -> manim.Animation:
+        """Two identical frames of the reference pose: replaces a running mode animation."""
+        anim = manim.Animation(default_framerate=self.fps)
+        for i in (0, 1):
+            with anim.at_frame(self.vis, i) as fr:
+                self._pose(fr, None, 0.0, animate_arrow)
+        return anim
 
     def animation(self, name: str | None = None) -> manim.Animation:
         """A MeshCat animation of mode ``name`` (None: all modes in sequence): joints and object
@@ -639,33 +815,82 @@ class GraspScene:
         shrink with ``s``; in the sequence, each mode's group is shrunk to nothing outside its turn."""
         names = list(self.modes) if name is None else [name]
         anim = manim.Animation(default_framerate=self.fps)
-        n = max(int(round(self.fps * self.seconds_per_mode)), 4)
+        n = self._frames_per_mode
         frame = 0
         for nm in names:
             for i in range(n + 1):
                 s = math.sin(2 * math.pi * i / n)
                 with anim.at_frame(self.vis, frame + i) as fr:
                     self._pose(fr, nm, s, animate_arrow)
-                    if name is None:
-                        for other, mp in self.paths["modes"].items():
+                    for other, mp in self.paths["modes"].items():
+                        if name is None or other == nm:     # undo a sequence's shrinking
                             k = 1.0 if other == nm else TINY
                             fr[mp].set_property("scale", "vector3", [k, k, k])
             frame += n + 1
         return anim
 
+    @property
+    def _frames_per_mode(self) -> int:
+        return max(int(round(self.fps * self.seconds_per_mode)), 4)
+
+    # the page panel -------------------------------------------------------------------------------
+    def _commands(self, name: str | None) -> list[bytes]:
+        """Packed MeshCat commands (as the server would forward them) that show ``name`` (computed
+        once per mode: the scene's modes and amplitudes do not change after it is built)."""
+        cache = self.__dict__.setdefault("_command_cache", {})
+        if name not in cache:
+            cache[name] = self._pack_commands(name)
+        return cache[name]
+
+    def _pack_commands(self, name: str | None) -> list[bytes]:
+        import umsgpack
+        from meshcat.commands import SetAnimation, SetProperty
+
+        cmds = [SetProperty("visible", bool(name is None or n == name), self.vis[p].path)
+                for n, p in self.paths["modes"].items()]
+        anim = self._rest_animation() if name == "none" else self.animation(name)
+        cmds.append(SetAnimation(anim, play=True, repetitions=1 if name == "none" else 1000))
+        return [umsgpack.packb(c.lower()) for c in cmds]
+
+    def panel(self, *, apply_initial: bool = False) -> str:
+        """The page panel (:mod:`graspkit.viz.page`): mode selector and legend, the current mode first."""
+        from .page import ModeEntry, panel_html
+
+        entries = [ModeEntry(n, f"{k}. {m.label}", self.legend_lines(n), self._commands(n))
+                   for k, (n, m) in enumerate(self.modes.items(), 1)]
+        entries.append(ModeEntry("none", "scene only", self.legend_lines("none"), self._commands("none")))
+        if len(self.modes) > 1:           # the page plays the modes' own commands in turn: no extra data
+            entries.append(ModeEntry("all", "all, in sequence", self.legend_lines("all"), []))
+        cur = self.current_mode
+        initial = "all" if cur is None and len(self.modes) > 1 else (cur if cur in self.modes else "none")
+        apply_initial = apply_initial or initial == "all"
+        return panel_html(self.grasp.name or self.hand.name, entries, initial,
+                          seconds_per_mode=(self._frames_per_mode + 1) / self.fps, sequence=list(self.modes),
+                          apply_initial=apply_initial, toggles={"object": self._visibility_commands("object/shape")})
+
+    def _visibility_commands(self, path: str) -> tuple[list[bytes], list[bytes]]:
+        """Packed ``set_property visible`` commands (show, hide) of scene path ``path``."""
+        import umsgpack
+        from meshcat.commands import SetProperty
+
+        return tuple([umsgpack.packb(SetProperty("visible", v, self.vis[path].path).lower())] for v in (True, False))
+
+    def _write_live_page(self) -> None:
+        if self.server is not None:
+            from .page import live_page
+
+            tmp = self.server.page_path.with_suffix(".tmp")
+            tmp.write_text(live_page(self.panel()), encoding="utf-8")
+            tmp.replace(self.server.page_path)
+
     # output -------------------------------------------------------------------------------------
     def static_html(self, *, legend: bool = True) -> str:
-        """A standalone HTML page of the current scene (renders offline)."""
+        """A standalone HTML page of the current scene (renders offline), with the panel
+        (mode selector and legend; ``legend=False``: MeshCat's page alone)."""
+        from .page import static_page
+
         html = self.vis.static_html()
-        if legend:
-            mode = self.modes[self.current_mode].label if self.current_mode in self.modes else "all modes in sequence"
-            text = (f"graspkit: {self.grasp.name or self.hand.name} — mode: {mode}\n" + self.legend + "\n"
-                    + self.modes_legend(self.current_mode))
-            div = ('<div id="graspkit-legend" style="position:fixed;left:8px;top:8px;background:rgba(255,255,255,.85);'
-                   'font:11px sans-serif;padding:5px 7px;border-radius:4px;white-space:pre-wrap;max-width:62em;z-index:10">'
-                   + _html_escape(text) + "</div>")
-            html = html.replace("</body>", div + "\n</body>", 1)
-        return html
+        return static_page(html, self.panel(apply_initial=False)) if legend else html
 
     def save_html(self, path, **kw) -> Path:
         path = Path(path)
@@ -716,10 +941,6 @@ def extra_model_modes(model: str, lin, *, problem=None, rtol=None) -> dict:
         n = f"{model}_{name}"
         out[n] = Mode(n, m.kind, f"[{model}] {m.label}", m.values)
     return out
-
-
-def _html_escape(s: str) -> str:
-    return s.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
 
 
 class _quiet:
