@@ -24,7 +24,7 @@ import numpy as np
 from .config.build import BuiltGrasp, build_grasp
 from .config.reader import config_path
 from .config.schema import GraspConfig, load_config
-from .exceptions import ArgumentError, ConfigError, GraspkitError, RankError
+from .exceptions import ArgumentError, ConfigError, GraspkitError, RankError, UnknownName
 from .core.fgm import MODELS, BlockSystem, build_fgm
 from .core.labelled import UNITS, LabelledArray, variable_labels
 from .core.linearization import Linearization
@@ -226,11 +226,7 @@ class GraspProblem:
             names = [c.get("name") or f"c{i + 1}" for i, c in enumerate(current)]
             for k in contacts:
                 if k not in names:
-                    import difflib
-
-                    close = difflib.get_close_matches(str(k), names, n=1)
-                    raise ConfigError(f"unknown contact {k!r}" + (f"; did you mean {close[0]!r}?" if close else "")
-                                      + f" (contacts: {', '.join(names)})", file=self.path, field="with_contacts")
+                    raise ConfigError(UnknownName("contact", k, names).message, file=self.path, field="with_contacts")
             new = []
             for name, c in zip(names, current):
                 c = dict(c, **_plain(dict(contacts.get(name, {}))))

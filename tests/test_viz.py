@@ -342,8 +342,8 @@ def test_plot_labels_clear_links_and_arrows(tmp_path, config):
 def test_plot_object_whole_and_panels_filled(tmp_path, config):
     fig = cli_plot(CFG / f"{config}.yaml", tmp_path / "f.png")
     g = graspkit.load(CFG / f"{config}.yaml")
-    shape = g.linearization.meta["object_shape"]
-    c = np.asarray(g.linearization.meta["object_pose"])[:2, 3]
+    shape = g.linearization.reference.object_shape
+    c = np.asarray(g.linearization.reference.object_pose)[:2, 3]
     r = shape["radius"] if "radius" in shape else shape["size"][0] / 2      # circle, or the axis-aligned square
     for ax in fig.graspkit_panels:
         (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()

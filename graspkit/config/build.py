@@ -179,9 +179,7 @@ def _synergy_hessian(cfg: GraspConfig, joint_names: list[str], ns: int, file) ->
     H = np.zeros((len(joint_names), ns, ns))
     for j, M in hs.items():
         if j not in joint_names:
-            close = difflib.get_close_matches(j, joint_names, n=1)
-            raise _err(f"unknown joint {j!r}" + (f"; did you mean {close[0]!r}?" if close else ""), file,
-                       f"synergies.hessian.{j}")
+            raise _err(UnknownName("joint", j, joint_names, list_max=0).message, file, f"synergies.hessian.{j}")
         M = np.asarray(M, dtype=float)
         if M.shape != (ns, ns):
             raise _err(f"must be {ns}x{ns} (one row and column per synergy), got {M.shape[0]}x{M.shape[1]}", file,

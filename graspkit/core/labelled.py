@@ -76,12 +76,9 @@ class LabelledArray:
             try:
                 return labels.index(key)
             except ValueError:
-                import difflib
+                from ..exceptions import UnknownName
 
-                close = difflib.get_close_matches(key, labels, n=1)
-                raise KeyError(f"{key!r} is not a label of {self.name or 'this array'}"
-                               + (f"; did you mean {close[0]!r}?" if close else "")
-                               + f" (labels: {', '.join(labels)})") from None
+                raise UnknownName("label", key, labels, where=f"of {self.name or 'this array'}") from None
         return key
 
     def __getitem__(self, key):
