@@ -26,7 +26,7 @@ from .config.reader import config_path
 from .config.schema import GraspConfig, load_config
 from .exceptions import ArgumentError, ConfigError, GraspkitError, RankError, UnknownName
 from .core.fgm import MODELS, BlockSystem, build_fgm
-from .core.labelled import UNITS, LabelledArray, variable_labels
+from .report.labelled import UNITS, LabelledArray, variable_labels
 from .core.linearization import Linearization
 from .core.rank import RankDecision, null_space, svd_rank
 from .core.scaling import equilibration

@@ -16,7 +16,7 @@ import yaml
 
 import graspkit
 from graspkit.api import GraspProblem
-from graspkit.core.labelled import LabelledArray
+from graspkit.report.labelled import LabelledArray
 
 ROOT = Path(__file__).resolve().parents[1]
 CFG = ROOT / "configs"

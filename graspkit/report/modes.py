@@ -16,7 +16,7 @@ import numpy as np
 from ..analysis.modes import named_modes
 from ..analysis.subspaces import SUBSPACE_NAMES, Decomposition, Realization, decompose
 from ..core.fgm import BlockSystem
-from ..core.labelled import LabelledArray, variable_labels
+from .labelled import LabelledArray, variable_labels
 from ..core.rank import DEFAULT_RTOL
 from ..exceptions import UnknownName
 
