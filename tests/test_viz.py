@@ -419,3 +419,22 @@ def test_mode_none_is_the_scene_alone(tmp_path, capsys):
     html = out.read_text()
     legend = html.split('id="graspkit-legend">', 1)[1].split("</div>", 1)[0]
     assert legend.startswith("scene only")
+
+
+def test_screw_axis_is_clipped_to_the_view():
+    """clip_line_to_sphere: the chord of a line through a sphere; a line that misses it gives None."""
+    from graspkit.viz.primitives import clip_line_to_sphere
+
+    a, b = clip_line_to_sphere([5.0, 0.3, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 0.0], 0.5)
+    h = np.sqrt(0.5 ** 2 - 0.3 ** 2)
+    np.testing.assert_allclose(sorted([a[0], b[0]]), [-h, h])
+    np.testing.assert_allclose([a[1], b[1]], [0.3, 0.3])
+    assert clip_line_to_sphere([0.0, 2.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0], 0.5) is None
+
+
+def test_planar_scene_draws_joints_and_links(power_scene):
+    paths = scene_paths_in_html(power_scene.static_html())
+    joints = [p for p in paths if p.endswith("/skeleton/joint")]
+    links = [p for p in paths if "/skeleton/link_" in p]
+    assert len(joints) == 8 and len(links) >= 8            # the spider hand's 8 joints, a segment per link
+    assert "/meshcat/hand/f1_link1/skeleton/joint" in paths
