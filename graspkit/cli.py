@@ -391,23 +391,29 @@ def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | No
         out = scene.save_html(html)
         scene.close()
         print(f"wrote {out} (mode: {shown}; {len(scene.modes)} modes in its selector)")
-    else:
+        _print_legend(scene, name)
+        return scene
+    try:                                # serving: Ctrl-C at any moment stops the server and exits 0
         print(f"graspkit viewer: {scene.url}  (Ctrl-C stops it)")
         print(f"mode: {shown}; {len(scene.modes)} modes in the page's selector")
+        _print_legend(scene, name)
+        if wait:
+            import time
+
+            while scene.server.running:
+                time.sleep(0.5)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        if wait:
+            scene.close()
+    return scene
+
+
+def _print_legend(scene, name) -> None:
     print(scene.legend)
     if name != "none":
         print(scene.modes_legend(name))
-    if html is None and wait:
-        import time
-
-        try:
-            while scene.server.running:
-                time.sleep(0.5)
-        except KeyboardInterrupt:
-            pass
-        finally:
-            scene.close()
-    return scene
 
 
 def cli_plot(config, out, model: str | None = None) -> "object":

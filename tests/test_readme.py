@@ -195,9 +195,13 @@ def test_commands_are_found():
 
 
 def test_ci_runs_the_readme_test_command():
+    """.ci/run installs as README says and runs README's pytest command (possibly split by markers)."""
     cmds = shell_commands((ROOT / "README.md").read_text(encoding="utf-8"))
+    install, test = (p.strip() for p in cmds[1].split("&&"))
     ci = [ln.strip() for ln in (ROOT / ".ci" / "run").read_text().splitlines() if ln.strip() and not ln.startswith("#")]
-    assert ci[-1] == cmds[1]
+    assert any(install in ln for ln in ci), f"{install} not in .ci/run"
+    runs = [ln for ln in ci if "-m pytest" in ln]
+    assert runs and all(test in ln for ln in runs), runs
 
 
 @pytest.fixture(scope="module")
