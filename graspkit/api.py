@@ -26,12 +26,12 @@ from .config.reader import config_path
 from .config.schema import GraspConfig, load_config
 from .exceptions import ArgumentError, ConfigError, GraspkitError, RankError, UnknownName
 from .core.fgm import MODELS, BlockSystem, build_fgm
-from .report.labelled import UNITS, LabelledArray, variable_labels
 from .core.linearization import Linearization
 from .core.rank import RankDecision, null_space, svd_rank
 from .core.scaling import equilibration
 from .core.solve import find_x, solution_space
 from .report.analysis import json_ready
+from .report.labelled import UNITS, LabelledArray, variable_labels
 
 __all__ = ["load", "GraspProblem", "Analysis", "ResponseResult", "LabelledArray", "variable_labels", "REPORT_VERSION",
            "with_default_inputs"]
@@ -146,7 +146,7 @@ class GraspProblem:
         from .config.schema import validate_mapping
 
         data = self._config.model_dump(exclude_none=True)
-        data.update({k: v for k, v in change.items()})
+        data.update(change)
         data = {k: v for k, v in data.items() if v is not None}
         where = f"{self.path or '<grasp>'} + {field}"
         t0 = time.perf_counter()
@@ -174,7 +174,7 @@ class GraspProblem:
         projected on the internal forces); ``external_wrench`` (w̄, {B} components) is kept unless
         given. As the config's ``preload`` section (docs/config.md)."""
         if forces is not None and squeeze is not None:
-            raise ConfigError("give either forces or squeeze, not both", file=self.path, field="with_preload")
+            raise ArgumentError("with_preload: give either forces or squeeze, not both")
         pre = self._config.preload.model_dump(exclude_none=True)
         if forces is not None or squeeze is not None:
             pre.pop("forces", None)
@@ -199,8 +199,8 @@ class GraspProblem:
         else:
             M = np.atleast_2d(np.asarray(S, dtype=float))
             if M.ndim != 2 or M.shape[0] != len(joints):
-                raise ConfigError(f"S must have {len(joints)} rows (the hand's joints: {', '.join(joints)}), got "
-                                  f"shape {M.shape}", file=self.path, field="with_synergies")
+                raise ArgumentError(f"with_synergies: S must have {len(joints)} rows (the hand's joints: "
+                                    f"{', '.join(joints)}), got shape {M.shape}")
             matrix = {j: [float(x) for x in row] for j, row in zip(joints, M) if np.any(row)}
         ns = len(next(iter(matrix.values()))) if matrix else 0
         syn = {"matrix": matrix}
@@ -226,7 +226,7 @@ class GraspProblem:
             names = [c.get("name") or f"c{i + 1}" for i, c in enumerate(current)]
             for k in contacts:
                 if k not in names:
-                    raise ConfigError(UnknownName("contact", k, names).message, file=self.path, field="with_contacts")
+                    raise UnknownName("contact", k, names, where="in with_contacts")
             new = []
             for name, c in zip(names, current):
                 c = dict(c, **_plain(dict(contacts.get(name, {}))))

@@ -96,8 +96,14 @@ def test_with_contacts_equals_edited_file(allegro, tmp_path):
     g = allegro.with_contacts({"thumb": {"model": "soft_finger"}})
     _same(g, _fresh(tmp_path, "allegro_tripod", edit))
     assert g.linearization.c == allegro.linearization.c + 1
-    with pytest.raises(graspkit.ConfigError, match="did you mean 'thumb'"):
+    from graspkit.exceptions import ArgumentError, UnknownName
+
+    with pytest.raises(UnknownName, match="did you mean 'thumb'"):
         allegro.with_contacts({"thum": {"model": "soft_finger"}})
+    with pytest.raises(ArgumentError, match="either forces or squeeze"):
+        allegro.with_preload([0.0] * 9, squeeze=1.0)
+    with pytest.raises(ArgumentError, match="S must have 16 rows"):
+        allegro.with_synergies(np.ones((4, 1)))
 
 
 def test_with_object_pose_equals_edited_file(allegro, tmp_path):
