@@ -156,3 +156,15 @@ def test_object_inside_the_frame(panel_pages, key):
     H, W = mask.shape
     assert x0 > 0.02 * W and x1 < 0.98 * W and y0 > 0.02 * H and y1 < 0.98 * H, (key, (x0, y0, x1, y1))
     assert content_fraction(a) > 0.05
+
+
+def test_sequence_legend_names_the_mode_on_screen(panel_pages):
+    """``#mode=all``: the page plays the modes in turn and the legend names the one on screen."""
+    info, _, _, _ = panel_pages
+    page, names, labels = info["power"]
+    first = _legend(dump_dom(page, fragment="#mode=all", budget_ms=500)).splitlines()
+    later = _legend(dump_dom(page, fragment="#mode=all", budget_ms=6000)).splitlines()
+    assert len(first) == len(later) == 4
+    assert first[0] == f"{labels[names[0]]} — {names[0]} (1 of {len(names)}) · all modes in sequence"
+    k = int(re.search(r"\((\d+) of ", later[0]).group(1))
+    assert k > 1 and later[0].startswith(labels[names[k - 1]]) and later[0].endswith("· all modes in sequence")

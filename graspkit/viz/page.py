@@ -68,8 +68,9 @@ _SCRIPT = """
       var step = function () {
         var m = byName[GK.sequence[k]];
         m.cmds.forEach(run);
-        legend.textContent = "all modes in sequence, now " + (k + 1) + " of " + GK.sequence.length + ":\\n"
-          + m.legend.join("\\n");
+        var lines = m.legend.slice();
+        lines[0] += " · all modes in sequence";
+        legend.textContent = lines.join("\\n");
         k = (k + 1) %% GK.sequence.length;
       };
       step();
