@@ -187,6 +187,8 @@ def test_labelled_array():
     assert d == {"name": "A", "unit": "", "rows": ["a", "b"], "cols": ["x", "y"], "values": [[1.0, 2.0], [3.0, 4.0]]}
     assert A == LabelledArray(d["values"], d["rows"], d["cols"])
     assert "x" in repr(A) and "b" in repr(A)
+    md = A._repr_markdown_().splitlines()                 # notebooks
+    assert md[2] == "| | `x` | `y` |" and md[4] == "| `a` | 1 | 2 |" and md[5] == "| `b` | 3 | 4 |"
 
 
 def test_to_frame(precision):

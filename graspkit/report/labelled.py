@@ -134,6 +134,16 @@ class LabelledArray:
 
     __hash__ = None
 
+    def _repr_markdown_(self) -> str:
+        """A Markdown table (notebooks)."""
+        f = lambda x: f"{x:.4g}" if abs(x) > 1e-12 * max(1.0, np.abs(self.values).max(initial=0.0)) else "0"  # noqa: E731
+        cols = self.cols if self.cols is not None else (self.name or "value",)
+        rows = self.values.reshape(len(self.rows), -1)
+        out = [f"**{self.name or 'LabelledArray'}**" + (f" [{self.unit}]" if self.unit else ""), "",
+               "| | " + " | ".join(f"`{c}`" for c in cols) + " |", "|---" * (len(cols) + 1) + "|"]
+        out += [f"| `{r}` | " + " | ".join(f(x) for x in row) + " |" for r, row in zip(self.rows, rows)]
+        return "\n".join(out)
+
     def __repr__(self) -> str:
         head = f"{self.name or 'LabelledArray'}" + (f" [{self.unit}]" if self.unit else "")
         fmt = lambda x: f"{x: .4g}" if abs(x) > 1e-12 * max(1.0, np.abs(self.values).max(initial=0.0)) else " 0"  # noqa: E731
