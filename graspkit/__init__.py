@@ -44,6 +44,7 @@ _LAZY = {
     "grasp_properties": "analysis.properties",
     "decompose": "analysis.subspaces", "realize": "analysis.subspaces",
     "kinematic_displacement": "analysis.subspaces", "squeeze": "analysis.subspaces",
+    "named_modes": "analysis.modes", "LabelledArray": "report.labelled",
     "sieve": "analysis.taxonomy", "census": "analysis.taxonomy",
     "canonical_formulas": "symbolic.gerome",
     "Hand": "kinematics.hand", "Contact": "kinematics.contacts",
