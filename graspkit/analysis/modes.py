@@ -130,7 +130,6 @@ def named_modes(system, rtol: float | None = None, *, kinds=None, method: str = 
     """The named basis of every task subspace of ``system`` (in ``kinds``, default all of
     :data:`~graspkit.analysis.subspaces.SUBSPACE_NAMES` in that order), as ``{name: NamedMode}``.
     ``lin`` defaults to ``system.lin`` (contact positions for the squeeze pairs)."""
-
     rtol = DEFAULT_RTOL if rtol is None else rtol
     lin = system.lin if lin is None else lin
     space = scaled_null_space(system, rtol)
@@ -175,7 +174,7 @@ def named_modes(system, rtol: float | None = None, *, kinds=None, method: str = 
                 fs.append(vals["f"])
         for k, (lab, vals) in enumerate(found, 1):
             modes[f"pure_squeeze_{k}"] = NamedMode(f"pure_squeeze_{k}", "pure_squeeze",
-                                              f"pure squeeze s{k}" + (f" ({lab})" if lab else ""), vals)
+                                                   f"pure squeeze s{k}" + (f" ({lab})" if lab else ""), vals)
 
     for kind in SUBSPACE_NAMES:           # the others: the decomposition's basis
         if kind in kinds and kind not in ("kinematic", "pure_squeeze"):
