@@ -60,7 +60,8 @@ def test_with_joints_equals_edited_file(allegro, tmp_path):
     _same(g2, _fresh(tmp_path, "allegro_tripod", lambda d: d["joints"].update({"joint_1.0": 0.9, "joint_13.0": 0.7})))
     assert g2.hand.model is allegro.hand.model               # the loaded model is re-used, not parsed again
     assert g2.hand is not allegro.hand and g2.hand.data is not allegro.hand.data
-    assert g2.hand.configuration()["joint_1.0"] == 0.9 and allegro.hand.configuration()["joint_1.0"] == 0.8
+    bundled = yaml.safe_load((CFG / "allegro_tripod.yaml").read_text())["joints"]["joint_1.0"]
+    assert g2.hand.configuration()["joint_1.0"] == 0.9 and allegro.hand.configuration()["joint_1.0"] == bundled != 0.9
     assert not np.allclose(g2.linearization.J, allegro.linearization.J)     # the change is real
 
 

@@ -34,7 +34,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .contacts import CONTACT_MODELS, Contact, contact_rotation_local, contact_rotation_world
+from .contacts import CONTACT_MODELS, Contact, contact_normal_components, contact_rotation_local, contact_rotation_world
 from ..exceptions import ModelError
 from .hand import Hand, frame_placement_world, hessian_wrench_product, joint_world_jacobians, kinematics
 from ..core.linearization import Linearization, ReferenceGeometry, expand_stiffness
@@ -277,9 +277,13 @@ def balancing_preload(G: np.ndarray, w: np.ndarray, contacts: Sequence[Contact] 
         return f_bar, False
     fn, k = np.zeros(G.shape[1]), 0
     for c in contacts:
-        for i, lab in enumerate(c.labels):
-            if lab.endswith(".fy" if c.planar else ".fz"):
-                fn[k + i] = squeeze
+        n = contact_normal_components(c)      # the true normal, also in a frame given by its rotation
+        if n is not None:
+            fn[k:k + n.size] = squeeze * n    # the force components lead every contact's block
+        else:
+            for i, lab in enumerate(c.labels):
+                if lab.endswith(".fy" if c.planar else ".fz"):
+                    fn[k + i] = squeeze
         k += c.size
     f_int = fn - np.linalg.lstsq(G, G @ fn, rcond=None)[0]          # (I - G⁺ G) f_n
     return f_bar + f_int, bool(np.linalg.norm(f_int) >= 1e-9 * max(1.0, abs(squeeze)))
