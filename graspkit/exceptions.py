@@ -89,3 +89,12 @@ class ConfigError(GraspkitError, ValueError):
 
 class HessianLayoutError(GraspkitError, RuntimeError):
     """Pinocchio's kinematic Hessian does not match a finite difference (layout changed)."""
+
+
+class LimitError(ConfigError):
+    """An input exceeds a size limit of :mod:`graspkit.io.limits` (the message names the
+    environment variable that raises it)."""
+
+
+class OutputError(ConfigError):
+    """An output target (``--out``, ``--html``) is refused or cannot be written; nothing was replaced."""

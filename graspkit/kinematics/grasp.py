@@ -157,14 +157,44 @@ def preload_wrenches_world(contact_poses_world, Bs, preload_blocks) -> list[np.n
     return [coadjoint(g_ac) @ (B @ f) for g_ac, B, f in zip(contact_poses_world, Bs, preload_blocks)]
 
 
+#: An entry of Q or U smaller than this multiple of the machine epsilon times the sum of the
+#: magnitudes of its terms is round-off of a cancelling sum and set to exactly 0 (:func:`drop_roundoff`).
+ROUNDOFF_FACTOR: float = 1e3
+
+
+def drop_roundoff(M: np.ndarray, magnitude: np.ndarray) -> np.ndarray:
+    """``M`` with the entries ``|M_ij| <= ROUNDOFF_FACTOR * eps * max(magnitude)`` set to 0.
+
+    ``magnitude`` is the same sum as ``M`` taken over the absolute values of its terms; its
+    largest entry is the scale at which the sum was computed. An entry far below it is round-off:
+    of terms that cancel (the squeeze preload of fingertips on one rigid link) or of factors that
+    are themselves round-off (Hessian entries of parallel joint axes) — Q and U of 1e-15 instead of
+    0 on the Talos gripper. Left in, such noise is a "block" of the FGM that the unit-group scaling
+    scales up to unit size, and a full-rank FGM looks rank deficient. Both sides change alike with
+    the units, so the test is unit-invariant.
+    """
+    out = np.array(M, dtype=float)
+    if out.size and np.size(magnitude):
+        out[np.abs(out) <= ROUNDOFF_FACTOR * np.finfo(float).eps * float(np.max(magnitude))] = 0.0
+    return out
+
+
 def q_matrix(world_hessians, wrenches_world) -> np.ndarray:
-    """``Q`` (nq x nq), eqs. 22, 107: ``Q[:, k] = sum_i (d ^aJ_i/d q_k)^T w_i^a`` (wrench fixed in world)."""
-    return np.einsum("pa,paik->ik", np.asarray(wrenches_world), np.asarray(world_hessians))
+    """``Q`` (nq x nq), eqs. 22, 107: ``Q[:, k] = sum_i (d ^aJ_i/d q_k)^T w_i^a`` (wrench fixed in world);
+    round-off of cancelling terms is exactly 0 (:func:`drop_roundoff`)."""
+    W, H = np.asarray(wrenches_world), np.asarray(world_hessians)
+    if W.size == 0:
+        return np.einsum("pa,paik->ik", W, H)
+    return drop_roundoff(np.einsum("pa,paik->ik", W, H), np.einsum("pa,paik->ik", np.abs(W), np.abs(H)))
 
 
 def u_matrix(world_jacobians, wrenches_world, object_twists) -> np.ndarray:
-    """``U`` (nq x 6), eq. 120: ``U[:, j] = sum_i ^aJ_i^T (xi_oj x* w_i^a)``."""
-    return sum(J.T @ dual_cross_matrix(w) for J, w in zip(world_jacobians, wrenches_world)) @ object_twists
+    """``U`` (nq x 6), eq. 120: ``U[:, j] = sum_i ^aJ_i^T (xi_oj x* w_i^a)``; round-off of
+    cancelling terms is exactly 0 (:func:`drop_roundoff`)."""
+    D = [dual_cross_matrix(w) for w in wrenches_world]
+    U = sum(J.T @ Dw for J, Dw in zip(world_jacobians, D)) @ object_twists
+    mag = sum(np.abs(J).T @ np.abs(Dw) for J, Dw in zip(world_jacobians, D)) @ np.abs(object_twists)
+    return drop_roundoff(U, mag)
 
 
 def synergy_matrices(f: Callable, sigma_ref, tau_ref, *, h: float = 1e-5,

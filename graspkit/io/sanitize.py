@@ -1,0 +1,68 @@
+"""Text from users (names in configs and candidate files, paths, URDF names) made inert where it is
+shown: Markdown (:func:`markdown`, :func:`markdown_code`), CSV cells (:func:`csv_cell`) and
+terminals (:func:`terminal`, :func:`one_line`).
+
+* Markdown: HTML (``& < >``), table separators ``|``, backticks, link brackets and backslashes are
+  escaped; newlines become spaces (a name cannot start a new block).
+* CSV: a cell starting with ``= + - @``, a tab or a carriage return is read as a formula by
+  spreadsheets (``=HYPERLINK(...)``, ``+cmd``, ``@SUM``): such a text cell gets a leading ``'``
+  (the OWASP recommendation). Numeric columns are never touched.
+* Terminal: C0/C1 control characters (escape sequences, carriage returns, backspaces, bells) and
+  Unicode bidirectional overrides are removed; newlines and tabs are kept by :func:`terminal`,
+  turned into spaces by :func:`one_line`.
+"""
+
+from __future__ import annotations
+
+import re
+
+__all__ = ["terminal", "one_line", "markdown", "markdown_code", "csv_cell", "short"]
+
+# C0 controls except \t \n, DEL, C1 controls, bidi embedding/override/isolate marks
+_CONTROL = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u202a-\u202e\u2066-\u2069]")
+_MD_SPECIAL = re.compile(r"([\\`|\[\]<>&*_#])")
+_MD_ENTITY = {"<": "&lt;", ">": "&gt;", "&": "&amp;"}
+_FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+
+
+def terminal(text: str) -> str:
+    """``text`` without control characters (escape sequences, ``\\r``, ``\\b``, bidi overrides);
+    newlines and tabs kept."""
+    return _CONTROL.sub("", str(text))
+
+
+def one_line(text: str) -> str:
+    """``text`` on one line: control characters removed, every run of whitespace one space."""
+    return " ".join(_CONTROL.sub(" ", str(text)).split())
+
+
+def short(value, n: int = 60) -> str:
+    """``repr(value)`` cut to ``n`` characters (``...`` marks the cut): values echoed in messages."""
+    try:
+        r = repr(value)
+    except Exception:  # noqa: BLE001 (a hostile __repr__ cannot break a message)
+        r = f"<{type(value).__name__}>"
+    r = one_line(r)
+    return r if len(r) <= n else r[: n - 3] + "..."
+
+
+def markdown(text) -> str:
+    """``text`` as literal Markdown inline text (escaped; one line)."""
+    s = one_line(text)
+    return _MD_SPECIAL.sub(lambda m: _MD_ENTITY.get(m.group(1), "\\" + m.group(1)), s)
+
+
+def markdown_code(text) -> str:
+    """``text`` as a Markdown code span: fenced by more backticks than it contains, ``|`` escaped
+    (GFM tables split cells on it even inside code); one line."""
+    s = one_line(text).replace("|", "\\|")
+    run = max((len(m) for m in re.findall(r"`+", s)), default=0)
+    fence = "`" * (run + 1)
+    pad = " " if s.startswith("`") or s.endswith("`") or not s.strip() else ""
+    return f"{fence}{pad}{s}{pad}{fence}"
+
+
+def csv_cell(text) -> str:
+    """A text cell that spreadsheets do not evaluate: a leading ``'`` before ``= + - @ \\t \\r``."""
+    s = str(text)
+    return "'" + s if s.startswith(_FORMULA_START) else s
