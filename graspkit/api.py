@@ -28,7 +28,7 @@ from .exceptions import ArgumentError, ConfigError, GraspkitError, RankError
 from .core.fgm import MODELS, BlockSystem, build_fgm
 from .core.linearization import Linearization
 from .core.rank import RankDecision, null_space, svd_rank
-from .core.scaling import equilibration
+from .core.scaling import equilibration, grasp_matrix_scales, jacobian_scales
 from .core.solve import find_x, solution_space
 from .report.analysis import json_ready
 
@@ -310,8 +310,12 @@ class Analysis:
             warnings_.append(f"task subspaces unavailable: {err}")
         t["subspaces"] = time.perf_counter() - t0
 
-        _, _, _, dec_g = svd_rank(lin.G, rtol, label="rank G")
-        _, _, _, dec_j = svd_rank(lin.J, rtol, label="rank J")
+        # G and J decided in their unit-group scaling (graspkit.scaling), so their margins do not
+        # change with the units, like every other decision
+        dr, dc = grasp_matrix_scales(lin.G, lin.f_labels)
+        _, _, _, dec_g = svd_rank(dr[:, None] * lin.G * dc[None, :], rtol, label="rank G")
+        dr, dc = jacobian_scales(lin.J, lin.f_labels)
+        _, _, _, dec_j = svd_rank(dr[:, None] * lin.J * dc[None, :], rtol, label="rank J")
         for dec in (dec_a, dec_g, dec_j):
             if dec.near:
                 warnings_.append(f"{dec.label} is decided within a factor {dec.margin:.3g} of the tolerance")

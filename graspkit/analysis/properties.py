@@ -12,6 +12,13 @@ canonical form (44) gives ``df + W_f dw + R_f dx = 0`` (47) and ``du + W_u dw + 
 
 Under preload ``C_g`` is in general not symmetric (the Q and U terms): the relative asymmetry
 ``|C_g - C_g^T| / |C_g|`` is reported, and the eigen-decomposition of the symmetric part.
+
+Frames: ``dw`` has {B} components, ``du`` is in the parametrisation of ``u``; with ``u_param:
+world`` and a rotated {B}, ``C_g`` maps {B} components to world ones, and its "symmetric part"
+would mix two frames. The asymmetry and both eigen-decompositions are therefore taken of the
+matrices in {B} on both sides: ``C_B = J_o C_g`` (``J_o``, eq. 13, maps ``du`` to the {B} twist;
+``blkdiag(R_ab^T, R_ab^T)`` for ``world``, ``I`` for ``body``) and ``K_B = K_g J_o^{-1}``.
+``C_g``, ``K_g`` themselves are reported as computed (in the parametrisation of ``u``).
 """
 
 from __future__ import annotations
@@ -52,7 +59,8 @@ class GraspProperties:
         object_displacements: orthonormal basis of ``range(R_u)`` (nw x n_u).
         compliance: ``C_g = -W_u`` (nw x nw); stiffness: ``K_g`` (nw x nw) or None if ``u`` cannot
             be an input (e.g. a grasp that does not restrain the object).
-        stiffness_check: ``|K_g C_g - I|_max``; asymmetry: ``|C_g - C_g^T|_F / |C_g|_F``.
+        stiffness_check: ``|K_g C_g - I|_max``; asymmetry: ``|C_B - C_B^T|_F / |C_B|_F`` with
+            ``C_B = J_o C_g`` (module docstring: frames); object_jacobian: ``J_o`` (None: identity).
         condition: condition number of ``A_d`` (inputs w, x); warnings: plain sentences.
     """
 
@@ -69,13 +77,30 @@ class GraspProperties:
     condition: float
     warnings: tuple[str, ...]
 
+    object_jacobian: np.ndarray | None = None
+
+    def _Jo(self) -> np.ndarray:
+        return np.eye(len(self.compliance)) if self.object_jacobian is None else self.object_jacobian
+
+    @property
+    def compliance_body(self) -> np.ndarray:
+        """``C_B = J_o C_g``: {B} twist components per unit {B} wrench (one frame on both sides)."""
+        return self._Jo() @ self.compliance
+
+    @property
+    def stiffness_body(self) -> np.ndarray | None:
+        """``K_B = K_g J_o^{-1}``: {B} wrench per unit {B} twist."""
+        return None if self.stiffness is None else np.linalg.solve(self._Jo().T, self.stiffness.T).T
+
     @property
     def compliance_eigen(self) -> Eigen:
-        return symmetric_eigen(self.compliance)
+        """Eigen-decomposition of the symmetric part of ``C_B`` (module docstring: frames)."""
+        return symmetric_eigen(self.compliance_body)
 
     @property
     def stiffness_eigen(self) -> Eigen | None:
-        return None if self.stiffness is None else symmetric_eigen(self.stiffness)
+        """Eigen-decomposition of the symmetric part of ``K_B``."""
+        return None if self.stiffness is None else symmetric_eigen(self.stiffness_body)
 
     def to_dict(self) -> dict:
         return {
@@ -153,6 +178,22 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
         warnings.append(f"grasp stiffness undefined: {dec_c} (the grasp does not resist every object motion)")
     if dec_c.near:
         warnings.append(f"{dec_c.label} is decided within a factor {dec_c.margin:.3g} of the tolerance")
-    norm = np.linalg.norm(Cg)
-    asym = float(np.linalg.norm(Cg - Cg.T) / norm) if norm > 0 else 0.0
-    return GraspProperties(cf, internal, dec_f, -Wf, disp, dec_u, Cg, Kg, check, asym, cf.condition, tuple(warnings))
+    Jo = object_jacobian_of(system)
+    Cb = Cg if Jo is None else Jo @ Cg                            # one frame ({B}) on both sides
+    norm = np.linalg.norm(Cb)
+    asym = float(np.linalg.norm(Cb - Cb.T) / norm) if norm > 0 else 0.0
+    return GraspProperties(cf, internal, dec_f, -Wf, disp, dec_u, Cg, Kg, check, asym, cf.condition, tuple(warnings),
+                           Jo)
+
+
+def object_jacobian_of(system: BlockSystem) -> np.ndarray | None:
+    """``J_o`` (eq. 13) of the system's linearisation, planar rows/columns taken; None if unknown."""
+    lin = getattr(system, "lin", None)
+    Jo = None if lin is None else (lin.meta or {}).get("J_o")
+    if Jo is None:
+        return None
+    Jo = np.asarray(Jo, dtype=float)
+    if lin.planar and Jo.shape == (6, 6):
+        idx = [0, 1, 5]
+        Jo = Jo[np.ix_(idx, idx)]
+    return Jo if Jo.shape == (lin.nw, lin.nw) else None

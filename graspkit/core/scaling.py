@@ -167,3 +167,52 @@ def column_scales(system: BlockSystem) -> np.ndarray:
     """``d = 1 / D_c`` (one per component of ``y``): ``exp(γ_g)`` of the component's column group;
     the equilibrated variables are ``ỹ = d * dy``."""
     return 1.0 / equilibration(system)[1]
+
+
+# ------------------------------------------------------------------------------------------------
+# the same scaling for the kinematic matrices G and J (rank margins, squeeze preload)
+def object_groups(n: int) -> tuple[np.ndarray, ...]:
+    """Unit groups of an object twist / wrench of size ``n`` (6: translation | rotation, 3 planar:
+    x, y | θz); one group for other sizes."""
+    return tuple(np.arange(n)[s] for s in _OBJECT_GROUPS[n]) if n in _OBJECT_GROUPS else (np.arange(n),)
+
+
+def contact_groups(labels: Sequence[str], n: int) -> tuple[np.ndarray, ...]:
+    """Force / moment (for J: translation / rotation) components of the ``n`` contact constraints."""
+    return _contact_groups(labels, n)
+
+
+def block_scales(M: np.ndarray, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """``(d_r, d_c)`` with ``diag(d_r) M diag(d_c)`` of unit typical block size: :func:`curtis_reid`
+    on the spectral norms of the blocks ``M[rows_h, cols_g]`` (as :func:`group_scales` for the FGM)."""
+    M = np.asarray(M, dtype=float)
+    rho, gamma = curtis_reid(block_entries(M, rows, cols), len(rows), len(cols))
+    dr, dc = np.ones(M.shape[0]), np.ones(M.shape[1])
+    for h, r in enumerate(rows):
+        dr[r] = np.exp(-rho[h])
+    for g, c in enumerate(cols):
+        dc[c] = np.exp(-gamma[g])
+    return dr, dc
+
+
+def grasp_matrix_scales(G: np.ndarray, f_labels: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`block_scales` of ``G`` (nw x c): rows the force / moment components of ``w``,
+    columns the force / moment components of ``f`` (from the contact labels)."""
+    nw, c = np.shape(G)
+    return block_scales(G, object_groups(nw), contact_groups(f_labels, c))
+
+
+def jacobian_scales(J: np.ndarray, f_labels: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`block_scales` of ``J`` (c x nq): rows the translation / rotation components of the
+    contact constraints (the labels' force / moment components), columns the joints (one group,
+    as ``q`` in the FGM)."""
+    c, nq = np.shape(J)
+    return block_scales(J, contact_groups(f_labels, c), (np.arange(nq),))
+
+
+def scaled_pinv(M: np.ndarray, dr: np.ndarray, dc: np.ndarray) -> np.ndarray:
+    """``diag(d_c) (diag(d_r) M diag(d_c))^+ diag(d_r)``: the pseudo-inverse of ``M`` in the metric of
+    its group scaling. Unlike ``M^+`` it does not change with the units: a change of unit of a row
+    or column group rescales the result exactly like the unknowns."""
+    Ms = dr[:, None] * np.asarray(M, dtype=float) * dc[None, :]
+    return dc[:, None] * np.linalg.pinv(Ms) * dr[None, :]

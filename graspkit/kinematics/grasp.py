@@ -287,12 +287,20 @@ def reference_grasp_matrix(grasp: Grasp) -> np.ndarray:
 def balancing_preload(G: np.ndarray, w: np.ndarray, contacts: Sequence[Contact] = (), squeeze: float = 0.0):
     """A preload ``f̄`` with ``G f̄ + w = 0`` (eq. 8): the minimum-norm balance ``-G⁺ w`` plus, when
     ``squeeze`` is non-zero, the internal part ``(I - G⁺ G) f_n`` of a push of ``squeeze`` along every
-    contact normal (a squeeze that does not disturb the balance, §4.1). Solved by least squares.
+    contact normal (a squeeze that does not disturb the balance, §4.1).
+
+    ``G⁺`` is the pseudo-inverse in the metric of G's unit-group scaling
+    (:func:`graspkit.core.scaling.scaled_pinv`): with soft-finger contacts ``f`` mixes N and N·m, and
+    a plain pseudo-inverse would make the preload (and everything downstream) change with the units.
+    For force-only contacts and a full-rank G it equals the plain one.
 
     Returns ``(f̄, squeezes)``; ``squeezes`` is False when the normal pushes have no internal component
     (the contacts cannot squeeze the object)."""
+    from ..core.scaling import grasp_matrix_scales, scaled_pinv
+
     G = np.asarray(G, dtype=float)
-    f_bar = -np.linalg.lstsq(G, np.asarray(w, dtype=float), rcond=None)[0]
+    Gp = scaled_pinv(G, *grasp_matrix_scales(G, [lab for c in contacts for lab in c.labels]))
+    f_bar = -Gp @ np.asarray(w, dtype=float)
     if not squeeze:
         return f_bar, False
     fn, k = np.zeros(G.shape[1]), 0
@@ -301,7 +309,7 @@ def balancing_preload(G: np.ndarray, w: np.ndarray, contacts: Sequence[Contact] 
             if lab.endswith(".fy" if c.planar else ".fz"):
                 fn[k + i] = squeeze
         k += c.size
-    f_int = fn - np.linalg.lstsq(G, G @ fn, rcond=None)[0]          # (I - G⁺ G) f_n
+    f_int = fn - Gp @ (G @ fn)                                       # (I - G⁺ G) f_n
     return f_bar + f_int, bool(np.linalg.norm(f_int) >= 1e-9 * max(1.0, abs(squeeze)))
 
 
