@@ -34,16 +34,61 @@ def _as_matrix(name: str, value, shape: tuple[int, int]) -> np.ndarray:
 
 def check_stiffness(name: str, K: np.ndarray, *, sym_rtol: float = 1e-6, pd_rtol: float = 1e-9) -> None:
     """Raise :class:`StiffnessError` unless ``K`` is square, symmetric (to ``sym_rtol`` of its largest
-    entry) and positive definite (smallest eigenvalue above ``pd_rtol`` of its largest entry)."""
+    entry) and positive definite (smallest eigenvalue above ``pd_rtol`` of its largest entry).
+
+    Checked per diagonal block (:func:`diagonal_blocks`; the contact stiffness has one block per
+    contact), so the cost is linear in the number of contacts instead of cubic."""
     if K.ndim != 2 or K.shape[0] != K.shape[1]:
         raise StiffnessError(f"{name}: stiffness must be square, got {K.shape}")
-    scale = max(np.abs(K).max(), 1e-300)
-    if np.abs(K - K.T).max() > sym_rtol * scale:
-        raise StiffnessError(f"{name}: stiffness must be symmetric (max |K - K^T| = {np.abs(K - K.T).max():.3g})")
-    eig = np.linalg.eigvalsh(0.5 * (K + K.T)) if K.size else np.zeros(0)
-    if eig.size and eig.min() <= pd_rtol * scale:
-        shown = np.round(eig, 6).tolist() if eig.size <= 6 else f"smallest {eig.min():.3g}"
+    if not K.size:
+        return
+    scale = float(np.abs(K).max())
+    if scale == 0:
+        shown = [0.0] * K.shape[0] if K.shape[0] <= 6 else "smallest 0"
         raise StiffnessError(f"{name}: stiffness must be positive definite, got eigenvalues {shown}")
+    Kn = K / scale                                   # entries in [-1, 1]: no overflow below
+    stacks = _block_stacks(Kn, diagonal_blocks(Kn))
+    if np.abs(Kn).sum() - sum(float(np.abs(B).sum()) for B in stacks) > 0:    # entries below the blocks
+        stacks = [Kn[None]]
+    asym = max(float(np.abs(B - np.swapaxes(B, 1, 2)).max()) for B in stacks)
+    if asym > sym_rtol:
+        raise StiffnessError(f"{name}: stiffness must be symmetric (max |K - K^T| = {asym * scale:.3g})")
+    try:
+        eig = np.concatenate([np.linalg.eigvalsh(0.5 * (B + np.swapaxes(B, 1, 2))).ravel() for B in stacks])
+    except np.linalg.LinAlgError:
+        raise StiffnessError(f"{name}: the eigenvalues of the stiffness do not converge (entries up to "
+                             f"{scale:.3g})") from None
+    if eig.min() <= pd_rtol:
+        eig = eig * scale
+        shown = np.round(np.sort(eig), 6).tolist() if eig.size <= 6 else f"smallest {eig.min():.3g}"
+        raise StiffnessError(f"{name}: stiffness must be positive definite, got eigenvalues {shown}")
+
+
+def _block_stacks(K: np.ndarray, blocks: list[slice]) -> list[np.ndarray]:
+    """The diagonal blocks of ``K``, stacked by size (one (n_blocks, k, k) array per size k)."""
+    by_size: dict[int, list[int]] = {}
+    for b in blocks:
+        by_size.setdefault(b.stop - b.start, []).append(b.start)
+    out = []
+    for k, starts in by_size.items():
+        idx = np.asarray(starts)[:, None] + np.arange(k)[None, :]
+        out.append(K[idx[:, :, None], idx[:, None, :]])
+    return out
+
+
+def diagonal_blocks(K: np.ndarray) -> list[slice]:
+    """The finest partition of ``range(n)`` into consecutive slices with ``K`` block diagonal on
+    them (a symmetric nonzero pattern is assumed): boundary after row i when no nonzero of rows
+    ``<= i`` lies right of column i. One pass over the entries."""
+    n = K.shape[0]
+    if n == 0:
+        return []
+    nz = K != 0
+    last = np.where(nz.any(axis=1), n - 1 - np.argmax(nz[:, ::-1], axis=1), np.arange(n))
+    reach = np.maximum.accumulate(np.maximum(last, np.arange(n)))
+    ends = np.flatnonzero(reach == np.arange(n)) + 1
+    starts = np.r_[0, ends[:-1]]
+    return [slice(int(a), int(b)) for a, b in zip(starts, ends)]
 
 
 def expand_stiffness(name: str, value, n: int, what: str = "components") -> np.ndarray:
