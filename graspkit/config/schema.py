@@ -551,3 +551,5 @@ def json_schema() -> dict:
     s["$schema"] = "https://json-schema.org/draft/2020-12/schema"
     s["title"] = "graspkit grasp configuration"
     return s
+
+
