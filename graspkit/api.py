@@ -126,6 +126,28 @@ class GraspProblem:
                 raise
             raise ConfigError(str(err), file=self.path, field="inputs") from err
 
+    def input_files(self) -> dict[str, str]:
+        """Every file this problem was read from, ``path -> what``: the config, the URDF, the meshes
+        it names, the synergy file or set (an output may be none of them: :mod:`graspkit.io.output`)."""
+        files: dict[str, str] = {}
+        if self.path:
+            files[str(self.path)] = "the input config"
+        urdf = getattr(self.hand, "urdf_path", None)
+        if urdf is not None:
+            files[str(urdf)] = "the hand's URDF"
+            for m in getattr(self.hand, "mesh_files", ()):
+                files.setdefault(str(m), "a mesh of the hand")
+        sc = self.config.synergies
+        if sc is not None:
+            if sc.file is not None:
+                q = Path(os.path.expanduser(sc.file))
+                files[str(q if q.is_absolute() else self.built.base / q)] = "the synergy file"
+            elif sc.set is not None and urdf is not None:
+                folder = Path(urdf).parent
+                files[str(folder / f"{sc.set}_synergies.csv")] = "the synergy set"
+                files[str(folder / "joint_order.txt")] = "the synergy joint order"
+        return files
+
     # results ------------------------------------------------------------------------------------
     def analyze(self, model: str | None = None, inputs: Sequence[str] | None = None) -> "Analysis":
         """Full analysis: FGM summary, ranks of G and J, §4 properties, task subspaces, warnings."""

@@ -17,6 +17,8 @@ from typing import List, Optional, Sequence
 import typer
 
 from .exceptions import ConfigError, GraspkitError, UnknownName
+from .io.output import check_output, is_stdout, write_text
+from .io.sanitize import one_line, terminal
 
 app = typer.Typer(
     name="graspkit",
@@ -57,16 +59,21 @@ EXIT_USER_ERROR = 2
 
 
 def _fail(msg: str) -> None:
-    typer.echo(" ".join(str(msg).split()), err=True)     # always one line
+    typer.echo(one_line(msg), err=True)     # always one line, no control characters
     raise typer.Exit(EXIT_USER_ERROR)
 
 
 def _errors_as_one_line(fn):
-    """Turn GraspkitError into one stderr line + exit 2 (file/field named by ConfigError)."""
+    """Turn GraspkitError into one stderr line + exit 2 (file/field named by ConfigError).
+
+    Numerical failures that an extreme input can still cause deep inside numpy/LAPACK (an SVD
+    that does not converge, an overflow), a recursion or memory limit, and operating-system errors
+    on a file are also one line naming the config, never a traceback."""
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         config = kwargs.get("config")
+        where = f"{config}: " if config is not None else ""
         try:
             return fn(*args, **kwargs)
         except ConfigError as err:
@@ -75,41 +82,47 @@ def _errors_as_one_line(fn):
                 msg = f"{config}: {msg}"
             _fail(msg)
         except GraspkitError as err:
-            _fail(f"{config}: {err}" if config is not None else str(err))
+            _fail(f"{where}{err}")
         except FileNotFoundError as err:
             _fail(f"{err.filename or config}: file not found")
+        except OSError as err:
+            _fail(f"{err.filename or config}: {err.strerror or err}")
+        except RecursionError:
+            _fail(f"{where}input nested too deeply")
+        except MemoryError:
+            _fail(f"{where}out of memory (an input is too large; see the limits in docs/config.md)")
+        except (ArithmeticError, ValueError) as err:
+            import numpy as np
+
+            if isinstance(err, (np.linalg.LinAlgError, ArithmeticError)):
+                _fail(f"{where}numerical failure: {type(err).__name__}: {err} (are some values extreme?)")
+            raise
 
     return wrapper
 
 
 def _check_out(out: Path, inputs=(), option: str = "--out", what: str = "the input config") -> None:
-    """Refuse an output path that is one of ``inputs``, a folder, or inside a missing folder.
+    """Refuse an output that is one of ``inputs`` (by inode: links too), a folder, a socket, or
+    inside a missing folder (:func:`graspkit.io.output.check_output`).
 
-    Commands call it before loading anything, so a bad ``--out`` fails fast; :func:`_write`
-    calls it again (cheap) for the commands that have no input file."""
-    target = Path(out).expanduser().resolve()
-    for p in inputs:
-        if p is not None and Path(p).expanduser().resolve() == target:
-            raise ConfigError(f"refusing to overwrite {what}; choose another {option}", file=str(out), field=option)
-    if target.is_dir():
-        raise ConfigError("is a directory", file=str(out), field=option)
-    if not target.parent.is_dir():
-        raise ConfigError(f"folder {target.parent} does not exist", file=str(out), field=option)
+    Commands call it before loading anything, so a bad ``--out`` fails fast; after loading,
+    :func:`_write` checks again against every file the run read (URDF, meshes, synergies)."""
+    check_output(out, {p: what for p in inputs if p is not None}, option=option)
 
 
-def _write(text: str, out: Optional[Path] = None) -> None:
-    """Print ``text`` (ending in one newline) or write it atomically to ``out``."""
+def _write(text: str, out: Optional[Path] = None, inputs=None, option: str = "--out") -> None:
+    """Print ``text`` (ending in one newline, control characters removed) or write it safely to
+    ``out`` (:func:`graspkit.io.output.write_text`: ``-`` is stdout, devices are written in place,
+    files atomically, never one of ``inputs``)."""
+    text = terminal(text)
     if not text.endswith("\n"):
         text += "\n"
     if out is None:
         sys.stdout.write(text)
         return
-    _check_out(out)
-    target = Path(out).expanduser().resolve()
-    tmp = target.with_name(f".{target.name}.tmp{os.getpid()}")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, target)
-    typer.echo(f"wrote {out}", err=True)
+    kind = write_text(out, text, inputs, option=option)
+    if kind not in ("stdout", "device"):
+        typer.echo(f"wrote {one_line(out)}", err=True)
 
 
 def _json(obj) -> str:
@@ -144,7 +157,7 @@ def analyze(
         _check_out(out, [config])
     g = load(config)
     res = g.analyze(model=model.value if model else None, inputs=_split_names(inputs))
-    _write(render(res.to_dict(), format.value), out)
+    _write(render(res.to_dict(), format.value), out, g.input_files())
 
 
 def _parse_set(items: list[str]) -> dict[str, list[float]]:
@@ -192,8 +205,14 @@ def respond(
         _check_out(out, [config])
     g = load(config)
     r = g.respond(inputs=_split_names(inputs), model=model.value if model else None, **values)
+    import numpy as np
+
+    overflow = [k for k, v in r.values.items() if not np.all(np.isfinite(np.asarray(v, dtype=float)))]
+    if overflow:
+        raise ConfigError(f"the response overflows (not finite in {', '.join(overflow)}): the --set values are "
+                          "too large", file=str(config), field="--set")
     text = {"json": response_json, "markdown": response_markdown, "text": response_text}[format.value](r)
-    _write(text, out)
+    _write(text, out, g.input_files())
 
 
 @app.command()
@@ -355,7 +374,12 @@ def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | No
     head = (mode or "").replace("-", "_").split(":")[0].split("_")[0]
     if head in EXTRA_MODELS and head != problem.config.actuation:
         extra = (head,)          # e.g. --mode elastic:kinematic: the fully actuated modes as well
-    scene = GraspScene(problem, port=port, scale=scale, extra_models=extra)
+    from .exceptions import ViewerError
+
+    try:      # --html: an offline scene (no server process, no port)
+        scene = GraspScene(problem, port=port, scale=scale, extra_models=extra, offline=html is not None)
+    except ViewerError as err:
+        raise ConfigError(str(err), field="--port") from None
     try:
         name = resolve_mode(scene.modes, mode)
     except UnknownName as err:
@@ -367,8 +391,10 @@ def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | No
         print(f"warning: {w}")
     shown = name or "all, in sequence"
     if html is not None:
-        out = scene.save_html(html)
-        scene.close()
+        try:
+            out = scene.save_html(html, problem.input_files())
+        finally:
+            scene.close()
         print(f"wrote {out} (mode: {shown}; modes: {modes})")
     else:
         print(f"MeshCat viewer: {scene.url}")
@@ -376,8 +402,13 @@ def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | No
     print(scene.legend)
     print(scene.modes_legend(name))
     if html is None and wait:
+        import signal
         import time
 
+        def stop(signum, frame):                     # SIGTERM / SIGHUP: stop the server like Ctrl-C
+            raise KeyboardInterrupt
+
+        old = {sig: signal.signal(sig, stop) for sig in (signal.SIGTERM, signal.SIGHUP)}
         try:
             while scene.server.running:
                 time.sleep(0.5)
@@ -385,6 +416,8 @@ def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | No
             pass
         finally:
             scene.close()
+            for sig, h in old.items():
+                signal.signal(sig, h)
     return scene
 
 
@@ -423,30 +456,47 @@ def cli_batch(configs: Sequence[str], synergies: str, out: str | None = None, re
     from .batch.require import parse_require
     from .report.batch import rows_table, summary_table
 
-    console = console or Console()
+    from .io.output import LockedOutput
+
+    console = console or Console(stderr=is_stdout(out))      # --out -: the table on stdout, the rest on stderr
     opts = {"progress": progress} | ({} if chunk is None else {"chunk": chunk})   # default: DEFAULT_CHUNK
     if not configs:
         raise ConfigError("give at least one grasp configuration")
     req = parse_require(require)                     # fail fast on a bad expression
+    inputs = {str(p): "an input config" for p in configs} | {str(synergies): "the candidates file"}
     if out is not None:
+        check_output(out, inputs)                    # cheap checks first; nothing is opened yet
         suf = Path(out).suffix.lower()
         if suf == ".parquet":
-            TableWriter(out)                         # raises the pyarrow error before any work
-        elif suf not in (".csv", ".txt"):
+            try:
+                import pyarrow  # noqa: F401
+            except ImportError:
+                raise ConfigError("parquet output needs pyarrow (pip install pyarrow), or write .csv", file=str(out),
+                                  field="--out") from None
+        elif suf not in (".csv", ".txt") and not is_stdout(out):
             raise ConfigError(f"unknown output type {suf!r}; use .csv or .parquet", file=str(out), field="--out")
     cands = load_candidates(synergies)
     grasps, names = [], set()
     for p in configs:
-        name, lin, rtol = _load_problem(p)
+        g = _load(p)
+        inputs |= {k: v for k, v in g.input_files().items() if k not in inputs}
+        name = getattr(g.config, "name", None) or Path(p).stem
         base, k = name, 2
         while name in names:
             name, k = f"{base}#{k}", k + 1
         names.add(name)
-        grasps.append((name, lin, rtol))
-    if workers is not None or scheduler is not None:
-        res = run_batch_dask(grasps, cands, workers=workers, scheduler=scheduler, out=out, require=req, **opts)
-    else:
-        res = run_batch(grasps, cands, out=out, require=req, **opts)
+        grasps.append((name, g.linearization, getattr(g.config, "rtol", None)))
+    # every input is read: lock the output (a second run on it is refused); the engine truncates it
+    # once the candidates are checked against every grasp
+    locked = None if out is None else LockedOutput(out, inputs)
+    try:
+        if workers is not None or scheduler is not None:
+            res = run_batch_dask(grasps, cands, workers=workers, scheduler=scheduler, out=locked, require=req, **opts)
+        else:
+            res = run_batch(grasps, cands, out=locked, require=req, **opts)
+    finally:
+        if locked is not None:
+            locked.close(discard=True)
     console.print("grasps: " + "; ".join(f"g{i + 1} = {g}" for i, g in enumerate(res.grasps)))
     if res.n_rows <= 40:
         console.print(rows_table(res))
@@ -467,6 +517,12 @@ def view(
     html: Optional[Path] = typer.Option(None, "--html", help="Write a static HTML scene to FILE instead of serving."),
 ):
     """Show the grasp in the browser (MeshCat): hand, contacts, forces, modes."""
+    import math
+
+    if not math.isfinite(scale):
+        raise ConfigError(f"must be a finite number, got {scale}", field="--scale")
+    if port is not None and not 1 <= port <= 65535:
+        raise ConfigError(f"must be a port number 1..65535, got {port}", field="--port")
     if html is not None:
         _check_out(html, [config], "--html")
     _exit(cli_view(config=config, mode=mode, scale=scale, port=port, html=html))

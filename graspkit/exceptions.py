@@ -98,3 +98,7 @@ class LimitError(ConfigError):
 
 class OutputError(ConfigError):
     """An output target (``--out``, ``--html``) is refused or cannot be written; nothing was replaced."""
+
+
+class ViewerError(GraspkitError, RuntimeError):
+    """The MeshCat viewer server could not be started (busy port, no server in time)."""

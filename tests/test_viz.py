@@ -153,7 +153,7 @@ def test_cli_view_html(tmp_path, capsys):
     html = out.read_text()
     assert "MeshCat.Viewer" in html and "kinematic grasp displacement" in html
     assert "preload arrows" in text and "kinematic_3" in text
-    assert not sc.server.running
+    assert sc.server is None                      # --html starts no MeshCat server at all
 
 
 def test_missing_mesh_is_a_warning(tmp_path):

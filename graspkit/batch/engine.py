@@ -15,6 +15,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from ..core.rank import DEFAULT_RTOL
+from ..io.sanitize import csv_cell
 from .candidates import Candidates, _err, _stack, align_candidates
 from .fast import DEFAULT_CHUNK, RESULT_COLUMNS, evaluate_fast, precompute
 from .require import Requirement, parse_require
@@ -74,15 +75,34 @@ def _fmt(v) -> str:
     return str(v)
 
 
-class TableWriter:
-    """Writes result chunks to ``.csv`` (appended and flushed per chunk) or ``.parquet`` (pyarrow)."""
+def _cell(v) -> str:
+    """A CSV cell: numbers as :func:`_fmt`, text neutralised against spreadsheet formulas
+    (:func:`graspkit.io.sanitize.csv_cell`: names such as ``=HYPERLINK(...)`` get a leading ``'``)."""
+    if isinstance(v, (str, np.str_)):
+        return csv_cell(v)
+    return _fmt(v)
 
-    def __init__(self, path: str | os.PathLike | None):
-        self.path = None if path is None else Path(path)
+
+class TableWriter:
+    """Writes result chunks to ``.csv`` (appended, flushed and synced per chunk) or ``.parquet``
+    (pyarrow), through a :class:`graspkit.io.output.LockedOutput`.
+
+    ``out``: a path (locked and truncated here: library use, after the caller has checked its
+    inputs), a :class:`~graspkit.io.output.LockedOutput` already locked by the caller (the CLI
+    locks after loading every input, and this writer truncates it), ``-`` (standard output, CSV
+    only) or None (nothing written).
+    """
+
+    def __init__(self, out, inputs=None):
+        from ..io.output import LockedOutput
+
+        self.path = None if out is None else Path(out.name if isinstance(out, LockedOutput) else out)
         self.rows = 0
         self._pq = None
         self._header = None
-        if self.path is None:
+        self._own = False
+        self.out = None
+        if out is None:
             return
         suf = self.path.suffix.lower()
         if suf == ".parquet":
@@ -93,17 +113,20 @@ class TableWriter:
                 raise _err("parquet output needs pyarrow (pip install pyarrow), or write .csv", self.path,
                            "--out") from None
             self.kind = "parquet"
-        elif suf in (".csv", ".txt"):
+        elif suf in (".csv", ".txt") or str(out) in ("-", "/dev/stdout") or getattr(out, "kind", None) == "stdout":
             self.kind = "csv"
         else:
             raise _err(f"unknown output type {suf!r}; use .csv or .parquet", self.path, "--out")
-        if self.path.parent and not self.path.parent.exists():
-            raise _err("output folder does not exist", self.path.parent, "--out")
-        if self.kind == "csv":
-            self.path.write_text("", encoding="utf-8")          # truncate: a new run, a new table
+        if isinstance(out, LockedOutput):
+            self.out = out
+        else:
+            self.out, self._own = LockedOutput(out, inputs), True
+        if self.kind == "parquet" and self.out.kind in ("stdout", "device"):
+            raise _err("parquet output needs a file", self.path, "--out")
+        self.out.start()                                   # truncate: a new run, a new table
 
     def write(self, cols: Mapping[str, np.ndarray]) -> None:
-        if self.path is None:
+        if self.out is None:
             self.rows += len(cols["candidate"])
             return
         n = len(cols["candidate"])
@@ -115,17 +138,15 @@ class TableWriter:
                 w.writerow(self._header)
             arrays = [cols[c] for c in self._header]
             for i in range(n):
-                w.writerow([_fmt(a[i]) for a in arrays])
-            with open(self.path, "a", encoding="utf-8") as fh:
-                fh.write(buf.getvalue())
-                fh.flush()
-                os.fsync(fh.fileno())
+                w.writerow([_cell(a[i]) for a in arrays])
+            self.out.write(buf.getvalue())
         else:
             import pyarrow as pa
             import pyarrow.parquet as pq
             table = pa.table({c: (v.astype(str) if v.dtype == object else v) for c, v in cols.items()})
             if self._pq is None:
-                self._pq = pq.ParquetWriter(str(self.path), table.schema)
+                self._fh = self.out.fileobj()
+                self._pq = pq.ParquetWriter(self._fh, table.schema)
             self._pq.write_table(table)
         self.rows += n
 
@@ -133,6 +154,10 @@ class TableWriter:
         if self._pq is not None:
             self._pq.close()
             self._pq = None
+            self._fh.close()
+        if self._own and self.out is not None:
+            self.out.close()
+            self.out = None
 
 
 @dataclass
@@ -212,7 +237,9 @@ def run_batch(grasps, cands: Candidates | np.ndarray, *, out=None, require: str 
     Args:
         grasps: ``{name: Linearization}`` or a sequence of ``(name, Linearization[, rtol])``.
         cands: :class:`Candidates` (or a stack N x nq x ns in every grasp's joint order).
-        out: ``.csv`` / ``.parquet`` path, or None (table kept in memory only).
+        out: ``.csv`` / ``.parquet`` path (or ``-``, or a locked :class:`~graspkit.io.output.LockedOutput`),
+            or None (table kept in memory only); truncated only after every candidate is checked
+            against every grasp.
         require: ``--require`` expression (string or parsed); sets the ``pass`` column.
         chunk: candidates per chunk (one task per chunk with Dask).
         client: a ``dask.distributed.Client``: chunks run on its cluster (same table).
@@ -225,8 +252,8 @@ def run_batch(grasps, cands: Candidates | np.ndarray, *, out=None, require: str 
     if not isinstance(cands, Candidates):
         cands = Candidates(_stack(cands, None))
     req = parse_require(require) if isinstance(require, (str, type(None))) else require
+    pres, S_list = _prepare(grasps, cands, rtol)      # every check before the output is truncated
     writer = TableWriter(out)
-    pres, S_list = _prepare(grasps, cands, rtol)
     N = cands.n
     chunk = max(1, int(chunk))
     starts = list(range(0, N, chunk))
@@ -281,7 +308,7 @@ def run_batch(grasps, cands: Candidates | np.ndarray, *, out=None, require: str 
     engine = "local" if client is None else "dask"
     return BatchResult(_concat(done), tuple(next(iter(p.values())).name for p in pres), N,
                        time.perf_counter() - t0, engine,
-                       None if out is None else str(out), None if req is None else req.text)
+                       None if out is None else str(getattr(out, "name", out)), None if req is None else req.text)
 
 
 def dask_client(workers: int | None = None, scheduler: str | None = None):

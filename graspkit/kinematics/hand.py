@@ -85,22 +85,62 @@ class Mimic:
 
 
 def _parse_urdf(path: Path) -> ET.Element:
+    """Parse a URDF after checking its size; then check its joints and links against the limits
+    (:mod:`graspkit.io.limits`: ``urdf_bytes``, ``urdf_joints``, ``urdf_links``) before Pinocchio
+    allocates anything (a 1000-joint chain needs tens of GB in ``createData``), and refuse moving
+    joints with a zero axis."""
+    from ..io.limits import check_limit
+
     try:
+        check_limit("urdf_bytes", path.stat().st_size, file=path)
         root = ET.parse(path).getroot()
     except ET.ParseError as err:
         raise ModelError(f"URDF does not parse: {path}: {err}") from None
+    except OSError as err:
+        raise ModelError(f"URDF cannot be read: {path}: {err.strerror}") from None
     if root.tag != "robot":
         raise ModelError(f"URDF does not parse: {path}: root element is <{root.tag}>, expected <robot>")
+    joints = [j for j in root.iter("joint") if j.get("type") not in (None, "fixed")]
+    check_limit("urdf_joints", len(joints), file=path, field="joints")
+    check_limit("urdf_links", sum(1 for _ in root.iter("link")), file=path, field="links")
+    for j in joints:
+        if j.get("type") in ("revolute", "continuous", "prismatic"):
+            ax = j.find("axis")
+            if ax is not None and ax.get("xyz") is not None:
+                try:
+                    v = [float(x) for x in ax.get("xyz").split()]
+                except ValueError:
+                    v = None
+                if v is None or len(v) != 3 or not all(np.isfinite(v)):
+                    raise ModelError(f"URDF {path}: joint {j.get('name')!r}: axis xyz must be 3 numbers, got "
+                                     f"{ax.get('xyz')[:40]!r}")
+                if float(np.linalg.norm(v)) < 1e-9:
+                    raise ModelError(f"URDF {path}: joint {j.get('name')!r}: axis xyz=\"{ax.get('xyz')}\" is zero; a "
+                                     f"{j.get('type')} joint needs a direction")
     return root
 
 
-def _mimics(root: ET.Element) -> list[Mimic]:
+def _urdf_float(el: ET.Element, key: str, default: float, path, what: str) -> float:
+    raw = el.get(key)
+    if raw is None:
+        return default
+    try:
+        x = float(raw)
+    except ValueError:
+        x = float("nan")
+    if not np.isfinite(x):
+        raise ModelError(f"URDF {path}: {what}: {key} must be a finite number, got {raw[:40]!r}")
+    return x
+
+
+def _mimics(root: ET.Element, path=None) -> list[Mimic]:
     out = []
     for j in root.iter("joint"):
         m = j.find("mimic")
         if m is not None:
-            out.append(Mimic(j.get("name"), m.get("joint"), float(m.get("multiplier", 1.0)),
-                             float(m.get("offset", 0.0))))
+            what = f"joint {j.get('name')!r} <mimic>"
+            out.append(Mimic(j.get("name"), m.get("joint"), _urdf_float(m, "multiplier", 1.0, path, what),
+                             _urdf_float(m, "offset", 0.0, path, what)))
     return out
 
 
@@ -118,9 +158,51 @@ def resolve_mesh(filename: str, urdf_dir: Path, package_dirs=()) -> Path | None:
     return p if p.is_file() else None
 
 
+
+def mesh_references(root: ET.Element, urdf_dir: Path, package_dirs) -> list[tuple[str, Path | None]]:
+    """``(filename, resolved file or None)`` of every ``<mesh>`` of a parsed URDF."""
+    return [(m.get("filename", ""), resolve_mesh(m.get("filename", ""), urdf_dir, package_dirs))
+            for m in root.iter("mesh")]
+
+
 def _missing_meshes(root: ET.Element, urdf_dir: Path, package_dirs: list[str]) -> list[str]:
-    return [m.get("filename", "") for m in root.iter("mesh")
-            if resolve_mesh(m.get("filename", ""), urdf_dir, package_dirs) is None]
+    return [fn for fn, p in mesh_references(root, urdf_dir, package_dirs) if p is None]
+
+
+class _CapturedStderr:
+    """Redirect file descriptor 2 (C++ libraries such as urdfdom print there) into a temp file;
+    ``.text`` holds what was printed."""
+
+    def __enter__(self):
+        import sys
+        import tempfile
+
+        sys.stderr.flush()
+        self._tmp = tempfile.TemporaryFile()
+        self._saved = os.dup(2)
+        os.dup2(self._tmp.fileno(), 2)
+        self.text = ""
+        return self
+
+    def __exit__(self, *exc):
+        os.dup2(self._saved, 2)
+        os.close(self._saved)
+        self._tmp.seek(0)
+        self.text = self._tmp.read(20000).decode("utf-8", "replace")
+        self._tmp.close()
+        return False
+
+
+def _urdfdom_problem(text: str) -> str:
+    """What matters of urdfdom's stderr: its ``Error:``/``Warning:`` lines, without the C++ source
+    locations (``at line 456 in .../urdfdom/...``)."""
+    keep = []
+    for ln in text.splitlines():
+        ln = ln.strip()
+        if not ln or (ln.startswith("at line ") and " in " in ln):
+            continue
+        keep.append(ln)
+    return "; ".join(dict.fromkeys(keep))[:300]
 
 
 # --------------------------------------------------------------------------------------------
@@ -269,6 +351,7 @@ class Hand:
         self.urdf_path = urdf_path
         self.package_dirs = list(package_dirs)
         self.load_warnings = list(load_warnings)
+        self.mesh_files: tuple = ()          # mesh files the URDF names (set by load; display only)
         for j in range(1, model.njoints):
             jm = model.joints[j]
             if jm.nq != jm.nv:
@@ -326,11 +409,17 @@ class Hand:
         if share is not None:
             dirs.append(str(share))
         dirs.append(str(path.parent))
-        try:
-            model = pin.buildModelFromUrdf(str(path))
-        except Exception as err:  # noqa: BLE001 (pinocchio raises ValueError/RuntimeError)
-            raise ModelError(f"URDF does not parse: {path}: {err}") from None
-        notes = [f"{name}: mesh not found (display only): {m}" for m in _missing_meshes(root, path.parent, dirs)]
+        with _CapturedStderr() as cap:                    # urdfdom prints its errors on fd 2
+            try:
+                model = pin.buildModelFromUrdf(str(path))
+                err = None
+            except Exception as e:  # noqa: BLE001 (pinocchio raises ValueError/RuntimeError)
+                err = e
+        if err is not None:
+            said = _urdfdom_problem(cap.text)
+            raise ModelError(f"URDF does not parse: {path}: {err}" + (f" (urdfdom: {said})" if said else ""))
+        refs = mesh_references(root, path.parent, dirs)
+        notes = [f"{name}: mesh not found (display only): {fn}" for fn, p in refs if p is None]
         for n in notes:
             warnings.warn(n, stacklevel=2)
         if base_placement is not None:
@@ -343,7 +432,9 @@ class Hand:
                 if fr.parentJoint == 0 and k > 0:     # frames on the palm (not the universe itself)
                     fr.placement = M * fr.placement
                     model.frames[k] = fr
-        return cls(model, name=name, urdf_path=path, mimics=_mimics(root), load_warnings=notes, package_dirs=dirs)
+        hand = cls(model, name=name, urdf_path=path, mimics=_mimics(root, path), load_warnings=notes, package_dirs=dirs)
+        hand.mesh_files = tuple(p for _, p in refs if p is not None)
+        return hand
 
     # coordinates ----------------------------------------------------------------------------
     @property

@@ -49,6 +49,7 @@ with warnings.catch_warnings():      # meshcat 0.3.2 imports zmq.eventloop.ioloo
     import meshcat.geometry as mg
     import meshcat.animation as manim
 
+from ..exceptions import ViewerError
 from ..kinematics.grasp import contact_frames
 from ..kinematics.hand import link_placements_world, resolve_mesh
 from ..kinematics.spatial import rotation_rpy
@@ -68,7 +69,32 @@ ARROW_FRACTION = 0.4     # the largest preload (and each mode's largest δf) arr
 
 # ----------------------------------------------------------------------------------------------
 # server on 127.0.0.1
+def _die_with_parent() -> None:
+    """In the server subprocess: be sent SIGTERM when the parent dies, even by SIGKILL (Linux
+    ``prctl(PR_SET_PDEATHSIG)``), and watch the parent as a fallback elsewhere: no orphan server."""
+    import os
+    import signal
+    import threading
+
+    parent = os.getppid()
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM))     # PR_SET_PDEATHSIG
+    except Exception:  # noqa: BLE001 (not Linux)
+        pass
+
+    def watch():
+        while True:
+            if os.getppid() != parent:
+                os._exit(0)
+            time.sleep(0.5)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
 def _serve(port: int | None) -> None:   # runs in the subprocess
+    _die_with_parent()
     import tornado.web
     from meshcat.servers.zmqserver import ZMQWebSocketBridge
 
@@ -105,11 +131,11 @@ class ViewerServer:
             elif line.startswith("web_url="):
                 self.web_url = line.split("=", 1)[1]
             elif self.proc.poll() is not None:
-                raise RuntimeError(f"the MeshCat server exited with code {self.proc.returncode}"
-                                   + (f" (port {port} busy?)" if port else ""))
+                raise ViewerError(f"the MeshCat server exited with code {self.proc.returncode}"
+                                  + (f" (is port {port} busy?)" if port else ""))
             if time.monotonic() - t0 > timeout:
                 self.stop()
-                raise RuntimeError("the MeshCat server did not start")
+                raise ViewerError("the MeshCat server did not start")
         atexit.register(self.stop)
 
     @property
@@ -128,13 +154,81 @@ class ViewerServer:
             self.proc.stdout.close()
 
 
+class RecordingWindow:
+    """Stands in for MeshCat's ``ViewerWindow`` without any server: keeps the scene tree in this
+    process with the bookkeeping of MeshCat's own server (set_object / set_transform /
+    set_property / set_animation / delete) and renders it as a standalone page
+    (:meth:`get_scene`), so ``graspkit view --html`` opens no port and starts no process."""
+
+    web_url = None
+
+    def __init__(self):
+        from meshcat.servers.tree import SceneTree
+
+        self.tree = SceneTree()
+
+    def send(self, command) -> None:
+        import umsgpack
+        from meshcat.servers.tree import SceneTree, find_node
+
+        d = command.lower()
+        cmd, path, data = d["type"], [p for p in d["path"].split("/") if p], umsgpack.packb(d)
+        if cmd == "delete":
+            if path:
+                parent = find_node(self.tree, path[:-1])
+                parent.pop(path[-1], None)
+            else:
+                self.tree = SceneTree()
+            return
+        node = find_node(self.tree, path)
+        if cmd == "set_transform":
+            node.transform = data
+        elif cmd == "set_object":
+            node.object, node.properties = data, []
+        elif cmd == "set_property":
+            node.properties.append(data)
+        elif cmd == "set_animation":
+            node.animation = data
+
+    def get_scene(self) -> str:
+        """The static page of the scene (as MeshCat's server's ``get_scene``)."""
+        import base64
+        import os
+
+        from meshcat.servers.tree import walk
+        from meshcat.servers.zmqserver import VIEWER_ROOT
+
+        cmds = []
+        for node in walk(self.tree):
+            for blob in ([node.object] if node.object is not None else []) + list(node.properties) + \
+                    [b for b in (node.transform, node.animation) if b is not None]:
+                cmds.append('fetch("data:application/octet-binary;base64,' + base64.b64encode(blob).decode("ascii")
+                            + '").then(res => res.arrayBuffer()).then(buffer => '
+                              "viewer.handle_command_bytearray(new Uint8Array(buffer)));")
+        with open(os.path.join(VIEWER_ROOT, "main.min.js"), encoding="utf-8") as fh:
+            js = fh.read()
+        return ("<!DOCTYPE html>\n<html>\n<head> <meta charset=utf-8> <title>MeshCat</title> </head>\n<body>\n"
+                '<div id="meshcat-pane"></div>\n<script>\n' + js + "\n</script>\n<script>\n"
+                'var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));\n' + "\n".join(cmds)
+                + "\n</script>\n<style> body {margin: 0; } #meshcat-pane { width: 100vw; height: 100vh; "
+                  "overflow: hidden; } </style>\n</body>\n</html>\n")
+
+
 # ----------------------------------------------------------------------------------------------
 # URDF visuals
-def _floats(s, n, default):
+def _floats(s, n, default, notes=None, what="value"):
+    """``n`` numbers from a URDF attribute; the default (and a note) when it is not ``n`` finite numbers."""
     if s is None:
         return list(default)
-    v = [float(x) for x in s.split()]
-    return v if len(v) == n else list(default)
+    try:
+        v = [float(x) for x in s.split()]
+    except ValueError:
+        v = []
+    if len(v) == n and all(math.isfinite(x) for x in v):
+        return v
+    if notes is not None:
+        notes.append(f"{what}: {s[:40]!r} is not {n} numbers; the default {tuple(default)} is used")
+    return list(default)
 
 
 def urdf_visuals(urdf_path, package_dirs=()) -> tuple[dict, list[str]]:
@@ -142,26 +236,32 @@ def urdf_visuals(urdf_path, package_dirs=()) -> tuple[dict, list[str]]:
 
     kind: box (size), cylinder (radius, length), sphere (radius), mesh (path, scale).
     """
+    from .meshes import allowed_roots, mesh_problem
+
     urdf_path = Path(urdf_path)
     root = ET.parse(urdf_path).getroot()
+    roots = allowed_roots(urdf_path, package_dirs)
+    out, notes = {}, []
     mats = {}
     for m in root.findall("material"):
         c = m.find("color")
         if c is not None:
-            mats[m.get("name")] = _floats(c.get("rgba"), 4, (0.7, 0.7, 0.7, 1))
-    out, notes = {}, []
+            mats[m.get("name")] = _floats(c.get("rgba"), 4, (0.7, 0.7, 0.7, 1), notes,
+                                          f"material {m.get('name')!r} rgba")
     for link in root.findall("link"):
         items = []
         for vis in link.findall("visual"):
             o = vis.find("origin")
-            T = _scaled_pose(rotation_rpy(*_floats(o.get("rpy") if o is not None else None, 3, (0, 0, 0))),
-                   _floats(o.get("xyz") if o is not None else None, 3, (0, 0, 0)))
+            where = f"link {link.get('name')!r} visual"
+            T = _scaled_pose(rotation_rpy(*_floats(o.get("rpy") if o is not None else None, 3, (0, 0, 0), notes,
+                                                   f"{where} rpy")),
+                             _floats(o.get("xyz") if o is not None else None, 3, (0, 0, 0), notes, f"{where} xyz"))
             rgba = (0.7, 0.7, 0.72, 1.0)
             m = vis.find("material")
             if m is not None:
                 c = m.find("color")
                 if c is not None:
-                    rgba = _floats(c.get("rgba"), 4, rgba)
+                    rgba = _floats(c.get("rgba"), 4, rgba, notes, f"{where} rgba")
                     if m.get("name"):
                         mats.setdefault(m.get("name"), rgba)
                 elif m.get("name") in mats:
@@ -171,19 +271,27 @@ def urdf_visuals(urdf_path, package_dirs=()) -> tuple[dict, list[str]]:
                 continue
             e = g[0]
             if e.tag == "box":
-                items.append(("box", {"size": _floats(e.get("size"), 3, (0.01,) * 3)}, T, rgba))
+                items.append(("box", {"size": _floats(e.get("size"), 3, (0.01,) * 3, notes, f"{where} box size")},
+                              T, rgba))
             elif e.tag == "cylinder":
-                items.append(("cylinder", {"radius": float(e.get("radius", 0.01)),
-                                           "length": float(e.get("length", 0.01))}, T, rgba))
+                items.append(("cylinder", {"radius": _floats(e.get("radius"), 1, (0.01,), notes, f"{where} radius")[0],
+                                           "length": _floats(e.get("length"), 1, (0.01,), notes, f"{where} length")[0]},
+                              T, rgba))
             elif e.tag == "sphere":
-                items.append(("sphere", {"radius": float(e.get("radius", 0.01))}, T, rgba))
+                items.append(("sphere", {"radius": _floats(e.get("radius"), 1, (0.01,), notes, f"{where} radius")[0]},
+                              T, rgba))
             elif e.tag == "mesh":
                 fn = e.get("filename", "")
                 p = resolve_mesh(fn, urdf_path.parent, package_dirs)
                 if p is None:
                     notes.append(f"mesh not found (link {link.get('name')!r} not drawn): {fn}")
                     continue
-                items.append(("mesh", {"path": p, "scale": _floats(e.get("scale"), 3, (1, 1, 1))}, T, rgba))
+                why = mesh_problem(p, roots)
+                if why is not None:
+                    notes.append(f"mesh skipped (link {link.get('name')!r} not drawn): {fn}: {why}")
+                    continue
+                items.append(("mesh", {"path": p, "scale": _floats(e.get("scale"), 3, (1, 1, 1), notes,
+                                                                   f"{where} mesh scale")}, T, rgba))
         if items:
             out[link.get("name")] = items
     return out, notes
@@ -250,7 +358,7 @@ class GraspScene:
 
     def __init__(self, problem=None, *, grasp=None, lin=None, system=None, vis=None, port: int | None = None,
                  scale: float = 1.0, modes: dict | None = None, fps: int = 20, seconds_per_mode: float = 2.0,
-                 rtol: float | None = None, extra_models=()):
+                 rtol: float | None = None, extra_models=(), offline: bool = False):
         self.grasp, self.lin, self.system = _problem_parts(problem, lin, grasp, system)
         self.hand = self.grasp.hand
         self.planar = bool(self.lin.planar)
@@ -264,6 +372,8 @@ class GraspScene:
         for model in self.extra_models:         # e.g. the fully actuated (elastic) modes next to a synergy model
             self.modes.update(extra_model_modes(model, self.lin, problem=problem, rtol=rtol))
         self.server = None
+        if vis is None and offline:                  # static pages only: no server, no port
+            vis = meshcat.Visualizer(window=RecordingWindow())
         if vis is None:
             self.server = ViewerServer(port)
             with _quiet():
@@ -667,10 +777,13 @@ class GraspScene:
             html = html.replace("</body>", div + "\n</body>", 1)
         return html
 
-    def save_html(self, path, **kw) -> Path:
-        path = Path(path)
-        path.write_text(self.static_html(**kw), encoding="utf-8")
-        return path
+    def save_html(self, path, inputs=None, **kw) -> Path:
+        """Write :meth:`static_html` to ``path`` safely (:func:`graspkit.io.output.write_text`;
+        never over one of ``inputs``, a mapping path -> what)."""
+        from ..io.output import write_text
+
+        write_text(path, self.static_html(**kw), inputs, option="--html")
+        return Path(path)
 
     def close(self) -> None:
         """Stop the viewer server (if this scene started it) and close the ZMQ socket."""
