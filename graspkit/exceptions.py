@@ -80,6 +80,11 @@ class ConfigError(GraspkitError, ValueError):
     """A grasp configuration file is invalid. ``str(err)`` is one line: ``file: field: problem``."""
 
     def __init__(self, message: str, *, file: str | None = None, field: str | None = None):
+        from .io.sanitize import cut_quoted
+
+        message = cut_quoted(message)                 # echoed values: a short prefix
+        if field is not None and len(field) > 120:
+            field = field[:117] + "..."
         self.file = file
         self.field = field
         self.problem = message

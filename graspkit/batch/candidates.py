@@ -65,8 +65,20 @@ def _err(msg: str, file, field=None) -> ConfigError:
     return ConfigError(msg, file=None if file is None else str(file), field=field)
 
 
+def _real(arr, file, what: str = "candidates"):
+    """``arr`` as a float array; complex (the imaginary part would be lost), object, text or ragged
+    arrays are refused."""
+    a = np.asarray(arr) if not isinstance(arr, np.ndarray) else arr
+    if np.iscomplexobj(a):
+        raise _err(f"{what} are complex numbers ({a.dtype}); give real matrices (the imaginary part would be lost)",
+                   file)
+    if a.dtype == object or a.dtype.kind in "USV":
+        raise _err(f"{what} must be numbers (got {a.dtype.name} entries)", file)
+    return a.astype(float, copy=False)
+
+
 def _stack(arr, file) -> np.ndarray:
-    S = np.asarray(arr, dtype=float)
+    S = _real(arr, file)
     if S.ndim == 2:                      # N x nq: one synergy per candidate
         S = S[:, :, None]
     if S.ndim != 3:
@@ -110,6 +122,10 @@ def load_candidates(path: str | os.PathLike) -> Candidates:
     suf = p.suffix.lower()
     jn = names = Ks = None
     try:
+        if suf in (".npy", ".npz"):
+            from ..io.limits import check_array_header
+
+            check_array_header(p)          # declared sizes and dtypes, before numpy allocates anything
         if suf == ".npy":
             S = _stack(np.load(p, allow_pickle=False), p)
         elif suf == ".npz":
@@ -133,7 +149,7 @@ def load_candidates(path: str | os.PathLike) -> Candidates:
                 if "names" in keys:
                     names = _names_list(z["names"], p, "names")
                 if "Ks" in keys:
-                    Ks = np.asarray(z["Ks"], dtype=float)
+                    Ks = _real(z["Ks"], p, "Ks")
         elif suf in (".csv", ".txt"):
             S, jn, names = _read_csv(p)
         elif suf in (".yaml", ".yml"):
@@ -142,8 +158,10 @@ def load_candidates(path: str | os.PathLike) -> Candidates:
             raise _err(f"unknown synergy file type {suf!r} (use .npy, .npz, .csv or .yaml)", p)
     except GraspkitError:
         raise
-    except (OSError, ValueError, KeyError) as e:
-        raise _err(f"cannot read candidates: {e}", p) from None
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        from ..io.sanitize import short
+
+        raise _err(f"cannot read candidates: {short(str(e), 160)[1:-1]}", p) from None
     c = Candidates(S, jn, names, Ks, str(p))
     if c.n == 0:
         raise _err("the file holds no candidates", p)
@@ -221,24 +239,41 @@ def _read_yaml(p: Path):
 
     if not p.read_text(encoding="utf-8").strip():
         raise _err("the file is empty (expected a mapping with a 'candidates' list)", p)
+    from ..io.sanitize import short
+
     data = read_yaml(p)
     if not isinstance(data, dict) or "candidates" not in data:
         raise _err("YAML must be a mapping with a 'candidates' list", p)
+    if not isinstance(data["candidates"], list):
+        raise _err(f"must be a list of matrices (or of {{name, S}} mappings), got {short(data['candidates'], 40)}",
+                   p, "candidates")
+    if "joint_names" in data and not isinstance(data["joint_names"], list):
+        raise _err(f"must be a list of joint names, got {short(data['joint_names'], 40)}", p, "joint_names")
     jn = _names_list(data["joint_names"], p, "joint_names") if "joint_names" in data else None
     mats, names = [], []
     for i, c in enumerate(data["candidates"]):
+        where = f"candidates[{i}]"
         if isinstance(c, dict):
             if "S" not in c:
-                raise _err("candidate needs an 'S' matrix", p, f"candidates[{i}]")
+                raise _err("candidate needs an 'S' matrix", p, where)
             names.append(str(c.get("name", i)))
-            m = c["S"]
+            m, where = c["S"], where + ".S"
         else:
             names.append(str(i))
             m = c
-        a = np.asarray(m, dtype=float)
+        if not isinstance(m, list) or not m or not all(isinstance(r, (list, int, float)) and not isinstance(r, bool)
+                                                       for r in m):
+            raise _err(f"must be a matrix (a list of rows of numbers), got {short(m, 40)}", p, where)
+        try:
+            a = np.asarray(m, dtype=float)
+        except (ValueError, TypeError):
+            raise _err(f"must be a matrix of numbers with rows of equal length, got {short(m, 40)}", p, where) from None
         mats.append(a[:, None] if a.ndim == 1 else a)
     named = any(isinstance(c, dict) and "name" in c for c in data["candidates"])
-    Ks = np.asarray(data["Ks"], dtype=float) if "Ks" in data else None
+    try:
+        Ks = np.asarray(data["Ks"], dtype=float) if "Ks" in data else None
+    except (ValueError, TypeError):
+        raise _err(f"must be a number, a list or a matrix, got {short(data['Ks'], 40)}", p, "Ks") from None
     return _mixed_or_stack(mats, p, "candidates"), jn, (tuple(names) if named else None), Ks
 
 

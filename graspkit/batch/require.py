@@ -27,18 +27,31 @@ class Requirement:
     """A parsed ``--require`` expression: column names, numbers, comparisons, ``and``/``or``/``not``."""
 
     def __init__(self, text: str, names: Iterable[str] = REQUIRE_NAMES):
+        from ..io.limits import check_limit
+        from ..io.sanitize import short
+
         self.text = text
         self.allowed = tuple(names)
+        check_limit("require_chars", len(text), field="--require")
+        shown = self._shown = short(text, 60)
         try:
             tree = ast.parse(text.strip(), mode="eval")
         except SyntaxError as e:
-            raise _err(f"--require {text!r}: not a complete expression ({e.msg}); write comparisons such as "
+            raise _err(f"--require {shown}: not a complete expression ({e.msg}); write comparisons such as "
                        "'pure_squeeze>=1 and kinematic==0'", None) from None
+        except (RecursionError, MemoryError):
+            raise _err(f"--require {shown}: nested too deeply", None, "--require") from None
+        depth, stack = 0, [(tree.body, 1)]
+        while stack:                                  # nesting depth, without recursion
+            node, d = stack.pop()
+            depth = max(depth, d)
+            stack.extend((c, d + 1) for c in ast.iter_child_nodes(node))
+        check_limit("require_depth", depth, field="--require")
         self._check(tree.body)
         self.tree = tree.body
 
     def _bad(self, node, what):
-        raise _err(f"--require {self.text!r}: {what} is not allowed (only column names, numbers, comparisons "
+        raise _err(f"--require {self._shown}: {what} is not allowed (only column names, numbers, comparisons "
                    f"==, !=, <, <=, >, >=, and, or, not, parentheses)", None)
 
     def _check(self, node):
@@ -58,7 +71,7 @@ class Requirement:
                 self._check(c)
         elif isinstance(node, ast.Name):
             if node.id not in self.allowed:
-                raise _err(f"--require {self.text!r}: "
+                raise _err(f"--require {self._shown}: "
                            + UnknownName("column", node.id, self.allowed, n=1, note=f"columns: {', '.join(self.allowed)}").message,
                            None)
         elif isinstance(node, ast.Constant):

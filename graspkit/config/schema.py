@@ -27,6 +27,7 @@ from pydantic_core import PydanticCustomError
 from ..core.fgm import VARIABLE_ORDER
 from ..core.rank import DEFAULT_RTOL
 from ..exceptions import ConfigError, GraspkitError, UnknownName
+from ..io.sanitize import short
 from .reader import read_yaml
 
 __all__ = ["GraspConfig", "load_config", "json_schema", "format_loc", "translate_validation_error"]
@@ -34,18 +35,28 @@ __all__ = ["GraspConfig", "load_config", "json_schema", "format_loc", "translate
 
 # ------------------------------------------------------------------------------------------------
 # schema helpers
+#: Largest magnitude of a number in a configuration: beyond it products overflow (a stiffness of
+#: 1e308 has no converging eigenvalues), so such values are refused at their field.
+MAX_MAGNITUDE: float = 1e100
+
+
 def _finite(x: Any, what: str = "value") -> float:
     if isinstance(x, bool) or not isinstance(x, (int, float)):
-        raise ValueError(f"{what} must be a number, got {x!r}")
-    x = float(x)
+        raise ValueError(f"{what} must be a number, got {short(x)}")
+    try:
+        x = float(x)
+    except OverflowError:
+        raise ValueError(f"{what} is out of range ({len(str(abs(x)))} digits)") from None
     if not math.isfinite(x):
         raise ValueError(f"{what} must be finite, got {x}")
+    if abs(x) > MAX_MAGNITUDE:
+        raise ValueError(f"{what} is out of range, got {x:g} (|x| must be at most {MAX_MAGNITUDE:g})")
     return x
 
 
 def _vector(v: Any, n: int | None = None, what: str = "vector") -> list[float]:
     if not isinstance(v, (list, tuple)):
-        raise ValueError(f"{what} must be a list of numbers, got {v!r}")
+        raise ValueError(f"{what} must be a list of numbers, got {short(v)}")
     out = [_finite(x, f"{what} entry {k}") for k, x in enumerate(v)]
     if n is not None and len(out) != n:
         raise ValueError(f"{what} must have {n} entries, got {len(out)}")
@@ -54,7 +65,7 @@ def _vector(v: Any, n: int | None = None, what: str = "vector") -> list[float]:
 
 def _matrix(v: Any, shape: tuple[int | None, int | None] = (None, None), what: str = "matrix") -> list[list[float]]:
     if not isinstance(v, (list, tuple)) or not v or not all(isinstance(r, (list, tuple)) for r in v):
-        raise ValueError(f"{what} must be a list of rows (a list of lists of numbers), got {v!r}")
+        raise ValueError(f"{what} must be a list of rows (a list of lists of numbers), got {short(v)}")
     rows = [_vector(r, what=f"{what} row {k}") for k, r in enumerate(v)]
     ncol = {len(r) for r in rows}
     if len(ncol) != 1:
@@ -108,7 +119,7 @@ class _Strict(BaseModel):
             allowed = list(cls.model_fields)
             for key in data:
                 if not isinstance(key, str):
-                    raise PydanticCustomError("unknown_key", f"keys must be strings, got {key!r}".replace("{", "{{").replace("}", "}}"),
+                    raise PydanticCustomError("unknown_key", f"keys must be strings, got {short(key)}".replace("{", "{{").replace("}", "}}"),
                                               {"key": str(key)})
                 if key not in allowed:
                     msg = UnknownName("key", key, allowed, cutoff=0.6, note=f"allowed: {', '.join(allowed)}").message
@@ -309,7 +320,7 @@ class PreloadConfig(_Strict):
             if all(isinstance(x, (list, tuple)) for x in v):
                 return [_vector(x, what=f"forces of contact {k}") for k, x in enumerate(v)]
             return _vector(v, what="forces")      # one flat list, all contacts in order
-        raise ValueError(f"forces must be a mapping contact name -> list, or a list of lists, got {v!r}")
+        raise ValueError(f"forces must be a mapping contact name -> list, or a list of lists, got {short(v)}")
 
     @field_validator("external_wrench", mode="before")
     @classmethod
@@ -374,7 +385,7 @@ class SynergyConfig(_Strict):
         if v is None:
             return v
         if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-            raise ValueError(f"count must be a positive integer, got {v!r}")
+            raise ValueError(f"count must be a positive integer, got {short(v)}")
         return v
 
     @field_validator("stiffness", mode="before")
@@ -436,8 +447,14 @@ class GraspConfig(_Strict):
     @field_validator("contacts", mode="before")
     @classmethod
     def _contacts(cls, v):
+        from ..io.limits import LIMITS, limit
+
         if not isinstance(v, list) or not v:
             raise ValueError("contacts must be a non-empty list")
+        if len(v) > limit("contacts"):
+            lim = LIMITS["contacts"]
+            raise ValueError(f"{len(v)} contacts exceed the limit of {limit('contacts')} (raise it with "
+                             f"{lim.env}={len(v)})")
         return v
 
     @field_validator("contact_stiffness", mode="before")
@@ -483,6 +500,15 @@ class GraspConfig(_Strict):
         return x
 
     @model_validator(mode="after")
+    def _pushing_squeeze(self):
+        sq = self.preload.squeeze
+        if sq is not None and sq < 0 and not all(getattr(c, "bilateral", False) for c in self.contacts):
+            raise PydanticCustomError("negative_squeeze", "a negative squeeze ({sq}) makes every contact pull; contacts "
+                                      "can only push, so the squeeze must be positive (unless every contact is "
+                                      "bilateral)", {"sq": f"{sq:g}"})
+        return self
+
+    @model_validator(mode="after")
     def _synergy_needed(self):
         if self.actuation in ("soft_synergy", "eigengrasp") and self.synergies is None:
             raise PydanticCustomError("missing_synergies", "the {model} model needs a synergies section",
@@ -514,6 +540,8 @@ def translate_validation_error(err: ValidationError, file: str | None) -> Config
         loc.append(ctx.get("key", "?"))
     if typ == "missing_synergies":
         loc.append("synergies")
+    if typ == "negative_squeeze":
+        loc += ["preload", "squeeze"]
     if typ == "row_length":
         loc.append(ctx.get("joint", "?"))
         msg = f"has {ctx.get('got')} entries, expected {ctx.get('n')} (as the first row)"
@@ -523,10 +551,10 @@ def translate_validation_error(err: ValidationError, file: str | None) -> Config
     if typ == "missing":
         msg = "required field is missing"
     elif typ == "literal_error":
-        msg = f"{msg}, got {e.get('input')!r}"
+        msg = f"{msg}, got {short(e.get('input'))}"
     elif typ in ("float_parsing", "float_type", "string_type", "list_type", "dict_type", "model_type",
                  "int_type", "int_parsing", "finite_number"):
-        msg = f"{msg}, got {e.get('input')!r}"
+        msg = f"{msg}, got {short(e.get('input'))}"
     n = len(err.errors())
     if n > 1:
         msg += f" (and {n - 1} more error{'s' if n > 2 else ''})"

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["terminal", "one_line", "markdown", "markdown_code", "csv_cell", "short"]
+__all__ = ["terminal", "one_line", "markdown", "markdown_code", "csv_cell", "short", "cut_quoted"]
 
 # C0 controls except \t \n, DEL, C1 controls, bidi embedding/override/isolate marks
 _CONTROL = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u202a-\u202e\u2066-\u2069]")
@@ -44,6 +44,16 @@ def short(value, n: int = 60) -> str:
         r = f"<{type(value).__name__}>"
     r = one_line(r)
     return r if len(r) <= n else r[: n - 3] + "..."
+
+
+_QUOTED = r"'(?:[^'\\]|\\.){%d,}'" + "|" + r'"(?:[^"\\]|\\.){%d,}"'
+
+
+def cut_quoted(text: str, n: int = 60) -> str:
+    """Every quoted value (``'...'`` or ``"..."``, as ``repr`` writes them) longer than ``n``
+    characters in ``text`` cut to a prefix: messages that echo user values stay short."""
+    rx = re.compile(_QUOTED % (n, n))
+    return rx.sub(lambda m: m.group(0)[: n - 3] + "..." + m.group(0)[0], str(text))
 
 
 def markdown(text) -> str:

@@ -33,7 +33,7 @@ from yaml.resolver import Resolver
 
 from ..exceptions import ConfigError, LimitError
 from .limits import LIMITS, check_limit, limit
-from .sanitize import short
+from .sanitize import one_line, short
 
 __all__ = ["load_yaml", "loads_yaml", "HAVE_LIBYAML"]
 
@@ -216,9 +216,15 @@ def loads_yaml(text: str, file=None):
         problem = " ".join(str(x) for x in (err.context, err.problem) if x)
         if "could not determine a constructor" in problem:
             problem += " (only plain YAML is accepted: no !!python tags)"
-        raise ConfigError(f"YAML syntax error: {short(problem, 200)[1:-1]}", file=f, field=_where(mark) or "YAML") from None
+        kind = "YAML error" if isinstance(err, ConstructorError) else "YAML syntax error"
+        raise ConfigError(f"{kind}: {one_line(problem)[:200]}", file=f, field=_where(mark) or "YAML") from None
+    except yaml.reader.ReaderError as err:
+        line = text.count("\n", 0, err.position) + 1
+        col = err.position - (text.rfind("\n", 0, err.position) + 1) + 1
+        raise ConfigError(f"YAML error: character #x{err.character if isinstance(err.character, int) else ord(err.character):04x} "
+                          f"is not allowed ({err.reason})", file=f, field=f"line {line}, column {col}") from None
     except yaml.YAMLError as err:
-        raise ConfigError(f"YAML error: {short(str(err), 200)[1:-1]}", file=f) from None
+        raise ConfigError(f"YAML error: {one_line(str(err))[:200]}", file=f) from None
     except RecursionError:
         raise LimitError("YAML nesting too deep to compose", file=f) from None
 

@@ -49,12 +49,15 @@ def example_robot_data_dir() -> Path | None:
 
 def available_models() -> dict[str, Path]:
     """Model names -> URDF paths: the bundled ``graspkit/models/<name>/hand.urdf`` and every
-    ``robots/*/urdf/<name>.urdf`` of example-robot-data (e.g. ``allegro_right_hand``)."""
+    ``robots/*/urdf/<name>.urdf`` of example-robot-data (e.g. ``allegro_right_hand``), then its
+    ``robots/*/robots/<name>.urdf`` (e.g. ``talos_left_arm``)."""
     found: dict[str, Path] = {}
     share = example_robot_data_dir()
     if share is not None:
-        for f in sorted(glob.glob(str(share / "example-robot-data" / "robots" / "*" / "urdf" / "*.urdf"))):
-            found.setdefault(Path(f).stem, Path(f))
+        robots = share / "example-robot-data" / "robots"
+        for sub in ("urdf", "robots"):
+            for f in sorted(glob.glob(str(robots / "*" / sub / "*.urdf"))):
+                found.setdefault(Path(f).stem, Path(f))
     found.update(bundled_models())
     return found
 

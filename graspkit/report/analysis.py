@@ -11,6 +11,10 @@ import json
 
 import numpy as np
 
+from ..io.sanitize import markdown as md_text
+from ..io.sanitize import markdown_code as md_code
+from ..io.sanitize import terminal
+
 __all__ = ["render", "to_json", "json_ready", "FORMATS", "response_text", "response_markdown", "response_json", "fmt_num", "matrix_text"]
 
 FORMATS = ("text", "json", "markdown")
@@ -114,6 +118,9 @@ def _text(r: dict, width: int = 110) -> str:
 
     buf = io.StringIO()
     con = Console(file=buf, width=width, force_terminal=False, color_system=None, record=False, highlight=False)
+    warnings_ = [terminal(w) for w in r.get("warnings", [])]         # printed with markup off
+    r = _user_strings(r, _rich_literal)          # names from configs are text, never rich markup
+    r["warnings"] = warnings_
     m, f = r["model"], r["fgm"]
 
     head = Table.grid(padding=(0, 2))
@@ -225,10 +232,12 @@ def _md_table(header, rows) -> str:
 
 
 def _markdown(r: dict) -> str:
+    config, hand = r.get("config"), r["model"]["hand"]
+    r = _user_strings(r, md_text)                # names from configs cannot inject HTML, tables or blocks
     m, f = r["model"], r["fgm"]
     out = [f"## graspkit analysis — {r.get('name') or m['hand']}", ""]
-    out += [f"- **config**: `{r.get('config')}`",
-            f"- **hand**: `{m['hand']}`, {m['sizes']['nq']} joints{' (planar xy)' if m['planar'] else ''}",
+    out += [f"- **config**: {md_code(config)}",
+            f"- **hand**: {md_code(hand)}, {m['sizes']['nq']} joints{' (planar xy)' if m['planar'] else ''}",
             f"- **actuation**: `{m['actuation']}`" + (f", synergies {', '.join(m['synergies'])}" if m["synergies"] else ""),
             f"- **contacts**: {len(m['contacts'])} (c = {m['sizes']['c']})",
             f"- **FGM**: {f['shape'][0]}×{f['shape'][1]}, nullity {f['nullity']}, inputs {', '.join(f'`{x}`' for x in f['inputs'])}",
@@ -256,6 +265,36 @@ def _markdown(r: dict) -> str:
     if r["warnings"]:
         out += ["", "**Warnings**", ""] + [f"- {w}" for w in r["warnings"]]
     return "\n".join(out) + "\n"
+
+
+def _rich_literal(text: str) -> str:
+    from rich.markup import escape
+
+    return escape(terminal(text))
+
+
+def _user_strings(r: dict, fix) -> dict:
+    """A copy of report ``r`` with ``fix`` applied to every string a user wrote (names in the config
+    and the URDF, paths, warnings that quote them); numbers and graspkit's own keys untouched."""
+    r = dict(r)
+    m = dict(r["model"])
+    for k in ("name", "config"):
+        if isinstance(r.get(k), str):
+            r[k] = fix(r[k])
+    for k in ("hand", "urdf"):
+        if isinstance(m.get(k), str):
+            m[k] = fix(m[k])
+    for k in ("joints", "f_labels", "synergies"):
+        if isinstance(m.get(k), list):
+            m[k] = [fix(x) if isinstance(x, str) else x for x in m[k]]
+    if isinstance(m.get("contacts"), list):
+        m["contacts"] = [{**c, **{k: fix(c[k]) for k in ("name", "link") if isinstance(c.get(k), str)}}
+                         for c in m["contacts"]]
+    if isinstance(r.get("preload"), dict) and isinstance(r["preload"].get("labels"), list):
+        r["preload"] = {**r["preload"], "labels": [fix(x) if isinstance(x, str) else x for x in r["preload"]["labels"]]}
+    r["warnings"] = [fix(w) if isinstance(w, str) else w for w in r.get("warnings", [])]
+    r["model"] = m
+    return r
 
 
 # responses --------------------------------------------------------------------------------------
