@@ -465,15 +465,17 @@ def cli_batch(configs: Sequence[str], synergies: str, out: str | None = None, re
     req = parse_require(require)                     # fail fast on a bad expression
     inputs = {str(p): "an input config" for p in configs} | {str(synergies): "the candidates file"}
     if out is not None:
-        check_output(out, inputs)                    # cheap checks first; nothing is opened yet
+        kind = check_output(out, inputs)             # cheap checks first; nothing is opened yet
         suf = Path(out).suffix.lower()
-        if suf == ".parquet":
+        if kind in ("stdout", "device"):
+            pass                                     # CSV, written in place
+        elif suf == ".parquet":
             try:
                 import pyarrow  # noqa: F401
             except ImportError:
                 raise ConfigError("parquet output needs pyarrow (pip install pyarrow), or write .csv", file=str(out),
                                   field="--out") from None
-        elif suf not in (".csv", ".txt") and not is_stdout(out):
+        elif suf not in (".csv", ".txt"):
             raise ConfigError(f"unknown output type {suf!r}; use .csv or .parquet", file=str(out), field="--out")
     cands = load_candidates(synergies)
     grasps, names = [], set()

@@ -104,8 +104,13 @@ class TableWriter:
         self.out = None
         if out is None:
             return
+        from ..io.output import check_output
+
+        kind = out.kind if isinstance(out, LockedOutput) else check_output(out, inputs)
         suf = self.path.suffix.lower()
-        if suf == ".parquet":
+        if kind in ("stdout", "device"):
+            self.kind = "csv"
+        elif suf == ".parquet":
             try:
                 import pyarrow  # noqa: F401
                 import pyarrow.parquet  # noqa: F401
@@ -113,7 +118,7 @@ class TableWriter:
                 raise _err("parquet output needs pyarrow (pip install pyarrow), or write .csv", self.path,
                            "--out") from None
             self.kind = "parquet"
-        elif suf in (".csv", ".txt") or str(out) in ("-", "/dev/stdout") or getattr(out, "kind", None) == "stdout":
+        elif suf in (".csv", ".txt"):
             self.kind = "csv"
         else:
             raise _err(f"unknown output type {suf!r}; use .csv or .parquet", self.path, "--out")
@@ -121,8 +126,6 @@ class TableWriter:
             self.out = out
         else:
             self.out, self._own = LockedOutput(out, inputs), True
-        if self.kind == "parquet" and self.out.kind in ("stdout", "device"):
-            raise _err("parquet output needs a file", self.path, "--out")
         self.out.start()                                   # truncate: a new run, a new table
 
     def write(self, cols: Mapping[str, np.ndarray]) -> None:

@@ -121,3 +121,35 @@ def copy_config(name: str, dst: Path, **changes) -> Path:
             cfg[k] = v
     dst.write_text(yaml.safe_dump(cfg, sort_keys=False))
     return dst
+
+
+def binary_stl(n: int = 1) -> bytes:
+    """A valid binary STL of ``n`` triangles."""
+    import struct
+
+    tri = struct.pack("<12fH", 0, 0, 1, 0, 0, 0, 0.01, 0, 0, 0, 0.01, 0, 0)
+    return b"graspkit test mesh".ljust(80, b" ") + struct.pack("<I", n) + tri * n
+
+
+def model_copy(tmp: Path, mesh: str | None = "palm.stl", synergy_file: bool = False) -> Path:
+    """The paper precision hand as a URDF in ``tmp/model`` (a palm ``<mesh>`` named ``mesh``, a valid
+    STL written there when the name is a plain file name) and a config ``tmp/grasp.yaml`` using it."""
+    import yaml
+
+    model = tmp / "model"
+    model.mkdir()
+    urdf = (ROOT / "graspkit" / "models" / "paper_precision" / "hand.urdf").read_text()
+    if mesh is not None:
+        urdf = urdf.replace('<geometry><box size="3.4 0.2 0.1"/></geometry>',
+                            f'<geometry><mesh filename="{mesh}"/></geometry>', 1)
+        if "/" not in mesh and ":" not in mesh and not (model / mesh).exists():
+            (model / mesh).write_bytes(binary_stl(2))
+    (model / "hand.urdf").write_text(urdf)
+    cfg = yaml.safe_load((CONFIGS / "paper_precision_synergy.yaml").read_text())
+    cfg["hand"] = "model/hand.urdf"
+    if synergy_file:
+        (tmp / "S.csv").write_text("j1,-0.2866\nj2,0.0034\nj3,0.2866\nj4,-0.0034\n")
+        cfg["synergies"] = {"file": "S.csv", "stiffness": 10.0}
+    out = tmp / "grasp.yaml"
+    out.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    return out
