@@ -499,13 +499,13 @@ def cli_batch(configs: Sequence[str], synergies: str, out: str | None = None, re
     finally:
         if locked is not None:
             locked.close(discard=True)
-    console.print("grasps: " + "; ".join(f"g{i + 1} = {g}" for i, g in enumerate(res.grasps)))
+    console.print("grasps: " + "; ".join(f"g{i + 1} = {terminal(g)}" for i, g in enumerate(res.grasps)), markup=False)
     if res.n_rows <= 40:
         console.print(rows_table(res))
     console.print(summary_table(res))
     rate = res.n_rows / res.elapsed if res.elapsed > 0 else float("inf")
     console.print(f"{res.n_rows} rows in {res.elapsed:.2f} s ({rate:,.0f} rows/s, engine {res.engine})"
-                  + (f"; written to {res.out}" if res.out else ""))
+                  + (f"; written to {one_line(res.out)}" if res.out else ""), markup=False)
     return 0
 
 

@@ -73,6 +73,10 @@ def markdown_code(text) -> str:
 
 
 def csv_cell(text) -> str:
-    """A text cell that spreadsheets do not evaluate: a leading ``'`` before ``= + - @ \\t \\r``."""
+    """A text cell that spreadsheets do not evaluate: a leading ``'`` before ``= + - @ \\t \\r``;
+    control characters other than tab and newline are removed (a lone ``\\r`` would end the row for
+    some readers, and Python's csv module does not quote it)."""
     s = str(text)
-    return "'" + s if s.startswith(_FORMULA_START) else s
+    if s.startswith(_FORMULA_START):
+        s = "'" + s
+    return terminal(s)

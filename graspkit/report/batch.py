@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..batch.engine import BatchResult, _fmt
+from ..io.sanitize import terminal
 
 __all__ = ["summary_table"]
 
@@ -42,8 +43,15 @@ def rows_table(res: BatchResult):
     for r in res.rows():
         t.add_row(*(gidx.get(v, str(v)) if k == "grasp" else ("yes" if v else "no") if isinstance(v, (bool, np.bool_))
                     else f"{v:.2g}" if k == "margin" else f"{v:.3g}" if isinstance(v, (float, np.floating))
-                    else _fmt(v) for k, v in r.items()))
+                    else _text(v) for k, v in r.items()))
     return t
+
+
+def _text(v) -> str:
+    """A cell: names from candidate files shown literally (no rich markup, no control characters)."""
+    from rich.markup import escape
+
+    return escape(terminal(_fmt(v))) if isinstance(v, (str, np.str_)) else _fmt(v)
 
 
 def summary_table(res: BatchResult):
@@ -52,7 +60,7 @@ def summary_table(res: BatchResult):
     from rich.table import Table
 
     t = Table(title=f"graspkit batch: {res.n_candidates} candidates x {len(res.grasps)} grasp(s)"
-                    + (f", require: {res.requirement}" if res.requirement else ""),
+                    + (f", require: {_text(res.requirement)}" if res.requirement else ""),
               box=box.SIMPLE_HEAD, padding=0, pad_edge=False, caption="dims: min–max over the candidates; near: margin < 100")
     short = {c: SHORT_HEADERS[c] for c in ("internal_forces", "pure_squeeze", "kinematic", "spurious_squeeze",
                                            "redundant", "internal_other", "external", "external_structural", "rank_S")}
