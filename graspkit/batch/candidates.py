@@ -159,9 +159,9 @@ def load_candidates(path: str | os.PathLike) -> Candidates:
     except GraspkitError:
         raise
     except (OSError, ValueError, KeyError, TypeError) as e:
-        from ..io.sanitize import short
+        from ..io.sanitize import one_line
 
-        raise _err(f"cannot read candidates: {short(str(e), 160)[1:-1]}", p) from None
+        raise _err(f"cannot read candidates: {one_line(str(e))[:160]}", p) from None
     c = Candidates(S, jn, names, Ks, str(p))
     if c.n == 0:
         raise _err("the file holds no candidates", p)

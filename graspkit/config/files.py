@@ -19,6 +19,12 @@ def read_matrix_file(path: Path, file, field) -> tuple[np.ndarray, list[str] | N
         raise ConfigError(f"synergy file not found: {path}", file=file, field=field)
     try:
         if path.suffix == ".npy":
+            from ..io.limits import check_array_header
+
+            try:
+                check_array_header(path)                # declared size and dtype before loading
+            except ConfigError as err:
+                raise ConfigError(f"{path.name}: {err.problem}", file=file, field=field) from None
             M = np.load(path, allow_pickle=False)
             names = None
         elif path.suffix in (".csv", ".txt"):

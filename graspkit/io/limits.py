@@ -90,11 +90,29 @@ def npy_declared_bytes(fh) -> tuple[tuple, object, int]:
     import numpy as np
     from numpy.lib import format as npf
 
+    import struct
+
     version = npf.read_magic(fh)
-    if version == (1, 0):
-        shape, _, dtype = npf.read_array_header_1_0(fh, max_header_size=10_000)
-    else:
-        shape, _, dtype = npf.read_array_header_2_0(fh, max_header_size=10_000)
+    if version not in ((1, 0), (2, 0), (3, 0)):
+        raise ValueError(f"unsupported .npy format version {version}")
+    size = fh.read(2 if version == (1, 0) else 4)        # header length, checked before numpy reads it
+    if len(size) != (2 if version == (1, 0) else 4):
+        raise ValueError("truncated header")
+    hlen = struct.unpack("<H" if version == (1, 0) else "<I", size)[0]
+    if hlen > 10_000:
+        raise ValueError(f"header of {hlen} bytes (at most 10000)")
+    header = fh.read(hlen)
+    if len(header) != hlen:
+        raise ValueError("truncated header")
+    import ast
+
+    d = ast.literal_eval(header.decode("latin1" if version != (3, 0) else "utf8"))
+    if not isinstance(d, dict) or not {"descr", "fortran_order", "shape"} <= set(d):
+        raise ValueError("header is not a .npy header")
+    shape = tuple(int(k) for k in d["shape"])
+    if any(k < 0 for k in shape):
+        raise ValueError(f"negative dimension in shape {shape}")
+    dtype = npf.descr_to_dtype(d["descr"])
     n = 1
     for k in shape:
         n *= int(k)
@@ -117,7 +135,7 @@ def check_array_header(path, *, field: str | None = None) -> None:
         nonlocal total
         try:
             shape, dtype, nbytes = npy_declared_bytes(fh)
-        except (ValueError, OSError, EOFError) as err:
+        except (ValueError, OSError, EOFError, SyntaxError, TypeError, MemoryError) as err:
             raise ConfigError(f"not a valid .npy array{f' ({name})' if name else ''}: {str(err)[:120]}",
                               file=path, field=field) from None
         if dtype.hasobject:

@@ -43,7 +43,9 @@ def short(value, n: int = 60) -> str:
     except Exception:  # noqa: BLE001 (a hostile __repr__ cannot break a message)
         r = f"<{type(value).__name__}>"
     r = one_line(r)
-    return r if len(r) <= n else r[: n - 3] + "..."
+    if len(r) <= n:
+        return r
+    return r[: n - 4] + "..." + r[0] if r[0] in "'\"" else r[: n - 3] + "..."   # a cut string stays quoted
 
 
 _QUOTED = r"'(?:[^'\\]|\\.){%d,}'" + "|" + r'"(?:[^"\\]|\\.){%d,}"'
@@ -52,8 +54,9 @@ _QUOTED = r"'(?:[^'\\]|\\.){%d,}'" + "|" + r'"(?:[^"\\]|\\.){%d,}"'
 def cut_quoted(text: str, n: int = 60) -> str:
     """Every quoted value (``'...'`` or ``"..."``, as ``repr`` writes them) longer than ``n``
     characters in ``text`` cut to a prefix: messages that echo user values stay short."""
-    rx = re.compile(_QUOTED % (n, n))
-    return rx.sub(lambda m: m.group(0)[: n - 3] + "..." + m.group(0)[0], str(text))
+    rx = re.compile(_QUOTED % (0, 0))             # every quoted value, paired left to right
+    return rx.sub(lambda m: m.group(0) if len(m.group(0)) <= n + 2 else m.group(0)[: n - 3] + "..." + m.group(0)[0],
+                  str(text))
 
 
 def markdown(text) -> str:

@@ -1,0 +1,113 @@
+"""graspkit view: the MeshCat server never outlives the command (SIGTERM, SIGHUP, even SIGKILL of
+the parent); --html starts none; bad or busy ports and non-finite scales are one line (issue #13)."""
+
+from __future__ import annotations
+
+import signal
+import socket
+import subprocess
+import sys
+import time
+import uuid
+
+import psutil
+import pytest
+
+from .harness import CONFIGS, assert_no_process, assert_one_line, env_with, marked, run
+
+CFG = CONFIGS / "paper_precision_synergy.yaml"
+
+
+def _free_port() -> int:
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+def _port_free(port: int) -> bool:
+    s = socket.socket()
+    try:
+        s.bind(("127.0.0.1", port))
+        return True
+    except OSError:
+        return False
+    finally:
+        s.close()
+
+
+def _start_view(port: int):
+    marker = uuid.uuid4().hex
+    p = subprocess.Popen([sys.executable, "-m", "graspkit", "view", str(CFG), "--port", str(port)],
+                         env=env_with(GRASPKIT_TEST_MARK=marker), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True)
+    t0 = time.monotonic()
+    line = ""
+    while "MeshCat viewer:" not in line:
+        line = p.stdout.readline()
+        assert line or p.poll() is None, p.stderr.read()
+        assert time.monotonic() - t0 < 120, "viewer did not start"
+    assert len(marked(marker)) >= 2                       # the command and its server
+    return p, marker
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
+def test_signal_stops_the_server(sig):
+    port = _free_port()
+    p, marker = _start_view(port)
+    p.send_signal(sig)
+    p.wait(60)
+    assert_no_process(marker, wait=10)
+    assert _port_free(port)                              # the next run gets the same port
+
+
+def test_server_dies_with_a_killed_parent():
+    port = _free_port()
+    p, marker = _start_view(port)
+    p.kill()                                             # SIGKILL: no handler runs in the parent
+    p.wait(30)
+    assert_no_process(marker, wait=15)
+
+
+def test_html_starts_no_server(tmp_path):
+    out = tmp_path / "s.html"
+    res = run(["view", CFG, "--html", out])             # run() asserts no process is left behind
+    assert res.rc == 0 and out.stat().st_size > 100_000, res.err
+    assert "MeshCat viewer" not in res.out
+
+
+def test_html_opens_no_port(tmp_path):
+    """While --html runs, the process has no listening socket and no child process."""
+    marker = uuid.uuid4().hex
+    p = subprocess.Popen([sys.executable, "-m", "graspkit", "view", str(CFG), "--html", str(tmp_path / "s.html")],
+                         env=env_with(GRASPKIT_TEST_MARK=marker), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    listening, children = False, 0
+    proc = psutil.Process(p.pid)
+    while p.poll() is None:
+        try:
+            listening |= any(c.status == psutil.CONN_LISTEN for c in proc.net_connections())
+            children = max(children, len(proc.children(recursive=True)))
+        except psutil.NoSuchProcess:
+            break
+        time.sleep(0.02)
+    assert p.wait(120) == 0 and not listening and children == 0
+    assert_no_process(marker)
+
+
+def test_busy_port_is_one_line():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    s.listen()
+    port = s.getsockname()[1]
+    try:
+        assert_one_line(run(["view", CFG, "--port", port]), "--port", str(port))
+    finally:
+        s.close()
+
+
+@pytest.mark.parametrize("args,field", [(["--port", "-1"], "--port"), (["--port", "70000"], "--port"),
+                                        (["--port", "0"], "--port"), (["--scale", "nan"], "--scale"),
+                                        (["--scale", "inf"], "--scale"), (["--scale", "-inf"], "--scale")])
+def test_bad_view_options(args, field):
+    assert_one_line(run(["view", CFG, *args, "--html", "/dev/null"]), field)
