@@ -54,7 +54,13 @@ def scaled_case(config: Path, tmp: Path, L: float = 1000.0) -> Path:
     """Write ``config`` (and its hand's folder) in units of ``1/L`` metres under ``tmp``; returns the new config."""
     config = Path(config)
     cfg = yaml.safe_load(config.read_text())
-    urdf = (config.parent / cfg["hand"]).resolve()
+    hand = cfg["hand"]
+    if hand.endswith(".urdf") or "/" in hand:
+        urdf = (config.parent / hand).resolve()
+    else:                                              # a model name (bundled or example-robot-data)
+        from graspkit.kinematics.hand import available_models
+
+        urdf = available_models()[hand]
     folder = tmp / urdf.parent.name
     shutil.copytree(urdf.parent, folder)
     scale_urdf(urdf, folder / urdf.name, L)
@@ -81,8 +87,10 @@ def scaled_case(config: Path, tmp: Path, L: float = 1000.0) -> Path:
     if "external_wrench" in pre:
         w = pre["external_wrench"]
         pre["external_wrench"] = [x * (L if i >= (2 if len(w) == 3 else 3) else 1) for i, x in enumerate(w)]
-    if "forces" in pre:
-        raise ValueError("scaled_case handles squeeze preloads")
+    if "forces" in pre and any(c.get("model", "hard_finger") not in ("hard_finger", "planar_hard_finger",
+                                                                     "frictionless", "planar_frictionless")
+                               for c in cfg["contacts"]):
+        raise ValueError("scaled_case handles preload forces of contacts without moments only")
     syn = cfg.get("synergies")
     if syn and "stiffness" in syn:
         st = syn["stiffness"]
