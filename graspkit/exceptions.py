@@ -8,7 +8,18 @@ wrong with it.
 from __future__ import annotations
 
 import difflib
+import re
 from typing import Iterable
+
+#: A value quoted as ``repr`` writes it (``'...'`` or ``"..."``), for :func:`cut_quoted`.
+_QUOTED = re.compile(r"(?<!\w)'(?:[^'\\]|\\.)*'(?!\w)" + "|" + r'(?<!\w)"(?:[^"\\]|\\.)*"(?!\w)')
+
+
+def cut_quoted(text: str, n: int = 60) -> str:
+    """Every quoted value (``'...'`` or ``"..."``, as ``repr`` writes them) longer than ``n``
+    characters in ``text`` cut to a prefix: messages that echo user values stay short."""
+    return _QUOTED.sub(lambda m: m.group(0) if len(m.group(0)) <= n + 2 else m.group(0)[: n - 3] + "..." + m.group(0)[0],
+                       str(text))
 
 
 class GraspkitError(Exception):
@@ -80,8 +91,6 @@ class ConfigError(GraspkitError, ValueError):
     """A grasp configuration file is invalid. ``str(err)`` is one line: ``file: field: problem``."""
 
     def __init__(self, message: str, *, file: str | None = None, field: str | None = None):
-        from .io.sanitize import cut_quoted
-
         message = cut_quoted(message)                 # echoed values: a short prefix
         if field is not None and len(field) > 120:
             field = field[:117] + "..."

@@ -189,7 +189,8 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
 def object_jacobian_of(system: BlockSystem) -> np.ndarray | None:
     """``J_o`` (eq. 13) of the system's linearisation, planar rows/columns taken; None if unknown."""
     lin = getattr(system, "lin", None)
-    Jo = None if lin is None else (lin.meta or {}).get("J_o")
+    ref = None if lin is None else getattr(lin, "reference", None)
+    Jo = None if ref is None else ref.J_o
     if Jo is None:
         return None
     Jo = np.asarray(Jo, dtype=float)

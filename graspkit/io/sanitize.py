@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import re
 
+from ..exceptions import cut_quoted
+
 __all__ = ["terminal", "one_line", "markdown", "markdown_code", "csv_cell", "short", "cut_quoted"]
 
 # C0 controls except \t \n, DEL, C1 controls, bidi embedding/override/isolate marks
@@ -46,17 +48,6 @@ def short(value, n: int = 60) -> str:
     if len(r) <= n:
         return r
     return r[: n - 4] + "..." + r[0] if r[0] in "'\"" else r[: n - 3] + "..."   # a cut string stays quoted
-
-
-_QUOTED = r"'(?:[^'\\]|\\.){%d,}'" + "|" + r'"(?:[^"\\]|\\.){%d,}"'
-
-
-def cut_quoted(text: str, n: int = 60) -> str:
-    """Every quoted value (``'...'`` or ``"..."``, as ``repr`` writes them) longer than ``n``
-    characters in ``text`` cut to a prefix: messages that echo user values stay short."""
-    rx = re.compile(_QUOTED % (0, 0))             # every quoted value, paired left to right
-    return rx.sub(lambda m: m.group(0) if len(m.group(0)) <= n + 2 else m.group(0)[: n - 3] + "..." + m.group(0)[0],
-                  str(text))
 
 
 def markdown(text) -> str:
