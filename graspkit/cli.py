@@ -17,7 +17,7 @@ from typing import List, Optional, Sequence
 import typer
 
 from .exceptions import ConfigError, GraspkitError, UnknownName
-from .io.output import check_output, is_stdout, write_text
+from .io.output import check_output, is_stdout, write_bytes, write_text
 from .io.sanitize import one_line, terminal
 
 app = typer.Typer(
@@ -261,13 +261,13 @@ def validate(config: Path = typer.Argument(..., help="Grasp configuration (YAML)
     b = g.built
     system = g.system()                   # checks the actuation model and the inputs
     c = sum(ct.size for ct in b.contacts)
-    typer.echo(f"ok: {config}: hand {g.hand.name} ({len(g.hand.joint_names)} joints), {len(b.contacts)} contacts "
+    typer.echo(one_line(f"ok: {config}: hand {g.hand.name} ({len(g.hand.joint_names)} joints), {len(b.contacts)} contacts "
                f"(c = {c}), actuation {g.config.actuation}"
                + (f" with {b.S.shape[1]} synerg{'y' if b.S.shape[1] == 1 else 'ies'}" if b.S is not None and g.config.actuation in ("soft_synergy", "eigengrasp") else "")
                + f", FGM {system.shape[0]}x{system.shape[1]} (inputs {', '.join(system.inputs)})"
-               + f", preload balance |G f + w| = {b.balance_error:.2g}")
+               + f", preload balance |G f + w| = {b.balance_error:.2g}"))
     for n in b.notes:
-        typer.echo(f"  note: {n}")
+        typer.echo(f"  note: {one_line(n)}")
 
 
 @app.command()
@@ -388,7 +388,7 @@ def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | No
     scene.show_mode(name)
     modes = ", ".join(scene.modes) or "(none)"
     for w in scene.warnings:
-        print(f"warning: {w}")
+        print(f"warning: {one_line(w)}")
     shown = name or "all, in sequence"
     if html is not None:
         try:
@@ -399,8 +399,8 @@ def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | No
     else:
         print(f"MeshCat viewer: {scene.url}")
         print(f"mode: {shown}; modes: {modes} (toggle /meshcat/modes/<name> in the scene tree)")
-    print(scene.legend)
-    print(scene.modes_legend(name))
+    print(terminal(scene.legend))
+    print(terminal(scene.modes_legend(name)))
     if html is None and wait:
         import signal
         import time
@@ -429,8 +429,15 @@ def cli_plot(config, out) -> "object":
     if not problem.linearization.planar:
         raise ConfigError("graspkit plot draws planar grasps (plane: xy); use graspkit view for this grasp",
                           file=str(config))
-    fig = plot_grasp(problem, out=Path(out))
-    print(f"wrote {out} ({len(fig.graspkit_modes)} panels: {', '.join(fig.graspkit_modes)})")
+    import io
+
+    fig = plot_grasp(problem)
+    buf = io.BytesIO()
+    fmt = Path(str(out)).suffix.lstrip(".").lower()
+    fig.savefig(buf, format=fmt if fmt in fig.canvas.get_supported_filetypes() else "png")
+    # then the safe write: never over an input, atomic, devices in place
+    write_bytes(out, buf.getvalue(), problem.input_files())
+    print(f"wrote {one_line(out)} ({len(fig.graspkit_modes)} panels: {', '.join(fig.graspkit_modes)})")
     return fig
 
 

@@ -42,14 +42,21 @@ def check_stiffness(name: str, K: np.ndarray, *, sym_rtol: float = 1e-6, pd_rtol
         raise StiffnessError(f"{name}: stiffness must be square, got {K.shape}")
     if not K.size:
         return
-    scale = float(np.abs(K).max())
+    rows, cols = np.nonzero(K)                       # the one pass over the c x c entries
+    vals = K[rows, cols]
+    scale = float(np.abs(vals).max()) if vals.size else 0.0
     if scale == 0:
         shown = [0.0] * K.shape[0] if K.shape[0] <= 6 else "smallest 0"
         raise StiffnessError(f"{name}: stiffness must be positive definite, got eigenvalues {shown}")
-    Kn = K / scale                                   # entries in [-1, 1]: no overflow below
-    stacks = _block_stacks(Kn, diagonal_blocks(Kn))
-    if np.abs(Kn).sum() - sum(float(np.abs(B).sum()) for B in stacks) > 0:    # entries below the blocks
-        stacks = [Kn[None]]
+    blocks = diagonal_blocks(K, (rows, cols))
+    start = np.zeros(K.shape[0], dtype=int)
+    for b in blocks:
+        start[b] = b.start
+    if np.any(start[rows] != start[cols]):           # an entry below the blocks: check K as one block
+        blocks = [slice(0, K.shape[0])]
+    stacks = _block_stacks(K / scale if len(blocks) == 1 else K, blocks)
+    if len(blocks) > 1:
+        stacks = [B / scale for B in stacks]         # entries in [-1, 1]: no overflow below
     asym = max(float(np.abs(B - np.swapaxes(B, 1, 2)).max()) for B in stacks)
     if asym > sym_rtol:
         raise StiffnessError(f"{name}: stiffness must be symmetric (max |K - K^T| = {asym * scale:.3g})")
@@ -76,16 +83,18 @@ def _block_stacks(K: np.ndarray, blocks: list[slice]) -> list[np.ndarray]:
     return out
 
 
-def diagonal_blocks(K: np.ndarray) -> list[slice]:
+def diagonal_blocks(K: np.ndarray, nonzero: tuple | None = None) -> list[slice]:
     """The finest partition of ``range(n)`` into consecutive slices with ``K`` block diagonal on
-    them (a symmetric nonzero pattern is assumed): boundary after row i when no nonzero of rows
-    ``<= i`` lies right of column i. One pass over the entries."""
+    them as far as its upper part goes: a boundary after row i when no nonzero of rows ``<= i`` lies
+    right of column i (entries below the blocks are for the caller to check). ``nonzero``: the
+    ``np.nonzero(K)`` already computed. Linear in the number of nonzeros after that one pass."""
     n = K.shape[0]
     if n == 0:
         return []
-    nz = K != 0
-    last = np.where(nz.any(axis=1), n - 1 - np.argmax(nz[:, ::-1], axis=1), np.arange(n))
-    reach = np.maximum.accumulate(np.maximum(last, np.arange(n)))
+    rows, cols = np.nonzero(K) if nonzero is None else nonzero
+    last = np.arange(n)
+    np.maximum.at(last, rows, cols)
+    reach = np.maximum.accumulate(last)
     ends = np.flatnonzero(reach == np.arange(n)) + 1
     starts = np.r_[0, ends[:-1]]
     return [slice(int(a), int(b)) for a, b in zip(starts, ends)]

@@ -1,0 +1,75 @@
+"""Cost of loading a grasp against the number of contacts (issue #13: 1000 contacts took over 90 s).
+
+Writes Allegro-tripod configurations with N hard-finger contacts (the three fingertips repeated,
+points jittered by 1 mm), then times, in one run: reading + schema, building the grasp (hand, contact
+frames, squeeze preload), linearize (kinematics, G, J, Q, U, stiffness checks) and the FGM
+assembly; prints each stage in ms, the time per contact, and the ratio of the largest to the smallest
+N per contact (1.0 = linear). Plain script: ``python benchmarks/contacts.py [N1,N2,...]``.
+
+Where the time went before (graspkit 0.1 at commit 30e80a7): the SPD check of the c x c contact
+stiffness ``K_c`` by one dense ``eigvalsh`` (cubic in the contacts, twice per load), the squeeze
+projector ``I - G^+ G`` built as a c x c matrix, and the pure-Python YAML composer. Now ``K_c`` is
+checked per diagonal block (one batched ``eigvalsh`` of 3x3 blocks), the projection is applied to
+the vector, and YAML is composed by libyaml. The dense FGM (about 9c x 9c) is still assembled by
+``build_fgm``: memory and its SVD in ``analyze`` grow with c^2 and c^3.
+"""
+
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def write_config(n: int, folder: Path) -> Path:
+    cfg = yaml.safe_load((ROOT / "configs" / "allegro_tripod.yaml").read_text())
+    base = cfg["contacts"]
+    rng = np.random.default_rng(0)
+    cfg["contacts"] = [{"name": f"c{i}", "link": base[i % 3]["link"], "frame": "world", "model": "hard_finger",
+                        "point": (np.array(base[i % 3]["point"]) + rng.normal(scale=1e-3, size=3)).tolist(),
+                        "normal": base[i % 3]["normal"]} for i in range(n)]
+    cfg["actuation"] = "elastic"
+    cfg.pop("synergies", None)
+    p = folder / f"many_{n}.yaml"
+    p.write_text(yaml.safe_dump(cfg))
+    return p
+
+
+def main(ns=(30, 100, 300, 1000)) -> None:
+    import os
+
+    os.environ.setdefault("GRASPKIT_MAX_CONTACTS", str(max(ns)))
+    from graspkit.config.build import build_grasp
+    from graspkit.config.schema import load_config
+    from graspkit.core.fgm import build_fgm
+    from graspkit.kinematics.grasp import linearize
+
+    per = {}
+    with tempfile.TemporaryDirectory() as d:
+        load_config(write_config(3, Path(d)))                 # warm-up: imports, Hessian layout check
+        for n in ns:
+            p = write_config(n, Path(d))
+            t = [time.perf_counter()]
+            cfg = load_config(p)
+            t.append(time.perf_counter())
+            built = build_grasp(cfg, p)
+            t.append(time.perf_counter())
+            lin = linearize(built.grasp)
+            t.append(time.perf_counter())
+            A = build_fgm(lin, "elastic")
+            t.append(time.perf_counter())
+            ms = [1e3 * (b - a) for a, b in zip(t, t[1:])]
+            per[n] = (t[3] - t[0]) / n
+            print(f"{n:5d} contacts: read+schema {ms[0]:8.1f} ms  build {ms[1]:8.1f} ms  linearize {ms[2]:8.1f} ms  "
+                  f"FGM {A.A.shape[0]}x{A.A.shape[1]} {ms[3]:8.1f} ms  | load per contact {1e3 * per[n]:.3f} ms")
+    lo, hi = min(ns), max(ns)
+    print(f"per-contact time of load (read+build+linearize), {hi} vs {lo} contacts: x{per[hi] / per[lo]:.2f} "
+          "(1.0 = linear)")
+
+
+if __name__ == "__main__":
+    main(tuple(int(x) for x in sys.argv[1].split(",")) if len(sys.argv) > 1 else (30, 100, 300, 1000))
