@@ -204,7 +204,12 @@ def respond(
     if out is not None:
         _check_out(out, [config])
     g = load(config)
-    r = g.respond(inputs=_split_names(inputs), model=model.value if model else None, **values)
+    from .exceptions import ArgumentError
+
+    try:
+        r = g.respond(inputs=_split_names(inputs), model=model.value if model else None, **values)
+    except ArgumentError as err:                     # a value count or a name of --set
+        raise ConfigError(str(err), file=str(config), field="--set") from None
     import numpy as np
 
     overflow = [k for k, v in r.values.items() if not np.all(np.isfinite(np.asarray(v, dtype=float)))]
