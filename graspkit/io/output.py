@@ -120,6 +120,23 @@ def _write_all(fd: int, data: bytes) -> None:
         view = view[n:]
 
 
+def _open_device(target: str, name: str, option: str) -> int:
+    """Open a character device or FIFO for writing, in place. A FIFO is opened non-blocking first,
+    so a pipe that nobody reads is an error instead of a hang; then writes block as usual."""
+    flags = os.O_WRONLY | os.O_NOCTTY | getattr(os, "O_CLOEXEC", 0)
+    try:
+        if stat.S_ISFIFO(os.stat(target).st_mode):
+            fd = os.open(target, flags | os.O_NONBLOCK)
+            os.set_blocking(fd, True)
+            return fd
+        return os.open(target, flags)
+    except OSError as err:
+        import errno
+
+        why = "no process is reading the pipe" if err.errno == errno.ENXIO else err.strerror
+        raise OutputError(f"cannot open: {why}", file=name, field=option) from None
+
+
 def write_bytes(out, data: bytes, inputs=None, *, option: str = "--out") -> str:
     """Write ``data`` to ``out`` by the rules of this module; returns the kind written
     (see :func:`check_output`)."""
@@ -136,14 +153,13 @@ def write_bytes(out, data: bytes, inputs=None, *, option: str = "--out") -> str:
         return kind
     target = os.path.realpath(os.path.expanduser(name))
     if kind == "device":
+        fd = _open_device(target, name, option)
         try:
-            fd = os.open(target, os.O_WRONLY | os.O_NOCTTY | getattr(os, "O_CLOEXEC", 0))
-            try:
-                _write_all(fd, data)
-            finally:
-                os.close(fd)
+            _write_all(fd, data)
         except OSError as err:
             raise OutputError(f"cannot write: {err.strerror}", file=name, field=option) from None
+        finally:
+            os.close(fd)
         return kind
     mode = None
     if kind == "file":
@@ -201,9 +217,10 @@ class LockedOutput:
         flags = os.O_WRONLY | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_NOFOLLOW", 0)
         if self.kind == "new":
             flags |= os.O_CREAT
-        if self.kind == "device":
-            flags = os.O_WRONLY | os.O_NOCTTY | getattr(os, "O_CLOEXEC", 0)
         created = False
+        if self.kind == "device":
+            self.fd, self._created, self._target = _open_device(target, self.name, option), False, target
+            return
         try:
             try:
                 self.fd = os.open(target, flags | (os.O_EXCL if self.kind == "new" else 0), 0o666)
@@ -214,8 +231,6 @@ class LockedOutput:
             raise OutputError(f"cannot open: {err.strerror}", file=self.name, field=option) from None
         self._created = created
         self._target = target
-        if self.kind == "device":
-            return
         try:
             fcntl.flock(self.fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:

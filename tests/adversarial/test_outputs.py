@@ -65,6 +65,23 @@ def test_fifo_is_written_in_place(tmp_path):
     assert stat.S_ISFIFO(os.stat(fifo).st_mode) and b'"$schema"' in got[0]
 
 
+def test_fifo_without_reader_is_one_line_not_a_hang(tmp_path):
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    assert_one_line(run(["schema", "--out", fifo], timeout=60), "pipe", "--out", "no process is reading")
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode)
+
+
+@pytest.mark.parametrize("target", ["/proc/version", "/proc/self/status", "/sys/kernel/notes"])
+def test_unwritable_system_files(target):
+    if not os.path.exists(target):
+        pytest.skip(f"{target} does not exist here")
+    before = open(target, "rb").read() if target != "/proc/self/status" else None
+    assert_one_line(run(["schema", "--out", target]), target, "--out")
+    if before is not None:
+        assert open(target, "rb").read() == before
+
+
 def test_socket_is_refused(tmp_path):
     path = tmp_path / "sock"
     s = socket.socket(socket.AF_UNIX)
