@@ -446,12 +446,6 @@ def cli_plot(config, out) -> "object":
     return fig
 
 
-def _load_problem(path):
-    g = _load(path)
-    name = getattr(g.config, "name", None) or Path(path).stem
-    return name, g.linearization, getattr(g.config, "rtol", None)
-
-
 def cli_batch(configs: Sequence[str], synergies: str, out: str | None = None, require: str | None = None,
               workers: int | None = None, scheduler: str | None = None, *, chunk: int | None = None,
               console=None, progress: bool | None = None) -> int:

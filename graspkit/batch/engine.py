@@ -94,7 +94,7 @@ class TableWriter:
     """
 
     def __init__(self, out, inputs=None):
-        from ..io.output import LockedOutput
+        from ..io.output import LockedOutput, check_output
 
         self.path = None if out is None else Path(out.name if isinstance(out, LockedOutput) else out)
         self.rows = 0
@@ -104,8 +104,6 @@ class TableWriter:
         self.out = None
         if out is None:
             return
-        from ..io.output import check_output
-
         kind = out.kind if isinstance(out, LockedOutput) else check_output(out, inputs)
         suf = self.path.suffix.lower()
         if kind in ("stdout", "device"):

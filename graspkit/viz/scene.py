@@ -354,6 +354,8 @@ class GraspScene:
 
     ``extra_models`` (e.g. ``("elastic",)``) adds the modes of other actuation models of the same
     linearisation, named ``<model>_<mode>`` (``elastic_kinematic_1``) and labelled ``[<model>] ...``.
+    ``offline=True`` builds the scene without any server (:class:`RecordingWindow`): for
+    :meth:`static_html` / :meth:`save_html` only (``graspkit view --html``).
     """
 
     def __init__(self, problem=None, *, grasp=None, lin=None, system=None, vis=None, port: int | None = None,
