@@ -14,6 +14,13 @@ leaves the block norms unchanged.
 Used by :func:`graspkit.core.solve.solution_space` and :func:`graspkit.core.solve.canonical_form` (rank of
 ``A``, ``A_d``), :mod:`graspkit.analysis.properties` (ranks of ``R_f``, ``R_u``, ``C_g``),
 :mod:`graspkit.analysis.subspaces` (the closures) and the batch fast path (which precomputes it per grasp).
+
+Round-off blocks: a block that is round-off (Q and U of 1e-15 when a squeeze cancels on one rigid
+body) would be scaled up to unit size here and make a full-rank FGM look rank deficient. The block
+norms alone cannot tell such blocks apart (the graph of blocks has few cycles: dropping the noise or
+dropping as many genuine blocks fits the rest equally well), so round-off is set to exactly zero
+where it arises, against the magnitude of the terms it came from
+(:func:`graspkit.kinematics.grasp.drop_roundoff`).
 """
 
 from __future__ import annotations
@@ -143,15 +150,7 @@ def group_scales(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
     on :func:`scaling_groups`): ``D_r = exp(-ρ)``, ``D_c = exp(-γ)``. Computed every call; use
     :func:`equilibration` for the cached value.
     """
-    A = system.A
-    rows, cols = scaling_groups(system)
-    rho, gamma = curtis_reid(block_entries(A, rows, cols), len(rows), len(cols))
-    dr, dc = np.ones(A.shape[0]), np.ones(A.shape[1])
-    for h, r in enumerate(rows):
-        dr[r] = np.exp(-rho[h])
-    for g, c in enumerate(cols):
-        dc[c] = np.exp(-gamma[g])
-    return dr, dc
+    return block_scales(system.A, *scaling_groups(system))
 
 
 def equilibration(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
@@ -184,7 +183,8 @@ def contact_groups(labels: Sequence[str], n: int) -> tuple[np.ndarray, ...]:
 
 def block_scales(M: np.ndarray, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """``(d_r, d_c)`` with ``diag(d_r) M diag(d_c)`` of unit typical block size: :func:`curtis_reid`
-    on the spectral norms of the blocks ``M[rows_h, cols_g]`` (as :func:`group_scales` for the FGM)."""
+    on the spectral norms of the blocks ``M[rows_h, cols_g]``: :func:`group_scales` of the FGM,
+    and of G and J."""
     M = np.asarray(M, dtype=float)
     rho, gamma = curtis_reid(block_entries(M, rows, cols), len(rows), len(cols))
     dr, dc = np.ones(M.shape[0]), np.ones(M.shape[1])
