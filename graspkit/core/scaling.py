@@ -13,7 +13,9 @@ leaves the block norms unchanged.
 
 Used by :func:`graspkit.core.solve.solution_space` and :func:`graspkit.core.solve.canonical_form` (rank of
 ``A``, ``A_d``), :mod:`graspkit.analysis.properties` (ranks of ``R_f``, ``R_u``, ``C_g``),
-:mod:`graspkit.analysis.subspaces` (the closures) and the batch fast path (which precomputes it per grasp).
+:mod:`graspkit.analysis.subspaces` (the closures) and the batch fast path (which precomputes it per grasp);
+:func:`grasp_matrix_scales` / :func:`jacobian_scales` do the same for G and J (their rank margins
+in the report, and the squeeze preload's pseudo-inverse of G).
 
 Round-off blocks: a block that is round-off (Q and U of 1e-15 when a squeeze cancels on one rigid
 body) would be scaled up to unit size here and make a full-rank FGM look rank deficient. The block
