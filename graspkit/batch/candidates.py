@@ -14,6 +14,8 @@ from typing import Sequence
 import numpy as np
 
 from ..exceptions import ConfigError, GraspkitError, UnknownName
+from ..io.limits import check_array_header
+from ..io.sanitize import one_line, short
 
 __all__ = ["Candidates", "load_candidates", "align_candidates"]
 
@@ -123,8 +125,6 @@ def load_candidates(path: str | os.PathLike) -> Candidates:
     jn = names = Ks = None
     try:
         if suf in (".npy", ".npz"):
-            from ..io.limits import check_array_header
-
             check_array_header(p)          # declared sizes and dtypes, before numpy allocates anything
         if suf == ".npy":
             S = _stack(np.load(p, allow_pickle=False), p)
@@ -159,8 +159,6 @@ def load_candidates(path: str | os.PathLike) -> Candidates:
     except GraspkitError:
         raise
     except (OSError, ValueError, KeyError, TypeError) as e:
-        from ..io.sanitize import one_line
-
         raise _err(f"cannot read candidates: {one_line(str(e))[:160]}", p) from None
     c = Candidates(S, jn, names, Ks, str(p))
     if c.n == 0:
@@ -239,8 +237,6 @@ def _read_yaml(p: Path):
 
     if not p.read_text(encoding="utf-8").strip():
         raise _err("the file is empty (expected a mapping with a 'candidates' list)", p)
-    from ..io.sanitize import short
-
     data = read_yaml(p)
     if not isinstance(data, dict) or "candidates" not in data:
         raise _err("YAML must be a mapping with a 'candidates' list", p)

@@ -37,6 +37,7 @@ from .contacts import Contact, contact_rotation_world
 from ..exceptions import ModelError
 from .hand import Hand, frame_placement_world, kinematics, world_jacobian, world_jacobian_hessian
 from ..core.linearization import Linearization, ReferenceGeometry, expand_stiffness
+from ..core.scaling import grasp_matrix_scales, scaled_pinv
 from .spatial import adjoint, coadjoint, dual_cross_matrix, homogeneous, inverse, is_rotation
 
 PLANAR_INDICES = [0, 1, 5]   # (vx, vy, wz) / (fx, fy, mz)
@@ -157,8 +158,8 @@ def preload_wrenches_world(contact_poses_world, Bs, preload_blocks) -> list[np.n
     return [coadjoint(g_ac) @ (B @ f) for g_ac, B, f in zip(contact_poses_world, Bs, preload_blocks)]
 
 
-#: An entry of Q or U smaller than this multiple of the machine epsilon times the sum of the
-#: magnitudes of its terms is round-off of a cancelling sum and set to exactly 0 (:func:`drop_roundoff`).
+#: An entry of Q or U below this multiple of the machine epsilon times the largest magnitude of the
+#: terms summed is round-off and set to exactly 0 (:func:`drop_roundoff`).
 ROUNDOFF_FACTOR: float = 1e3
 
 
@@ -296,8 +297,6 @@ def balancing_preload(G: np.ndarray, w: np.ndarray, contacts: Sequence[Contact] 
 
     Returns ``(f̄, squeezes)``; ``squeezes`` is False when the normal pushes have no internal component
     (the contacts cannot squeeze the object)."""
-    from ..core.scaling import grasp_matrix_scales, scaled_pinv
-
     G = np.asarray(G, dtype=float)
     Gp = scaled_pinv(G, *grasp_matrix_scales(G, [lab for c in contacts for lab in c.labels]))
     f_bar = -Gp @ np.asarray(w, dtype=float)
