@@ -1,5 +1,5 @@
 """Running ``graspkit`` on hostile inputs: in a subprocess with bounded memory, checking that the
-inputs are byte-identical afterwards and that no process is left behind.
+inputs are byte-identical afterwards and that no process is left behind (every :func:`run`).
 
 :func:`run` starts ``python -m graspkit ARGS`` with ``RLIMIT_AS`` (2 GB by default) and a unique
 marker in its environment; afterwards every process carrying the marker (a MeshCat server it
@@ -65,13 +65,39 @@ def marked(marker: str) -> list[psutil.Process]:
     return found
 
 
+OUTPUT_OPTIONS = ("--out", "-o", "--html")
+
+
+def _input_args(args, cwd) -> list[Path]:
+    """The regular files named on a command line, except the values of output options."""
+    out, skip = [], False
+    for a in map(str, args):
+        if skip:
+            skip = False
+            continue
+        if a in OUTPUT_OPTIONS:
+            skip = True
+            continue
+        p = Path(cwd or ".") / a if not os.path.isabs(a) else Path(a)
+        try:
+            if p.is_file() and not a.startswith("/dev/"):
+                out.append(p)
+        except OSError:                      # e.g. a --require expression too long for a file name
+            continue
+    return out
+
+
 def run(args, *, cwd=None, env=None, timeout: float = 180, memory: int = MEMORY_LIMIT, stdin=None) -> Result:
-    """``python -m graspkit *args`` in a memory-bounded subprocess; asserts no marked process survives."""
+    """``python -m graspkit *args`` in a memory-bounded subprocess; asserts that no marked process
+    survives and that every input file on the command line is byte-identical afterwards."""
     marker = uuid.uuid4().hex
     e = env_with(GRASPKIT_TEST_MARK=marker, **(env or {}))
+    inputs = _input_args(args, cwd)
+    before = digest(inputs)
     p = subprocess.run([sys.executable, "-m", "graspkit", *map(str, args)], cwd=cwd, env=e, capture_output=True,
                        text=True, timeout=timeout, preexec_fn=_limit_memory(memory), stdin=stdin or subprocess.DEVNULL)
     assert_no_process(marker)
+    assert digest(inputs) == before, "an input file changed"
     return Result(p.returncode, p.stdout, p.stderr, marker)
 
 

@@ -26,15 +26,23 @@ def _free_port() -> int:
     return port
 
 
-def _port_free(port: int) -> bool:
-    s = socket.socket()
-    try:
-        s.bind(("127.0.0.1", port))
-        return True
-    except OSError:
-        return False
-    finally:
-        s.close()
+def _port_free(port: int, wait: float = 5.0) -> bool:
+    """Whether a server could listen on ``port`` (as MeshCat's does: SO_REUSEADDR, so a closed
+    socket's TIME_WAIT does not count; only a live listener does)."""
+    t0 = time.monotonic()
+    while True:
+        s = socket.socket()
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            s.bind(("127.0.0.1", port))
+            s.listen()
+            return True
+        except OSError:
+            if time.monotonic() - t0 > wait:
+                return False
+            time.sleep(0.1)
+        finally:
+            s.close()
 
 
 def _start_view(port: int):
