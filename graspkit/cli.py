@@ -96,9 +96,20 @@ def _errors_as_one_line(fn):
 
             if isinstance(err, (np.linalg.LinAlgError, ArithmeticError)):
                 _fail(f"{where}numerical failure: {type(err).__name__}: {err} (are some values extreme?)")
+            _internal(where, err)
+        except (typer.Exit, typer.Abort):
             raise
+        except Exception as err:  # noqa: BLE001 (the last line of defence: one line, never a traceback)
+            _internal(where, err)
 
     return wrapper
+
+
+def _internal(where: str, err: Exception) -> None:
+    """An error no check anticipated: one line (with ``GRASPKIT_DEBUG=1``: the traceback)."""
+    if os.environ.get("GRASPKIT_DEBUG"):
+        raise err
+    _fail(f"{where}internal error: {type(err).__name__}: {err} (set GRASPKIT_DEBUG=1 for the traceback)")
 
 
 def _check_out(out: Path, inputs=(), option: str = "--out", what: str = "the input config") -> None:
