@@ -152,7 +152,15 @@ def group_scales(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
     on :func:`scaling_groups`): ``D_r = exp(-ρ)``, ``D_c = exp(-γ)``. Computed every call; use
     :func:`equilibration` for the cached value.
     """
-    return block_scales(system.A, *scaling_groups(system))
+    A = system.A
+    rows, cols = scaling_groups(system)
+    rho, gamma = curtis_reid(block_entries(A, rows, cols), len(rows), len(cols))
+    dr, dc = np.ones(A.shape[0]), np.ones(A.shape[1])
+    for h, r in enumerate(rows):
+        dr[r] = np.exp(-rho[h])
+    for g, c in enumerate(cols):
+        dc[c] = np.exp(-gamma[g])
+    return dr, dc
 
 
 def equilibration(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
