@@ -63,6 +63,24 @@ def _fail(msg: str) -> None:
     raise typer.Exit(EXIT_USER_ERROR)
 
 
+def _usage_error_one_line(err) -> None:
+    """A command-line usage error (unknown option, missing argument, value of the wrong type) as one
+    line ``graspkit view: Invalid value for '--port': ... (see graspkit view -h)`` instead of
+    typer's box; typer calls it through ``rich_utils.rich_format_error`` (exit status 2 as before)."""
+    ctx = getattr(err, "ctx", None)
+    where = ctx.command_path if ctx is not None else "graspkit"
+    typer.echo(one_line(f"{where}: {err.format_message()}" + (f" (see {where} -h)" if ctx is not None else "")),
+               err=True)
+
+
+try:                                            # the one place where command-line errors are formatted
+    from typer import rich_utils as _rich_utils
+
+    _rich_utils.rich_format_error = _usage_error_one_line
+except ImportError:  # pragma: no cover - typer without rich
+    pass
+
+
 def _errors_as_one_line(fn):
     """Turn GraspkitError into one stderr line + exit 2 (file/field named by ConfigError).
 

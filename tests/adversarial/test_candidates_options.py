@@ -164,3 +164,13 @@ def test_respond_large_but_finite_is_a_result():
     small = json.loads(run(["respond", CFG, "-f", "json", "--set", "sigma_r=1"]).out)
     f, f1 = np.array(d["f"]), np.array(small["f"])
     assert np.abs(f - 1e100 * f1).max() <= 1e-9 * 1e100 * np.abs(f1).max()          # linear: scaled by 1e100
+
+
+@pytest.mark.parametrize("args,part", [(["view", CFG, "--port", "abc"], "'--port'"),
+                                       (["view", CFG, "--scale", "big"], "'--scale'"),
+                                       (["analyze"], "Missing argument"),
+                                       (["analyze", CFG, "--bogus"], "--bogus"),
+                                       (["analyze", CFG, "--format", "pdf"], "'--format'"),
+                                       (["nosuchcommand"], "nosuchcommand")])
+def test_usage_errors_are_one_line(args, part):
+    assert_one_line(run(args), "graspkit", part, "-h")
