@@ -28,7 +28,7 @@ from .exceptions import ArgumentError, ConfigError, GraspkitError, RankError, Un
 from .core.fgm import MODELS, BlockSystem, build_fgm, with_default_inputs
 from .core.linearization import Linearization
 from .core.rank import RankDecision, null_space, svd_rank
-from .core.scaling import equilibration
+from .core.scaling import equilibration, grasp_matrix_scales, jacobian_scales
 from .core.solve import find_x, solution_space
 from .report.analysis import json_ready
 from .report.labelled import UNITS, LabelledArray, variable_labels
@@ -300,6 +300,31 @@ class GraspProblem:
                 raise
             raise ConfigError(str(err), file=self.path, field="inputs") from err
 
+    def input_files(self) -> dict[str, str]:
+        """Every file this problem was read from, ``path -> what``: the config, the URDF, the meshes
+        it names, the synergy file or set (an output may be none of them: :mod:`graspkit.io.output`)."""
+        files: dict[str, str] = {}
+        if self.path:
+            files[str(self.path)] = "the input config"
+        urdf = getattr(self.hand, "urdf_path", None)
+        if urdf is not None:
+            files[str(urdf)] = "the hand's URDF"
+            for m in getattr(self.hand, "mesh_files", ()):
+                files.setdefault(str(m), "a mesh of the hand")
+        sc = self.config.synergies
+        if sc is not None:
+            if sc.file is not None:
+                q = Path(os.path.expanduser(sc.file))
+                files[str(q if q.is_absolute() else self.built.base / q)] = "the synergy file"
+            elif sc.set is not None and urdf is not None:
+                folder = Path(urdf).parent
+                files[str(folder / f"{sc.set}_synergies.csv")] = "the synergy set"
+                files[str(folder / "joint_order.txt")] = "the synergy joint order"
+        shape = self.config.object.shape
+        if shape is not None and getattr(shape, "file", None):
+            files[str(self.built.base / Path(os.path.expanduser(shape.file)))] = "the object's mesh"
+        return files
+
     # results ------------------------------------------------------------------------------------
     def analyze(self, model: str | None = None, inputs: Sequence[str] | None = None) -> "Analysis":
         """Full analysis: FGM summary, ranks of G and J, §4 properties, task subspaces, warnings."""
@@ -507,8 +532,12 @@ class Analysis:
             warnings_.append(f"task subspaces unavailable: {err}")
         t["subspaces"] = time.perf_counter() - t0
 
-        _, _, _, dec_g = svd_rank(lin.G, rtol, label="rank G")
-        _, _, _, dec_j = svd_rank(lin.J, rtol, label="rank J")
+        # G and J decided in their unit-group scaling (graspkit.scaling), so their margins do not
+        # change with the units, like every other decision
+        dr, dc = grasp_matrix_scales(lin.G, lin.f_labels)
+        _, _, _, dec_g = svd_rank(dr[:, None] * lin.G * dc[None, :], rtol, label="rank G")
+        dr, dc = jacobian_scales(lin.J, lin.f_labels)
+        _, _, _, dec_j = svd_rank(dr[:, None] * lin.J * dc[None, :], rtol, label="rank J")
         for dec in (dec_a, dec_g, dec_j):
             if dec.near:
                 warnings_.append(f"{dec.label} is decided within a factor {dec.margin:.3g} of the tolerance")

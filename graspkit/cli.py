@@ -17,6 +17,8 @@ from typing import List, Optional, Sequence
 import typer
 
 from .exceptions import ConfigError, GraspkitError, UnknownName
+from .io.output import check_output, is_stdout, write_bytes, write_text
+from .io.sanitize import one_line, terminal
 
 app = typer.Typer(
     name="graspkit",
@@ -73,16 +75,39 @@ EXIT_USER_ERROR = 2
 
 
 def _fail(msg: str) -> None:
-    typer.echo(" ".join(str(msg).split()), err=True)     # always one line
+    typer.echo(one_line(msg), err=True)     # always one line, no control characters
     raise typer.Exit(EXIT_USER_ERROR)
 
 
+def _usage_error_one_line(err) -> None:
+    """A command-line usage error (unknown option, missing argument, value of the wrong type) as one
+    line ``graspkit view: Invalid value for '--port': ... (see graspkit view -h)`` instead of
+    typer's box; typer calls it through ``rich_utils.rich_format_error`` (exit status 2 as before)."""
+    ctx = getattr(err, "ctx", None)
+    where = ctx.command_path if ctx is not None else "graspkit"
+    typer.echo(one_line(f"{where}: {err.format_message()}" + (f" (see {where} -h)" if ctx is not None else "")),
+               err=True)
+
+
+try:                                            # the one place where command-line errors are formatted
+    from typer import rich_utils as _rich_utils
+
+    _rich_utils.rich_format_error = _usage_error_one_line
+except ImportError:  # pragma: no cover - typer without rich
+    pass
+
+
 def _errors_as_one_line(fn):
-    """Turn GraspkitError into one stderr line + exit 2 (file/field named by ConfigError)."""
+    """Turn GraspkitError into one stderr line + exit 2 (file/field named by ConfigError).
+
+    Numerical failures that an extreme input can still cause deep inside numpy/LAPACK (an SVD
+    that does not converge, an overflow), a recursion or memory limit, and operating-system errors
+    on a file are also one line naming the config, never a traceback."""
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         config = kwargs.get("config")
+        where = f"{config}: " if config is not None else ""
         try:
             return fn(*args, **kwargs)
         except ConfigError as err:
@@ -91,41 +116,58 @@ def _errors_as_one_line(fn):
                 msg = f"{config}: {msg}"
             _fail(msg)
         except GraspkitError as err:
-            _fail(f"{config}: {err}" if config is not None else str(err))
+            _fail(f"{where}{err}")
         except FileNotFoundError as err:
             _fail(f"{err.filename or config}: file not found")
+        except OSError as err:
+            _fail(f"{err.filename or config}: {err.strerror or err}")
+        except RecursionError:
+            _fail(f"{where}input nested too deeply")
+        except MemoryError:
+            _fail(f"{where}out of memory (an input is too large; see the limits in docs/config.md)")
+        except (ArithmeticError, ValueError) as err:
+            import numpy as np
+
+            if isinstance(err, (np.linalg.LinAlgError, ArithmeticError)):
+                _fail(f"{where}numerical failure: {type(err).__name__}: {err} (are some values extreme?)")
+            _internal(where, err)
+        except (typer.Exit, typer.Abort):
+            raise
+        except Exception as err:  # noqa: BLE001 (the last line of defence: one line, never a traceback)
+            _internal(where, err)
 
     return wrapper
 
 
+def _internal(where: str, err: Exception) -> None:
+    """An error no check anticipated: one line (with ``GRASPKIT_DEBUG=1``: the traceback)."""
+    if os.environ.get("GRASPKIT_DEBUG"):
+        raise err
+    _fail(f"{where}internal error: {type(err).__name__}: {err} (set GRASPKIT_DEBUG=1 for the traceback)")
+
+
 def _check_out(out: Path, inputs=(), option: str = "--out", what: str = "the input config") -> None:
-    """Refuse an output path that is one of ``inputs``, a folder, or inside a missing folder.
+    """Refuse an output that is one of ``inputs`` (by inode: links too), a folder, a socket, or
+    inside a missing folder (:func:`graspkit.io.output.check_output`).
 
-    Commands call it before loading anything, so a bad ``--out`` fails fast; :func:`_write`
-    calls it again (cheap) for the commands that have no input file."""
-    target = Path(out).expanduser().resolve()
-    for p in inputs:
-        if p is not None and Path(p).expanduser().resolve() == target:
-            raise ConfigError(f"refusing to overwrite {what}; choose another {option}", file=str(out), field=option)
-    if target.is_dir():
-        raise ConfigError("is a directory", file=str(out), field=option)
-    if not target.parent.is_dir():
-        raise ConfigError(f"folder {target.parent} does not exist", file=str(out), field=option)
+    Commands call it before loading anything, so a bad ``--out`` fails fast; after loading,
+    :func:`_write` checks again against every file the run read (URDF, meshes, synergies)."""
+    check_output(out, {p: what for p in inputs if p is not None}, option=option)
 
 
-def _write(text: str, out: Optional[Path] = None) -> None:
-    """Print ``text`` (ending in one newline) or write it atomically to ``out``."""
+def _write(text: str, out: Optional[Path] = None, inputs=None, option: str = "--out") -> None:
+    """Print ``text`` (ending in one newline, control characters removed) or write it safely to
+    ``out`` (:func:`graspkit.io.output.write_text`: ``-`` is stdout, devices are written in place,
+    files atomically, never one of ``inputs``)."""
+    text = terminal(text)
     if not text.endswith("\n"):
         text += "\n"
     if out is None:
         sys.stdout.write(text)
         return
-    _check_out(out)
-    target = Path(out).expanduser().resolve()
-    tmp = target.with_name(f".{target.name}.tmp{os.getpid()}")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, target)
-    typer.echo(f"wrote {out}", err=True)
+    kind = write_text(out, text, inputs, option=option)
+    if kind not in ("stdout", "device"):
+        typer.echo(f"wrote {one_line(out)}", err=True)
 
 
 def _json(obj) -> str:
@@ -160,7 +202,7 @@ def analyze(
         _check_out(out, [config])
     g = load(config)
     res = g.analyze(model=model.value if model else None, inputs=_split_names(inputs))
-    _write(render(res.to_dict(), format.value), out)
+    _write(render(res.to_dict(), format.value), out, g.input_files())
 
 
 def _parse_set(items: list[str]) -> dict[str, list[float]]:
@@ -207,9 +249,20 @@ def respond(
     if out is not None:
         _check_out(out, [config])
     g = load(config)
-    r = g.respond(inputs=_split_names(inputs), model=model.value if model else None, **values)
+    from .exceptions import ArgumentError
+
+    try:
+        r = g.respond(inputs=_split_names(inputs), model=model.value if model else None, **values)
+    except ArgumentError as err:                     # a value count or a name of --set
+        raise ConfigError(str(err), file=str(config), field="--set") from None
+    import numpy as np
+
+    overflow = [k for k, v in r.values.items() if not np.all(np.isfinite(np.asarray(v, dtype=float)))]
+    if overflow:
+        raise ConfigError(f"the response overflows (not finite in {', '.join(overflow)}): the --set values are "
+                          "too large", file=str(config), field="--set")
     text = {"json": response_json, "markdown": response_markdown, "text": response_text}[format.value](r)
-    _write(text, out)
+    _write(text, out, g.input_files())
 
 
 @app.command()
@@ -258,13 +311,13 @@ def validate(config: Path = typer.Argument(..., help="Grasp configuration (YAML)
     b = g.built
     system = g.system()                   # checks the actuation model and the inputs
     c = sum(ct.size for ct in b.contacts)
-    typer.echo(f"ok: {config}: hand {g.hand.name} ({len(g.hand.joint_names)} joints), {len(b.contacts)} contacts "
+    typer.echo(one_line(f"ok: {config}: hand {g.hand.name} ({len(g.hand.joint_names)} joints), {len(b.contacts)} contacts "
                f"(c = {c}), actuation {g.config.actuation}"
                + (f" with {b.S.shape[1]} synerg{'y' if b.S.shape[1] == 1 else 'ies'}" if b.S is not None and g.config.actuation in ("soft_synergy", "eigengrasp") else "")
                + f", FGM {system.shape[0]}x{system.shape[1]} (inputs {', '.join(system.inputs)})"
-               + f", preload balance |G f + w| = {b.balance_error:.2g}")
+               + f", preload balance |G f + w| = {b.balance_error:.2g}"))
     for n in b.notes:
-        typer.echo(f"  note: {n}")
+        typer.echo(f"  note: {one_line(n)}")
 
 
 @app.command()
@@ -375,7 +428,12 @@ def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | No
     head = (mode or "").replace("-", "_").split(":")[0].split("_")[0]
     if head in EXTRA_MODELS and head != problem.config.actuation:
         extra = (head,)          # e.g. --mode elastic:kinematic: the fully actuated modes as well
-    scene = GraspScene(problem, port=port, scale=scale, extra_models=extra)
+    from .exceptions import ViewerError
+
+    try:      # --html: an offline scene (no server process, no port)
+        scene = GraspScene(problem, port=port, scale=scale, extra_models=extra, offline=html is not None)
+    except ViewerError as err:
+        raise ConfigError(str(err), field="--port") from None
     try:
         name = resolve_mode(scene.modes, mode) if mode is not None else next(iter(scene.modes), "none")
     except UnknownName as err:
@@ -399,14 +457,22 @@ def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | No
         draw_friction(scene, rep)
         friction_line = friction_legend(rep, scene)
     for w in scene.warnings:
-        print(f"warning: {w}")
+        print(f"warning: {one_line(w)}")
     shown = {None: "all, in sequence", "none": "none (the scene alone)"}.get(name, name)
     if html is not None:
-        out = scene.save_html(html)
-        scene.close()
-        print(f"wrote {out} (mode: {shown}; {len(scene.modes)} modes in its selector)")
+        try:
+            out = scene.save_html(html, problem.input_files())
+        finally:
+            scene.close()
+        print(f"wrote {one_line(out)} (mode: {shown}; {len(scene.modes)} modes in its selector)")
         _print_legend(scene, name, friction_line)
         return scene
+    import signal
+
+    def stop(signum, frame):                     # SIGTERM / SIGHUP: stop the server like Ctrl-C
+        raise KeyboardInterrupt
+
+    old = {sig: signal.signal(sig, stop) for sig in (signal.SIGTERM, signal.SIGHUP)} if wait else {}
     try:                                # serving: Ctrl-C at any moment stops the server and exits 0
         print(f"graspkit viewer: {scene.url}  (Ctrl-C stops it)")
         print(f"mode: {shown}; {len(scene.modes)} modes in the page's selector")
@@ -421,15 +487,17 @@ def cli_view(config, mode: str | None = None, scale: float = 1.0, port: int | No
     finally:
         if wait:
             scene.close()
+            for sig, h in old.items():
+                signal.signal(sig, h)
     return scene
 
 
 def _print_legend(scene, name, friction_line: str | None = None) -> None:
-    print(scene.legend)
+    print(terminal(scene.legend))
     if name != "none":
-        print(scene.modes_legend(name))
+        print(terminal(scene.modes_legend(name)))
     if friction_line:
-        print(friction_line)
+        print(terminal(friction_line))
 
 
 def cli_plot(config, out, model: str | None = None) -> "object":
@@ -441,13 +509,21 @@ def cli_plot(config, out, model: str | None = None) -> "object":
     if not problem.linearization.planar:
         raise ConfigError("graspkit plot draws planar grasps (plane: xy); use graspkit view for this grasp",
                           file=str(config))
-    fig = plot_grasp(problem, out=Path(out), model=model)
-    print(f"wrote {out} ({fig.graspkit_model} model, {len(fig.graspkit_modes)} panels: {', '.join(fig.graspkit_modes)})")
+    import io
+
+    fig = plot_grasp(problem, model=model)
+    buf = io.BytesIO()
+    fmt = Path(str(out)).suffix.lstrip(".").lower()
+    fig.savefig(buf, format=fmt if fmt in fig.canvas.get_supported_filetypes() else "png")
+    # then the safe write: never over an input, atomic, devices in place
+    write_bytes(out, buf.getvalue(), problem.input_files())
+    print(f"wrote {one_line(out)} ({fig.graspkit_model} model, {len(fig.graspkit_modes)} panels: "
+          f"{', '.join(fig.graspkit_modes)})")
     return fig
 
 
-def _load_problem(path, mu: float | None = None):
-    g = _load(path)
+def _batch_entry(g, path, mu: float | None = None) -> tuple:
+    """``(name, linearization, rtol[, force model])`` of a loaded grasp for the batch engine."""
     name = getattr(g.config, "name", None) or Path(path).stem
     if mu is None:
         return name, g.linearization, getattr(g.config, "rtol", None)
@@ -473,37 +549,56 @@ def cli_batch(configs: Sequence[str], synergies: str, out: str | None = None, re
     from .batch.require import parse_require
     from .report.batch import rows_table, summary_table
 
-    console = console or Console()
+    from .io.output import LockedOutput
+
+    console = console or Console(stderr=is_stdout(out))      # --out -: the table on stdout, the rest on stderr
     opts = {"progress": progress} | ({} if chunk is None else {"chunk": chunk})   # default: DEFAULT_CHUNK
     if not configs:
         raise ConfigError("give at least one grasp configuration")
     req = parse_require(require)                     # fail fast on a bad expression
+    inputs = {str(p): "an input config" for p in configs} | {str(synergies): "the candidates file"}
     if out is not None:
+        kind = check_output(out, inputs)             # cheap checks first; nothing is opened yet
         suf = Path(out).suffix.lower()
-        if suf == ".parquet":
-            TableWriter(out)                         # raises the pyarrow error before any work
+        if kind in ("stdout", "device"):
+            pass                                     # CSV, written in place
+        elif suf == ".parquet":
+            try:
+                import pyarrow  # noqa: F401
+            except ImportError:
+                raise ConfigError("parquet output needs pyarrow (pip install pyarrow), or write .csv", file=str(out),
+                                  field="--out") from None
         elif suf not in (".csv", ".txt"):
             raise ConfigError(f"unknown output type {suf!r}; use .csv or .parquet", file=str(out), field="--out")
     cands = load_candidates(synergies)
     grasps, names = [], set()
     for p in configs:
-        name, lin, rtol, *friction = _load_problem(p, mu)
+        g = _load(p)
+        inputs |= {k: v for k, v in g.input_files().items() if k not in inputs}
+        name, lin, rtol, *friction = _batch_entry(g, p, mu)
         base, k = name, 2
         while name in names:
             name, k = f"{base}#{k}", k + 1
         names.add(name)
         grasps.append((name, lin, rtol, *friction))
-    if workers is not None or scheduler is not None:
-        res = run_batch_dask(grasps, cands, workers=workers, scheduler=scheduler, out=out, require=req, **opts)
-    else:
-        res = run_batch(grasps, cands, out=out, require=req, **opts)
-    console.print("grasps: " + "; ".join(f"g{i + 1} = {g}" for i, g in enumerate(res.grasps)))
+    # every input is read: lock the output (a second run on it is refused); the engine truncates it
+    # once the candidates are checked against every grasp
+    locked = None if out is None else LockedOutput(out, inputs)
+    try:
+        if workers is not None or scheduler is not None:
+            res = run_batch_dask(grasps, cands, workers=workers, scheduler=scheduler, out=locked, require=req, **opts)
+        else:
+            res = run_batch(grasps, cands, out=locked, require=req, **opts)
+    finally:
+        if locked is not None:
+            locked.close(discard=True)
+    console.print("grasps: " + "; ".join(f"g{i + 1} = {terminal(g)}" for i, g in enumerate(res.grasps)), markup=False)
     if res.n_rows <= 40:
         console.print(rows_table(res))
     console.print(summary_table(res))
     rate = res.n_rows / res.elapsed if res.elapsed > 0 else float("inf")
     console.print(f"{res.n_rows} rows in {res.elapsed:.2f} s ({rate:,.0f} rows/s, engine {res.engine})"
-                  + (f"; written to {res.out}" if res.out else ""))
+                  + (f"; written to {one_line(res.out)}" if res.out else ""), markup=False)
     return 0
 
 
@@ -522,6 +617,12 @@ def view(
 ):
     """Show the grasp in the browser (MeshCat): hand, contacts, forces, modes."""
     _positive_option(mu, "--mu")
+    import math
+
+    if not math.isfinite(scale):
+        raise ConfigError(f"must be a finite number, got {scale}", field="--scale")
+    if port is not None and not 1 <= port <= 65535:
+        raise ConfigError(f"must be a port number 1..65535, got {port}", field="--port")
     if html is not None:
         _check_out(html, [config], "--html")
     _exit(cli_view(config=config, mode=mode, scale=scale, port=port, html=html, mu=mu))
@@ -605,7 +706,7 @@ def forces(
         _check_out(out, [config])
     g = load(config)
     d = grasp_forces(g, mu, fmin=fmin, fmax=fmax, sigma_r=cmd, directions=direction or None).to_dict()
-    _write(_json(d) if format.value == "json" else forces_text(d), out)
+    _write(_json(d) if format.value == "json" else forces_text(d), out, g.input_files())
 
 
 @app.command()
@@ -626,7 +727,7 @@ def quality(
         _check_out(out, [config])
     g = load(config)
     d = grasp_quality(g, mu).to_dict()
-    _write(_json(d) if format.value == "json" else quality_text(d), out)
+    _write(_json(d) if format.value == "json" else quality_text(d), out, g.input_files())
 
 
 class CloseMode(str, Enum):
@@ -658,7 +759,11 @@ def close(
         _check_out(out, [config])
     cc = close_config(config, synergy=synergy, mode=mode.value if mode else None, squeeze=squeeze)
     if out is not None:
-        _write(closed_yaml(cc, out), out)
+        read = {str(config): "the input config"}
+        if getattr(cc.hand, "urdf_path", None) is not None:
+            read[str(cc.hand.urdf_path)] = "the hand's URDF"
+            read.update({str(m): "a mesh of the hand" for m in getattr(cc.hand, "mesh_files", ())})
+        _write(closed_yaml(cc, out), out, read)
     if format.value == "json":
         _write(_json(close_json(cc)))
         return

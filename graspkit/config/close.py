@@ -154,6 +154,7 @@ def _spring_preload(data: dict, file: str, tau: np.ndarray) -> tuple[dict, float
     """Contact forces of the closed grasp balancing the spring torques ``tau`` (least squares),
     internal part plus the minimum-norm balance of the external wrench."""
     from ..kinematics.grasp import contact_frames, contact_poses_world, hand_jacobian_contact, reference_grasp_matrix
+    from ..core.scaling import grasp_matrix_scales, scaled_pinv
     from ..kinematics.hand import kinematics, world_jacobian
 
     trial = copy.deepcopy(data)
@@ -170,7 +171,7 @@ def _spring_preload(data: dict, file: str, tau: np.ndarray) -> tuple[dict, float
     G = reference_grasp_matrix(b.grasp)
     f, *_ = np.linalg.lstsq(J.T, tau, rcond=None)
     residual = float(np.linalg.norm(J.T @ f - tau))
-    Gp = np.linalg.pinv(G)
+    Gp = scaled_pinv(G, *grasp_matrix_scales(G, [lab for c in b.contacts for lab in c.labels]))   # as balancing_preload
     f = f - Gp @ (G @ f) - Gp @ b.external_wrench
     out, k = {}, 0
     for c in b.contacts:
