@@ -206,9 +206,10 @@ def find_x(system: BlockSystem, values: Mapping[str, object] | None = None, *, r
     space = solution_space(system, rtol) if space is None else space
     yi, given = _input_vector(system, values or {})
     Gi, dec = _input_block(space)
-    x = np.linalg.solve(Gi, yi)                     # eq. (38), solved, not inverted
-    y = space.Gamma @ x                             # eq. (39)
-    residual = float(np.linalg.norm(system.A @ y))
+    with np.errstate(over="ignore", invalid="ignore"):   # huge inputs: a non-finite response, reported by callers
+        x = np.linalg.solve(Gi, yi)                 # eq. (38), solved, not inverted
+        y = space.Gamma @ x                         # eq. (39)
+        residual = float(np.linalg.norm(system.A @ y))
     return Response(system, y, system.split(y), given, dec, residual)
 
 

@@ -3,10 +3,12 @@ the parent); --html starts none; bad or busy ports and non-finite scales are one
 
 from __future__ import annotations
 
+import queue
 import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 import uuid
 
@@ -50,12 +52,15 @@ def _start_view(port: int):
     p = subprocess.Popen([sys.executable, "-m", "graspkit", "view", str(CFG), "--port", str(port)],
                          env=env_with(GRASPKIT_TEST_MARK=marker), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                          text=True)
-    t0 = time.monotonic()
-    line = ""
-    while "MeshCat viewer:" not in line:
-        line = p.stdout.readline()
-        assert line or p.poll() is None, p.stderr.read()
-        assert time.monotonic() - t0 < 120, "viewer did not start"
+    lines: queue.Queue = queue.Queue()          # read in a thread: a silent viewer cannot hang the test
+    threading.Thread(target=lambda: [lines.put(ln) for ln in p.stdout], daemon=True).start()
+    t0, line = time.monotonic(), ""
+    while "graspkit viewer:" not in line:
+        try:
+            line = lines.get(timeout=max(0.1, 120 - (time.monotonic() - t0)))
+        except queue.Empty:
+            p.kill()
+            raise AssertionError("viewer did not print its URL within 120 s") from None
     assert len(marked(marker)) >= 2                       # the command and its server
     return p, marker
 
@@ -82,7 +87,7 @@ def test_html_starts_no_server(tmp_path):
     out = tmp_path / "s.html"
     res = run(["view", CFG, "--html", out])             # run() asserts no process is left behind
     assert res.rc == 0 and out.stat().st_size > 100_000, res.err
-    assert "MeshCat viewer" not in res.out
+    assert "graspkit viewer" not in res.out
 
 
 def test_html_opens_no_port(tmp_path):
