@@ -279,16 +279,76 @@ def precompute(lin: Linearization, ns: int, *, Ks=None, Sigma=None, name: str = 
 
 def _norm2(B: np.ndarray) -> np.ndarray:
     """Spectral norm of each matrix of the stack ``B`` (N x r x k), from the smaller Gram (its
-    largest eigenvalue, to a few ulps: in closed form for 1 x 1 and 2 x 2 Grams)."""
+    largest eigenvalue :func:`_gram_lmax`, to a few ulps)."""
     if B.shape[1] == 0 or B.shape[2] == 0:
         return np.zeros(B.shape[0])
     Gm = B @ _transpose(B) if B.shape[1] <= B.shape[2] else _transpose(B) @ B
-    if Gm.shape[1] == 1:
-        return np.sqrt(np.maximum(Gm[:, 0, 0], 0.0))
-    if Gm.shape[1] == 2:
+    return np.sqrt(np.maximum(_gram_lmax(Gm), 0.0))
+
+
+def _gram_lmax(Gm: np.ndarray) -> np.ndarray:
+    """Largest eigenvalue of each symmetric positive semi-definite matrix of the stack ``Gm``
+    (N x p x p); for ``p <= 3`` vectorised over N without a LAPACK call per matrix.
+
+    * ``p <= 2``: closed form; ``p = 3``: the trigonometric formula ``λ = q + 2 p' cos(φ)`` with
+      ``q = tr/3``, ``p'^2 = |Gm - q I|_F^2 / 6``, ``cos 3φ = det((Gm - q I)/p') / 2`` (LAPACK's
+      ``dsyevd`` on the candidates whose two largest eigenvalues nearly coincide, where the formula
+      loses digits);
+    * ``p > 3``: ``dsyevd``.
+    """
+    N, p = Gm.shape[0], Gm.shape[1]
+    if p == 1:
+        return Gm[:, 0, 0].copy()
+    if p == 2:
         a, b, c = Gm[:, 0, 0], Gm[:, 0, 1], Gm[:, 1, 1]
-        return np.sqrt(0.5 * (a + c) + np.hypot(0.5 * (a - c), b))
-    return np.sqrt(np.maximum(np.linalg.eigvalsh(Gm)[:, -1], 0.0))
+        return 0.5 * (a + c) + np.hypot(0.5 * (a - c), b)
+    if N == 0:
+        return np.zeros(0)
+    if p == 3:
+        a, b, c = Gm[:, 0, 0], Gm[:, 1, 1], Gm[:, 2, 2]
+        x, y, z = Gm[:, 0, 1], Gm[:, 0, 2], Gm[:, 1, 2]
+        q = (a + b + c) / 3.0
+        a, b, c = a - q, b - q, c - q
+        off = x * x + y * y + z * z
+        pp = np.sqrt((a * a + b * b + c * c + 2.0 * off) / 6.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv = np.where(pp > 0, 1.0 / pp, 0.0)
+            a, b, c, x, y, z = a * inv, b * inv, c * inv, x * inv, y * inv, z * inv
+            r = 0.5 * (a * (b * c - z * z) - x * (x * c - z * y) + y * (x * z - b * y))
+        r = np.clip(r, -1.0, 1.0)
+        lam = q + 2.0 * pp * np.cos(np.arccos(r) / 3.0)
+        bad = r < -1.0 + 1e-6                                   # λ1 ~ λ2: cos(φ) is ill-conditioned in r
+        if bad.any():
+            lam[bad] = np.linalg.eigvalsh(Gm[bad])[:, -1]
+        return lam
+    return np.linalg.eigvalsh(Gm)[:, -1]
+
+
+def _posdef(A: np.ndarray) -> np.ndarray:
+    """Whether each symmetric matrix of the stack ``A`` (N x p x p) is positive definite in floating
+    point: LAPACK's ``dpotrf`` (Cholesky, no pivoting) succeeds on it. Success means ``A + E`` is
+    positive definite for a backward error ``|E|_2 <= c p^2 eps max_i A_ii``.
+
+    numpy's batched Cholesky raises on the first failure; its gufunc returns NaN for the failed
+    matrices of the stack instead (``invalid`` ignored), which is what is read here."""
+    if A.shape[0] == 0 or A.shape[1] == 0:
+        return np.ones(A.shape[0], dtype=bool)
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore", under="ignore"):
+        L = _cholesky_lo(np.ascontiguousarray(A, dtype=float), signature="d->d")
+    return np.isfinite(L).all(axis=(1, 2))
+
+
+try:                                                  # the gufunc behind np.linalg.cholesky
+    from numpy.linalg._umath_linalg import cholesky_lo as _cholesky_lo
+except ImportError:                                   # pragma: no cover - another numpy layout
+    def _cholesky_lo(A, signature=None):
+        out = np.empty_like(A)
+        for n, a in enumerate(A):
+            try:
+                out[n] = np.linalg.cholesky(a)
+            except np.linalg.LinAlgError:
+                out[n] = np.nan
+        return out
 
 
 def _svals_tall(S: np.ndarray) -> np.ndarray:
@@ -335,14 +395,23 @@ _GRAM_CLEAR = 1e-6
 _GRAM_TRUST = 1e7
 
 
-def _closure_decisions(Bz: np.ndarray, rtol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _closure_decisions(Bz: np.ndarray, rtol: float, floor: np.ndarray | None = None
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(rank, margin, full)`` of the stacked normalised blocks ``Bz`` (N x m x k) per candidate,
     as ``_decide(_svals(Bz), rtol)``.
 
     From the eigenvalues of the smaller Gram where every singular value is kept clearly and
     accurately (``full``: rank ``min(m, k)``, no dropped value, margin ``s_min / rtol``); the SVD on
     the other candidates (any value near the tolerance, dropped or too small to be read from a
-    Gram: the dimensions are then exactly the SVD's)."""
+    Gram: the dimensions are then exactly the SVD's).
+
+    ``floor`` (per candidate, optional): a margin the caller already has for the candidate's row.
+    Where a Cholesky factorisation of ``Gm - t I`` succeeds with ``t = max(rtol^2 (1 + c),
+    trust err, (floor rtol)^2)`` (the same clear-and-accurate conditions, with the trace bounding
+    the largest eigenvalue), the smallest eigenvalue exceeds ``t`` up to the factorisation's
+    backward error ``O(p^2 eps tr) <= 1e-7 t``: the decision is ``full`` and its margin is at
+    least ``floor``; it is returned as ``inf`` (``min(floor, margin)`` is unchanged to ~1e-8) and
+    no eigenvalue is computed for that candidate."""
     N, m, k = Bz.shape
     rank = np.zeros(N, dtype=np.int64)
     margin = np.full(N, np.inf)
@@ -351,14 +420,31 @@ def _closure_decisions(Bz: np.ndarray, rtol: float) -> tuple[np.ndarray, np.ndar
         full[:] = k == 0                     # (full column rank only when there is no column)
         return rank, margin, full
     Gm = _transpose(Bz) @ Bz if m >= k else Bz @ _transpose(Bz)
+    todo = np.arange(N)
+    if floor is not None:
+        err = 20.0 * (m + k) * np.finfo(float).eps * np.trace(Gm, axis1=1, axis2=2)
+        with np.errstate(over="ignore", invalid="ignore"):
+            t = np.maximum(np.maximum(rtol * rtol * (1.0 + _GRAM_CLEAR), _GRAM_TRUST * err), (floor * rtol) ** 2)
+        p = Gm.shape[1]
+        shifted = Gm.copy()
+        shifted[:, np.arange(p), np.arange(p)] -= t[:, None]
+        cert = np.isfinite(t) & _posdef(shifted)
+        rank[cert] = min(m, k)
+        full[cert] = True
+        todo = np.nonzero(~cert)[0]
+        if todo.size == 0:
+            return rank, margin, full
+        Gm = Gm[todo]
     lam = np.linalg.eigvalsh(Gm)
     lmin, lmax = lam[:, 0], lam[:, -1]
     err = 20.0 * (m + k) * np.finfo(float).eps * np.maximum(lmax, 0.0)
-    full = (lmin > rtol * rtol * (1.0 + _GRAM_CLEAR)) & (lmin > _GRAM_TRUST * err)
-    rank[full] = min(m, k)
-    margin[full] = np.sqrt(lmin[full]) / rtol
-    rest = ~full
-    if rest.any():
+    ok = (lmin > rtol * rtol * (1.0 + _GRAM_CLEAR)) & (lmin > _GRAM_TRUST * err)
+    idx = todo[ok]
+    full[idx] = True
+    rank[idx] = min(m, k)
+    margin[idx] = np.sqrt(lmin[ok]) / rtol
+    rest = todo[~ok]
+    if rest.size:
         r, mg = _decide(_svals(Bz[rest]), rtol)
         rank[rest], margin[rest] = r, mg
     return rank, margin, full
@@ -431,37 +517,52 @@ def evaluate_fast(pre: BatchPrecomputation, S: np.ndarray) -> dict:
     Lk = np.linalg.cholesky(Kg)
     Rinv_T = _transpose(np.linalg.inv(Lk))                                # so that (D M) Rinv_T is orthonormal
     # --- normalised group blocks of Γ̃ and the closures (as subspaces.ScaledNullSpace) -----------
-    parts: dict = {}
-    for g, (v, idx) in enumerate(pre.groups):
-        if v not in _CLOSURE_VARS:
-            continue
-        B = d[:, g][:, None, None] * (M[v][:, idx] @ Rinv_T)
+    # (the rows of every closure variable's groups through one batched GEMM with Rinv_T)
+    cg = [(g, v, idx) for g, (v, idx) in enumerate(pre.groups) if v in _CLOSURE_VARS]
+    Ball = np.concatenate([M[v][:, idx] for _, v, idx in cg], axis=1) @ Rinv_T
+    rows_of: dict = {}
+    start = 0
+    for g, v, idx in cg:
+        B = Ball[:, start:start + len(idx)]                     # a view: scaled in place
+        B *= d[:, g][:, None, None]
         nrm = _norm2(B)
-        ok = nrm > rtol
-        parts.setdefault(v, []).append(B / np.where(ok, nrm, 1.0)[:, None, None])
-    blocks = {v: np.concatenate(p, axis=1) for v, p in parts.items()}
+        B /= np.where(nrm > rtol, nrm, 1.0)[:, None, None]
+        rows_of.setdefault(v, []).extend(range(start, start + len(idx)))
+        start += len(idx)
 
-    def closure(names, todo=None):
+    def stack(names):
+        r = [i for n in names for i in rows_of[n]]
+        return Ball[:, r[0]:r[-1] + 1] if r == list(range(r[0], r[-1] + 1)) else Ball[:, r]
+
+    floor = marg_S.copy()                                         # the row margin so far
+
+    def closure(names, todo=None, exact=False):
         """(d(Z), margin, full column rank) of the closure of ``names``; only the candidates in
         ``todo`` are decided, the others get d = 0, margin inf (their closure has full column
-        rank: see below)."""
-        Bz = np.concatenate([blocks[n] for n in names], axis=1)
+        rank: see below). Unless ``exact``, a candidate whose closure clears the row's margin so
+        far gets margin inf (_closure_decisions' ``floor``: the row's minimum is unchanged)."""
+        Bz = stack(names)
         if todo is None:
-            r, mg, full = _closure_decisions(Bz, rtol)
-            return k - r, mg, full & (Bz.shape[1] >= k)
-        dz, mg, full = np.zeros(N, dtype=np.int64), np.full(N, np.inf), np.ones(N, dtype=bool)
-        idx = np.nonzero(todo)[0]
-        if idx.size:
-            r, m_, f_ = _closure_decisions(Bz[idx], rtol)
-            dz[idx], mg[idx], full[idx] = k - r, m_, f_ & (Bz.shape[1] >= k)
+            r, mg, full = _closure_decisions(Bz, rtol, None if exact else floor)
+            dz, full = k - r, full & (Bz.shape[1] >= k)
+        else:
+            dz, mg, full = np.zeros(N, dtype=np.int64), np.full(N, np.inf), np.ones(N, dtype=bool)
+            idx = np.nonzero(todo)[0]
+            if idx.size:
+                r, m_, f_ = _closure_decisions(Bz[idx], rtol, None if exact else floor[idx])
+                dz[idx], mg[idx], full[idx] = k - r, m_, f_ & (Bz.shape[1] >= k)
+        np.minimum(floor, mg, out=floor)
         return dz, mg, full
 
     # A closure stacks more rows than any closure it contains (its zero set is larger): its
     # singular values are at least theirs (interlacing). Where a contained closure has full column
     # rank (every one of its k values kept), the larger one has too, with a margin at least as
     # large: d = 0, and it cannot lower the row's margin; only the other candidates decide it.
-    cw, cwu, cwf, ca, caw = (closure(z) for z in (("w",), ("u", "w"), ("f", "w"), ("eta", "sigma_r"),
-                                                    ("eta", "w", "sigma_r")))
+    # The two closures that most often give the row's margin are decided exactly first; the others
+    # then only where they do not clear it.
+    ca = closure(("eta", "sigma_r"), exact=True)
+    cwf = closure(("f", "w"), exact=True)
+    cw, cwu, caw = (closure(z) for z in (("w",), ("u", "w"), ("eta", "w", "sigma_r")))
     cwuf = closure(("f", "u", "w"), ~(cwu[2] | cwf[2]))
     cwufq = closure(("f", "u", "q", "w"), ~(cwu[2] | cwf[2] | cwuf[2]))
     out = {"rank_S": rank_S,
@@ -473,7 +574,7 @@ def evaluate_fast(pre: BatchPrecomputation, S: np.ndarray) -> dict:
            "internal_other": cwufq[0],
            "external": k - cw[0],
            "external_structural": ca[0] - caw[0]}
-    margin = np.minimum.reduce([marg_S, cw[1], cwu[1], cwf[1], cwuf[1], cwufq[1], ca[1], caw[1]])
+    margin = floor                         # = min(marg_S, the closures' margins)
     out["margin"] = margin
     out["near"] = margin < NEAR_FACTOR
     Y = Zb[:, :, nw:]
