@@ -114,6 +114,13 @@ def _lmul(A: np.ndarray, X: np.ndarray) -> np.ndarray:
     return np.moveaxis(Y.reshape(A.shape[0], N, k), 0, 1)
 
 
+def _rows(idx: np.ndarray):
+    """``idx`` (increasing row indices) as a slice when it is a contiguous range (a view, not a copy)."""
+    if len(idx) and idx[-1] - idx[0] + 1 == len(idx):
+        return slice(int(idx[0]), int(idx[-1]) + 1)
+    return idx
+
+
 def _decide(s: np.ndarray, thr: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
     """``(rank, margin)`` per row of ``s``: :func:`graspkit.core.rank.decide_ranks`."""
     return decide_ranks(s, thr)[:2]
@@ -497,29 +504,37 @@ def evaluate_fast(pre: BatchPrecomputation, S: np.ndarray) -> dict:
     Iw = np.hstack([np.eye(nw), np.zeros((nw, ns))])
     Z = np.concatenate([np.broadcast_to(Iw, (N, nw, k)), Zb], axis=1)
 
-    def M_rigid(v):                                               # M_v = -([W_v, 0] + R_v [HX, Y])
-        out = -_lmul(pre.Rr[v], Zb)
-        out[:, :, :nw] -= pre.Wr[v]
-        return out
-
+    # M_v = -([W_v, 0] + R_v [HX, Y]) for v = f, u (one GEMM)
+    nf = pre.Rr["f"].shape[0]
+    Mfu = -_lmul(np.vstack([pre.Rr["f"], pre.Rr["u"]]), Zb)
+    Mfu[:, :nf, :nw] -= pre.Wr["f"]
+    Mfu[:, nf:, :nw] -= pre.Wr["u"]
     eye_sr = np.hstack([np.zeros((ns, nw)), np.eye(ns)])
-    M = {"f": M_rigid("f"), "u": M_rigid("u"), "q": Zb,
-         "eta": _lmul(Ks, eye_sr[None] - Msig), "q_r": S @ Msig, "sigma": Msig,
-         "w": np.broadcast_to(Iw, (N, nw, k)), "sigma_r": np.broadcast_to(eye_sr, (N, ns, k))}
+    M = {"f": Mfu[:, :nf], "u": Mfu[:, nf:], "q": Zb,
+         "eta": _lmul(Ks, eye_sr[None] - Msig), "q_r": S @ Msig, "sigma": Msig}
+    # M_w = [I, 0] and M_sigma_r = [0, I]: their row i is the unit vector of column first + i
+    unit_col = {"w": 0, "sigma_r": nw}
     # --- Gram of the scaled solution basis D M and its Cholesky factor ----------------------------
     nG = pre.G_groups.shape[-1]
     Grig = ((d[:, pre.G_index] ** 2) @ pre.G_groups.reshape(len(pre.G_index), -1)).reshape(N, nG, nG)   # one GEMM
     Kg = _transpose(Z) @ (Grig @ Z)
     for g, (v, idx) in enumerate(pre.groups):
-        if v in M and v not in _RIGID:
-            Mg = M[v][:, idx]
+        if v in unit_col:                                         # (E^T E: the unit columns' diagonal)
+            c = unit_col[v] + idx
+            Kg[:, c, c] += (d[:, g] ** 2)[:, None]
+        elif v in M and v not in _RIGID:
+            Mg = M[v][:, _rows(idx)]
             Kg += (d[:, g] ** 2)[:, None, None] * (_transpose(Mg) @ Mg)
     Lk = np.linalg.cholesky(Kg)
-    Rinv_T = _transpose(np.linalg.inv(Lk))                                # so that (D M) Rinv_T is orthonormal
+    Rinv_T = np.ascontiguousarray(_transpose(np.linalg.inv(Lk)))       # so that (D M) Rinv_T is orthonormal
     # --- normalised group blocks of Γ̃ and the closures (as subspaces.ScaledNullSpace) -----------
-    # (the rows of every closure variable's groups through one batched GEMM with Rinv_T)
+    # (the rows of every closure variable's groups through one batched GEMM with Rinv_T; the rows
+    # of the unit blocks w, sigma_r are rows of Rinv_T)
     cg = [(g, v, idx) for g, (v, idx) in enumerate(pre.groups) if v in _CLOSURE_VARS]
-    Ball = np.concatenate([M[v][:, idx] for _, v, idx in cg], axis=1) @ Rinv_T
+    cg.sort(key=lambda e: e[1] in unit_col)                       # (stable: the unit blocks last)
+    top = [M[v][:, _rows(idx)] for _, v, idx in cg if v not in unit_col]
+    Ball = np.concatenate([np.concatenate(top, axis=1) @ Rinv_T]
+                          + [Rinv_T[:, _rows(unit_col[v] + idx)] for _, v, idx in cg if v in unit_col], axis=1)
     rows_of: dict = {}
     start = 0
     for g, v, idx in cg:
@@ -558,11 +573,10 @@ def evaluate_fast(pre: BatchPrecomputation, S: np.ndarray) -> dict:
     # singular values are at least theirs (interlacing). Where a contained closure has full column
     # rank (every one of its k values kept), the larger one has too, with a margin at least as
     # large: d = 0, and it cannot lower the row's margin; only the other candidates decide it.
-    # The two closures that most often give the row's margin are decided exactly first; the others
-    # then only where they do not clear it.
-    ca = closure(("eta", "sigma_r"), exact=True)
+    # The closure that most often gives the row's margin (on the Allegro tripod) is decided exactly
+    # first; the others then only where they do not clear the margin so far.
     cwf = closure(("f", "w"), exact=True)
-    cw, cwu, caw = (closure(z) for z in (("w",), ("u", "w"), ("eta", "w", "sigma_r")))
+    ca, cw, cwu, caw = (closure(z) for z in (("eta", "sigma_r"), ("w",), ("u", "w"), ("eta", "w", "sigma_r")))
     cwuf = closure(("f", "u", "w"), ~(cwu[2] | cwf[2]))
     cwufq = closure(("f", "u", "q", "w"), ~(cwu[2] | cwf[2] | cwuf[2]))
     out = {"rank_S": rank_S,
