@@ -94,6 +94,43 @@ def test_gram_closure_decision_equals_svd(m, k):
     assert np.array_equal(np.isfinite(margin), np.isfinite(m_ref))
     assert full.any() and not full.all()          # both paths were taken
 
+    # with a margin floor: same ranks and full flags as the SVD; min(floor, margin) = the SVD's
+    # margin clipped at the floor, for floors below, at and above each stack's own margin
+    m_full = fast._decide(fast._svals(B), rtol)[1]
+    for fl in (np.full(len(B), 1.0), np.full(len(B), 1e4), np.where(np.isfinite(m_full), m_full, 1.0) * (1 + 1e-9),
+               np.where(np.isfinite(m_full), m_full, 1.0) * 0.5, np.full(len(B), np.inf)):
+        r2, m2, f2 = fast._closure_decisions(B, rtol, fl)
+        assert np.array_equal(r2, r_ref)
+        assert np.array_equal(f2, full)
+        want, got = np.minimum(fl, m_ref), np.minimum(fl, m2)
+        fin = np.isfinite(want) & (want < 1e6)
+        assert np.allclose(got[fin], want[fin], rtol=1e-7, atol=0)
+        assert np.array_equal(np.isfinite(got), np.isfinite(want))
+
+
+def test_gram_largest_eigenvalue_and_positive_definiteness():
+    """_gram_lmax (closed forms up to 3 x 3, LAPACK above) = eigvalsh, also where the two largest
+    eigenvalues coincide or the Gram is singular; _posdef = all eigenvalues positive."""
+    rng = np.random.default_rng(7)
+    for p in (1, 2, 3, 4, 8):
+        Gs = []
+        for _ in range(300):
+            A = rng.standard_normal((p, p + 2))
+            Gs.append(A @ A.T)
+        U = np.linalg.qr(rng.standard_normal((p, p)))[0]
+        for lam in ([1.0] * p, [1.0, 1.0 - 1e-9] + [0.1] * (p - 2), [2.0, 2.0 - 1e-4] + [0.0] * (p - 2),
+                    [1.0] + [0.0] * (p - 1), [0.0] * p, [1e-300] * p, [1e150] + [1.0] * (p - 1)):
+            Gs.append(U @ np.diag(lam[:p]) @ U.T)
+        G = np.array(Gs)
+        ref = np.linalg.eigvalsh(G)
+        got = fast._gram_lmax(G)
+        assert np.all(np.abs(got - ref[:, -1]) <= 1e-13 * np.abs(ref).max(axis=1) + 1e-300), p
+        shifted = G - (rng.uniform(0.0, 1.3, len(G)) * ref[:, -1])[:, None, None] * np.eye(p)
+        pos = np.linalg.eigvalsh(shifted)[:, 0]
+        clear = np.abs(pos) > 1e-12 * np.abs(ref).max(axis=1)
+        assert np.array_equal(fast._posdef(shifted)[clear], (pos > 0)[clear]), p
+        assert fast._posdef(shifted)[clear].any() and not fast._posdef(shifted)[clear].all()
+
 
 def test_closed_form_singular_values_of_two_columns():
     rng = np.random.default_rng(3)
