@@ -123,6 +123,33 @@ def test_benchmark_grasp(allegro):
     assert_same(Grasp(allegro, cts, preload=rng.normal(size=16), Kq=1.0))
 
 
+
+def test_built_linearization_equals_validated_one(allegro):
+    """linearize's ``built=True`` (only the finiteness of its own blocks checked) gives the object the
+    full validation gives; a non-finite block still raises the validation's error."""
+    import dataclasses
+
+    from graspkit.core.linearization import Linearization
+    from graspkit.exceptions import NonFiniteError
+
+    rng = np.random.default_rng(1)
+    allegro.set_configuration(dict(zip(allegro.joint_names, rng.uniform(allegro.lower, allegro.upper))))
+    cts = [Contact(f"c{i + 1}", t, (0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), model="soft_finger", stiffness=100.0)
+           for i, t in enumerate(TIPS)]
+    lin = linearize(Grasp(allegro, cts, preload=rng.normal(size=16), Kq=1.0))
+    kw = {f.name: getattr(lin, f.name) for f in dataclasses.fields(lin)}
+    full = Linearization(**kw)
+    for f in dataclasses.fields(lin):
+        a, b = getattr(lin, f.name), getattr(full, f.name)
+        assert (np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b), f.name
+    for key in KEYS:
+        bad = dict(kw)
+        bad[key] = kw[key].copy()
+        bad[key][0, 0] = np.nan
+        with pytest.raises(NonFiniteError):
+            Linearization(**bad, built=True)
+
+
 def test_mimic_hand():
     hand = Hand.load(ROOT / "tests" / "data" / "mimic_finger.urdf")
     link = [n for n in hand.link_names if hand.model.frames[hand.link_frame_id(n)].parentJoint != 0][-1]

@@ -15,7 +15,7 @@ axes through the {B} origin [rad]); ``w`` the external wrench on the object in {
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import InitVar, dataclass, field, replace
 
 import numpy as np
 
@@ -34,6 +34,15 @@ def _as_matrix(name: str, value, shape: tuple[int, int]) -> np.ndarray:
         bad = np.argwhere(~np.isfinite(a))[0]
         raise NonFiniteError(f"{name}: entry [{bad[0]}, {bad[1]}] is {a[tuple(bad)]}")
     return a
+
+
+def _finite_arrays(blocks) -> bool:
+    """Whether every block is a 2-D float64 array with only finite entries (a finite sum of its
+    entries: NaN and inf propagate)."""
+    if not all(type(b) is np.ndarray and b.dtype == np.float64 and b.ndim == 2 for b in blocks):
+        return False
+    total = sum(float(np.add.reduce(b, axis=None)) for b in blocks if b.size)
+    return total - total == 0.0
 
 
 def check_stiffness(name: str, K: np.ndarray, *, sym_rtol: float = 1e-6, pd_rtol: float = 1e-9) -> None:
@@ -158,24 +167,33 @@ class Linearization:
     preload: np.ndarray | None = None
     reference: ReferenceGeometry | None = field(default=None, compare=False)
     source: str = field(default="", compare=False)
+    #: set only by graspkit.kinematics.grasp.linearize: G, Gt, J, Q, U, Kc, Kq are float64 arrays it
+    #: built with the right shapes, Kc (block diagonal of checked contact stiffnesses) and Kq (from
+    #: expand_stiffness) already checked; only their finiteness is then checked (one sum each).
+    built: InitVar[bool] = False
 
-    def __post_init__(self):
-        G = np.atleast_2d(np.asarray(self.G, dtype=float))
-        nw, c = G.shape
-        if nw not in (3, 6):
-            raise BlockShapeError(f"G: expected 3 (planar) or 6 rows, got {nw}")
-        J = np.atleast_2d(np.asarray(self.J, dtype=float))
-        nq = J.shape[1]
+    def __post_init__(self, built: bool = False):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731 (frozen dataclass)
-        set_("G", _as_matrix("G", G, (nw, c)))
-        set_("Gt", _as_matrix("Gt", self.Gt, (nw, c)))
-        set_("J", _as_matrix("J", J, (c, nq)))
-        set_("Q", _as_matrix("Q", self.Q, (nq, nq)))
-        set_("U", _as_matrix("U", self.U, (nq, nw)))
-        set_("Kc", _as_matrix("Kc", self.Kc, (c, c)))
-        set_("Kq", _as_matrix("Kq", self.Kq, (nq, nq)))
-        check_stiffness("Kc", self.Kc)
-        check_stiffness("Kq", self.Kq)
+        blocks = (self.G, self.Gt, self.J, self.Q, self.U, self.Kc, self.Kq)
+        if built and self.G.shape[0] in (3, 6) and _finite_arrays(blocks):
+            nw, c = self.G.shape
+            nq = self.J.shape[1]
+        else:
+            G = np.atleast_2d(np.asarray(self.G, dtype=float))
+            nw, c = G.shape
+            if nw not in (3, 6):
+                raise BlockShapeError(f"G: expected 3 (planar) or 6 rows, got {nw}")
+            J = np.atleast_2d(np.asarray(self.J, dtype=float))
+            nq = J.shape[1]
+            set_("G", _as_matrix("G", G, (nw, c)))
+            set_("Gt", _as_matrix("Gt", self.Gt, (nw, c)))
+            set_("J", _as_matrix("J", J, (c, nq)))
+            set_("Q", _as_matrix("Q", self.Q, (nq, nq)))
+            set_("U", _as_matrix("U", self.U, (nq, nw)))
+            set_("Kc", _as_matrix("Kc", self.Kc, (c, c)))
+            set_("Kq", _as_matrix("Kq", self.Kq, (nq, nq)))
+            check_stiffness("Kc", self.Kc)
+            check_stiffness("Kq", self.Kq)
         if self.S is not None:
             S = np.asarray(self.S, dtype=float)
             S = S.reshape(nq, -1) if S.ndim == 1 else S

@@ -461,7 +461,7 @@ def linearize(grasp: Grasp) -> Linearization:
         G=G, Gt=Gt, J=J, Q=Q, U=U, Kc=Kc, Kq=Kq, S=S, Ks=Ks, Sigma=Sigma, planar=grasp.planar,
         joint_names=tuple(hand.joint_names), contact_names=names,
         f_labels=f_labels, preload=f_bar, reference=reference,
-        source=f"linearize({grasp.name!r}) of hand {hand.name!r}")
+        source=f"linearize({grasp.name!r}) of hand {hand.name!r}", built=True)
 
 
 def _check_planar(frames, g_ac, Js, R_b, tol: float = 1e-9) -> None:
