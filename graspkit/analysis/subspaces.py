@@ -305,11 +305,12 @@ def rref_split(M: np.ndarray, tol: float = DEFAULT_RTOL) -> RREFSplit:
         piv = L[rank, col]
         L[rank] /= piv
         Pi[rank] /= piv
-        for i in range(k):
-            if i != rank and L[i, col] != 0.0:
-                fct = L[i, col]
-                L[i] -= fct * L[rank]
-                Pi[i] -= fct * Pi[rank]
+        fct = L[:, col].copy()                 # eliminate the column from every other row at once
+        fct[rank] = 0.0                        # (rows with a zero factor are left as they are)
+        hit = np.nonzero(fct)[0]
+        if hit.size:
+            L[hit] -= fct[hit, None] * L[rank]
+            Pi[hit] -= fct[hit, None] * Pi[rank]
         pivots.append(col)
         rank += 1
     if rank < k:
