@@ -391,3 +391,27 @@ def test_rref_split_equals_rowwise_elimination():
         rank, Pi, pivots, smallest = _rref_split_rowwise(M, 1e-5)
         assert got.rank == rank and got.pivots == pivots and np.array_equal(got.Pi, Pi)
         assert got.smallest_pivot == smallest or (rank == 0 and np.isinf(smallest))
+
+
+@pytest.mark.parametrize("config", ["paper_precision", "paper_power", "paper_power_synergy", "allegro_tripod",
+                                    "human_syngrasp_example", "human_tripod"])
+def test_rref_dims_only_equals_the_rref_decomposition(config):
+    """subspace_report's SVD / RREF cross-check counts the RREF dimensions without building the
+    bases: the same dims as decompose(..., "rref"), for every model of the config."""
+    import warnings
+    from pathlib import Path
+
+    from graspkit.analysis.subspaces import _rref_dims, actuation_variables, decompose, scaled_null_space
+    from graspkit.api import load
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        lin = load(Path(__file__).resolve().parents[1] / "configs" / f"{config}.yaml").linearization
+    models = ["rigid", "elastic"] + (["soft_synergy"] if lin.S is not None else [])
+    for model in models:
+        system = build_fgm(lin, model)
+        space = scaled_null_space(system)
+        for rtol_space in (space, scaled_null_space(system, 1e-2)):
+            act = actuation_variables(system, None)
+            want = decompose(system, "rref", rtol_space.rtol, space=rtol_space).dims
+            assert _rref_dims(rtol_space, act) == want, (config, model)

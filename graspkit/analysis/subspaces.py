@@ -529,8 +529,15 @@ def _rref_decision(split: RREFSplit, label: str) -> RankDecision:
                         split.smallest_pivot if split.rank else np.inf, split.largest_left, split.margin, label)
 
 
-def _decompose_rref(space: ScaledNullSpace, act: tuple) -> Decomposition:
-    """The paper's §6 procedure: split Γ by ``rref([Γ_v^T | I])``, iterate on the internal part."""
+def _rref_dims(space: ScaledNullSpace, act: tuple) -> dict:
+    """The dimensions of :func:`_decompose_rref` (its ``dims``) without building the subspaces'
+    bases: the same splits, counted (for the SVD / RREF cross-check of :func:`subspace_report`)."""
+    return _decompose_rref(space, act, dims_only=True)
+
+
+def _decompose_rref(space: ScaledNullSpace, act: tuple, dims_only: bool = False) -> Decomposition | dict:
+    """The paper's §6 procedure: split Γ by ``rref([Γ_v^T | I])``, iterate on the internal part.
+    With ``dims_only``: only the ``dims`` dict of the result."""
     system, k, tol = space.system, space.dim, space.rtol
 
     def split(X: np.ndarray, names: Sequence[str]):
@@ -563,6 +570,10 @@ def _decompose_rref(space: ScaledNullSpace, act: tuple) -> Decomposition:
     else:
         r_sum, dsum = 0, RankDecision(0, 0, tol, tol, np.inf, 0.0, np.inf, "rref [N(w,u) N(w,f)]")
     d_spur = Iw.shape[1] - r_sum
+    if dims_only:                  # the column counts of the bases below (in SUBSPACE_NAMES order)
+        n = {"external": Ew, "pure_squeeze": P, "kinematic": K, "redundant": R, "internal_other": Iwufq,
+             "external_structural": Es}
+        return {name: max(d_spur, 0) if name == "spurious_squeeze" else n[name].shape[1] for name in SUBSPACE_NAMES}
     orth = lambda X: np.linalg.qr(X)[0] if X.shape[1] else X  # noqa: E731
     Xw = orth(Iw)
     spur = _complement_of_sum(Xw, [both], d_spur)
@@ -707,13 +718,16 @@ def subspace_report(system: BlockSystem, rtol: float = DEFAULT_RTOL, method: str
     """
     space = scaled_null_space(system, rtol)
     dec = decompose(system, method, rtol, space=space)
-    other = decompose(system, "rref" if method == "svd" else "svd", rtol, space=space)
+    if method == "svd":            # the cross-check needs only the RREF dimensions
+        other_dims = _rref_dims(space, actuation_variables(system, None))
+    else:
+        other_dims = decompose(system, "svd", rtol, space=space).dims
     out = dec.to_dict(bases=False)
     cw = space.closure(("w",)).decision
     internal = {"name": "internal", "conditions": "w = 0", "equation": "(49)", "dim": int(space.dim_of(("w",))),
                 "margin": float(cw.margin) if np.isfinite(cw.margin) else None, "near": bool(cw.near)}
     out["subspaces"] = {"internal": internal, **out["subspaces"]}
-    out["methods_agree"] = dec.dims == other.dims
+    out["methods_agree"] = dec.dims == other_dims
     if not out["methods_agree"]:
-        out["warnings"].append(f"SVD and RREF subspace dimensions disagree: {dec.dims} vs {other.dims}")
+        out["warnings"].append(f"SVD and RREF subspace dimensions disagree: {dec.dims} vs {other_dims}")
     return (dec, out) if with_decomposition else out
