@@ -290,6 +290,9 @@ def response_markdown(resp) -> str:
 
 
 # JSON ---------------------------------------------------------------------------------------------
+_FLOAT_ONLY = {float}
+
+
 def json_ready(x):
     """JSON-safe copy: numpy -> lists/floats, NaN/inf -> None, tuples -> lists.
 
@@ -299,7 +302,7 @@ def json_ready(x):
     if t is float:
         return x if x - x == 0.0 else None
     if t is list or t is tuple:
-        if x and type(x[0]) is float and all(type(v) is float for v in x):
+        if x and type(x[0]) is float and set(map(type, x)) == _FLOAT_ONLY:
             total = sum(x)
             return list(x) if total - total == 0.0 else [v if v - v == 0.0 else None for v in x]
         return [json_ready(v) for v in x]
