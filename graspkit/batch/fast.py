@@ -61,6 +61,12 @@ orthonormal basis, up to a rotation that does not change any singular value). Th
 are ``d_g = exp(γ0_g + b_g log|S|_2)`` (the Curtis–Reid solution is linear in the log block norms and
 only the ``S`` blocks depend on the candidate). ``K`` is formed from precomputed per-group Grams of
 the ``S``-independent blocks, so the cost per candidate does not depend on the number of contacts.
+
+Decisions (:func:`_closure_decisions`): from Gram eigenvalues where every value is kept clearly and
+accurately, else by the SVD. The closure ``(f, w)`` (on the Allegro tripod the one that most often
+sets the row's margin) is decided first; each further closure only where one Cholesky factorisation
+of its shifted Gram does not prove it full rank with a margin above the row's margin so far (then
+it changes neither a dimension nor the row's minimum margin).
 """
 
 from __future__ import annotations

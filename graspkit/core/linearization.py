@@ -169,7 +169,7 @@ class Linearization:
     source: str = field(default="", compare=False)
     #: set only by graspkit.kinematics.grasp.linearize: G, Gt, J, Q, U, Kc, Kq are float64 arrays it
     #: built with the right shapes, Kc (block diagonal of checked contact stiffnesses) and Kq (from
-    #: expand_stiffness) already checked; only their finiteness is then checked (one sum each).
+    #: expand_stiffness) already checked; only their finiteness is then checked (one sum for all).
     built: InitVar[bool] = False
 
     def __post_init__(self, built: bool = False):
