@@ -6,9 +6,11 @@ name: "Paper §9.1 precision grasp, non-constant synergy (Σ ≠ 0)"
 hand: paper_precision
 plane: xy
 joints: {j1: 0.0, j2: 0.0, j3: 0.0, j4: 0.0}
-contacts:
-  - {name: c1, link: f1_tip, point: [0, 0, 0], model: planar_hard_finger}
-  - {name: c2, link: f2_tip, point: [0, 0, 0], model: planar_hard_finger}
+contacts:                    # as in paper_precision_synergy.yaml; normal: the true one, for friction
+  - {name: c1, link: f1_tip, point: [0, 0, 0], model: planar_hard_finger,
+     normal: [1, 0, 0], rotation: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}
+  - {name: c2, link: f2_tip, point: [0, 0, 0], model: planar_hard_finger,
+     normal: [-1, 0, 0], rotation: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}
 contact_stiffness: 10.0      # k_c [N/m]
 object:
   pose: {position: [1.5, 1.8660254037844386, 0.0]}

@@ -220,8 +220,9 @@ class GraspProblem:
     def with_contacts(self, contacts) -> "GraspProblem":
         """This grasp with other contacts: a list of contact entries (as the config's ``contacts``:
         replaces them all), or a mapping contact name -> fields to change, e.g.
-        ``{"thumb": {"model": "soft_finger"}, "index": {"stiffness": 500.0}}``."""
-        current = [c.model_dump(exclude_none=True) for c in self._config.contacts]
+        ``{"thumb": {"model": "soft_finger"}, "index": {"stiffness": 500.0}}`` (with ``contacts: auto``
+        the names are the touching links, and the result lists them: found again on the surfaces)."""
+        current = [c.model_dump(exclude_none=True) for c in self.built.contact_entries]   # 'auto' expanded
         if isinstance(contacts, Mapping):
             names = [c.get("name") or f"c{i + 1}" for i, c in enumerate(current)]
             for k in contacts:

@@ -51,7 +51,7 @@ def _friction_values(problem, mu):
     """Per-contact μ and γ: ``mu`` (the --mu option) else contacts[i].friction else the top-level."""
     cfg = problem.config
     mus, gams = [], []
-    for i, cc in enumerate(cfg.contacts):
+    for i, cc in enumerate(problem.built.contact_entries):      # config.contacts may be 'auto'
         m = mu if mu is not None else (cc.friction if cc.friction is not None else cfg.friction)
         if m is None and not cc.bilateral:
             raise ConfigError("no friction coefficient: give --mu, contacts[i].friction or a top-level friction",
@@ -85,10 +85,10 @@ def problem_force_model(problem, mu: float | None = None, *, fmin: float | None 
                               field=f"contacts[{i}].normal")
     mus, gams = _friction_values(problem, mu)
     for i, (c, g) in enumerate(zip(built.contacts, gams)):
-        if c.model == "soft_finger" and g is None and not cfg.contacts[i].bilateral:
+        if c.model == "soft_finger" and g is None and not built.contact_entries[i].bilateral:
             raise ConfigError("a soft finger needs torsional_friction (gamma [m], |m_n| <= gamma f_n) for friction",
                               file=problem.path, field=f"contacts[{i}].torsional_friction")
-    bil = [cc.name or f"c{i + 1}" for i, cc in enumerate(cfg.contacts) if cc.bilateral]
+    bil = [c.name for c, cc in zip(built.contacts, built.contact_entries) if cc.bilateral]
     cf = canonical_form(with_default_inputs(problem.system()))
     lin = problem.linearization
     cones = contact_cones([c.name for c in built.contacts], [c.model for c in built.contacts], built.normals,

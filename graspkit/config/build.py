@@ -45,6 +45,8 @@ class BuiltGrasp:
         ``preload.world_fixed``); disturbances: ``{wrenches, box}`` arrays (or None) of the config.
         scene: the collision scene (:class:`graspkit.config.geometry.Scene`) or None;
         contact_geometry: per contact as used, ``{name, link, model, point, normal, gap}`` (world, m).
+        contact_entries: per contact, its config entry (``contacts: auto`` expanded to one entry per
+        touching link): read per-contact options (friction, bilateral, ...) here, not in ``config.contacts``.
     """
 
     config: GraspConfig
@@ -69,6 +71,7 @@ class BuiltGrasp:
     disturbances: dict = field(default_factory=lambda: {"wrenches": None, "box": None})
     scene: Any = None
     contact_geometry: list[dict] = field(default_factory=list)
+    contact_entries: list = field(default_factory=list)
 
 
 def _err(msg, file, field):
@@ -412,7 +415,7 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None, *, hand
                       preload=f_bar, external_wrench=w_bar, balance_error=err, preload_source=how,
                       Kq=Kq, S=S, Ks=Ks, synergy_names=syn_names, planar=planar, notes=notes,
                       normals=normals, world_loads=world_loads, disturbances=disturbances,
-                      scene=scene, contact_geometry=contact_geometry)
+                      scene=scene, contact_geometry=contact_geometry, contact_entries=list(contact_cfgs))
 
 
 _PLANAR = [0, 1, 5]
@@ -526,6 +529,7 @@ def _contact_geometry(hand, contacts, scene, found: dict, tol: float, notes: lis
     """Per contact, as used (world frame, m): ``{name, link, model, point, normal, gap}``; ``gap``
     is the link-object gap (None without collision geometry), ``normal`` None for a planar
     contact given without one. Adds a note for given points off the surfaces (both distances)."""
+    from ..kinematics.contacts import contact_normal_world
     from ..kinematics.geometry import nearest_pair
     from ..kinematics.grasp import contact_frames, contact_poses_world
     from .geometry import check_given_point
@@ -543,7 +547,7 @@ def _contact_geometry(hand, contacts, scene, found: dict, tol: float, notes: lis
             if note:
                 notes.append(note)
         has_normal = c.normal is not None or c.rotation is not None or c.name in found
-        normal = (g[:3, 1] if c.planar else g[:3, 2]).tolist() if has_normal else None
+        normal = contact_normal_world(c, g).tolist() if has_normal else None
         out.append({"name": c.name, "link": c.link, "model": c.model, "point": g[:3, 3].tolist(), "normal": normal,
                     "gap": gap})
     return out

@@ -274,3 +274,14 @@ def contact_normal_components(contact: Contact) -> np.ndarray | None:
             raise ModelError(f"contact {contact.name!r}: a planar contact's normal must lie in the plane of its frame")
         n = n[:2] / np.linalg.norm(n[:2])
     return n
+
+
+def contact_normal_world(contact: Contact, g_ac: np.ndarray) -> np.ndarray:
+    """The inward normal of ``contact`` in world axes, with ``g_ac`` (4x4) the world pose of its
+    frame: the true normal (:func:`contact_normal_components`) when one was given, else the frame's
+    normal axis (z; planar: y), the convention of a frame given without a normal."""
+    R = np.asarray(g_ac, dtype=float)[:3, :3]
+    n = contact_normal_components(contact)
+    if n is None or n.size == 1:
+        return R[:, 1].copy() if contact.planar else R[:, 2].copy()
+    return R[:, :n.size] @ n

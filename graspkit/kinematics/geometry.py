@@ -340,7 +340,7 @@ def hand_geometry(hand, link_shapes: dict | None = None, *, base_dir: Path | Non
     """
     model = hand.model
     if urdf and hand.urdf_path is not None:
-        keep = getattr(hand, "collision_links", None)    # a hand out of a robot: only its links' meshes
+        keep = hand.collision_links                      # a hand out of a robot: only its links' meshes
         try:
             if keep is None:
                 gm = pin.buildGeomFromUrdf(model, str(hand.urdf_path), pin.GeometryType.COLLISION,

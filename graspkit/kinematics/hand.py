@@ -130,7 +130,7 @@ def resolve_mesh(filename: str, urdf_dir: Path, package_dirs=()) -> Path | None:
     ``file://`` and absolute paths as given, other paths relative to the URDF's folder; None when
     it does not exist. (Shared by :meth:`Hand.load` and the viewer.)"""
     if filename.startswith("package://"):
-        rel = filename[len("package://"):]
+        rel = filename[len("package://"):].lstrip("/")     # example-robot-data's Talos writes package:///
         return next((Path(d) / rel for d in package_dirs if (Path(d) / rel).is_file()), None)
     if filename.startswith("file://"):
         p = Path(filename[len("file://"):])
@@ -331,6 +331,12 @@ class Hand:
         self.urdf_path = urdf_path
         self.package_dirs = list(package_dirs)
         self.load_warnings = list(load_warnings)
+        #: a hand out of a robot (:func:`graspkit.kinematics.robot.hand_from_robot`): the robot's name,
+        #: the values of its locked joints and the hand's own links (their collision geometry is read,
+        #: and viewers draw only them); None / {} for a plain hand
+        self.robot_name: str | None = None
+        self.locked: dict[str, float] = {}
+        self.collision_links: set[str] | None = None
         for j in range(1, model.njoints):
             jm = model.joints[j]
             if jm.nq != jm.nv:
@@ -407,6 +413,8 @@ class Hand:
         h = Hand(self.model, name=self.name, urdf_path=self.urdf_path, mimics=list(self.mimics.values()),
                  load_warnings=self.load_warnings, package_dirs=self.package_dirs)
         h.q = self.q.copy()
+        h.robot_name, h.locked = self.robot_name, dict(self.locked)
+        h.collision_links = None if self.collision_links is None else set(self.collision_links)
         return h
 
     # coordinates ----------------------------------------------------------------------------

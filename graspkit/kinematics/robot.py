@@ -201,8 +201,12 @@ def hand_from_robot(name_or_path, *, joints=None, root_link: str | None = None, 
     hand = Hand(model, name=f"{name}[{root_link or ','.join(keep)}]", urdf_path=path, mimics=kept_mimics,
                 load_warnings=notes, package_dirs=dirs)
     hand.locked = {full.names[j]: float(q[full.joints[j].idx_q]) for j in lock_ids if full.joints[j].nq == 1}
-    if root_link is not None:      # collision geometry is read for the hand's links only
+    if root_link is not None:      # the hand's links: collision geometry is read (and drawn) for them only
         hand.collision_links = _links_below(children, root_link)
+    else:                          # the links the selected joints move, and the links they hang from
+        tops = [urdf_joints[j] for j in keep_set if j in urdf_joints]
+        hand.collision_links = set().union(*(_links_below(children, t["child"]) for t in tops),
+                                           {t["parent"] for t in tops})
     hand.robot_name = name
     return hand
 

@@ -500,7 +500,10 @@ class GraspScene:
 
     def _hand_links(self, contact_links) -> set:
         """Links drawn: those moved by the joints of the contacts' deepest common ancestor (the
-        hand, when it is part of a robot), or every link when that ancestor is the root."""
+        hand, when it is part of a robot), or every link when that ancestor is the root. A hand taken
+        out of a robot (reduced model, ``hand.collision_links``): its own links."""
+        if self.hand.collision_links is not None:
+            return {lk for lk in self._link_frames if lk in self.hand.collision_links}
         model = self.hand.model
         chains = []
         for lk in contact_links:
