@@ -170,3 +170,35 @@ def test_package_triple_slash_mesh_is_resolved(tmp_path):
     assert resolve_mesh("package:///pkg/robots/m.stl", tmp_path, [tmp_path]) == f
     assert resolve_mesh("package://pkg/robots/m.stl", tmp_path, [tmp_path]) == f
     assert resolve_mesh("package:///pkg/robots/none.stl", tmp_path, [tmp_path]) is None
+
+
+def test_compliant_close_preload_pushes_and_is_the_compliant_equilibrium(tmp_path):
+    """``close --mode compliant``: the written spring preload was a least-squares ``J^T f = tau``
+    that ignored the fingers' settling and pulled at three of the Allegro tripod's contacts (-1.6 N),
+    so ``analyze`` refused the closed config. Now it is the equilibrium of the compliant grasp,
+    checked here by solving the three equations directly (no preload, no load: no geometric terms):
+    ``f = K_c (J dq - G^T u)``, ``J^T f = K_q (dz - dq)``, ``G f = 0``."""
+    from graspkit.config.close import close_config
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        cc = close_config(str(CONFIGS / "open" / "allegro_tripod.yaml"), mode="compliant")
+    from graspkit.config.close import closed_yaml
+
+    out = tmp_path / "closed.yaml"
+    out.write_text(closed_yaml(cc, out))
+    r = runner.invoke(app, ["analyze", str(out), "--format", "json"])
+    assert r.exit_code == 0, r.output                                  # was: "the preload pulls at contact 'thumb'"
+    g = graspkit.load(out)
+    lin = g.linearization
+    f = np.concatenate([cc.preload[c.name] for c in g.built.contacts])
+    assert all(n is not None and float(n @ f[3 * i:3 * i + 3]) > 0.05 for i, n in enumerate(g.built.normals))
+    dz = cc.result.z_ref - cc.result.z
+    nz, nu = lin.J.shape[1], lin.G.shape[0]
+    J, G, Kc, Kq = lin.J, lin.G, lin.Kc, lin.Kq
+    # unknowns [dq, u]: J^T Kc (J dq - G^T u) + Kq dq = Kq dz ;  G Kc (J dq - G^T u) = 0
+    A = np.block([[J.T @ Kc @ J + Kq, -J.T @ Kc @ G.T], [G @ Kc @ J, -G @ Kc @ G.T]])
+    x = np.linalg.solve(A, np.concatenate([Kq @ dz, np.zeros(nu)]))
+    f_ref = Kc @ (J @ x[:nz] - G.T @ x[nz:])
+    np.testing.assert_allclose(f, f_ref, atol=1e-9 * max(1.0, np.abs(f_ref).max()))
+    assert np.linalg.norm(G @ f) < 1e-9

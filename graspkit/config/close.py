@@ -13,9 +13,9 @@ The contacts are the config's contact entries (their links; given points are ign
 ``contacts: auto``, every distal link that touches. The closed config (:func:`closed_yaml`) has
 the closed joints, link-frame contacts on both surfaces and a header comment; when the
 synergy reference ends beyond the posture (``compliant`` mode, or ``--squeeze``) its preload is
-the joint springs' one: ``tau = K_q (z_ref - z)`` balanced by contact forces ``J^T f = tau`` (least
-squares), of which the internal part (null space of G) plus the minimum-norm forces balancing the
-external wrench is written as ``preload.forces``.
+the joint springs' one: the minimum-norm forces balancing the external wrench plus the response of
+the compliant grasp (elastic FGM) to the joint references ``z_ref - z`` (:func:`_spring_preload`),
+written as ``preload.forces``.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ import numpy as np
 
 from ..exceptions import ConfigError, GraspkitError
 from ..kinematics.closing import ClosingResult, close_hand, closing_direction
-from .build import _joint_stiffness, _looks_like_path, _rel, _synergies, build_grasp, load_hand, set_joints
+from .build import _looks_like_path, _rel, _synergies, build_grasp, load_hand, set_joints
 from .geometry import build_scene, distal_links, found_contact_link_frame
 from .reader import read_yaml
 from .schema import validate_mapping
@@ -142,36 +142,35 @@ def close_config(path, *, synergy: int | None = None, mode: str | None = None,
     data["contacts"] = entries
     preload, residual = None, None
     if np.any(np.abs(res.z_ref - res.z) > 0):
-        Kq = _joint_stiffness(cfg, list(hand.joint_names), file)
-        preload, residual = _spring_preload(data, file, Kq @ (res.z_ref - res.z))
+        preload, residual = _spring_preload(data, file, res.z_ref - res.z)
         pre = {k: v for k, v in (raw.get("preload") or {}).items() if k in ("external_wrench", "tolerance")}
         data["preload"] = {"forces": preload, **pre}
     return ClosedConfig(file, res, hand, {n: links[n] for n in res.contacts}, data, sigma, mode, synergy, preload,
                         residual, notes)
 
 
-def _spring_preload(data: dict, file: str, tau: np.ndarray) -> tuple[dict, float]:
-    """Contact forces of the closed grasp balancing the spring torques ``tau`` (least squares),
-    internal part plus the minimum-norm balance of the external wrench."""
-    from ..kinematics.grasp import contact_frames, contact_poses_world, hand_jacobian_contact, reference_grasp_matrix
-    from ..kinematics.hand import kinematics, world_jacobian
+def _spring_preload(data: dict, file: str, dz: np.ndarray) -> tuple[dict, float]:
+    """Contact forces of the closed grasp when the joint references run ``dz = z_ref - z`` beyond the
+    posture: the minimum-norm balance of the external wrench ``-G⁺ w̄`` plus the quasi-static response
+    of the compliant grasp (elastic FGM, eq. 33 with inputs ``q_r``, ``w``) to ``δq_r = dz``, ``δw = 0``:
+    fingers, contacts and object settle together, so ``G δf = 0`` and ``J^T δf = K_q (δq_r - δq)``.
+    The residual returned is ``|J^T f - tau|`` with ``tau = K_q dz`` (the spring torque the fingers'
+    settling ``δq`` relieves). (A least-squares ``J^T f = tau`` ignores that settling and made
+    contacts pull.)"""
+    from ..core.fgm import build_fgm
+    from ..core.solve import find_x
+    from ..kinematics.grasp import linearize
 
     trial = copy.deepcopy(data)
     trial["preload"] = {k: v for k, v in (data.get("preload") or {}).items() if k == "external_wrench"}
     for entry in trial["contacts"]:     # this build is for G, J and w-bar only: its balancing preload may pull
         entry["bilateral"] = True
     b = build_grasp(validate_mapping(trial, file), file)
-    hand = b.hand
-    frames = contact_frames(hand, b.contacts)
-    g_ac = contact_poses_world(hand, frames)
-    kinematics(hand.model, hand.data, hand.q)
-    Js = [world_jacobian(hand.model, hand.data, hand.link_frame_id(c.link)) for c in b.contacts]
-    J = hand_jacobian_contact(Js, g_ac, [c.B for c in b.contacts]) @ hand.S_m
-    G = reference_grasp_matrix(b.grasp)
-    f, *_ = np.linalg.lstsq(J.T, tau, rcond=None)
-    residual = float(np.linalg.norm(J.T @ f - tau))
-    Gp = np.linalg.pinv(G)
-    f = f - Gp @ (G @ f) - Gp @ b.external_wrench
+    lin = linearize(b.grasp)
+    system = build_fgm(lin, model="elastic", inputs=("w", "q_r"))
+    df = find_x(system, {"q_r": np.asarray(dz, dtype=float), "w": np.zeros(lin.G.shape[0])}).values["f"]
+    f = np.asarray(lin.preload, dtype=float) + df        # lin.preload: -G⁺ w̄ of the trial build
+    residual = float(np.linalg.norm(lin.J.T @ f - b.Kq @ dz))
     out, k = {}, 0
     for c in b.contacts:
         out[c.name] = [float(x) for x in f[k:k + c.size]]
