@@ -84,7 +84,9 @@ def _rel(base: Path, p: str) -> Path:
 
 
 def _looks_like_path(s: str) -> bool:
-    return s.endswith((".urdf", ".xml")) or "/" in s or os.sep in s
+    from ..kinematics.hand import looks_like_path
+
+    return looks_like_path(s)
 
 
 def load_hand(cfg: GraspConfig, base: Path, file: str | None):

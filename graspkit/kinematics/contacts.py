@@ -276,12 +276,20 @@ def contact_normal_components(contact: Contact) -> np.ndarray | None:
     return n
 
 
+def normal_world(R_ac: np.ndarray, n_components: np.ndarray | None, planar: bool) -> np.ndarray:
+    """Unit inward normal in world axes from its components in a contact frame of world rotation
+    ``R_ac`` (3x3): ``R_ac[:, :k] n`` for the k force components of the frame, or the frame's normal
+    axis (z; planar: y) for a single normal component (frictionless) or no components (None: the
+    convention of a frame given without a normal)."""
+    R = np.asarray(R_ac, dtype=float)[:3, :3]
+    if n_components is None or np.size(n_components) == 1:
+        return R[:, 1].copy() if planar else R[:, 2].copy()
+    n = R[:, :np.size(n_components)] @ np.ravel(n_components)
+    return n / np.linalg.norm(n)
+
+
 def contact_normal_world(contact: Contact, g_ac: np.ndarray) -> np.ndarray:
     """The inward normal of ``contact`` in world axes, with ``g_ac`` (4x4) the world pose of its
     frame: the true normal (:func:`contact_normal_components`) when one was given, else the frame's
-    normal axis (z; planar: y), the convention of a frame given without a normal."""
-    R = np.asarray(g_ac, dtype=float)[:3, :3]
-    n = contact_normal_components(contact)
-    if n is None or n.size == 1:
-        return R[:, 1].copy() if contact.planar else R[:, 2].copy()
-    return R[:, :n.size] @ n
+    normal axis (:func:`normal_world`)."""
+    return normal_world(np.asarray(g_ac)[:3, :3], contact_normal_components(contact), contact.planar)

@@ -32,7 +32,7 @@ import pinocchio as pin
 
 from ..exceptions import ModelError
 
-__all__ = ["OBJECT_SHAPES", "LINK_SHAPES", "ObjectGeometry", "HandGeometry", "NearestPair", "shape_geometry",
+__all__ = ["read_mesh", "OBJECT_SHAPES", "LINK_SHAPES", "ObjectGeometry", "HandGeometry", "NearestPair", "shape_geometry",
            "object_geometry", "hand_geometry", "nearest_pair", "nearest_pairs", "point_distances"]
 
 OBJECT_SHAPES = ("sphere", "box", "cylinder", "capsule", "mesh", "circle", "square")
@@ -56,6 +56,17 @@ def _transform(g: np.ndarray) -> coal.Transform3s:
     return coal.Transform3s(np.ascontiguousarray(g[:3, :3]), np.ascontiguousarray(g[:3, 3]))
 
 
+def read_mesh(path, scale=1.0):
+    """The triangle mesh of a file (trimesh, any format it reads) with ``scale`` (a number or one per
+    axis) applied to its vertices: the one reader of object meshes (contact geometry and drawings).
+    Raises what trimesh raises for an unreadable file."""
+    import trimesh
+
+    mesh = trimesh.load(str(path), force="mesh")
+    mesh.apply_scale(np.broadcast_to(np.asarray(1.0 if scale is None else scale, dtype=float), (3,)))
+    return mesh
+
+
 def _load_mesh(spec: dict, base_dir: Path | None):
     import trimesh
 
@@ -68,14 +79,11 @@ def _load_mesh(spec: dict, base_dir: Path | None):
     if not p.is_file():
         raise ModelError(f"mesh file not found: {p}")
     try:
-        mesh = trimesh.load(str(p), force="mesh")
-        verts = np.asarray(mesh.vertices, dtype=float)
+        verts = np.asarray(read_mesh(p, spec.get("scale", 1.0)).vertices, dtype=float)
     except Exception as err:  # noqa: BLE001 (trimesh raises many kinds)
         raise ModelError(f"cannot read mesh {p}: {err}") from None
     if verts.ndim != 2 or len(verts) < 4 or not np.all(np.isfinite(verts)):
         raise ModelError(f"cannot read mesh {p}: it has no usable vertices")
-    scale = np.broadcast_to(np.asarray(spec.get("scale", 1.0), dtype=float), (3,))
-    verts = verts * scale
     try:
         hull = trimesh.Trimesh(vertices=verts, process=False).convex_hull
     except Exception as err:  # noqa: BLE001 (qhull errors)

@@ -80,10 +80,16 @@ def _example_robot_data_models() -> tuple[tuple[str, Path], ...]:
     return tuple(found.items())
 
 
+def looks_like_path(s: str) -> bool:
+    """Whether a ``hand`` / robot argument names a file rather than a model: it ends in ``.urdf`` /
+    ``.xml`` or holds a path separator (one rule for hands, robots and config entries)."""
+    s = str(s)
+    return s.endswith((".urdf", ".xml")) or "/" in s or os.sep in s
+
+
 def _resolve(name_or_path) -> tuple[Path, str]:
     s = str(name_or_path)
-    looks_like_path = s.endswith((".urdf", ".xml")) or os.sep in s or Path(s).is_file()
-    if looks_like_path:
+    if looks_like_path(s) or Path(s).is_file():
         p = Path(s).expanduser()
         if not p.is_file():
             raise ModelError(f"URDF file not found: {s}")

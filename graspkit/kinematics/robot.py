@@ -27,7 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import GraspkitError, ModelError, UnknownName
-from .hand import Hand, Mimic, _parse_urdf, available_models, example_robot_data_dir, place_base
+from .hand import Hand, Mimic, _parse_urdf, available_models, example_robot_data_dir, looks_like_path, place_base
 
 __all__ = ["robot_models", "resolve_robot", "hand_from_robot", "hand_joints_below", "hand_roots", "models_table"]
 
@@ -42,7 +42,7 @@ def resolve_robot(name_or_path) -> tuple[Path, str]:
     """URDF path and display name of a robot name or path; ModelError with close matches."""
     s = str(name_or_path)
     p = Path(s).expanduser()
-    if s.endswith((".urdf", ".xml")) or "/" in s:
+    if looks_like_path(s):
         if not p.is_file():
             raise ModelError(f"URDF file not found: {s}")
         return p.resolve(), p.stem

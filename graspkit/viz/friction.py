@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 import meshcat.geometry as mg
 
+from ..kinematics.contacts import normal_world
 from .animate import contact_forces_world
 from .primitives import ArrowStyle, _scaled_pose, draw_arrow, rotation_y_to
 
@@ -52,10 +53,7 @@ def draw_friction(scene, report: dict) -> dict:
     style = ArrowStyle.for_size(min(scene.L, 2.5 * D), FORCE_COLOR)
     paths = []
     for c, k, R, p, Fi in zip(contacts, report["contacts"], Rs, P, F):
-        n_c = np.asarray(k["normal"], dtype=float)
-        axes = R[:, :n_c.size] if n_c.size > 1 else (R[:, [1]] if k["model"].startswith("planar") else R[:, [2]])
-        n = axes @ n_c
-        n /= np.linalg.norm(n)
+        n = normal_world(R, np.asarray(k["normal"], dtype=float), k["model"].startswith("planar"))
         name = c["name"].replace("/", "_")
         pc = f"friction/cones/{name}"
         if not k["bilateral"]:

@@ -51,6 +51,7 @@ with warnings.catch_warnings():      # meshcat 0.3.2 imports zmq.eventloop.ioloo
     import meshcat.animation as manim
 
 from ..kinematics.grasp import contact_frames
+from ..kinematics.geometry import read_mesh
 from ..kinematics.hand import link_placements_world, resolve_mesh
 from ..kinematics.spatial import rotation_rpy
 from .animate import (JOINT_CAP, POINT_TARGET, Mode, compute_modes, contact_forces_world, display_amplitude, mode_amplitude,
@@ -79,8 +80,7 @@ def _trimesh_shape(shape: dict):
     if shape["type"] == "capsule":
         return trimesh.creation.capsule(height=float(shape["length"]), radius=float(shape["radius"]))
     try:
-        mesh = trimesh.load(str(shape["file"]), force="mesh")
-        mesh.apply_scale(shape.get("scale") or 1.0)
+        mesh = read_mesh(shape["file"], shape.get("scale"))
     except Exception as err:  # noqa: BLE001 (display only: a warning, never a failure)
         warnings.warn(f"object mesh not drawn: {shape['file']}: {err}", stacklevel=2)
         return None
