@@ -12,15 +12,20 @@ The curated API below is imported on first use (``import graspkit`` stays light)
 one module of the layout (docs/architecture.md):
 
 =========================  ==========================================================================
-``load``, ``GraspProblem``  ``graspkit.api`` — a configured grasp: ``.analyze()``, ``.respond()``, ...
+``load``, ``GraspProblem``, ``Analysis``  ``graspkit.api`` — a configured grasp: ``.analyze()``, ``.respond()``, ...
 ``Linearization``           ``graspkit.core.linearization`` — G, G_t, J, Q, U, stiffnesses (§2)
-``build_fgm``, ``MODELS``   ``graspkit.core.fgm`` — the Fundamental Grasp Matrix (33), (121), (125)
-``find_x``, ``canonical_form``, ``gerome_b``  ``graspkit.core.solve`` — §3
+``build_fgm``, ``MODELS``, ``BlockSystem``  ``graspkit.core.fgm`` — the Fundamental Grasp Matrix (33), (121), (125)
+``find_x``, ``canonical_form``, ``gerome_b``, ``solution_space``  ``graspkit.core.solve`` — §3
+``DEFAULT_RTOL``, ``RankDecision``  ``graspkit.core.rank`` — SVD rank decisions with margins
 ``grasp_properties``        ``graspkit.analysis.properties`` — §4
 ``decompose``, ``realize``, ``kinematic_displacement``, ``squeeze``  ``graspkit.analysis.subspaces`` — §5-6
 ``sieve``, ``census``       ``graspkit.analysis.taxonomy`` — §7
 ``canonical_formulas``      ``graspkit.symbolic.gerome`` — symbolic GEROME-B (App. D)
 ``Hand``, ``Contact``, ``Grasp``, ``ObjectFrame``, ``linearize``  ``graspkit.kinematics`` — Pinocchio
+``named_modes``, ``LabelledArray``  ``graspkit.analysis.modes``, ``graspkit.report.labelled`` — ``graspkit modes``
+``grasp_forces``, ``grasp_quality``, ``ForcesReport``, ``QualityReport``  ``graspkit.grasp_forces`` — ``graspkit forces`` / ``quality`` (also ``g.forces()``)
+``close_config``, ``closed_yaml``  ``graspkit.config.close`` — ``graspkit close`` (the closed config and its YAML)
+``models_table``, ``hand_from_robot``  ``graspkit.kinematics.robot`` — ``graspkit models``, one hand out of a robot
 ``GraspkitError``, ``ConfigError``, ``ArgumentError``, ``UnknownName``, ...  ``graspkit.exceptions``
 =========================  ==========================================================================
 """
@@ -49,6 +54,10 @@ _LAZY = {
     "canonical_formulas": "symbolic.gerome",
     "Hand": "kinematics.hand", "Contact": "kinematics.contacts",
     "Grasp": "kinematics.grasp", "ObjectFrame": "kinematics.grasp", "linearize": "kinematics.grasp",
+    "grasp_forces": "grasp_forces", "grasp_quality": "grasp_forces", "ForcesReport": "grasp_forces",
+    "QualityReport": "grasp_forces",
+    "close_config": "config.close", "closed_yaml": "config.close",
+    "models_table": "kinematics.robot", "hand_from_robot": "kinematics.robot",
 }
 
 __all__ = ["__version__", *_LAZY,
@@ -70,15 +79,20 @@ def __dir__():
 
 
 if TYPE_CHECKING:  # pragma: no cover (for type checkers and IDEs: the same names, eagerly)
+    from .analysis.modes import named_modes
     from .analysis.properties import grasp_properties
     from .analysis.subspaces import decompose, kinematic_displacement, realize, squeeze
     from .analysis.taxonomy import census, sieve
     from .api import Analysis, GraspProblem, load
+    from .config.close import close_config, closed_yaml
     from .core.fgm import MODELS, BlockSystem, build_fgm
     from .core.linearization import Linearization
     from .core.rank import DEFAULT_RTOL, RankDecision
     from .core.solve import canonical_form, find_x, gerome_b, solution_space
     from .kinematics.contacts import Contact
     from .kinematics.grasp import Grasp, ObjectFrame, linearize
+    from .grasp_forces import ForcesReport, QualityReport, grasp_forces, grasp_quality
     from .kinematics.hand import Hand
+    from .kinematics.robot import hand_from_robot, models_table
+    from .report.labelled import LabelledArray
     from .symbolic.gerome import canonical_formulas

@@ -189,7 +189,10 @@ def test_curated_top_level():
     import graspkit
 
     assert {"load", "Linearization", "build_fgm", "find_x", "canonical_form", "grasp_properties", "decompose",
-            "sieve", "census", "UnknownName", "__version__"} <= set(graspkit.__all__)
+            "sieve", "census", "UnknownName", "__version__",
+            # the new commands' functions (issue #12): forces, quality, close, models, modes
+            "grasp_forces", "grasp_quality", "close_config", "models_table", "named_modes"} <= set(graspkit.__all__)
+    assert all(f"``{n}``" in graspkit.__doc__ for n in graspkit._LAZY), "the docstring table lists every name"
     for name in graspkit.__all__:
         obj = getattr(graspkit, name)
         mod = graspkit._LAZY.get(name)
