@@ -202,3 +202,22 @@ def test_compliant_close_preload_pushes_and_is_the_compliant_equilibrium(tmp_pat
     f_ref = Kc @ (J @ x[:nz] - G.T @ x[nz:])
     np.testing.assert_allclose(f, f_ref, atol=1e-9 * max(1.0, np.abs(f_ref).max()))
     assert np.linalg.norm(G @ f) < 1e-9
+
+
+def test_report_md_names_every_key_of_forces_quality_close():
+    """docs/report.md names every top-level JSON key of forces, quality and close (analyze's are
+    checked in test_config), and each key of the contacts / per-contact entries."""
+    doc = (ROOT / "docs" / "report.md").read_text()
+    outs = {}
+    for cmd, cfg in (("forces", CONFIGS / "allegro_tripod.yaml"), ("quality", CONFIGS / "allegro_tripod.yaml"),
+                     ("close", CONFIGS / "open" / "allegro_tripod.yaml")):
+        r = runner.invoke(app, [cmd, str(cfg), "--format", "json"])
+        assert r.exit_code == 0, r.output
+        outs[cmd] = json.loads(r.stdout)
+    keys = set(outs["close"]) | set(outs["close"]["contacts"][0]) | set(outs["forces"]) | set(outs["quality"])
+    keys |= set(outs["forces"]["at_command"]) | set(outs["forces"]["at_command"]["contacts"][0])
+    keys |= set(outs["forces"]["optimal"]) | set(outs["forces"]["mu_star"])
+    keys |= set(outs["quality"]["syngrasp"]) | set(outs["quality"]["synergy_aware"] or {})
+    missing = sorted(k for k in keys if f"`{k}`" not in doc and k not in doc)
+    assert not missing, f"not in docs/report.md: {missing}"
+    assert len(keys) > 40
