@@ -277,6 +277,9 @@ class GraspProblem:
         t0 = time.perf_counter()
         lin = linearize(self.grasp)            # errors keep their type (ModelError, StiffnessError, ...)
         self.timings["linearize"] = time.perf_counter() - t0
+        for v in vars(lin).values():           # the cached matrices are the grasp's own: read-only
+            if isinstance(v, np.ndarray):
+                v.setflags(write=False)
         return lin
 
     def system(self, model: str | None = None, inputs: Sequence[str] | None = None) -> BlockSystem:

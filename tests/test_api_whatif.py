@@ -133,6 +133,9 @@ def test_no_call_mutates_a_grasp(allegro):
     allegro.with_object_pose(position=[0.1, 0.02, 0.0]).analyze()
     allegro.respond(sigma_r=[0.0, 1.0])
     allegro.analyze().compliance
+    allegro.forces(mu=0.5)                                  # the #15 entry points share the cached grasp too
+    allegro.quality(mu=0.5)
+    allegro.modes()
     assert _snapshot(allegro) == before
     assert json.dumps(allegro.analyze().to_dict(), sort_keys=True) == report
 
@@ -146,6 +149,8 @@ def test_a_grasp_cannot_be_changed_in_place(allegro):
         allegro.path = "x.yaml"
     with pytest.raises(ValueError):
         allegro.built.preload[0] = 1.0                    # the built arrays are read-only
+    with pytest.raises(ValueError):
+        allegro.linearization.G[0, 0] = 1.0               # and so are the cached linearisation's
     assert isinstance(allegro.config.contacts, tuple)
 
 
