@@ -12,6 +12,7 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
+import graspkit
 from graspkit.cli import app
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -210,8 +211,14 @@ def test_compliant_mode_preload_from_springs(tmp_path):
     assert np.linalg.norm(f["c1"]) > 1e-3 and np.linalg.norm(f["c2"]) > 1e-3
     rep = analyze_json(tmp_path / "c.yaml")
     assert rep["preload"]["balance_error"] < 1e-9
+    g = graspkit.load(tmp_path / "c.yaml")
+    for c, n in zip(g.built.contacts, g.built.normals):       # the springs push the fingers onto the object
+        assert float(n @ np.asarray(f[c.name])) > 1e-3, (c.name, f[c.name])
     res = run("close", src, "--mode", "freeze", "--format", "json")
     assert res.exit_code == 0
+    frz = json.loads(res.stdout)
+    assert set(frz) == {"joints", "sigma", "contacts", "stopped"} and len(frz["contacts"]) == 2
+    assert all(0 <= c["gap"] < 1e-4 for c in frz["contacts"])          # touching (within 0.1 mm), never penetrating
 
 
 @pytest.mark.parametrize("edit,expect", [

@@ -50,6 +50,14 @@ def test_forces_json_paper_91():
     assert o["status"] == "optimal" and o["feasible"]
     assert o["margin"] == pytest.approx(0.8 * math.sqrt(24) - 1, rel=1e-6)
     assert o["barrier_cost"] is not None
+
+    def v(s, k=0.01):     # SGVcost's barrier term and its C1 quadratic continuation (Bicchi; docs/report.md)
+        return 1 / (2 * s * s) if s < -k else 1.5 / k ** 4 * s * s + 4 / k ** 3 * s + 3 / k ** 2
+    fmin = d["fmin"] if d["fmin"] is not None else 1.0                          # SynGrasp's example value
+    V = sum(v(fmin - c["f_n"]) + v(np.linalg.norm(c["f"]) - 5.0) + v(np.linalg.norm(c["f"]) / math.sqrt(1.64) - c["f_n"])
+            for c in o["contacts"])
+    assert o["barrier_cost"] == pytest.approx(V, rel=1e-6)                      # ‖f‖ = fmax: the quadratic branch
+    assert V > 2 * 3 / 0.01 ** 2 * 0.99
     assert d["mu_star"]["value"] == pytest.approx(1 / math.sqrt(24), rel=1e-6)   # tan of the force at fmax
     assert len(d["max_disturbance"]) == 6 and {"direction", "fixed_command", "reoptimised"} <= set(d["max_disturbance"][0])
 
