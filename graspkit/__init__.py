@@ -23,7 +23,7 @@ one module of the layout (docs/architecture.md):
 ``canonical_formulas``      ``graspkit.symbolic.gerome`` — symbolic GEROME-B (App. D)
 ``Hand``, ``Contact``, ``Grasp``, ``ObjectFrame``, ``linearize``  ``graspkit.kinematics`` — Pinocchio
 ``named_modes``, ``LabelledArray``  ``graspkit.analysis.modes``, ``graspkit.report.labelled`` — ``graspkit modes``
-``grasp_forces``, ``grasp_quality``, ``ForcesReport``, ``QualityReport``  ``graspkit.grasp_forces`` — ``graspkit forces`` / ``quality`` (also ``g.forces()``)
+``forces``, ``quality``, ``ForcesReport``, ``QualityReport``  ``graspkit.grasp_forces`` (``grasp_forces``, ``grasp_quality``) — ``graspkit forces`` / ``quality``: ``graspkit.forces(g, mu=0.8)`` = ``g.forces(mu=0.8)``
 ``close_config``, ``closed_yaml``  ``graspkit.config.close`` — ``graspkit close`` (the closed config and its YAML)
 ``models_table``, ``hand_from_robot``  ``graspkit.kinematics.robot`` — ``graspkit models``, one hand out of a robot
 ``GraspkitError``, ``ConfigError``, ``ArgumentError``, ``UnknownName``, ...  ``graspkit.exceptions``
@@ -54,7 +54,8 @@ _LAZY = {
     "canonical_formulas": "symbolic.gerome",
     "Hand": "kinematics.hand", "Contact": "kinematics.contacts",
     "Grasp": "kinematics.grasp", "ObjectFrame": "kinematics.grasp", "linearize": "kinematics.grasp",
-    "grasp_forces": "grasp_forces", "grasp_quality": "grasp_forces", "ForcesReport": "grasp_forces",
+    # "module:attr" where the name differs (graspkit.grasp_forces is the module's own name)
+    "forces": "grasp_forces:grasp_forces", "quality": "grasp_forces:grasp_quality", "ForcesReport": "grasp_forces",
     "QualityReport": "grasp_forces",
     "close_config": "config.close", "closed_yaml": "config.close",
     "models_table": "kinematics.robot", "hand_from_robot": "kinematics.robot",
@@ -69,7 +70,8 @@ def __getattr__(name: str):
     mod = _LAZY.get(name)
     if mod is None:
         raise AttributeError(f"module 'graspkit' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{mod}", __name__), name)
+    mod, _, attr = mod.partition(":")
+    value = getattr(importlib.import_module(f".{mod}", __name__), attr or name)
     globals()[name] = value          # later look-ups skip __getattr__
     return value
 
@@ -91,7 +93,9 @@ if TYPE_CHECKING:  # pragma: no cover (for type checkers and IDEs: the same name
     from .core.solve import canonical_form, find_x, gerome_b, solution_space
     from .kinematics.contacts import Contact
     from .kinematics.grasp import Grasp, ObjectFrame, linearize
-    from .grasp_forces import ForcesReport, QualityReport, grasp_forces, grasp_quality
+    from .grasp_forces import ForcesReport, QualityReport
+    from .grasp_forces import grasp_forces as forces
+    from .grasp_forces import grasp_quality as quality
     from .kinematics.hand import Hand
     from .kinematics.robot import hand_from_robot, models_table
     from .report.labelled import LabelledArray

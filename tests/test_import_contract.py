@@ -191,13 +191,16 @@ def test_curated_top_level():
     assert {"load", "Linearization", "build_fgm", "find_x", "canonical_form", "grasp_properties", "decompose",
             "sieve", "census", "UnknownName", "__version__",
             # the new commands' functions (issue #12): forces, quality, close, models, modes
-            "grasp_forces", "grasp_quality", "close_config", "models_table", "named_modes"} <= set(graspkit.__all__)
+            "forces", "quality", "close_config", "models_table", "named_modes"} <= set(graspkit.__all__)
     assert all(f"``{n}``" in graspkit.__doc__ for n in graspkit._LAZY), "the docstring table lists every name"
     for name in graspkit.__all__:
         obj = getattr(graspkit, name)
         mod = graspkit._LAZY.get(name)
         if mod is not None:
-            assert obj is getattr(importlib.import_module(f"graspkit.{mod}"), name)
+            mod, _, attr = mod.partition(":")
+            assert obj is getattr(importlib.import_module(f"graspkit.{mod}"), attr or name)
+    import graspkit.grasp_forces                          # a module of the same name as a function must not shadow it
+    assert graspkit.forces is graspkit.grasp_forces.grasp_forces and callable(graspkit.quality)
     with pytest.raises(AttributeError):
         graspkit.no_such_name   # noqa: B018
     assert (PKG / "py.typed").is_file()
