@@ -202,9 +202,11 @@ def _check_contact_stiffness(v):
     if v is None:
         return v
     if isinstance(v, dict):
-        bad = [k for k in v if k not in ("normal", "tangential", "torsional", "rolling")]
+        from ..kinematics.contacts import STIFFNESS_KEYS
+
+        bad = [k for k in v if k not in STIFFNESS_KEYS]
         if bad:
-            raise ValueError(UnknownName("stiffness key", bad[0], ("normal", "tangential", "torsional", "rolling")).message)
+            raise ValueError(UnknownName("stiffness key", bad[0], STIFFNESS_KEYS).message)
         if "normal" not in v:
             raise ValueError("a stiffness mapping needs at least 'normal'")
         return {k: _positive(x, f"stiffness {k}") for k, x in v.items()}

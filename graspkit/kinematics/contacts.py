@@ -62,6 +62,9 @@ _KIND_SPATIAL = ("tangential", "tangential", "normal", "rolling", "rolling", "to
 _KIND_PLANAR = ("tangential", "normal", "tangential", "rolling", "rolling", "rolling")
 
 #: model -> stiffness kind of each transmitted component (docs/config.md, "Contact stiffness")
+#: The keys of a contact stiffness mapping (config ``stiffness`` / ``contact_stiffness``).
+STIFFNESS_KEYS = ("normal", "tangential", "torsional", "rolling")
+
 STIFFNESS_KINDS: dict[str, tuple[str, ...]] = {
     m: tuple((_KIND_PLANAR if m.startswith("planar_") else _KIND_SPATIAL)[k] for k in idx)
     for m, idx in CONTACT_MODELS.items()}
@@ -97,10 +100,9 @@ def stiffness_matrix(model: str, stiffness, *, name: str = "contact") -> np.ndar
     idx = CONTACT_MODELS[model]
     ci = len(idx)
     if isinstance(stiffness, dict):
-        unknown = set(stiffness) - {"normal", "tangential", "torsional", "rolling"}
+        unknown = set(stiffness) - set(STIFFNESS_KEYS)
         if unknown:
-            raise StiffnessError(f"{name}: unknown stiffness keys {sorted(unknown)} "
-                                 "(use normal, tangential, torsional, rolling)")
+            raise StiffnessError(f"{name}: unknown stiffness keys {sorted(unknown)} (use {', '.join(STIFFNESS_KEYS)})")
         if "normal" not in stiffness:
             raise StiffnessError(f"{name}: a stiffness dict needs at least 'normal'")
         kinds = _KIND_PLANAR if model in PLANAR_MODELS else _KIND_SPATIAL
