@@ -24,6 +24,7 @@ from .analysis.forces import (DisturbanceLimit, ForceModel, ForcesAt, MuStar, Op
 from .analysis.quality import (FerrariCanny, SynergyIndices, SynGraspIndices, axis_directions, characteristic_length,
                                ferrari_canny, syngrasp_indices, synergy_indices)
 from .analysis.stability import StabilityCheck, load_stiffness, stiffness_check, world_fixed_response
+from .core.linearization import WRENCH_AXES
 from .core.solve import canonical_form
 from .core.fgm import with_default_inputs
 from .exceptions import ConfigError, ForceInputError, GraspkitError, UnknownName
@@ -31,7 +32,7 @@ from .exceptions import ConfigError, ForceInputError, GraspkitError, UnknownName
 #: JSON layout version of ``graspkit forces`` / ``graspkit quality`` (docs/report.md).
 FORCES_REPORT_VERSION = 1
 
-_AXES = {6: ("fx", "fy", "fz", "mx", "my", "mz"), 3: ("fx", "fy", "mz")}
+_AXES = WRENCH_AXES
 
 
 def world_load_stiffness(problem) -> np.ndarray | None:

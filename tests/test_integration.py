@@ -221,3 +221,24 @@ def test_report_md_names_every_key_of_forces_quality_close():
     missing = sorted(k for k in keys if f"`{k}`" not in doc and k not in doc)
     assert not missing, f"not in docs/report.md: {missing}"
     assert len(keys) > 40
+
+
+@pytest.mark.parametrize("name", ["paper_precision", "allegro_tripod"])
+def test_kinematic_mode_names_use_the_row_labels(name):
+    """The named kinematic modes (#16) say which component of u is 1 with the same axis names as the
+    labelled rows (u.rz; planar modes said δu_alpha), and that component is 1 in the mode."""
+    from graspkit.analysis.modes import named_modes
+    from graspkit.core.fgm import with_default_inputs
+    from graspkit.report.labelled import variable_labels
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        g = graspkit.load(name)
+    lin = g.linearization
+    rows = variable_labels(lin, "u", lin.G.shape[0])
+    modes = [m for m in named_modes(with_default_inputs(g.system("rigid")), lin=lin).values() if m.kind == "kinematic"]
+    assert modes
+    for m in modes:
+        axis = m.label.split("δu_")[1].split(" ")[0]
+        k = rows.index(f"u.{axis}")
+        assert m.get("u")[k] == pytest.approx(1.0)

@@ -25,6 +25,7 @@ from itertools import combinations
 
 import numpy as np
 
+from ..core.linearization import MOTION_AXES
 from ..core.rank import DEFAULT_RTOL
 from .subspaces import SUBSPACE_INFO, SUBSPACE_NAMES, decompose, kinematic_displacement, scaled_null_space, squeeze
 
@@ -137,7 +138,7 @@ def named_modes(system, rtol: float | None = None, *, kinds=None, method: str = 
     kinds = tuple(kinds or SUBSPACE_NAMES)
     modes: dict[str, NamedMode] = {}
     nw = system.sizes["u"]
-    axes = ["x", "y", "alpha"] if lin.planar else ["x", "y", "z", "rx", "ry", "rz"]
+    axes = MOTION_AXES[3 if lin.planar else 6]
 
     if "kinematic" in kinds and dec["kinematic"].dim:
         found, us = [], []

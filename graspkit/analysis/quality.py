@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from ..core.linearization import WRENCH_AXES
 from ..exceptions import ForceInputError
 from .forces import FORCE_PART, ContactCone
 
@@ -213,7 +214,7 @@ class SynergyIndices:
 
 def axis_directions(nw: int, length: float) -> list[tuple[str, np.ndarray]]:
     """± each axis of ``w``; moment axes carry ``length`` N·m (a unit force at arm ``length``)."""
-    names = ("fx", "fy", "fz", "mx", "my", "mz") if nw == 6 else ("fx", "fy", "mz")
+    names = WRENCH_AXES[nw]
     out = []
     for k, nm in enumerate(names):
         for s in (1.0, -1.0):

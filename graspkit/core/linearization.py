@@ -21,6 +21,12 @@ import numpy as np
 
 from ..exceptions import BlockShapeError, NonFiniteError, StiffnessError
 
+#: Names of the object-motion components of ``u`` ({B} origin translation, rotation) and of the
+#: wrench components of ``w``, by size (6 spatial, 3 planar), in component order: the one source for
+#: labels (``u.rz``), mode names (``δu_rz = 1``) and disturbance directions (``+fz``).
+MOTION_AXES = {6: ("x", "y", "z", "rx", "ry", "rz"), 3: ("x", "y", "rz")}
+WRENCH_AXES = {6: ("fx", "fy", "fz", "mx", "my", "mz"), 3: ("fx", "fy", "mz")}
+
 
 def _as_matrix(name: str, value, shape: tuple[int, int]) -> np.ndarray:
     if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == shape:

@@ -23,6 +23,8 @@ from typing import Sequence
 
 import numpy as np
 
+from ..core.linearization import MOTION_AXES
+
 __all__ = ["LabelledArray", "variable_labels", "UNITS"]
 
 
@@ -177,7 +179,7 @@ def variable_labels(lin, name: str, n: int, synergy_names: Sequence[str] = ()) -
     if name in ("eta", "sigma", "sigma_r") and synergy_names and len(synergy_names) == n:
         return [f"{name}.{s}" for s in synergy_names]
     if name in ("u", "w"):
-        comp = ("x", "y", "rz") if lin.planar else ("x", "y", "z", "rx", "ry", "rz")
+        comp = MOTION_AXES[3 if lin.planar else 6]
         if len(comp) == n:
             return [f"{name}.{c}" for c in comp]
     return [f"{name}[{k}]" for k in range(n)]
