@@ -52,9 +52,12 @@ def test_every_field_documented_with_units():
 
 
 def test_all_shipped_configs_validate():
-    for p in sorted(CONFIGS.glob("*.yaml")):
+    paths = sorted(CONFIGS.glob("*.yaml")) + sorted((CONFIGS / "open").glob("*.yaml"))
+    assert len(paths) >= 20                        # 13 bundled grasps + 7 open postures of graspkit close
+    for p in paths:
         cfg = load_config(p)
         assert isinstance(cfg, GraspConfig)
+        assert cfg.name, f"{p.name}: a bundled config says what it is (name:)"
 
 
 @pytest.mark.parametrize("name,shape,nullity", [
