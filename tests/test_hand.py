@@ -99,21 +99,16 @@ def test_selection_and_stiffness():
 def test_hessian_layout_checked(allegro):
     assert check_hessian_layout() in ("native", "fortran_fix")
     # the layout chosen on the test chain also reads the Allegro's Hessians right (independent FD)
-    from graspkit.kinematics.hand import kinematics, world_jacobian, world_jacobian_hessian
+    from graspkit.kinematics.hand import kinematics, world_jacobian_derivative_fd, world_jacobian_hessian
 
     m, d = allegro.model, allegro.data
     q = np.random.default_rng(3).uniform(allegro.lower, allegro.upper)
     fid = allegro.link_frame_id("link_15.0_tip")
     kinematics(m, d, q, hessians=True)
     H = world_jacobian_hessian(m, d, fid)
-    h = 1e-6
+    fd = world_jacobian_derivative_fd(m, d, q, fid)
     for k in range(m.nv):
-        e = np.zeros(m.nq)
-        e[k] = h
-        kinematics(m, d, q + e)
-        Jp = world_jacobian(m, d, fid)
-        kinematics(m, d, q - e)
-        np.testing.assert_allclose(H[:, :, k], (Jp - world_jacobian(m, d, fid)) / (2 * h), atol=1e-8)
+        np.testing.assert_allclose(H[:, :, k], fd[:, :, k], atol=1e-8)
     assert np.abs(H).max() > 1e-2
 
 

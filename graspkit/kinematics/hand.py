@@ -34,7 +34,7 @@ from ..exceptions import HessianLayoutError, ModelError, UnknownName
 from ..models import bundled_models
 from .spatial import se3
 
-__all__ = ["Hand", "example_robot_data_dir", "available_models", "kinematics", "world_jacobian", "place_base",
+__all__ = ["Hand", "example_robot_data_dir", "available_models", "kinematics", "world_jacobian", "world_jacobian_derivative_fd", "looks_like_path", "place_base",
            "world_jacobian_hessian", "frame_placement_world", "check_hessian_layout", "joint_world_jacobians",
            "hessian_wrench_product"]
 
@@ -183,6 +183,22 @@ def _fix_layout(H: np.ndarray, layout: str) -> np.ndarray:
     return np.reshape(np.ravel(H, order="K"), H.shape, order="F")
 
 
+def world_jacobian_derivative_fd(model: pin.Model, data: pin.Data, q, frame_id: int, h: float = 1e-6) -> np.ndarray:
+    """Central finite difference ``fd[:, i, k] ≈ d ^aJ_i / d q_k`` (6 x nv x nv) of the WORLD Jacobian of
+    the link carrying ``frame_id`` at ``q`` (nq = nv joints): the oracle of the kinematic Hessians.
+    Leaves ``data`` at ``q - h e_k`` of the last joint; call :func:`kinematics` again before reading it."""
+    q = np.asarray(q, dtype=float)
+    fd = np.zeros((6, model.nv, model.nv))
+    for k in range(model.nv):
+        e = np.zeros(model.nq)
+        e[k] = h
+        kinematics(model, data, q + e)
+        Jp = world_jacobian(model, data, frame_id)
+        kinematics(model, data, q - e)
+        fd[:, :, k] = (Jp - world_jacobian(model, data, frame_id)) / (2 * h)
+    return fd
+
+
 def check_hessian_layout(*, tol: float = 1e-6) -> str:
     """Decide, once per process, how to read ``getFrameKinematicHessian``'s array.
 
@@ -206,16 +222,7 @@ def check_hessian_layout(*, tol: float = 1e-6) -> str:
     q = rng.normal(size=model.nq)
     kinematics(model, data, q, hessians=True)
     H_raw = np.array(pin.getFrameKinematicHessian(model, data, fid, pin.WORLD))
-    h = 1e-6
-    fd = np.zeros((6, model.nv, model.nv))
-    for k in range(model.nv):
-        e = np.zeros(model.nq)
-        e[k] = h
-        kinematics(model, data, q + e)
-        Jp = world_jacobian(model, data, fid)
-        kinematics(model, data, q - e)
-        Jm = world_jacobian(model, data, fid)
-        fd[:, :, k] = (Jp - Jm) / (2 * h)
+    fd = world_jacobian_derivative_fd(model, data, q, fid)
     errors = {layout: np.abs(_fix_layout(H_raw, layout) - fd).max() for layout in ("native", "fortran_fix")}
     best = min(errors, key=errors.get)
     if errors[best] > tol * max(1.0, np.abs(fd).max()):
