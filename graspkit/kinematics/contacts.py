@@ -62,6 +62,9 @@ _KIND_SPATIAL = ("tangential", "tangential", "normal", "rolling", "rolling", "to
 _KIND_PLANAR = ("tangential", "normal", "tangential", "rolling", "rolling", "rolling")
 
 #: model -> stiffness kind of each transmitted component (docs/config.md, "Contact stiffness")
+#: The keys of a contact stiffness mapping (config ``stiffness`` / ``contact_stiffness``).
+STIFFNESS_KEYS = ("normal", "tangential", "torsional", "rolling")
+
 STIFFNESS_KINDS: dict[str, tuple[str, ...]] = {
     m: tuple((_KIND_PLANAR if m.startswith("planar_") else _KIND_SPATIAL)[k] for k in idx)
     for m, idx in CONTACT_MODELS.items()}
@@ -97,10 +100,9 @@ def stiffness_matrix(model: str, stiffness, *, name: str = "contact") -> np.ndar
     idx = CONTACT_MODELS[model]
     ci = len(idx)
     if isinstance(stiffness, dict):
-        unknown = set(stiffness) - {"normal", "tangential", "torsional", "rolling"}
+        unknown = set(stiffness) - set(STIFFNESS_KEYS)
         if unknown:
-            raise StiffnessError(f"{name}: unknown stiffness keys {sorted(unknown)} "
-                                 "(use normal, tangential, torsional, rolling)")
+            raise StiffnessError(f"{name}: unknown stiffness keys {sorted(unknown)} (use {', '.join(STIFFNESS_KEYS)})")
         if "normal" not in stiffness:
             raise StiffnessError(f"{name}: a stiffness dict needs at least 'normal'")
         kinds = _KIND_PLANAR if model in PLANAR_MODELS else _KIND_SPATIAL
@@ -274,3 +276,22 @@ def contact_normal_components(contact: Contact) -> np.ndarray | None:
             raise ModelError(f"contact {contact.name!r}: a planar contact's normal must lie in the plane of its frame")
         n = n[:2] / np.linalg.norm(n[:2])
     return n
+
+
+def normal_world(R_ac: np.ndarray, n_components: np.ndarray | None, planar: bool) -> np.ndarray:
+    """Unit inward normal in world axes from its components in a contact frame of world rotation
+    ``R_ac`` (3x3): ``R_ac[:, :k] n`` for the k force components of the frame, or the frame's normal
+    axis (z; planar: y) for a single normal component (frictionless) or no components (None: the
+    convention of a frame given without a normal)."""
+    R = np.asarray(R_ac, dtype=float)[:3, :3]
+    if n_components is None or np.size(n_components) == 1:
+        return R[:, 1].copy() if planar else R[:, 2].copy()
+    n = R[:, :np.size(n_components)] @ np.ravel(n_components)
+    return n / np.linalg.norm(n)
+
+
+def contact_normal_world(contact: Contact, g_ac: np.ndarray) -> np.ndarray:
+    """The inward normal of ``contact`` in world axes, with ``g_ac`` (4x4) the world pose of its
+    frame: the true normal (:func:`contact_normal_components`) when one was given, else the frame's
+    normal axis (:func:`normal_world`)."""
+    return normal_world(np.asarray(g_ac)[:3, :3], contact_normal_components(contact), contact.planar)

@@ -34,7 +34,7 @@ from ..exceptions import HessianLayoutError, ModelError, UnknownName
 from ..models import bundled_models
 from .spatial import se3
 
-__all__ = ["Hand", "example_robot_data_dir", "available_models", "kinematics", "world_jacobian", "place_base",
+__all__ = ["Hand", "example_robot_data_dir", "available_models", "kinematics", "world_jacobian", "world_jacobian_derivative_fd", "looks_like_path", "place_base",
            "world_jacobian_hessian", "frame_placement_world", "check_hessian_layout", "joint_world_jacobians",
            "hessian_wrench_product"]
 
@@ -80,10 +80,16 @@ def _example_robot_data_models() -> tuple[tuple[str, Path], ...]:
     return tuple(found.items())
 
 
+def looks_like_path(s: str) -> bool:
+    """Whether a ``hand`` / robot argument names a file rather than a model: it ends in ``.urdf`` /
+    ``.xml`` or holds a path separator (one rule for hands, robots and config entries)."""
+    s = str(s)
+    return s.endswith((".urdf", ".xml")) or "/" in s or os.sep in s
+
+
 def _resolve(name_or_path) -> tuple[Path, str]:
     s = str(name_or_path)
-    looks_like_path = s.endswith((".urdf", ".xml")) or os.sep in s or Path(s).is_file()
-    if looks_like_path:
+    if looks_like_path(s) or Path(s).is_file():
         p = Path(s).expanduser()
         if not p.is_file():
             raise ModelError(f"URDF file not found: {s}")
@@ -170,7 +176,7 @@ def resolve_mesh(filename: str, urdf_dir: Path, package_dirs=()) -> Path | None:
     ``file://`` and absolute paths as given, other paths relative to the URDF's folder; None when
     it does not exist. (Shared by :meth:`Hand.load` and the viewer.)"""
     if filename.startswith("package://"):
-        rel = filename[len("package://"):]
+        rel = filename[len("package://"):].lstrip("/")     # example-robot-data's Talos writes package:///
         return next((Path(d) / rel for d in package_dirs if (Path(d) / rel).is_file()), None)
     if filename.startswith("file://"):
         p = Path(filename[len("file://"):])
@@ -259,6 +265,22 @@ def _fix_layout(H: np.ndarray, layout: str) -> np.ndarray:
     return np.reshape(np.ravel(H, order="K"), H.shape, order="F")
 
 
+def world_jacobian_derivative_fd(model: pin.Model, data: pin.Data, q, frame_id: int, h: float = 1e-6) -> np.ndarray:
+    """Central finite difference ``fd[:, i, k] ≈ d ^aJ_i / d q_k`` (6 x nv x nv) of the WORLD Jacobian of
+    the link carrying ``frame_id`` at ``q`` (nq = nv joints): the oracle of the kinematic Hessians.
+    Leaves ``data`` at ``q - h e_k`` of the last joint; call :func:`kinematics` again before reading it."""
+    q = np.asarray(q, dtype=float)
+    fd = np.zeros((6, model.nv, model.nv))
+    for k in range(model.nv):
+        e = np.zeros(model.nq)
+        e[k] = h
+        kinematics(model, data, q + e)
+        Jp = world_jacobian(model, data, frame_id)
+        kinematics(model, data, q - e)
+        fd[:, :, k] = (Jp - world_jacobian(model, data, frame_id)) / (2 * h)
+    return fd
+
+
 def check_hessian_layout(*, tol: float = 1e-6) -> str:
     """Decide, once per process, how to read ``getFrameKinematicHessian``'s array.
 
@@ -282,16 +304,7 @@ def check_hessian_layout(*, tol: float = 1e-6) -> str:
     q = rng.normal(size=model.nq)
     kinematics(model, data, q, hessians=True)
     H_raw = np.array(pin.getFrameKinematicHessian(model, data, fid, pin.WORLD))
-    h = 1e-6
-    fd = np.zeros((6, model.nv, model.nv))
-    for k in range(model.nv):
-        e = np.zeros(model.nq)
-        e[k] = h
-        kinematics(model, data, q + e)
-        Jp = world_jacobian(model, data, fid)
-        kinematics(model, data, q - e)
-        Jm = world_jacobian(model, data, fid)
-        fd[:, :, k] = (Jp - Jm) / (2 * h)
+    fd = world_jacobian_derivative_fd(model, data, q, fid)
     errors = {layout: np.abs(_fix_layout(H_raw, layout) - fd).max() for layout in ("native", "fortran_fix")}
     best = min(errors, key=errors.get)
     if errors[best] > tol * max(1.0, np.abs(fd).max()):
@@ -414,6 +427,12 @@ class Hand:
         self.package_dirs = list(package_dirs)
         self.load_warnings = list(load_warnings)
         self.mesh_files: tuple = ()          # mesh files the URDF names (set by load; display only)
+        #: a hand out of a robot (:func:`graspkit.kinematics.robot.hand_from_robot`): the robot's name,
+        #: the values of its locked joints and the hand's own links (their collision geometry is read,
+        #: and viewers draw only them); None / {} for a plain hand
+        self.robot_name: str | None = None
+        self.locked: dict[str, float] = {}
+        self.collision_links: set[str] | None = None
         for j in range(1, model.njoints):
             jm = model.joints[j]
             if jm.nq != jm.nv:
@@ -499,6 +518,8 @@ class Hand:
                  load_warnings=self.load_warnings, package_dirs=self.package_dirs)
         h.q = self.q.copy()
         h.mesh_files = self.mesh_files
+        h.robot_name, h.locked = self.robot_name, dict(self.locked)
+        h.collision_links = None if self.collision_links is None else set(self.collision_links)
         return h
 
     # coordinates ----------------------------------------------------------------------------

@@ -27,7 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import GraspkitError, ModelError, UnknownName
-from .hand import Hand, Mimic, _parse_urdf, available_models, example_robot_data_dir, place_base
+from .hand import Hand, Mimic, _parse_urdf, available_models, example_robot_data_dir, looks_like_path, place_base
 
 __all__ = ["robot_models", "resolve_robot", "hand_from_robot", "hand_joints_below", "hand_roots", "models_table"]
 
@@ -42,7 +42,7 @@ def resolve_robot(name_or_path) -> tuple[Path, str]:
     """URDF path and display name of a robot name or path; ModelError with close matches."""
     s = str(name_or_path)
     p = Path(s).expanduser()
-    if s.endswith((".urdf", ".xml")) or "/" in s:
+    if looks_like_path(s):
         if not p.is_file():
             raise ModelError(f"URDF file not found: {s}")
         return p.resolve(), p.stem
@@ -201,8 +201,12 @@ def hand_from_robot(name_or_path, *, joints=None, root_link: str | None = None, 
     hand = Hand(model, name=f"{name}[{root_link or ','.join(keep)}]", urdf_path=path, mimics=kept_mimics,
                 load_warnings=notes, package_dirs=dirs)
     hand.locked = {full.names[j]: float(q[full.joints[j].idx_q]) for j in lock_ids if full.joints[j].nq == 1}
-    if root_link is not None:      # collision geometry is read for the hand's links only
+    if root_link is not None:      # the hand's links: collision geometry is read (and drawn) for them only
         hand.collision_links = _links_below(children, root_link)
+    else:                          # the links the selected joints move, and the links they hang from
+        tops = [urdf_joints[j] for j in keep_set if j in urdf_joints]
+        hand.collision_links = set().union(*(_links_below(children, t["child"]) for t in tops),
+                                           {t["parent"] for t in tops})
     hand.robot_name = name
     return hand
 

@@ -52,6 +52,7 @@ with warnings.catch_warnings():      # meshcat 0.3.2 imports zmq.eventloop.ioloo
 
 from ..exceptions import ViewerError
 from ..kinematics.grasp import contact_frames
+from ..kinematics.geometry import read_mesh
 from ..kinematics.hand import link_placements_world, resolve_mesh
 from ..kinematics.spatial import rotation_rpy
 from .animate import (JOINT_CAP, POINT_TARGET, Mode, compute_modes, contact_forces_world, display_amplitude, mode_amplitude,
@@ -80,8 +81,7 @@ def _trimesh_shape(shape: dict):
     if shape["type"] == "capsule":
         return trimesh.creation.capsule(height=float(shape["length"]), radius=float(shape["radius"]))
     try:
-        mesh = trimesh.load(str(shape["file"]), force="mesh")
-        mesh.apply_scale(shape.get("scale") or 1.0)
+        mesh = read_mesh(shape["file"], shape.get("scale"))
     except Exception as err:  # noqa: BLE001 (display only: a warning, never a failure)
         warnings.warn(f"object mesh not drawn: {shape['file']}: {err}", stacklevel=2)
         return None
@@ -612,7 +612,10 @@ class GraspScene:
 
     def _hand_links(self, contact_links) -> set:
         """Links drawn: those moved by the joints of the contacts' deepest common ancestor (the
-        hand, when it is part of a robot), or every link when that ancestor is the root."""
+        hand, when it is part of a robot), or every link when that ancestor is the root. A hand taken
+        out of a robot (reduced model, ``hand.collision_links``): its own links."""
+        if self.hand.collision_links is not None:
+            return {lk for lk in self._link_frames if lk in self.hand.collision_links}
         model = self.hand.model
         chains = []
         for lk in contact_links:
