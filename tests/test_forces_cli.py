@@ -141,8 +141,15 @@ def test_analyze_stability_warning_allegro_10N(tmp_path):
 
 def test_pulling_preload_is_an_error_unless_bilateral(tmp_path):
     p = _allegro(tmp_path, preload={"squeeze": -2.0})
-    r = run("analyze", p)
-    assert r.exit_code == 2 and "pulls" in r.stderr and "contacts[0]" in r.stderr
+    r = run("analyze", p)                  # every contact would pull: refused at the squeeze itself
+    assert r.exit_code == 2 and "pull" in r.stderr and "preload.squeeze" in r.stderr
+    d = _cfg("paper_precision.yaml")       # the paper's preload reversed: the object pushed up, c1 and c2 pull
+    d["preload"] = {"forces": {"c1": [-1.0, -1.0], "c2": [1.0, -1.0]}, "external_wrench": [0.0, 2.0, 0.0]}
+    r = run("analyze", _write(tmp_path, "pull.yaml", d))
+    assert r.exit_code == 2 and "pulls at contact 'c1'" in r.stderr and "contacts[0]" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    d["contacts"][0]["bilateral"] = d["contacts"][1]["bilateral"] = True
+    assert run("analyze", _write(tmp_path, "pull_bil.yaml", d)).exit_code == 0
     d = _cfg("allegro_tripod.yaml")
     d["preload"]["squeeze"] = -2.0
     for c in d["contacts"]:

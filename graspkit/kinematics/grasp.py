@@ -440,20 +440,30 @@ def linearize(grasp: Grasp) -> Linearization:
     Gt = G if obj.u_param == "body" else Jo.T @ G       # (14)
     J = (XB[:, None, :] @ Jw[owner])[:, 0]              # (17)
     W = np.add.reduceat(XB * f_bar[:, None], starts, axis=0)            # w_i^a (p x 6)
+    Wabs = np.add.reduceat(np.abs(XB * f_bar[:, None]), starts, axis=0)   # sizes of the terms of w_i^a
     if sel is None:
-        Wj = W
+        Wj, Wj_abs = W, Wabs
     else:                                               # wrenches summed per joint
-        Wj = np.zeros((len(uniq), 6))
+        Wj, Wj_abs = np.zeros((len(uniq), 6)), np.zeros((len(uniq), 6))
         np.add.at(Wj, sel, W)
-    Q = hessian_wrench_product(model, data, uniq, Wj)   # (22), (107)
+        np.add.at(Wj_abs, sel, Wabs)
+    Q, Q_mag = hessian_wrench_product(model, data, uniq, Wj, magnitudes=Wj_abs)   # (22), (107)
+    Q = drop_roundoff(Q, Q_mag)                         # cancellation round-off is exactly 0
     # U (120): sum_i ^aJ_i^T D(w_i) xi_o, D(w) = [[0, -f^], [-f^, -m^]] (spatial.dual_cross_matrix)
     skw = (W.reshape(2 * P, 3) @ _HAT).reshape(P, 6, 3)                  # [f_i^; m_i^]
     A1 = -(Jw[:, 3:].reshape(3 * P, nv).T @ skw[:, :3].reshape(3 * P, 3))   # sum_i -w_i^T f_i^
     A2 = -(Jw.reshape(6 * P, nv).T @ skw.reshape(6 * P, 3))               # sum_i -(v_i^T f_i^ + w_i^T m_i^)
+    # the size of the terms summed, for drop_roundoff
+    skm = (Wabs.reshape(2 * P, 3) @ np.abs(_HAT)).reshape(P, 6, 3)         # |f_i^|, |m_i^| bounds
+    A1m = np.abs(Jw[:, 3:]).reshape(3 * P, nv).T @ skm[:, :3].reshape(3 * P, 3)
+    A2m = np.abs(Jw).reshape(6 * P, nv).T @ skm.reshape(6 * P, 3)
     if obj.u_param == "body":                           # xi_o = Ad_{g_ab}
         U = np.hstack([A1 @ R_b, (A1 @ sk[P] + A2) @ R_b])
+        U_mag = np.hstack([A1m @ np.abs(R_b), (A1m @ np.abs(sk[P]) + A2m) @ np.abs(R_b)])
     else:                                               # xi_o = Ad_{g_ab} J_o = [[I, p_b^], [0, I]]
         U = np.hstack([A1, A1 @ sk[P] + A2])
+        U_mag = np.hstack([A1m, A1m @ np.abs(sk[P]) + A2m])
+    U = drop_roundoff(U, U_mag)
 
     # mimic coupling q = S_m z + b
     if hand.mimics:

@@ -385,26 +385,38 @@ def joint_world_jacobians(model: pin.Model, data: pin.Data, joint_ids) -> np.nda
     return np.array([pin.getJointJacobian(model, data, j, pin.WORLD) for j in joint_ids])
 
 
-def hessian_wrench_product(model: pin.Model, data: pin.Data, joint_ids, wrenches) -> np.ndarray:
+def hessian_wrench_product(model: pin.Model, data: pin.Data, joint_ids, wrenches, *, magnitudes=None):
     """``Q[i, k] = sum_j w_j . H_j[:, i, k]`` (nv x nv), ``H_j[:, i, k] = d ^aJ_j,i / d q_k`` the
     WORLD kinematic Hessian of joint ``joint_ids[j]`` and ``w_j`` (6) a world wrench (eq. 107).
 
     Needs :func:`kinematics` with ``hessians=True``. One contraction over every joint at once;
     Pinocchio's memory layout of the Hessian is read as :func:`check_hessian_layout` decided
     (the same reading as :func:`world_jacobian_hessian`).
+
+    With ``magnitudes`` (n x 6, entrywise bounds ``m_j >= |w_j|``, e.g. the sums of the absolute
+    wrenches of the contacts on joint j's body) returns ``(Q, M)``, ``M[i, k] = sum_j m_j . |H_j[:, i, k]|``
+    the size of the terms summed (for telling cancellation round-off from a genuine entry).
     """
     layout = check_hessian_layout()
     nv = model.nv
     W = np.asarray(wrenches, dtype=float).reshape(len(joint_ids), 6)
     raw = [pin.getJointKinematicHessian(model, data, j, pin.WORLD) for j in joint_ids]
     if layout == "native":
-        return (W.reshape(-1) @ np.array(raw).reshape(6 * len(raw), nv * nv)).reshape(nv, nv)
+        H = np.array(raw).reshape(6 * len(raw), nv * nv)
+        Q = (W.reshape(-1) @ H).reshape(nv, nv)
+        if magnitudes is None:
+            return Q
+        return Q, (np.asarray(magnitudes, dtype=float).reshape(-1) @ np.abs(H)).reshape(nv, nv)
     # buffer of each tensor read in Fortran order (_fix_layout): element [a, i, k] at a + 6 i + 6 nv k
     if all(h.flags.c_contiguous for h in raw):        # the buffer in index order: one copy for all
         buf = np.array(raw).reshape(len(raw), nv * nv, 6)
     else:
         buf = np.array([np.ravel(h, order="K") for h in raw]).reshape(len(raw), nv * nv, 6)
-    return (buf @ W[:, :, None]).sum(axis=0).reshape(nv, nv).T
+    Q = (buf @ W[:, :, None]).sum(axis=0).reshape(nv, nv).T
+    if magnitudes is None:
+        return Q
+    M = np.asarray(magnitudes, dtype=float).reshape(len(joint_ids), 6)
+    return Q, (np.abs(buf) @ M[:, :, None]).sum(axis=0).reshape(nv, nv).T
 
 
 # --------------------------------------------------------------------------------------------

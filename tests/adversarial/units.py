@@ -81,6 +81,20 @@ def scaled_case(config: Path, tmp: Path, L: float = 1000.0) -> Path:
             shape[k] *= L
     if "size" in shape:
         shape["size"] = [x * L for x in shape["size"]]
+    for specs in (cfg.get("link_geometry") or {}).values():      # link shapes [m]
+        for spec in (specs if isinstance(specs, list) else [specs]):
+            for k in ("radius", "length"):
+                if k in spec:
+                    spec[k] *= L
+            for k in ("size", "position"):
+                if k in spec:
+                    spec[k] = [x * L for x in spec[k]]
+    for k in ("gap_tolerance", "torsional_friction"):          # [m]
+        if k in cfg:
+            cfg[k] *= L
+    for c in cfg["contacts"]:
+        if "torsional_friction" in c:
+            c["torsional_friction"] *= L
     js = cfg["joint_stiffness"]
     cfg["joint_stiffness"] = {k: x * L for k, x in js.items()} if isinstance(js, dict) else js * L
     pre = cfg.get("preload", {})
