@@ -25,11 +25,15 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def write_config(n: int, folder: Path) -> Path:
+def write_config(n: int, folder: Path, seed: int = 0) -> Path:
+    """``folder/many_N.yaml``: the Allegro tripod with ``n`` hard-finger contacts, the three base
+    contacts repeated in their own frames (link frames: the points stay on the fingertips),
+    jittered by 1 mm with ``numpy.random.default_rng(seed)``."""
     cfg = yaml.safe_load((ROOT / "configs" / "allegro_tripod.yaml").read_text())
     base = cfg["contacts"]
-    rng = np.random.default_rng(0)
-    cfg["contacts"] = [{"name": f"c{i}", "link": base[i % 3]["link"], "frame": "world", "model": "hard_finger",
+    rng = np.random.default_rng(seed)
+    cfg["contacts"] = [{"name": f"c{i}", "link": base[i % 3]["link"],
+                        "frame": base[i % 3].get("frame", "world"), "model": "hard_finger",
                         "point": (np.array(base[i % 3]["point"]) + rng.normal(scale=1e-3, size=3)).tolist(),
                         "normal": base[i % 3]["normal"]} for i in range(n)]
     cfg["actuation"] = "elastic"

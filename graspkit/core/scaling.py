@@ -157,54 +157,59 @@ def curtis_reid_operator(blocks: Sequence[tuple[int, int]], n_rows: int, n_cols:
 
 
 class _Blocks:
-    """Rows and columns of ``A`` permuted so that every group is a contiguous range, with the
-    masks that find the non-zero and the (rectangular-)diagonal blocks in a few array operations."""
+    """The row and column groups of ``A`` (each row / column in at most one group), with the group
+    and the local index inside it of every row and column: the non-zero and the (rectangular-)
+    diagonal blocks are then found from the non-zero entries of ``A`` alone (linear in them)."""
 
     def __init__(self, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray], shape: tuple[int, int]):
         self.rows = [np.asarray(r, dtype=int) for r in rows if len(r)]
         self.cols = [np.asarray(c, dtype=int) for c in cols if len(c)]
         self.rid = [h for h, r in enumerate(rows) if len(r)]
         self.cid = [g for g, c in enumerate(cols) if len(c)]
-        self.rperm = np.concatenate(self.rows) if self.rows else np.zeros(0, int)
-        self.cperm = np.concatenate(self.cols) if self.cols else np.zeros(0, int)
-        rl = [len(r) for r in self.rows]
-        cl = [len(c) for c in self.cols]
-        self.rstart = np.cumsum([0] + rl[:-1]).astype(int)
-        self.cstart = np.cumsum([0] + cl[:-1]).astype(int)
-        self.rbounds = np.cumsum([0] + rl)
-        self.cbounds = np.cumsum([0] + cl)
-        # local index of each permuted row / column inside its group; off the block diagonal
-        # where they differ
-        rloc = np.concatenate([np.arange(n) for n in rl]) if rl else np.zeros(0, int)
-        cloc = np.concatenate([np.arange(n) for n in cl]) if cl else np.zeros(0, int)
-        self.offdiag = rloc[:, None] != cloc[None, :]
-        self.ondiag = ~self.offdiag
+        # group (-1: none) and local index of each row / column of A
+        self.rgroup, self.rloc = self._membership(self.rows, shape[0])
+        self.cgroup, self.cloc = self._membership(self.cols, shape[1])
+
+    @staticmethod
+    def _membership(groups: list, n: int) -> tuple[np.ndarray, np.ndarray]:
+        group, loc = np.full(n, -1), np.zeros(n, dtype=int)
+        for k, idx in enumerate(groups):
+            group[idx] = k
+            loc[idx] = np.arange(len(idx))
+        return group, loc
 
     def norms(self, A: np.ndarray) -> list:
         """``[(h, g, |A_hg|_2)]`` of the non-zero blocks (h, g: indices into the original groups)."""
         if not self.rows or not self.cols:
             return []
-        Ap = A[self.rperm][:, self.cperm]
-        both = np.abs(Ap)[None].repeat(2, axis=0)
-        both[1][self.ondiag] = 0.0                   # [|A|, |A| off each block's diagonal]
-        mx = np.maximum.reduceat(np.maximum.reduceat(both, self.rstart, axis=1), self.cstart, axis=2)
-        absmax, any_off = mx[0], mx[1] > 0
+        i, j = np.nonzero(A)
+        gi, gj = self.rgroup[i], self.cgroup[j]
+        keep = (gi >= 0) & (gj >= 0)
+        i, j, gi, gj = i[keep], j[keep], gi[keep], gj[keep]
+        v = np.abs(A[i, j])
+        ng = len(self.cols)
+        flat = gi * ng + gj
+        absmax, offmax = np.zeros(len(self.rows) * ng), np.zeros(len(self.rows) * ng)
+        np.maximum.at(absmax, flat, v)               # |A| of each block
+        off = self.rloc[i] != self.cloc[j]
+        np.maximum.at(offmax, flat[off], v[off])     # |A| off each block's diagonal
+        absmax, any_off = absmax.reshape(len(self.rows), ng), offmax.reshape(len(self.rows), ng) > 0
         hs, gs = np.nonzero(absmax)
         hs, gs = hs.tolist(), gs.tolist()
         vals = absmax[hs, gs].tolist()          # diagonal blocks: the largest |entry|, exactly
         # the other blocks: sqrt of the largest eigenvalue of the smaller Gram (B B^T or B^T B),
         # one batched eigvalsh per Gram size
         by_size: dict = {}
-        for i in np.nonzero(any_off[hs, gs])[0].tolist():
-            h, g = hs[i], gs[i]
-            B = Ap[self.rbounds[h]:self.rbounds[h + 1], self.cbounds[g]:self.cbounds[g + 1]]
+        for k in np.nonzero(any_off[hs, gs])[0].tolist():
+            h, g = hs[k], gs[k]
+            B = A[np.ix_(self.rows[h], self.cols[g])]
             Gm = B @ B.T if B.shape[0] <= B.shape[1] else B.T @ B
-            by_size.setdefault(Gm.shape[0], []).append((i, Gm))
+            by_size.setdefault(Gm.shape[0], []).append((k, Gm))
         for items in by_size.values():
             lam = np.linalg.eigvalsh(np.array([Gm for _, Gm in items]))[:, -1]
-            for (i, _), v in zip(items, lam.tolist()):
-                vals[i] = max(v, 0.0) ** 0.5
-        return [(self.rid[h], self.cid[g], v) for h, g, v in zip(hs, gs, vals)]
+            for (k, _), val in zip(items, lam.tolist()):
+                vals[k] = max(val, 0.0) ** 0.5
+        return [(self.rid[h], self.cid[g], val) for h, g, val in zip(hs, gs, vals)]
 
 
 def block_entries(A: np.ndarray, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]) -> list:

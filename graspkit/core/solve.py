@@ -32,7 +32,7 @@ import numpy as np
 from ..exceptions import ArgumentError, RankError, SingularPivotError
 from .fgm import BlockSystem, match_pivots
 from .scaling import equilibration
-from .rank import DEFAULT_RTOL, RankDecision, decide_rank, null_space, svd_rank
+from .rank import DEFAULT_RTOL, NEAR_FACTOR, RankDecision, decide_rank, null_space, svd_rank
 
 # ----------------------------------------------------------------------------------------------
 # Find-X (§3.1)
@@ -78,39 +78,108 @@ class NullSpace:
 _RANK_A = "rank A (FGM, equilibrated)"
 
 
-def _null_space_from_inputs(system: BlockSystem, As: np.ndarray, rtol: float):
+#: FGMs with at least this many rows take the sparse path of :func:`_null_space_from_inputs`
+#: (Lanczos on the sparse Gram and a sparse LU: linear in the contacts instead of cubic); smaller
+#: ones the dense path (faster there, and the bundled grasps' reports stay as they were).
+SPARSE_MIN_ROWS: int = 300
+
+
+def _extreme_singular_values(S) -> tuple[float, float] | None:
+    """``(s_min, s_max)`` of a sparse ``S`` (r x n, r < n, full row rank expected), or None.
+
+    Lanczos (ARPACK ``eigsh``, ``tol=0``: to machine precision) on the sparse Gram ``S S^T``: its
+    largest eigenpair directly, its smallest by shift-invert at 0 (a sparse LU of the Gram). Each
+    singular value is then the Rayleigh quotient ``|S^T v|`` of the unit eigenvector ``v``, whose
+    error is quadratic in that of ``v`` (a few ulps), never the eigenvalue's square root alone.
+    None if ARPACK does not converge or the Gram is singular (the caller takes the dense path).
+    """
+    import scipy.sparse.linalg as sla
+
+    Gm = (S @ S.T).tocsc()
+    start = np.ones(Gm.shape[0])                       # deterministic Lanczos start
+    try:
+        with np.errstate(all="ignore"):
+            vmax = sla.eigsh(Gm, k=1, which="LA", tol=0, v0=start)[1][:, 0]
+            vmin = sla.eigsh(Gm, k=1, sigma=0.0, which="LM", tol=0, v0=start)[1][:, 0]
+    except (sla.ArpackError, sla.ArpackNoConvergence, RuntimeError, ValueError, np.linalg.LinAlgError):
+        return None
+    vals = [float(np.linalg.norm(S.T @ v) / np.linalg.norm(v)) for v in (vmin, vmax)]
+    if not all(np.isfinite(vals)):
+        return None
+    return vals[0], vals[1]
+
+
+def _null_space_from_inputs(system: BlockSystem, As: np.ndarray, rtol: float, method: str = "auto"):
     """The decision and an orthonormal basis of ``N(As)`` without the SVD of ``As`` (r x n), or None.
 
-    The singular values are the square roots of the eigenvalues of ``As As^T``; they are used only
-    when ``As`` is well conditioned (``s_min / s_max > 1e-3``: the relative error of ``s_min`` is then
-    below ``1e-10``) and of full row rank with a margin of at least 1.01, else None (the caller
-    takes the SVD). The basis: with the system's inputs, ``ỹ_d = -As_d^{-1} As_i ỹ_i`` (one LU solve),
-    orthonormalised by QR; None if ``As_d`` is singular or the basis leaves a residual above
-    ``1e-10 s_max``. It spans the same space as the SVD's (a rotation of it, which changes no
-    singular value of any of its blocks).
+    For a well-conditioned ``As`` (``s_min / s_max > 1e-3``) of full row rank, the rank decision
+    needs only ``s_max`` (threshold ``rtol s_max``) and ``s_min`` (the smallest kept value: margin
+    ``s_min / threshold``, nothing dropped). Two ways to get them:
+
+    * ``"dense"``: square roots of the eigenvalues of ``As As^T`` (one dense ``eigvalsh``, r^3);
+      the decision is taken when its margin is at least 1.01.
+    * ``"sparse"``: :func:`_extreme_singular_values` on the sparse ``As`` (about 8 non-zeros per
+      row on the FGM), taken only when its margin is at least :data:`~graspkit.core.rank.NEAR_FACTOR`
+      (else the dense path decides).
+    * ``"auto"`` (default): sparse when ``r >= SPARSE_MIN_ROWS``, dense otherwise.
+
+    The basis: with the system's inputs, ``ỹ_d = -As_d^{-1} As_i ỹ_i`` (a dense or sparse LU
+    solve), orthonormalised by a thin QR of the n x (n - r) matrix ``[-As_d^{-1} As_i; I]``
+    (linear in r); None if ``As_d`` is singular or the basis leaves a residual above
+    ``1e-10 s_max`` (the caller takes the full SVD). It spans the same space as the SVD's (a
+    rotation of it, which changes no singular value of any of its blocks).
     """
     r, n = As.shape
     if r == 0 or r >= n:
         return None
-    lam = np.linalg.eigvalsh(As @ As.T)
-    if not lam[0] > 1e-6 * lam[-1]:
-        return None
-    s = np.sqrt(lam[::-1])
-    dec = decide_rank(s, rtol, label=_RANK_A)
-    if dec.rank < r or dec.margin < 1.01:
-        return None
+    if method == "auto":
+        method = "sparse" if r >= SPARSE_MIN_ROWS else "dense"
     dep, ind = _dep_ind_columns(system)
     if len(dep) != r:
         return None
-    try:
-        Ct = np.linalg.solve(As[:, dep], As[:, ind])
-    except np.linalg.LinAlgError:
+    if method == "sparse":
+        import scipy.sparse as sp
+        import scipy.sparse.linalg as sla
+
+        S = sp.csr_matrix(As)
+        ext = _extreme_singular_values(S)
+        if ext is None or not ext[0] > 1e-3 * ext[1]:
+            return _null_space_from_inputs(system, As, rtol, "dense")
+        s_min, s_max = ext
+        thr = rtol * s_max
+        dec = RankDecision(r, r, rtol, thr, s_min, 0.0, s_min / thr, _RANK_A)   # decide_rank's rule
+        if dec.margin < NEAR_FACTOR:
+            return _null_space_from_inputs(system, As, rtol, "dense")
+        try:
+            with np.errstate(all="ignore"):
+                Ct = sla.splu(S[:, dep].tocsc()).solve(np.ascontiguousarray(As[:, ind]))
+        except RuntimeError:                            # exactly singular As_d
+            return None
+        s_top = s_max
+        residual = lambda Q: np.abs(S @ Q).max()        # noqa: E731
+    elif method == "dense":
+        lam = np.linalg.eigvalsh(As @ As.T)
+        if not lam[0] > 1e-6 * lam[-1]:
+            return None
+        s = np.sqrt(lam[::-1])
+        dec = decide_rank(s, rtol, label=_RANK_A)
+        if dec.rank < r or dec.margin < 1.01:
+            return None
+        try:
+            Ct = np.linalg.solve(As[:, dep], As[:, ind])
+        except np.linalg.LinAlgError:
+            return None
+        s_top = s[0]
+        residual = lambda Q: np.abs(As @ Q).max()       # noqa: E731
+    else:
+        raise ValueError(f"unknown method {method!r}: choose auto, dense or sparse")
+    if not np.all(np.isfinite(Ct)):
         return None
     N = np.empty((n, n - r))
     N[dep] = -Ct
     N[ind] = np.eye(n - r)
     Q = np.linalg.qr(N)[0]
-    if not np.abs(As @ Q).max() <= 1e-10 * s[0]:
+    if not residual(Q) <= 1e-10 * s_top:
         return None
     return Q, dec
 
