@@ -4,7 +4,9 @@ Writes Allegro-tripod configurations with N hard-finger contacts (the three fing
 points jittered by 1 mm), then times, in one run: reading + schema, building the grasp (hand, contact
 frames, squeeze preload), linearize (kinematics, G, J, Q, U, stiffness checks) and the FGM
 assembly; prints each stage in ms, the time per contact, and the ratio of the largest to the smallest
-N per contact (1.0 = linear). Plain script: ``python benchmarks/contacts.py [N1,N2,...]``.
+N per contact (1.0 = linear); then ``analyze`` of the same grasp (load, ``GraspProblem.analyze``,
+JSON rendering) for every N up to ANALYZE_MAX (default 1000), with its per-contact ratio. Plain
+script: ``python benchmarks/contacts.py [N1,N2,...] [ANALYZE_MAX]``.
 
 Where the time went before (graspkit 0.1 at commit 30e80a7): the SPD check of the c x c contact
 stiffness ``K_c`` by one dense ``eigvalsh`` (cubic in the contacts, twice per load), the squeeze
@@ -43,18 +45,21 @@ def write_config(n: int, folder: Path, seed: int = 0) -> Path:
     return p
 
 
-def main(ns=(30, 100, 300, 1000)) -> None:
+def main(ns=(30, 100, 300, 1000), analyze_max: int = 1000) -> None:
     import os
 
     os.environ.setdefault("GRASPKIT_MAX_CONTACTS", str(max(ns)))
+    from graspkit.api import load
     from graspkit.config.build import build_grasp
     from graspkit.config.schema import load_config
     from graspkit.core.fgm import build_fgm
     from graspkit.kinematics.grasp import linearize
+    from graspkit.report.analysis import render
 
-    per = {}
+    per, per_an = {}, {}
     with tempfile.TemporaryDirectory() as d:
         load_config(write_config(3, Path(d)))                 # warm-up: imports, Hessian layout check
+        load(write_config(3, Path(d))).analyze()
         for n in ns:
             p = write_config(n, Path(d))
             t = [time.perf_counter()]
@@ -70,10 +75,29 @@ def main(ns=(30, 100, 300, 1000)) -> None:
             per[n] = (t[3] - t[0]) / n
             print(f"{n:5d} contacts: read+schema {ms[0]:8.1f} ms  build {ms[1]:8.1f} ms  linearize {ms[2]:8.1f} ms  "
                   f"FGM {A.A.shape[0]}x{A.A.shape[1]} {ms[3]:8.1f} ms  | load per contact {1e3 * per[n]:.3f} ms")
+            if n > analyze_max:
+                continue
+            # `graspkit analyze --format json` without the process start: load, analyze, render
+            t = [time.perf_counter()]
+            g = load(p)
+            t.append(time.perf_counter())
+            res = g.analyze()
+            t.append(time.perf_counter())
+            render(res.to_dict(), "json")
+            t.append(time.perf_counter())
+            ms = [1e3 * (b - a) for a, b in zip(t, t[1:])]
+            per_an[n] = (t[2] - t[1]) / n
+            print(f"{'':5s}  analyze: load {ms[0]:8.1f} ms  analyze {ms[1]:9.1f} ms  json {ms[2]:8.1f} ms  "
+                  f"| analyze per contact {1e3 * per_an[n]:.3f} ms")
     lo, hi = min(ns), max(ns)
     print(f"per-contact time of load (read+build+linearize), {hi} vs {lo} contacts: x{per[hi] / per[lo]:.2f} "
           "(1.0 = linear)")
+    if len(per_an) > 1:
+        lo, hi = min(per_an), max(per_an)
+        print(f"per-contact time of analyze, {hi} vs {lo} contacts: x{per_an[hi] / per_an[lo]:.2f} "
+              f"(1.0 = linear, {hi / lo:.0f} = quadratic)")
 
 
 if __name__ == "__main__":
-    main(tuple(int(x) for x in sys.argv[1].split(",")) if len(sys.argv) > 1 else (30, 100, 300, 1000))
+    main(tuple(int(x) for x in sys.argv[1].split(",")) if len(sys.argv) > 1 else (30, 100, 300, 1000),
+         int(sys.argv[2]) if len(sys.argv) > 2 else 1000)

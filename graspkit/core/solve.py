@@ -79,28 +79,41 @@ _RANK_A = "rank A (FGM, equilibrated)"
 
 
 #: FGMs with at least this many rows take the sparse path of :func:`_null_space_from_inputs`
-#: (Lanczos on the sparse Gram and a sparse LU: linear in the contacts instead of cubic); smaller
+#: (Lanczos on the sparse FGM, sparse LUs: linear in the contacts instead of cubic); smaller
 #: ones the dense path (faster there, and the bundled grasps' reports stay as they were).
-SPARSE_MIN_ROWS: int = 300
+SPARSE_MIN_ROWS: int = 600
 
 
 def _extreme_singular_values(S) -> tuple[float, float] | None:
     """``(s_min, s_max)`` of a sparse ``S`` (r x n, r < n, full row rank expected), or None.
 
-    Lanczos (ARPACK ``eigsh``, ``tol=0``: to machine precision) on the sparse Gram ``S S^T``: its
-    largest eigenpair directly, its smallest by shift-invert at 0 (a sparse LU of the Gram). Each
-    singular value is then the Rayleigh quotient ``|S^T v|`` of the unit eigenvector ``v``, whose
-    error is quadratic in that of ``v`` (a few ulps), never the eigenvalue's square root alone.
-    None if ARPACK does not converge or the Gram is singular (the caller takes the dense path).
+    Lanczos (ARPACK ``eigsh``, ``tol=0``: to machine precision) on ``S S^T``, never formed (a few
+    dense columns of ``S``, the joints', would make it dense): its largest eigenpair from products
+    ``S (S^T x)``, its smallest as the largest of ``(S S^T)^{-1}``, applied through a sparse LU of
+    the augmented matrix ``[[I, S^T], [S, 0]]`` (``[x; y] = [0; b]`` gives ``y = -(S S^T)^{-1} b``;
+    minimum-degree ordering on ``K + K^T``: fill linear in the contacts). Each singular value is then
+    the Rayleigh quotient ``|S^T v|`` of the unit eigenvector ``v``, whose error is quadratic in that
+    of ``v`` (a few ulps). None if ARPACK does not converge or ``S`` is found rank deficient (the
+    caller takes the dense path).
     """
+    import scipy.sparse as sp
     import scipy.sparse.linalg as sla
 
-    Gm = (S @ S.T).tocsc()
-    start = np.ones(Gm.shape[0])                       # deterministic Lanczos start
+    r, n = S.shape
+    start = np.ones(r)                                 # deterministic Lanczos start
     try:
         with np.errstate(all="ignore"):
-            vmax = sla.eigsh(Gm, k=1, which="LA", tol=0, v0=start)[1][:, 0]
-            vmin = sla.eigsh(Gm, k=1, sigma=0.0, which="LM", tol=0, v0=start)[1][:, 0]
+            lu = sla.splu(sp.bmat([[sp.identity(n), S.T], [S, None]], format="csc"), permc_spec="MMD_AT_PLUS_A")
+            pad = np.zeros(n + r)
+
+            def gram_inv(b):
+                pad[n:] = b
+                return -lu.solve(pad)[n:]
+
+            gram = sla.LinearOperator((r, r), matvec=lambda x: S @ (S.T @ x), dtype=float)
+            vmax = sla.eigsh(gram, k=1, which="LA", tol=0, v0=start)[1][:, 0]
+            vmin = sla.eigsh(sla.LinearOperator((r, r), matvec=gram_inv, dtype=float), k=1, which="LA",
+                             tol=0, v0=start)[1][:, 0]
     except (sla.ArpackError, sla.ArpackNoConvergence, RuntimeError, ValueError, np.linalg.LinAlgError):
         return None
     vals = [float(np.linalg.norm(S.T @ v) / np.linalg.norm(v)) for v in (vmin, vmax)]
@@ -119,7 +132,7 @@ def _null_space_from_inputs(system: BlockSystem, As: np.ndarray, rtol: float, me
     * ``"dense"``: square roots of the eigenvalues of ``As As^T`` (one dense ``eigvalsh``, r^3);
       the decision is taken when its margin is at least 1.01.
     * ``"sparse"``: :func:`_extreme_singular_values` on the sparse ``As`` (about 8 non-zeros per
-      row on the FGM), taken only when its margin is at least :data:`~graspkit.core.rank.NEAR_FACTOR`
+      row on the FGM; linear in the contacts), taken only when its margin is at least :data:`~graspkit.core.rank.NEAR_FACTOR`
       (else the dense path decides).
     * ``"auto"`` (default): sparse when ``r >= SPARSE_MIN_ROWS``, dense otherwise.
 
@@ -190,7 +203,8 @@ def solution_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> NullSpace
     Computed once per FGM and tolerance (``N(A)`` does not depend on the choice of inputs: systems
     made by :meth:`BlockSystem.with_inputs` share it). The rank decision is taken on the
     equilibrated ``D_r A D_c``; a well-conditioned one is decided from the eigenvalues of its Gram
-    and its null space solved from the inputs' columns (:func:`_null_space_from_inputs`), else by SVD.
+    (the extreme ones by Lanczos on the sparse matrix for ``SPARSE_MIN_ROWS`` rows or more) and its
+    null space solved from the inputs' columns (:func:`_null_space_from_inputs`), else by SVD.
     """
     cache = system.derived.setdefault("core.solve.solution_space", {})     # per rtol
     if rtol in cache:
