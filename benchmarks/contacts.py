@@ -5,15 +5,25 @@ points jittered by 1 mm), then times, in one run: reading + schema, building the
 frames, squeeze preload), linearize (kinematics, G, J, Q, U, stiffness checks) and the FGM
 assembly; prints each stage in ms, the time per contact, and the ratio of the largest to the smallest
 N per contact (1.0 = linear); then ``analyze`` of the same grasp (load, ``GraspProblem.analyze``,
-JSON rendering) for every N up to ANALYZE_MAX (default 1000), with its per-contact ratio. Plain
-script: ``python benchmarks/contacts.py [N1,N2,...] [ANALYZE_MAX]``.
+JSON rendering) for every N up to ANALYZE_MAX (default 1000), with its per-contact ratio, and for N
+up to DENSE_MAX (default 300) the same ``analyze`` with the former dense null space of the FGM
+(``core.solve.SPARSE_MIN_ROWS`` raised) and the ratio of the two. Plain script:
+``python benchmarks/contacts.py [N1,N2,...] [ANALYZE_MAX] [DENSE_MAX]``.
 
 Where the time went before (graspkit 0.1 at commit 30e80a7): the SPD check of the c x c contact
 stiffness ``K_c`` by one dense ``eigvalsh`` (cubic in the contacts, twice per load), the squeeze
 projector ``I - G^+ G`` built as a c x c matrix, and the pure-Python YAML composer. Now ``K_c`` is
 checked per diagonal block (one batched ``eigvalsh`` of 3x3 blocks), the projection is applied to
-the vector, and YAML is composed by libyaml. The dense FGM (about 9c x 9c) is still assembled by
-``build_fgm``: memory and its SVD in ``analyze`` grow with c^2 and c^3.
+the vector, and YAML is composed by libyaml.
+
+``analyze`` was cubic (profile at 300 contacts, commit ef0d046: 8.3 of 11.8 s in
+``core.solve._null_space_from_inputs``, of it 6.7 s one dense ``eigvalsh`` of the 2738 x 2738 Gram of
+the equilibrated FGM, 0.7 s its dense LU; 1.7 s the equilibration's block norms on dense ``|A|``
+copies). Now, from 600 FGM rows, the rank of A is decided from ``s_min`` and ``s_max`` by Lanczos
+on the sparse FGM and its null basis solved by a sparse LU, and the block norms are read from the
+non-zeros. What still grows with c^2: the dense FGM itself (``build_fgm``, about 9c x 9c) and the
+products over it (equilibrated copy, ``np.nonzero``), and the c x c matrices of the report (the
+JSON rendering).
 """
 
 import sys
@@ -45,13 +55,14 @@ def write_config(n: int, folder: Path, seed: int = 0) -> Path:
     return p
 
 
-def main(ns=(30, 100, 300, 1000), analyze_max: int = 1000) -> None:
+def main(ns=(30, 100, 300, 1000), analyze_max: int = 1000, dense_max: int = 300) -> None:
     import os
 
     os.environ.setdefault("GRASPKIT_MAX_CONTACTS", str(max(ns)))
     from graspkit.api import load
     from graspkit.config.build import build_grasp
     from graspkit.config.schema import load_config
+    from graspkit.core import solve
     from graspkit.core.fgm import build_fgm
     from graspkit.kinematics.grasp import linearize
     from graspkit.report.analysis import render
@@ -87,8 +98,19 @@ def main(ns=(30, 100, 300, 1000), analyze_max: int = 1000) -> None:
             t.append(time.perf_counter())
             ms = [1e3 * (b - a) for a, b in zip(t, t[1:])]
             per_an[n] = (t[2] - t[1]) / n
-            print(f"{'':5s}  analyze: load {ms[0]:8.1f} ms  analyze {ms[1]:9.1f} ms  json {ms[2]:8.1f} ms  "
-                  f"| analyze per contact {1e3 * per_an[n]:.3f} ms")
+            line = (f"{'':5s}  analyze: load {ms[0]:8.1f} ms  analyze {ms[1]:9.1f} ms  json {ms[2]:8.1f} ms  "
+                    f"| analyze per contact {1e3 * per_an[n]:.3f} ms")
+            if n <= dense_max:       # the same analyze with the dense null space (the former path)
+                g = load(p)
+                keep, solve.SPARSE_MIN_ROWS = solve.SPARSE_MIN_ROWS, 1 << 62
+                try:
+                    t0 = time.perf_counter()
+                    g.analyze()
+                    dense = time.perf_counter() - t0
+                finally:
+                    solve.SPARSE_MIN_ROWS = keep
+                line += f"  | dense null space {1e3 * dense:9.1f} ms (x{dense / (t[2] - t[1]):.1f})"
+            print(line)
     lo, hi = min(ns), max(ns)
     print(f"per-contact time of load (read+build+linearize), {hi} vs {lo} contacts: x{per[hi] / per[lo]:.2f} "
           "(1.0 = linear)")
@@ -100,4 +122,4 @@ def main(ns=(30, 100, 300, 1000), analyze_max: int = 1000) -> None:
 
 if __name__ == "__main__":
     main(tuple(int(x) for x in sys.argv[1].split(",")) if len(sys.argv) > 1 else (30, 100, 300, 1000),
-         int(sys.argv[2]) if len(sys.argv) > 2 else 1000)
+         int(sys.argv[2]) if len(sys.argv) > 2 else 1000, int(sys.argv[3]) if len(sys.argv) > 3 else 300)

@@ -211,7 +211,8 @@ def solution_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> NullSpace
         return NullSpace(system, *cache[rtol])
     A = system.A
     dr, dc = equilibration(system)
-    As = A * dr[:, None] * dc[None, :]
+    As = A * dr[:, None]
+    As *= dc[None, :]                                 # (A * dr) * dc, one temporary (9c x 9c)
     found = _null_space_from_inputs(system, As, rtol)
     scaled, dec = found if found is not None else null_space(As, rtol, label=_RANK_A)
     r, c = A.shape
