@@ -146,6 +146,27 @@ def test_ill_conditioned_fgm_takes_the_svd_path_from_the_sparse_path_too():
     assert solve._null_space_from_inputs(system, As, 1e-5, "sparse") is None
 
 
+def test_ill_conditioned_fgm_on_the_sparse_path_gets_the_svd_decision(monkeypatch):
+    """solution_space with a sparse D_r A D_c (SPARSE_MIN_ROWS = 0) on the ill-conditioned FGM
+    above: the SVD's decision, as on the dense path."""
+    from dataclasses import replace
+
+    from graspkit.api import load
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        lin = load(ROOT / "configs" / "paper_precision.yaml").linearization
+    Kq = lin.Kq.copy()
+    Kq[0, 0] *= 1e4
+    system = build_fgm(replace(lin, Kq=Kq), "elastic")
+    As = _scaled(system)
+    _, ref = null_space(As, 1e-5)
+    monkeypatch.setattr(solve, "SPARSE_MIN_ROWS", 0)
+    dec = solve.solution_space(system).decision
+    assert (dec.rank, dec.size) == (ref.rank, ref.size)
+    assert dec.margin == pytest.approx(ref.margin, rel=1e-12)
+
+
 def _analyze_json(path: Path, monkeypatch, min_rows: int) -> dict:
     from typer.testing import CliRunner
 

@@ -136,6 +136,8 @@ def _null_space_from_inputs(system: BlockSystem, As: np.ndarray, rtol: float, me
       (else the dense path decides).
     * ``"auto"`` (default): sparse when ``r >= SPARSE_MIN_ROWS``, dense otherwise.
 
+    ``As`` is a dense array or a SciPy sparse matrix (densified only for the dense path).
+
     The basis: with the system's inputs, ``ỹ_d = -As_d^{-1} As_i ỹ_i`` (a dense or sparse LU
     solve), orthonormalised by a thin QR of the n x (n - r) matrix ``[-As_d^{-1} As_i; I]``
     (linear in r); None if ``As_d`` is singular or the basis leaves a residual above
@@ -145,6 +147,7 @@ def _null_space_from_inputs(system: BlockSystem, As: np.ndarray, rtol: float, me
     r, n = As.shape
     if r == 0 or r >= n:
         return None
+    dense_in = isinstance(As, np.ndarray)
     if method == "auto":
         method = "sparse" if r >= SPARSE_MIN_ROWS else "dense"
     dep, ind = _dep_ind_columns(system)
@@ -155,22 +158,24 @@ def _null_space_from_inputs(system: BlockSystem, As: np.ndarray, rtol: float, me
         import scipy.sparse.linalg as sla
 
         S = sp.csr_matrix(As)
+        dense_As = (lambda: As) if dense_in else S.toarray
         ext = _extreme_singular_values(S)
         if ext is None or not ext[0] > 1e-3 * ext[1]:
-            return _null_space_from_inputs(system, As, rtol, "dense")
+            return _null_space_from_inputs(system, dense_As(), rtol, "dense")
         s_min, s_max = ext
         thr = rtol * s_max
         dec = RankDecision(r, r, rtol, thr, s_min, 0.0, s_min / thr, _RANK_A)   # decide_rank's rule
         if dec.margin < NEAR_FACTOR:
-            return _null_space_from_inputs(system, As, rtol, "dense")
+            return _null_space_from_inputs(system, dense_As(), rtol, "dense")
         try:
             with np.errstate(all="ignore"):
-                Ct = sla.splu(S[:, dep].tocsc()).solve(np.ascontiguousarray(As[:, ind]))
+                Ct = sla.splu(S[:, dep].tocsc()).solve(S[:, ind].toarray())
         except RuntimeError:                            # exactly singular As_d
             return None
         s_top = s_max
         residual = lambda Q: np.abs(S @ Q).max()        # noqa: E731
     elif method == "dense":
+        As = As if dense_in else As.toarray()
         lam = np.linalg.eigvalsh(As @ As.T)
         if not lam[0] > 1e-6 * lam[-1]:
             return None
@@ -211,9 +216,15 @@ def solution_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> NullSpace
         return NullSpace(system, *cache[rtol])
     A = system.A
     dr, dc = equilibration(system)
-    As = A * dr[:, None]
-    As *= dc[None, :]                                 # (A * dr) * dc, one temporary (9c x 9c)
+    if A.shape[0] >= SPARSE_MIN_ROWS:                 # D_r A D_c sparse, entries (dr_i a_ij) dc_j as below
+        import scipy.sparse as sp
+
+        As = sp.diags(dr) @ sp.csr_matrix(A) @ sp.diags(dc)
+    else:
+        As = A * dr[:, None] * dc[None, :]
     found = _null_space_from_inputs(system, As, rtol)
+    if found is None and not isinstance(As, np.ndarray):
+        As = As.toarray()
     scaled, dec = found if found is not None else null_space(As, rtol, label=_RANK_A)
     r, c = A.shape
     if dec.rank < r:
