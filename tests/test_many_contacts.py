@@ -57,9 +57,9 @@ def _same(found, ref_basis, ref_dec):
     assert dec.near == ref_dec.near
 
 
-@pytest.mark.parametrize("lin,model", SYSTEMS)
-def test_sparse_equals_dense_on_bundled_grasps(lin, model):
-    system = build_fgm(lin, model)
+def _sparse_dense_svd_agree(system):
+    """The sparse and dense paths of the solution space and the plain SVD null space of the
+    equilibrated FGM give the same basis and decision; returns the equilibrated matrix and the sparse result."""
     As = _scaled(system)
     dense = solve._null_space_from_inputs(system, As, 1e-5, "dense")
     sparse = solve._null_space_from_inputs(system, As, 1e-5, "sparse")
@@ -67,6 +67,12 @@ def test_sparse_equals_dense_on_bundled_grasps(lin, model):
     _same(sparse, *dense)
     X, ref = null_space(As, 1e-5, label=dense[1].label)
     _same(sparse, X, ref)
+    return As, sparse
+
+
+@pytest.mark.parametrize("lin,model", SYSTEMS)
+def test_sparse_equals_dense_on_bundled_grasps(lin, model):
+    _sparse_dense_svd_agree(build_fgm(lin, model))
 
 
 @pytest.fixture(scope="module")
@@ -101,13 +107,7 @@ def many(tmp_path_factory):
 @pytest.mark.parametrize("model", ["rigid", "elastic"])
 def test_sparse_equals_dense_and_svd_on_many_contacts(many, n, model):
     system = build_fgm(many[n][1], model)
-    As = _scaled(system)
-    sparse = solve._null_space_from_inputs(system, As, 1e-5, "sparse")
-    dense = solve._null_space_from_inputs(system, As, 1e-5, "dense")
-    assert sparse is not None and dense is not None
-    _same(sparse, *dense)
-    X, ref = null_space(As, 1e-5, label=dense[1].label)
-    _same(sparse, X, ref)
+    As, sparse = _sparse_dense_svd_agree(system)
     if n == 120:                              # 9c > SPARSE_MIN_ROWS rows: the default takes the sparse path
         assert As.shape[0] >= solve.SPARSE_MIN_ROWS
         auto = solve._null_space_from_inputs(system, As, 1e-5)
