@@ -91,26 +91,31 @@ def test_null_space_from_inputs_equals_svd(lin, model):
     assert solution_space(system).decision.margin == pytest.approx(ref.margin, rel=1e-10)
 
 
-def test_ill_conditioned_fgm_takes_the_svd_path():
-    """Scaling one joint's stiffness far apart makes D_r A D_c ill conditioned: no fast path, and
-    solution_space still returns the SVD's decision."""
+def ill_conditioned_precision_fgm():
+    """The paper's precision grasp (elastic FGM) with one joint stiffness scaled by 1e4: its
+    equilibrated matrix ``D_r A D_c`` is ill conditioned (checked). Returns ``(system, D_r A D_c)``."""
     import warnings
+    from dataclasses import replace
 
     from graspkit.api import load
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         lin = load(ROOT / "configs" / "paper_precision.yaml").linearization
-    from dataclasses import replace
-
     Kq = lin.Kq.copy()
     Kq[0, 0] *= 1e4
     system = build_fgm(replace(lin, Kq=Kq), "elastic")
     dr, dc = equilibration(system)
     As = system.A * dr[:, None] * dc[None, :]
     s = np.linalg.svd(As, compute_uv=False)
-    if s[-1] / s[0] > 1e-3:
-        pytest.skip("the perturbation did not make the FGM ill conditioned")
+    assert s[-1] / s[0] <= 1e-3, "the perturbation did not make the FGM ill conditioned"
+    return system, As
+
+
+def test_ill_conditioned_fgm_takes_the_svd_path():
+    """Scaling one joint's stiffness far apart makes D_r A D_c ill conditioned: no fast path, and
+    solution_space still returns the SVD's decision."""
+    system, As = ill_conditioned_precision_fgm()
     assert _null_space_from_inputs(system, As, 1e-5) is None
     _, ref = null_space(As, 1e-5)
     assert solution_space(system).decision.margin == pytest.approx(ref.margin, rel=1e-12)

@@ -26,7 +26,7 @@ from graspkit.core.fgm import build_fgm
 from graspkit.core.rank import NEAR_FACTOR, null_space
 from graspkit.core.scaling import equilibration
 
-from test_fast_paths import ROOT, SYSTEMS
+from test_fast_paths import ROOT, SYSTEMS, ill_conditioned_precision_fgm
 from test_report_golden import compare
 
 REL = 1e-9
@@ -129,37 +129,14 @@ def test_near_tolerance_defers_to_the_dense_decision(many):
 
 
 def test_ill_conditioned_fgm_takes_the_svd_path_from_the_sparse_path_too():
-    from dataclasses import replace
-
-    from graspkit.api import load
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        lin = load(ROOT / "configs" / "paper_precision.yaml").linearization
-    Kq = lin.Kq.copy()
-    Kq[0, 0] *= 1e4
-    system = build_fgm(replace(lin, Kq=Kq), "elastic")
-    As = _scaled(system)
-    s = np.linalg.svd(As, compute_uv=False)
-    if s[-1] / s[0] > 1e-3:
-        pytest.skip("the perturbation did not make the FGM ill conditioned")
+    system, As = ill_conditioned_precision_fgm()
     assert solve._null_space_from_inputs(system, As, 1e-5, "sparse") is None
 
 
 def test_ill_conditioned_fgm_on_the_sparse_path_gets_the_svd_decision(monkeypatch):
     """solution_space with a sparse D_r A D_c (SPARSE_MIN_ROWS = 0) on the ill-conditioned FGM
     above: the SVD's decision, as on the dense path."""
-    from dataclasses import replace
-
-    from graspkit.api import load
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        lin = load(ROOT / "configs" / "paper_precision.yaml").linearization
-    Kq = lin.Kq.copy()
-    Kq[0, 0] *= 1e4
-    system = build_fgm(replace(lin, Kq=Kq), "elastic")
-    As = _scaled(system)
+    system, As = ill_conditioned_precision_fgm()
     _, ref = null_space(As, 1e-5)
     monkeypatch.setattr(solve, "SPARSE_MIN_ROWS", 0)
     dec = solve.solution_space(system).decision
