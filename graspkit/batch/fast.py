@@ -185,6 +185,7 @@ class BatchPrecomputation:
     G_index: np.ndarray
     rtol: float = DEFAULT_RTOL
     friction: object = None       # a ForceModel template (batch --mu): mu_star, friction_margin columns
+    basis: object = None          # _SigmaBasis: the fixed blocks of the (w, sigma) parametrisation
 
 
 
@@ -283,7 +284,8 @@ def precompute(lin: Linearization, ns: int, *, Ks=None, Sigma=None, name: str = 
             Gg.append(E[v][idx].T @ E[v][idx])
             Gi.append(g)
     return BatchPrecomputation(name, nq, nw, ns, Ks, Sigma, Wr, Rr, H, HW, MT, RtH, lin.Kq,
-                    groups, gamma0, gamma0_zero, gamma_b, np.array(Gg), np.array(Gi, dtype=int), rtol)
+                    groups, gamma0, gamma0_zero, gamma_b, np.array(Gg), np.array(Gi, dtype=int), rtol,
+                    basis=_sigma_basis(Wr, Rr, HW, H @ lin.Kq, RtH @ lin.Kq, Ks, groups, nw))
 
 
 # ================================================================================================
@@ -471,10 +473,13 @@ _CLOSURES = (("w",), ("u", "w"), ("f", "w"), ("f", "u", "w"), ("f", "u", "q", "w
 _CLOSURE_VARS = frozenset(v for z in _CLOSURES for v in z)
 
 
-def evaluate_fast(pre: BatchPrecomputation, S: np.ndarray) -> dict:
-    """All result columns for a stack of candidates ``S`` (N x nq x ns), vectorised over N.
+def evaluate_fast_exact(pre: BatchPrecomputation, S: np.ndarray) -> dict:
+    """All result columns for a stack of candidates ``S`` (N x nq x ns) by the exact vectorised path
+    (LAPACK eigenvalues / SVDs for every decision that the Cholesky certificates do not settle).
 
-    Returns ``dict column -> array (N,)`` with the columns of :data:`RESULT_COLUMNS`.
+    The fallback of :func:`evaluate_fast` for the candidates its certificates do not cover (and
+    the former fast path, kept callable for the benchmark). Returns ``dict column -> array (N,)``
+    with the columns of :data:`RESULT_COLUMNS`.
     """
     S = np.asarray(S, dtype=float)
     if S.ndim == 2:
@@ -603,6 +608,354 @@ def evaluate_fast(pre: BatchPrecomputation, S: np.ndarray) -> dict:
     if pre.friction is not None:
         out.update(friction_columns(pre.friction, M["f"], nw))
     return {c: np.asarray(out[c]) for c in result_columns(pre)}
+
+
+# ================================================================================================
+# Certified fast path (the generic candidates) and the dispatch
+# ================================================================================================
+
+@dataclass
+class _SigmaBasis:
+    """The fixed blocks of the solution set of the soft-synergy FGM parametrised by ``(w, σ)``.
+
+    With ``x = (w, σ)`` (instead of ``(w, σ_r)``; the same column space, so the same singular
+    values of every closure) every variable is ``v = F_v w + P_v S σ`` for v in f, τ, u, C_h, C_o
+    (``F_v = -(W_v^f + R_v^f H W_τ^f)``, ``P_v = -R_v^f H K_q``) and q (``F_q = H W_τ^f``,
+    ``P_q = H K_q``); ``q_r = S σ``; ``η = -T w + J σ`` and ``σ_r = K_σ^{-1}(-T w + (K_σ + J) σ)``
+    with ``T = S^T (I + R_τ^f H) W_τ^f``, ``J = Σ - S^T R_τ^f H K_q S`` (from (130)-(132):
+    ``σ = L (T w + K_σ σ_r)``, ``L^{-1} = K_σ + J``). No solve per candidate is needed.
+
+    Attributes:
+        F, P: the rows of every rigid group stacked (the groups of f, then u, then the others);
+            row_group: each row's group index; n_f, n_u: rows of f and of u (first).
+        FF: per rigid group g, the flattened ``F_g^T F_g`` (``K_ww = Σ_g d_g^2 F_g^T F_g + ...``);
+            rig: those groups' indices.
+        Peta: ``R_τ^f H K_q``; Ki: ``K_σ^{-1}``.
+    """
+
+    F: np.ndarray
+    P: np.ndarray
+    row_group: np.ndarray
+    n_f: int
+    n_u: int
+    FF: np.ndarray
+    rig: np.ndarray
+    Peta: np.ndarray
+    Ki: np.ndarray
+
+
+def _sigma_basis(Wr: dict, Rr: dict, HW: np.ndarray, HKq: np.ndarray, RtHKq: np.ndarray, Ks: np.ndarray,
+                 groups: tuple, nw: int) -> _SigmaBasis:
+    F = {v: -(Wr[v] + Rr[v] @ HW) for v in _RIGID}
+    P = {v: -Rr[v] @ HKq for v in _RIGID}
+    order = sorted((g for g, (v, _) in enumerate(groups) if v in F),
+                   key=lambda g: (groups[g][0] != "f", groups[g][0] != "u", g))
+    Fs = [F[groups[g][0]][groups[g][1]] for g in order]
+    Ps = [P[groups[g][0]][groups[g][1]] for g in order]
+    rows = np.concatenate([np.full(len(groups[g][1]), g) for g in order])
+    n_f = sum(len(groups[g][1]) for g in order if groups[g][0] == "f")
+    n_u = sum(len(groups[g][1]) for g in order if groups[g][0] == "u")
+    rig = np.array(sorted(order), dtype=int)
+    FF = np.array([(F[groups[g][0]][groups[g][1]].T @ F[groups[g][0]][groups[g][1]]).ravel() for g in rig])
+    return _SigmaBasis(np.vstack(Fs), np.vstack(Ps), rows, n_f, n_u, FF, rig, RtHKq, np.linalg.inv(Ks))
+
+
+def _inv_lower(L: np.ndarray) -> np.ndarray:
+    """Inverse of each lower-triangular matrix of the stack ``L`` (N x p x p) by forward
+    substitution, one row at a time over the whole stack (LAPACK ``dtrtri``'s recurrence)."""
+    N, p, _ = L.shape
+    X = np.zeros_like(L)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        inv_d = 1.0 / np.diagonal(L, axis1=1, axis2=2)
+        for i in range(p):
+            if i:
+                r = -(L[:, i:i + 1, :i] @ X[:, :i, :])[:, 0, :]
+            else:
+                r = np.zeros((N, p))
+            r[:, i] += 1.0
+            X[:, i, :] = r * inv_d[:, i:i + 1]
+    return X
+
+
+#: Squarings of the (inverse) Gram before its Rayleigh quotient (``G^256``): the quotient's error is
+#: about ``λ (1 - r) r^512`` for the ratio ``r < 1`` of the two extreme eigenvalues (below the
+#: certificate's width for ``r < 0.96``; closer pairs fail the certificate: the exact path).
+_SQUARINGS = 8
+#: Relative width of the Cholesky certificate of an eigenvalue from a Rayleigh quotient.
+_CERT_EPS = 1e-7
+
+
+def _diag(X: np.ndarray) -> np.ndarray:
+    """The diagonals of the stack ``X`` (N x p x p, C-contiguous) as a writable strided view (N x p)."""
+    N, p, _ = X.shape
+    return X.reshape(N, p * p)[:, ::p + 1]
+
+
+def _dominant_vector(W: np.ndarray) -> np.ndarray:
+    """A vector close to the dominant eigenvector of each PSD matrix of the stack ``W``: the column
+    of ``W^(2^_SQUARINGS)`` with the largest diagonal entry (renormalised by the trace every two
+    squarings: the largest eigenvalue stays above ``p^-4``, nothing overflows, little underflows)."""
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
+        X = W * (1.0 / np.einsum("nii->n", W))[:, None, None]
+        for j in range(_SQUARINGS):
+            X = X @ X
+            if j % 2:
+                X *= (1.0 / np.einsum("nii->n", X))[:, None, None]
+        i = np.argmax(np.einsum("nii->ni", X), axis=1)
+        return X[np.arange(len(X)), :, i]
+
+
+def _rayleigh(G: np.ndarray, x: np.ndarray) -> np.ndarray:
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return np.einsum("ni,ni->n", x, (G @ x[:, :, None])[:, :, 0]) / np.einsum("ni,ni->n", x, x)
+
+
+def _shifted_posdef(G: np.ndarray, t: np.ndarray, sign: float = 1.0) -> np.ndarray:
+    """Whether ``sign G - t I`` is positive definite (:func:`_posdef`), for each matrix of ``G``."""
+    A = np.multiply(G, sign) if sign != 1.0 else np.array(G, order="C")
+    _diag(A)[...] -= t[:, None]
+    return np.isfinite(t) & _posdef(A)
+
+
+def _certified_lmax(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(λ, ok)``: the largest eigenvalue of each PSD matrix of ``G`` (N x p x p) without an
+    eigensolver. ``λ`` is the Rayleigh quotient of :func:`_dominant_vector` (so ``λ <= λ_max`` up
+    to rounding); ``ok`` where a Cholesky factorisation of ``λ (1 + _CERT_EPS) I - G`` succeeds,
+    i.e. ``λ_max < λ (1 + _CERT_EPS)`` up to its backward error ``O(p eps λ_max)``."""
+    lam = _rayleigh(G, _dominant_vector(G))
+    return lam, (lam > 0) & _shifted_posdef(G, -lam * (1.0 + _CERT_EPS), -1.0)
+
+
+def _certified_lmin(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(λ, ok)``: the smallest eigenvalue of each symmetric positive definite matrix of ``G``
+    without an eigensolver: the Rayleigh quotient of ``G`` (so ``λ >= λ_min``) at the dominant
+    vector of ``G^{-1} = L^{-T} L^{-1}`` (Cholesky, :func:`_inv_lower`); ``ok`` where the Cholesky
+    factorisation of ``G - λ (1 - _CERT_EPS) I`` succeeds (``λ_min > λ (1 - _CERT_EPS)`` up to
+    its backward error). Not ``ok`` where ``G`` is not numerically positive definite."""
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore", under="ignore"):
+        L = _cholesky_lo(np.ascontiguousarray(G), signature="d->d")
+    fin = np.isfinite(L).all(axis=(1, 2))
+    L[~fin] = np.eye(G.shape[1])
+    Li = _inv_lower(L)
+    x = _dominant_vector(np.ascontiguousarray(_transpose(Li)) @ Li)
+    lam = _rayleigh(G, x)
+    return lam, fin & (lam > 0) & _shifted_posdef(G, lam * (1.0 - _CERT_EPS))
+
+
+#: The closures the certified path decides (the others contain (f, w): full column rank there).
+_GENERIC_CLOSURES = (("f", "w"), ("eta", "sigma_r"), ("w",), ("u", "w"), ("eta", "w", "sigma_r"))
+
+
+def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, np.ndarray]:
+    """``(columns, ok)``: the result columns of the candidates ``S`` (N x nq x ns) whose every rank
+    decision is generic and clear, and ``ok`` marking them (the rest are for the exact path).
+
+    Generic and clear: ``rank S = n_σ``, and every closure of :data:`_GENERIC_CLOSURES` has full
+    rank ``min(rows, k)`` with its smallest singular value above ``rtol (1 + 5e-7)`` (certified,
+    and read from a Gram whose rounding error is negligible: ``_GRAM_TRUST``), the closure (f, w)
+    with at least ``k`` rows (so (f, u, w) and (f, u, q, w) have full column rank too, with larger
+    margins: interlacing). Then every dimension is fixed by the closures' sizes, and the margin is
+    the smallest ``s_min / rtol`` (certified to ``_CERT_EPS / 2`` relative): eigenvalues from
+    Rayleigh quotients certified by Cholesky factorisations (:func:`_certified_lmin`,
+    :func:`_certified_lmax`); a closure whose shifted Gram one Cholesky factorisation proves above
+    the row's margin so far is not evaluated further (as in :func:`_closure_decisions`).
+    """
+    N, nq, ns = S.shape
+    nw, rtol, b = pre.nw, pre.rtol, pre.basis
+    k = nw + ns
+    St = _transpose(S)
+    sS = _svals_tall(S)
+    s0 = sS[:, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        marg_S = sS[:, -1] / (rtol * s0)                              # rank S = ns: the kept side only
+    ok = marg_S > 1.0
+    with np.errstate(divide="ignore"):
+        logs = np.log(np.where(ok, s0, 1.0))
+    d = np.exp(pre.gamma0[None] + logs[:, None] * pre.gamma_b[None])        # (N, groups)
+    d2 = d * d
+    # --- the Gram K = M^T D^2 M of the scaled solution basis, x = (w, sigma) ---------------------
+    Y = _lmul(b.P, S)                                                 # P_v S, every rigid row
+    Z = Y * d2[:, b.row_group][:, :, None]
+    K = np.empty((N, k, k))
+    K[:, :nw, :nw] = (d2[:, b.rig] @ b.FF).reshape(N, nw, nw)
+    K[:, :nw, nw:] = _lmul(b.F.T, Z)
+    K[:, nw:, nw:] = _transpose(Z) @ Y
+    T = St @ pre.MT[None]                                            # (N, ns, nw)
+    J = pre.Sigma[None] - St @ _lmul(b.Peta, S)
+    # eta and sigma_r rows, [-T, J] and K_sigma^{-1} [-T, K_sigma + J] (the unit rows: below)
+    Mx = {"eta": np.concatenate([-T, J], axis=2)}
+    Mx["sigma_r"] = _lmul(b.Ki, np.concatenate([-T, pre.Ks[None] + J], axis=2))
+    extra, rows_x = [], []
+    Kd = _diag(K)
+    for g, (v, idx) in enumerate(pre.groups):
+        if v == "w":
+            Kd[:, idx] += d2[:, g][:, None]
+        elif v == "sigma":
+            Kd[:, nw + idx] += d2[:, g][:, None]
+        elif v == "q_r":
+            Sg = S[:, _rows(idx)]
+            K[:, nw:, nw:] += d2[:, g][:, None, None] * (_transpose(Sg) @ Sg)
+        elif v in Mx:
+            extra.append(Mx[v][:, _rows(idx)] * d[:, g][:, None, None])
+            rows_x.append((g, v, len(idx)))
+    if extra:
+        E = np.concatenate(extra, axis=1)
+        K += _transpose(E) @ E
+    K[:, nw:, :nw] = _transpose(K[:, :nw, nw:])
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore", under="ignore"):
+        Lk = _cholesky_lo(K, signature="d->d")
+    fin = np.isfinite(Lk).all(axis=(1, 2))
+    ok &= fin
+    Lk[~fin] = np.eye(k)
+    RT = _inv_lower(Lk)                                              # R^T: D M R is orthonormal
+    R = np.ascontiguousarray(_transpose(RT))
+    # --- the closure variables' group blocks of the orthonormal basis, scaled ---------------------
+    # rows: f, u (rigid: [F, P S] R), eta, sigma_r ([.] R), w (rows of R); each scaled by its d_g
+    ntop = b.n_f + b.n_u
+    Mtop = np.empty((N, ntop + sum(m for _, _, m in rows_x), k))
+    Mtop[:, :ntop, :nw] = b.F[:ntop]
+    Mtop[:, :ntop, nw:] = Y[:, :ntop]
+    if extra:
+        Mtop[:, ntop:] = E                                           # (already scaled)
+    Mtop[:, :ntop] *= d[:, b.row_group[:ntop]][:, :, None]
+    w_groups = [(g, idx) for g, (v, idx) in enumerate(pre.groups) if v == "w"]
+    Rw = R[:, :nw] * d[:, [g for g, idx in w_groups for _ in idx]][:, :, None] if len(w_groups) else R[:, :0]
+    Ball = np.concatenate([Mtop @ R, Rw], axis=1)                    # (N, rows, k)
+    groups_rows, start = [], 0                                       # (group, variable, rows) in Ball
+    for g in b.row_group[:ntop]:
+        if groups_rows and groups_rows[-1][0] == g:
+            groups_rows[-1][2].append(start)
+        else:
+            groups_rows.append((g, pre.groups[g][0], [start]))
+        start += 1
+    for g, v, m in rows_x:
+        groups_rows.append((g, v, list(range(start, start + m))))
+        start += m
+    for g, idx in w_groups:
+        groups_rows.append((g, "w", list(range(start, start + len(idx)))))
+        start += len(idx)
+    # --- group norms (spectral), then normalised blocks -------------------------------------------
+    small = [(g, v, r) for g, v, r in groups_rows if len(r) <= 3]
+    if small:                                                         # one closed-form call, padded to 3 rows
+        Bs = np.zeros((N, len(small), 3, k))
+        for j, (_, _, r) in enumerate(small):
+            Bs[:, j, :len(r)] = Ball[:, r[0]:r[-1] + 1]
+        Bs = Bs.reshape(N * len(small), 3, k)
+        nrm2 = _gram_lmax(Bs @ _transpose(Bs)).reshape(N, len(small))
+    scale = np.ones((N, Ball.shape[1]))
+    for j, (g, v, r) in enumerate(small):
+        scale[:, r[0]:r[-1] + 1] = _inv_norm(nrm2[:, j], rtol)[:, None]
+    for g, v, r in groups_rows:
+        if len(r) > 3:
+            B = Ball[:, r[0]:r[-1] + 1]
+            Gm = B @ np.ascontiguousarray(_transpose(B)) if len(r) <= k else np.ascontiguousarray(_transpose(B)) @ B
+            lam, good = _certified_lmax(Gm)
+            ok &= good
+            scale[:, r[0]:r[-1] + 1] = _inv_norm(lam, rtol)[:, None]
+    Ball *= scale[:, :, None]
+    BallT = np.ascontiguousarray(_transpose(Ball))
+    sl = {}
+    for g, v, r in groups_rows:
+        lo, hi = sl.get(v, (r[0], r[-1] + 1))
+        sl[v] = (min(lo, r[0]), max(hi, r[-1] + 1))
+    gram = {}
+
+    def stack_gram(names):
+        """(rows, Gram of the closure's stack on its smaller side)."""
+        m = sum(sl[v][1] - sl[v][0] for v in names)
+        if m >= k:
+            Gm = None
+            for v in names:
+                if v not in gram:
+                    lo, hi = sl[v]
+                    gram[v] = BallT[:, :, lo:hi] @ Ball[:, lo:hi]
+                Gm = gram[v] if Gm is None else Gm + gram[v]
+            return m, Gm
+        rows = np.concatenate([np.arange(*sl[v]) for v in names])
+        rows = _rows(rows)
+        return m, Ball[:, rows] @ BallT[:, :, rows]
+
+    floor = marg_S.copy()
+    thr = rtol * rtol * (1.0 + _GRAM_CLEAR)
+    dims = {}
+    if any(v not in sl for z in _GENERIC_CLOSURES for v in z) or sum(sl[v][1] - sl[v][0] for v in ("f", "w")) < k:
+        ok[:] = False
+    for z in _GENERIC_CLOSURES:
+        if not ok.any():
+            return {}, ok
+        m, Gm = stack_gram(z)
+        dims[z] = k - min(m, k)
+        err = (_GRAM_TRUST * 20.0 * (m + k) * np.finfo(float).eps) * np.einsum("nii->n", Gm)
+        if z == ("f", "w"):
+            todo = np.nonzero(ok)[0]
+        else:
+            with np.errstate(over="ignore", invalid="ignore"):
+                t = np.maximum(np.maximum(thr, err), (floor * rtol) ** 2)
+            todo = np.nonzero(ok & ~_shifted_posdef(Gm, t))[0]
+        if todo.size:
+            lam, good = _certified_lmin(Gm[todo])
+            low = lam * (1.0 - _CERT_EPS)
+            good &= (low > thr) & (low > err[todo])
+            ok[todo[~good]] = False
+            floor[todo] = np.minimum(floor[todo], np.sqrt(np.maximum(lam, 0.0)) / rtol)
+    dw, dwf, dwu = dims[("w",)], dims[("f", "w")], dims[("u", "w")]
+    da, daw = dims[("eta", "sigma_r")], dims[("eta", "w", "sigma_r")]
+    const = {"internal_forces": dw - dwf, "pure_squeeze": dwu, "kinematic": dwf,
+             "spurious_squeeze": max(dw - dwu - dwf, 0), "redundant": 0, "internal_other": 0,
+             "external": k - dw, "external_structural": da - daw}
+    out = {"rank_S": np.full(N, ns, dtype=np.int64)}
+    for c, val in const.items():
+        out[c] = np.full(N, val, dtype=np.int64)
+    out["margin"] = floor
+    out["near"] = floor < NEAR_FACTOR
+    # response to the unit synergy inputs: sigma = (K_sigma + J)^{-1} K_sigma dsigma_r, w = 0
+    X = np.linalg.solve(pre.Ks[None] + J, np.broadcast_to(pre.Ks, (N, ns, ns)))
+    resp = Y[:, :ntop] @ X
+    out["df_norm"] = np.sqrt((resp[:, :b.n_f] ** 2).sum(axis=(1, 2)))
+    out["du_norm"] = np.sqrt((resp[:, b.n_f:] ** 2).sum(axis=(1, 2)))
+    return out, ok
+
+
+def _inv_norm(nrm2: np.ndarray, rtol: float) -> np.ndarray:
+    """``1 / |B|_2`` from ``|B|_2^2`` (1 where the block is below ``rtol``: left as it is, as in
+    :mod:`graspkit.analysis.subspaces`)."""
+    nrm = np.sqrt(np.maximum(nrm2, 0.0))
+    return 1.0 / np.where(nrm > rtol, nrm, 1.0)
+
+
+def evaluate_fast(pre: BatchPrecomputation, S: np.ndarray) -> dict:
+    """All result columns for a stack of candidates ``S`` (N x nq x ns), vectorised over N.
+
+    The candidates whose decisions :func:`_evaluate_certified` certifies (generic dimensions, every
+    singular value clear of the tolerance) are evaluated there; the others (near the tolerance,
+    rank-deficient closures, an uncertified eigenvalue) by :func:`evaluate_fast_exact`. Returns
+    ``dict column -> array (N,)`` with the columns of :data:`RESULT_COLUMNS` (and
+    :data:`FRICTION_COLUMNS` with a friction template).
+    """
+    S = np.asarray(S, dtype=float)
+    if S.ndim == 2:
+        S = S[None]
+    if S.shape[1:] != (pre.nq, pre.ns) or pre.friction is not None or pre.basis is None or len(S) == 0:
+        return evaluate_fast_exact(pre, S)
+    if len(S) == 1:                      # (see below: one matrix takes other kernels)
+        return {c: v[:1] for c, v in evaluate_fast(pre, S[[0, 0]]).items()}
+    S = np.ascontiguousarray(S)
+    res, ok = _evaluate_certified(pre, S)
+    if ok.all():
+        return {c: res[c] for c in RESULT_COLUMNS}
+    if not ok.any():
+        return evaluate_fast_exact(pre, S)
+    bad = np.nonzero(~ok)[0]
+    # (at least two candidates: numpy / BLAS use other kernels for one matrix, and a row must not
+    # depend on its chunk in the last bit)
+    rest = evaluate_fast_exact(pre, S[bad] if bad.size > 1 else S[np.r_[bad, bad]])
+    out = {}
+    for c in RESULT_COLUMNS:
+        col = np.empty(len(S), dtype=rest[c].dtype)
+        col[ok] = res[c][ok]
+        col[bad] = rest[c][:bad.size]
+        out[c] = col
+    return out
 
 
 def result_columns(pre: BatchPrecomputation) -> tuple[str, ...]:
