@@ -691,18 +691,29 @@ def _diag(X: np.ndarray) -> np.ndarray:
     return X.reshape(N, p * p)[:, ::p + 1]
 
 
-def _dominant_vector(W: np.ndarray) -> np.ndarray:
-    """A vector close to the dominant eigenvector of each PSD matrix of the stack ``W``: the column
-    of ``W^(2^_SQUARINGS)`` with the largest diagonal entry (renormalised by the trace every two
-    squarings: the largest eigenvalue stays above ``p^-4``, nothing overflows, little underflows)."""
+def _dominant_vector(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(x, log_up)`` for each PSD matrix of the stack ``W`` (N x p x p): ``x`` close to its
+    dominant eigenvector, the column of ``W^(2^_SQUARINGS)`` with the largest diagonal entry, and
+    ``log_up = log tr(W^n) / n`` (``n = 2^_SQUARINGS``), the log of an upper bound of its largest
+    eigenvalue (``λ_1^n <= Σ λ_i^n``; tight to ``Σ_{i>1} (λ_i/λ_1)^n / n`` relative).
+
+    The squarings are renormalised by the trace every two (the largest eigenvalue stays above
+    ``p^-4``: nothing overflows, little underflows); the scales are kept in ``log_up``."""
     with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
-        X = W * (1.0 / np.einsum("nii->n", W))[:, None, None]
+        t = np.einsum("nii->n", W)
+        X = W * (1.0 / t)[:, None, None]
+        logc = np.log(t)
         for j in range(_SQUARINGS):
             X = X @ X
+            logc = 2.0 * logc
             if j % 2:
-                X *= (1.0 / np.einsum("nii->n", X))[:, None, None]
-        i = np.argmax(np.einsum("nii->ni", X), axis=1)
-        return X[np.arange(len(X)), :, i]
+                t = np.einsum("nii->n", X)
+                X *= (1.0 / t)[:, None, None]
+                logc += np.log(t)
+        diag = np.einsum("nii->ni", X)
+        i = np.argmax(diag, axis=1)
+        log_up = (logc + np.log(diag.sum(axis=1))) / 2.0 ** _SQUARINGS
+        return X[np.arange(len(X)), :, i], log_up
 
 
 def _rayleigh(G: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -719,27 +730,52 @@ def _shifted_posdef(G: np.ndarray, t: np.ndarray, sign: float = 1.0) -> np.ndarr
 
 def _certified_lmax(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(λ, ok)``: the largest eigenvalue of each PSD matrix of ``G`` (N x p x p) without an
-    eigensolver. ``λ`` is the Rayleigh quotient of :func:`_dominant_vector` (so ``λ <= λ_max`` up
-    to rounding); ``ok`` where a Cholesky factorisation of ``λ (1 + _CERT_EPS) I - G`` succeeds,
-    i.e. ``λ_max < λ (1 + _CERT_EPS)`` up to its backward error ``O(p eps λ_max)``."""
-    lam = _rayleigh(G, _dominant_vector(G))
-    return lam, (lam > 0) & _shifted_posdef(G, -lam * (1.0 + _CERT_EPS), -1.0)
+    eigensolver: ``λ`` is the Rayleigh quotient at :func:`_dominant_vector`'s vector (so
+    ``λ <= λ_max`` up to rounding), ``ok`` where its trace bound ``tr(G^n)^(1/n) >= λ_max`` is
+    below ``λ (1 + _CERT_EPS)`` (the largest eigenvalue is then within ``_CERT_EPS`` of ``λ``; not
+    where the two largest eigenvalues are within a few per cent of each other)."""
+    x, log_up = _dominant_vector(G)
+    lam = _rayleigh(G, x)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return lam, (lam > 0) & (log_up - np.log(lam) < np.log1p(_CERT_EPS))
+
+
+def _lmax(G: np.ndarray) -> np.ndarray:
+    """The largest eigenvalue of each PSD matrix of ``G``: :func:`_certified_lmax`, LAPACK's
+    ``dsyevd`` where it is not certified."""
+    lam, ok = _certified_lmax(G)
+    if not ok.all():
+        lam[~ok] = np.linalg.eigvalsh(G[~ok])[:, -1]
+    return lam
 
 
 def _certified_lmin(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(λ, ok)``: the smallest eigenvalue of each symmetric positive definite matrix of ``G``
     without an eigensolver: the Rayleigh quotient of ``G`` (so ``λ >= λ_min``) at the dominant
-    vector of ``G^{-1} = L^{-T} L^{-1}`` (Cholesky, :func:`_inv_lower`); ``ok`` where the Cholesky
-    factorisation of ``G - λ (1 - _CERT_EPS) I`` succeeds (``λ_min > λ (1 - _CERT_EPS)`` up to
-    its backward error). Not ``ok`` where ``G`` is not numerically positive definite."""
+    vector of ``G^{-1} = L^{-T} L^{-1}`` (Cholesky, :func:`_inv_lower`); ``ok`` where the trace
+    bound of ``G^{-1}`` puts ``λ_min`` above ``λ (1 - _CERT_EPS)`` (its rounding, from the
+    Cholesky factor, is of order ``p eps cond(G)``, below 1e-8 for the Grams decided here: see
+    ``_GRAM_TRUST``). Not ``ok`` where ``G`` is not numerically positive definite."""
     with np.errstate(invalid="ignore", over="ignore", divide="ignore", under="ignore"):
         L = _cholesky_lo(np.ascontiguousarray(G), signature="d->d")
     fin = np.isfinite(L).all(axis=(1, 2))
     L[~fin] = np.eye(G.shape[1])
     Li = _inv_lower(L)
-    x = _dominant_vector(np.ascontiguousarray(_transpose(Li)) @ Li)
+    x, log_up = _dominant_vector(np.ascontiguousarray(_transpose(Li)) @ Li)
     lam = _rayleigh(G, x)
-    return lam, fin & (lam > 0) & _shifted_posdef(G, lam * (1.0 - _CERT_EPS))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return lam, fin & (lam > 0) & (-log_up - np.log(lam) > np.log1p(-_CERT_EPS))
+
+
+def _lmin(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(λ, pd)``: the smallest eigenvalue of each symmetric matrix of ``G`` where it is
+    numerically positive definite (``pd``): :func:`_certified_lmin`, LAPACK's ``dsyevd`` where
+    the certificate fails (two smallest eigenvalues within a few per cent)."""
+    lam, ok = _certified_lmin(G)
+    redo = np.nonzero(~ok)[0]
+    if redo.size:
+        lam[redo] = np.linalg.eigvalsh(G[redo])[:, 0]
+    return lam, lam > 0
 
 
 #: The closures the certified path decides (the others contain (f, w): full column rank there).
@@ -774,17 +810,17 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     d = np.exp(pre.gamma0[None] + logs[:, None] * pre.gamma_b[None])        # (N, groups)
     d2 = d * d
     # --- the Gram K = M^T D^2 M of the scaled solution basis, x = (w, sigma) ---------------------
-    Y = _lmul(b.P, S)                                                 # P_v S, every rigid row
+    Y = b.P @ S                                                       # P_v S, every rigid row
     Z = Y * d2[:, b.row_group][:, :, None]
     K = np.empty((N, k, k))
     K[:, :nw, :nw] = (d2[:, b.rig] @ b.FF).reshape(N, nw, nw)
-    K[:, :nw, nw:] = _lmul(b.F.T, Z)
+    K[:, :nw, nw:] = b.F.T @ Z
     K[:, nw:, nw:] = _transpose(Z) @ Y
     T = St @ pre.MT[None]                                            # (N, ns, nw)
-    J = pre.Sigma[None] - St @ _lmul(b.Peta, S)
+    J = pre.Sigma[None] - St @ (b.Peta @ S)
     # eta and sigma_r rows, [-T, J] and K_sigma^{-1} [-T, K_sigma + J] (the unit rows: below)
     Mx = {"eta": np.concatenate([-T, J], axis=2)}
-    Mx["sigma_r"] = _lmul(b.Ki, np.concatenate([-T, pre.Ks[None] + J], axis=2))
+    Mx["sigma_r"] = b.Ki @ np.concatenate([-T, pre.Ks[None] + J], axis=2)
     extra, rows_x = [], []
     Kd = _diag(K)
     for g, (v, idx) in enumerate(pre.groups):
@@ -807,83 +843,80 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     fin = np.isfinite(Lk).all(axis=(1, 2))
     ok &= fin
     Lk[~fin] = np.eye(k)
-    RT = _inv_lower(Lk)                                              # R^T: D M R is orthonormal
-    R = np.ascontiguousarray(_transpose(RT))
-    # --- the closure variables' group blocks of the orthonormal basis, scaled ---------------------
-    # rows: f, u (rigid: [F, P S] R), eta, sigma_r ([.] R), w (rows of R); each scaled by its d_g
+    R = np.ascontiguousarray(_transpose(_inv_lower(Lk)))             # D M R is orthonormal
+    # --- the closure variables' group blocks of the orthonormal basis D M R, per block -----------
+    # blocks: "f", "u" (rigid rows [F, P S] R), "x" (eta and sigma_r rows), "w" (rows of R); each
+    # row scaled by its group's d_g. Per block: its group norms, then the Gram of its normalised
+    # rows on the k side (and on the rows' side for the closures with fewer than k rows).
     ntop = b.n_f + b.n_u
-    Mtop = np.empty((N, ntop + sum(m for _, _, m in rows_x), k))
-    Mtop[:, :ntop, :nw] = b.F[:ntop]
-    Mtop[:, :ntop, nw:] = Y[:, :ntop]
+    Btop = b.F[:ntop] @ R[:, :nw] + Y[:, :ntop] @ R[:, nw:]
+    Btop *= d[:, b.row_group[:ntop]][:, :, None]
+    parts = {"f": (Btop[:, :b.n_f], b.row_group[:b.n_f]), "u": (Btop[:, b.n_f:], b.row_group[b.n_f:ntop])}
     if extra:
-        Mtop[:, ntop:] = E                                           # (already scaled)
-    Mtop[:, :ntop] *= d[:, b.row_group[:ntop]][:, :, None]
-    w_groups = [(g, idx) for g, (v, idx) in enumerate(pre.groups) if v == "w"]
-    Rw = R[:, :nw] * d[:, [g for g, idx in w_groups for _ in idx]][:, :, None] if len(w_groups) else R[:, :0]
-    Ball = np.concatenate([Mtop @ R, Rw], axis=1)                    # (N, rows, k)
-    groups_rows, start = [], 0                                       # (group, variable, rows) in Ball
-    for g in b.row_group[:ntop]:
-        if groups_rows and groups_rows[-1][0] == g:
-            groups_rows[-1][2].append(start)
-        else:
-            groups_rows.append((g, pre.groups[g][0], [start]))
-        start += 1
-    for g, v, m in rows_x:
-        groups_rows.append((g, v, list(range(start, start + m))))
-        start += m
-    for g, idx in w_groups:
-        groups_rows.append((g, "w", list(range(start, start + len(idx)))))
-        start += len(idx)
-    # --- group norms (spectral), then normalised blocks -------------------------------------------
-    small = [(g, v, r) for g, v, r in groups_rows if len(r) <= 3]
-    if small:                                                         # one closed-form call, padded to 3 rows
-        Bs = np.zeros((N, len(small), 3, k))
-        for j, (_, _, r) in enumerate(small):
-            Bs[:, j, :len(r)] = Ball[:, r[0]:r[-1] + 1]
-        Bs = Bs.reshape(N * len(small), 3, k)
-        nrm2 = _gram_lmax(Bs @ _transpose(Bs)).reshape(N, len(small))
-    scale = np.ones((N, Ball.shape[1]))
-    for j, (g, v, r) in enumerate(small):
-        scale[:, r[0]:r[-1] + 1] = _inv_norm(nrm2[:, j], rtol)[:, None]
-    for g, v, r in groups_rows:
-        if len(r) > 3:
-            B = Ball[:, r[0]:r[-1] + 1]
-            Gm = B @ np.ascontiguousarray(_transpose(B)) if len(r) <= k else np.ascontiguousarray(_transpose(B)) @ B
-            lam, good = _certified_lmax(Gm)
-            ok &= good
-            scale[:, r[0]:r[-1] + 1] = _inv_norm(lam, rtol)[:, None]
-    Ball *= scale[:, :, None]
-    BallT = np.ascontiguousarray(_transpose(Ball))
-    sl = {}
-    for g, v, r in groups_rows:
-        lo, hi = sl.get(v, (r[0], r[-1] + 1))
-        sl[v] = (min(lo, r[0]), max(hi, r[-1] + 1))
-    gram = {}
+        parts["x"] = (E @ R, np.concatenate([np.full(m, g) for g, _, m in rows_x]))
+    w_rows = np.concatenate([idx for _, (v, idx) in enumerate(pre.groups) if v == "w"] or [np.zeros(0, int)])
+    w_grp = np.concatenate([np.full(len(idx), g) for g, (v, idx) in enumerate(pre.groups) if v == "w"] or [np.zeros(0, int)])
+    if w_rows.size:
+        parts["w"] = (R[:, _rows(w_rows)] * d[:, w_grp][:, :, None], w_grp)
+    big, side = {}, {}                          # Grams of the normalised blocks: k x k, rows x rows
+    for v, (B, grp) in parts.items():
+        m = B.shape[1]
+        if m == 0:
+            continue
+        BT = np.ascontiguousarray(_transpose(B))
+        bounds = np.flatnonzero(np.r_[True, grp[1:] != grp[:-1], True])
+        spans = list(zip(bounds[:-1], bounds[1:]))
+        inv = np.empty((N, m))
+        if len(spans) == 1 and m > 3:           # one large group: its k x k Gram gives the norm
+            Gk = BT @ B
+            c = _inv_norm(_lmax(Gk if m > k else B @ BT), rtol)
+            big[v] = Gk * (c * c)[:, None, None]
+            inv[:] = c[:, None]
+            if m < k:
+                side[v] = (B @ BT) * (c * c)[:, None, None]
+            continue
+        Gs = B @ BT                             # (N, m, m): the groups' small Grams on its diagonal
+        smalls = [(lo, hi) for lo, hi in spans if hi - lo <= 3]
+        if smalls:
+            P3 = np.zeros((N, len(smalls), 3, 3))
+            for j, (lo, hi) in enumerate(smalls):
+                P3[:, j, :hi - lo, :hi - lo] = Gs[:, lo:hi, lo:hi]
+            lam3 = _gram_lmax(P3.reshape(-1, 3, 3)).reshape(N, len(smalls))
+            for j, (lo, hi) in enumerate(smalls):
+                inv[:, lo:hi] = _inv_norm(lam3[:, j], rtol)[:, None]
+        for lo, hi in spans:
+            if hi - lo > 3:
+                Bg = B[:, lo:hi]
+                lam = _lmax(np.ascontiguousarray(Gs[:, lo:hi, lo:hi]) if hi - lo <= k else BT[:, :, lo:hi] @ Bg)
+                inv[:, lo:hi] = _inv_norm(lam, rtol)[:, None]
+        big[v] = (BT * (inv * inv)[:, None, :]) @ B
+        if m < k:
+            side[v] = Gs * (inv[:, :, None] * inv[:, None, :])
+    block_of = {"f": "f", "u": "u", "w": "w", "eta": "x", "sigma_r": "x"}
+    rows_of = {v: parts[v][0].shape[1] for v in parts}
 
     def stack_gram(names):
-        """(rows, Gram of the closure's stack on its smaller side)."""
-        m = sum(sl[v][1] - sl[v][0] for v in names)
+        """(rows, Gram of the closure's normalised stack on its smaller side, or None)."""
+        blocks = sorted({block_of.get(v) for v in names} - {None})
+        if len(blocks) != len({block_of.get(v) for v in names}) or any(v not in big for v in blocks):
+            return 0, None
+        m = sum(rows_of[v] for v in blocks)
         if m >= k:
-            Gm = None
-            for v in names:
-                if v not in gram:
-                    lo, hi = sl[v]
-                    gram[v] = BallT[:, :, lo:hi] @ Ball[:, lo:hi]
-                Gm = gram[v] if Gm is None else Gm + gram[v]
+            Gm = big[blocks[0]]
+            for v in blocks[1:]:
+                Gm = Gm + big[v]
             return m, Gm
-        rows = np.concatenate([np.arange(*sl[v]) for v in names])
-        rows = _rows(rows)
-        return m, Ball[:, rows] @ BallT[:, :, rows]
+        return (m, side[blocks[0]]) if len(blocks) == 1 else (m, None)
 
     floor = marg_S.copy()
     thr = rtol * rtol * (1.0 + _GRAM_CLEAR)
     dims = {}
-    if any(v not in sl for z in _GENERIC_CLOSURES for v in z) or sum(sl[v][1] - sl[v][0] for v in ("f", "w")) < k:
-        ok[:] = False
     for z in _GENERIC_CLOSURES:
+        m, Gm = stack_gram(z)
+        if Gm is None or (z == ("f", "w") and m < k):   # not the generic structure
+            ok[:] = False
         if not ok.any():
             return {}, ok
-        m, Gm = stack_gram(z)
         dims[z] = k - min(m, k)
         err = (_GRAM_TRUST * 20.0 * (m + k) * np.finfo(float).eps) * np.einsum("nii->n", Gm)
         if z == ("f", "w"):
@@ -893,7 +926,7 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
                 t = np.maximum(np.maximum(thr, err), (floor * rtol) ** 2)
             todo = np.nonzero(ok & ~_shifted_posdef(Gm, t))[0]
         if todo.size:
-            lam, good = _certified_lmin(Gm[todo])
+            lam, good = _lmin(Gm[todo])
             low = lam * (1.0 - _CERT_EPS)
             good &= (low > thr) & (low > err[todo])
             ok[todo[~good]] = False
