@@ -103,6 +103,35 @@ REQUIRE_NAMES: tuple[str, ...] = ("candidate",) + RESULT_COLUMNS
 DEFAULT_CHUNK: int = 1000
 
 
+#: Bytes of freed memory the C heap keeps at its top instead of returning them to the OS (glibc's
+#: ``M_TOP_PAD``, set once per process by the first :func:`evaluate_fast`; environment variable
+#: ``GRASPKIT_HEAP_PAD``, 0 leaves the allocator alone). A chunk's temporaries are ~15 MB that are
+#: freed and allocated again on every chunk; returned to the OS, they are faulted back in page by
+#: page: about 3,700 page faults and 30% of the fast path's time per chunk of 1000 on the 2-core
+#: test machine.
+HEAP_PAD: int = 64 << 20
+_heap_padded = False
+
+
+def _pad_heap() -> None:
+    """Once per process, on glibc: ``mallopt(M_TOP_PAD, HEAP_PAD)`` (see :data:`HEAP_PAD`)."""
+    global _heap_padded
+    if _heap_padded:
+        return
+    _heap_padded = True
+    import os
+    import platform
+
+    try:
+        pad = int(os.environ.get("GRASPKIT_HEAP_PAD", HEAP_PAD))
+        if pad > 0 and platform.system() == "Linux" and platform.libc_ver()[0] == "glibc":
+            import ctypes
+
+            ctypes.CDLL(None).mallopt(-2, min(pad, 1 << 30))        # M_TOP_PAD = -2 (malloc.h)
+    except (ValueError, OSError, AttributeError):                       # pragma: no cover - not glibc
+        pass
+
+
 # ================================================================================================
 # Batched linear-algebra helpers
 # ================================================================================================
@@ -811,11 +840,11 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     d2 = d * d
     # --- the Gram K = M^T D^2 M of the scaled solution basis, x = (w, sigma) ---------------------
     Y = b.P @ S                                                       # P_v S, every rigid row
-    Z = Y * d2[:, b.row_group][:, :, None]
+    ZT = np.ascontiguousarray(_transpose(Y)) * d2[:, b.row_group][:, None, :]    # (D^2 P S)^T
     K = np.empty((N, k, k))
     K[:, :nw, :nw] = (d2[:, b.rig] @ b.FF).reshape(N, nw, nw)
-    K[:, :nw, nw:] = b.F.T @ Z
-    K[:, nw:, nw:] = _transpose(Z) @ Y
+    K[:, nw:, :nw] = ZT @ b.F
+    K[:, nw:, nw:] = ZT @ Y
     T = St @ pre.MT[None]                                            # (N, ns, nw)
     J = pre.Sigma[None] - St @ (b.Peta @ S)
     # eta and sigma_r rows, [-T, J] and K_sigma^{-1} [-T, K_sigma + J] (the unit rows: below)
@@ -837,7 +866,7 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     if extra:
         E = np.concatenate(extra, axis=1)
         K += _transpose(E) @ E
-    K[:, nw:, :nw] = _transpose(K[:, :nw, nw:])
+    K[:, :nw, nw:] = _transpose(K[:, nw:, :nw])
     with np.errstate(invalid="ignore", over="ignore", divide="ignore", under="ignore"):
         Lk = _cholesky_lo(K, signature="d->d")
     fin = np.isfinite(Lk).all(axis=(1, 2))
@@ -889,9 +918,11 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
                 Bg = B[:, lo:hi]
                 lam = _lmax(np.ascontiguousarray(Gs[:, lo:hi, lo:hi]) if hi - lo <= k else BT[:, :, lo:hi] @ Bg)
                 inv[:, lo:hi] = _inv_norm(lam, rtol)[:, None]
-        big[v] = (BT * (inv * inv)[:, None, :]) @ B
+        B = B * inv[:, :, None]
+        BT *= inv[:, None, :]
+        big[v] = BT @ B
         if m < k:
-            side[v] = Gs * (inv[:, :, None] * inv[:, None, :])
+            side[v] = B @ BT
     block_of = {"f": "f", "u": "u", "w": "w", "eta": "x", "sigma_r": "x"}
     rows_of = {v: parts[v][0].shape[1] for v in parts}
 
@@ -965,6 +996,7 @@ def evaluate_fast(pre: BatchPrecomputation, S: np.ndarray) -> dict:
     ``dict column -> array (N,)`` with the columns of :data:`RESULT_COLUMNS` (and
     :data:`FRICTION_COLUMNS` with a friction template).
     """
+    _pad_heap()
     S = np.asarray(S, dtype=float)
     if S.ndim == 2:
         S = S[None]
