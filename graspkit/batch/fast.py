@@ -706,10 +706,12 @@ def _inv_lower(L: np.ndarray) -> np.ndarray:
     return X
 
 
-#: Squarings of the (inverse) Gram before its Rayleigh quotient (``G^256``): the quotient's error is
-#: about ``λ (1 - r) r^512`` for the ratio ``r < 1`` of the two extreme eigenvalues (below the
-#: certificate's width for ``r < 0.96``; closer pairs fail the certificate: the exact path).
-_SQUARINGS = 8
+#: Squarings of the (inverse) Gram before its Rayleigh quotient (``G^128``): the quotient's error is
+#: about ``λ (1 - r) r^256`` and the trace bound's ``λ r^128 / 128`` for the ratio ``r < 1`` of the
+#: two extreme eigenvalues (both below the certificate's width for ``r < 0.9``; closer pairs fail
+#: the certificate and go to LAPACK). 7 was the fastest on the Allegro tripod (6: 18% of the
+#: f-group norms fail; 8: more time in the products than saved).
+_SQUARINGS = 7
 #: Relative width of the Cholesky certificate of an eigenvalue from a Rayleigh quotient.
 _CERT_EPS = 1e-7
 
@@ -799,7 +801,11 @@ def _certified_lmin(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def _lmin(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(λ, pd)``: the smallest eigenvalue of each symmetric matrix of ``G`` where it is
     numerically positive definite (``pd``): :func:`_certified_lmin`, LAPACK's ``dsyevd`` where
-    the certificate fails (two smallest eigenvalues within a few per cent)."""
+    the certificate fails (two smallest eigenvalues within a few per cent), and for ``p < 8``
+    (where ``dsyevd`` is as fast as the certificate)."""
+    if G.shape[1] < 8:
+        lam = np.linalg.eigvalsh(G)[:, 0]
+        return lam, lam > 0
     lam, ok = _certified_lmin(G)
     redo = np.nonzero(~ok)[0]
     if redo.size:
@@ -888,6 +894,7 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     if w_rows.size:
         parts["w"] = (R[:, _rows(w_rows)] * d[:, w_grp][:, :, None], w_grp)
     big, side = {}, {}                          # Grams of the normalised blocks: k x k, rows x rows
+    normed = {}                                 # (block, 1 / its rows' group norms)
     for v, (B, grp) in parts.items():
         m = B.shape[1]
         if m == 0:
@@ -901,6 +908,7 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
             c = _inv_norm(_lmax(Gk if m > k else B @ BT), rtol)
             big[v] = Gk * (c * c)[:, None, None]
             inv[:] = c[:, None]
+            normed[v] = (B, inv)
             if m < k:
                 side[v] = (B @ BT) * (c * c)[:, None, None]
             continue
@@ -918,6 +926,7 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
                 Bg = B[:, lo:hi]
                 lam = _lmax(np.ascontiguousarray(Gs[:, lo:hi, lo:hi]) if hi - lo <= k else BT[:, :, lo:hi] @ Bg)
                 inv[:, lo:hi] = _inv_norm(lam, rtol)[:, None]
+        normed[v] = (B, inv)
         B = B * inv[:, :, None]
         BT *= inv[:, None, :]
         big[v] = BT @ B
@@ -925,6 +934,11 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
             side[v] = B @ BT
     block_of = {"f": "f", "u": "u", "w": "w", "eta": "x", "sigma_r": "x"}
     rows_of = {v: parts[v][0].shape[1] for v in parts}
+
+    def stack_svals(names, idx):
+        """Singular values of the closure's normalised stack for the candidates ``idx`` (SVD)."""
+        blocks = sorted({block_of[v] for v in names})
+        return _svals(np.concatenate([normed[v][0][idx] * normed[v][1][idx][:, :, None] for v in blocks], axis=1))
 
     def stack_gram(names):
         """(rows, Gram of the closure's normalised stack on its smaller side, or None)."""
@@ -957,11 +971,17 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
                 t = np.maximum(np.maximum(thr, err), (floor * rtol) ** 2)
             todo = np.nonzero(ok & ~_shifted_posdef(Gm, t))[0]
         if todo.size:
-            lam, good = _lmin(Gm[todo])
+            lam, pd = _lmin(Gm[todo])
             low = lam * (1.0 - _CERT_EPS)
-            good &= (low > thr) & (low > err[todo])
+            good = pd & (low > thr) & (low > err[todo])
+            marg = np.sqrt(np.maximum(lam, 0.0)) / rtol
+            svd = np.nonzero(pd & (low > thr) & ~good)[0]     # clear, but the Gram is too coarse
+            if svd.size:                                       # to read it: the stack's SVD
+                sv = stack_svals(z, todo[svd])[:, min(m, k) - 1]
+                good[svd] = sv > rtol * (1.0 + _GRAM_CLEAR)
+                marg[svd] = sv / rtol
             ok[todo[~good]] = False
-            floor[todo] = np.minimum(floor[todo], np.sqrt(np.maximum(lam, 0.0)) / rtol)
+            floor[todo] = np.minimum(floor[todo], marg)
     dw, dwf, dwu = dims[("w",)], dims[("f", "w")], dims[("u", "w")]
     da, daw = dims[("eta", "sigma_r")], dims[("eta", "w", "sigma_r")]
     const = {"internal_forces": dw - dwf, "pure_squeeze": dwu, "kinematic": dwf,
@@ -973,11 +993,24 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     out["margin"] = floor
     out["near"] = floor < NEAR_FACTOR
     # response to the unit synergy inputs: sigma = (K_sigma + J)^{-1} K_sigma dsigma_r, w = 0
-    X = np.linalg.solve(pre.Ks[None] + J, np.broadcast_to(pre.Ks, (N, ns, ns)))
+    X = _solve_small(pre.Ks[None] + J, np.broadcast_to(pre.Ks, (N, ns, ns)))
     resp = Y[:, :ntop] @ X
     out["df_norm"] = np.sqrt((resp[:, :b.n_f] ** 2).sum(axis=(1, 2)))
     out["du_norm"] = np.sqrt((resp[:, b.n_f:] ** 2).sum(axis=(1, 2)))
     return out, ok
+
+
+def _solve_small(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``A^{-1} B`` for stacks of 2 x 2 ``A`` by Cramer's rule (``np.linalg.solve`` otherwise)."""
+    if A.shape[1] != 2:
+        return np.linalg.solve(A, B)
+    a, b, c, d = A[:, 0, 0], A[:, 0, 1], A[:, 1, 0], A[:, 1, 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv_det = 1.0 / (a * d - b * c)
+    X = np.empty(B.shape)
+    X[:, 0] = (d[:, None] * B[:, 0] - b[:, None] * B[:, 1]) * inv_det[:, None]
+    X[:, 1] = (a[:, None] * B[:, 1] - c[:, None] * B[:, 0]) * inv_det[:, None]
+    return X
 
 
 def _inv_norm(nrm2: np.ndarray, rtol: float) -> np.ndarray:
