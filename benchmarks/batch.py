@@ -3,10 +3,15 @@
 Allegro tripod (configs/allegro_tripod.yaml), n_sigma = 2, N random candidates (default 100,000)
 through the fast path (graspkit.batch.engine.run_batch, chunks of DEFAULT_CHUNK = 1000, table kept in memory, no file),
 and the full path (build_fgm -> subspaces.decompose -> Find-X per candidate) on a subset (default
-200). The two are checked to agree on that subset. The LAST line is ``speedup: X`` (throughput
-ratio fast / full).
+200). The two are checked to agree on that subset and on a family of candidates built to cross the
+tolerance (a second synergy fading through it: rank S and five subspaces change dimension inside
+it). In the same run, one chunk through the certified fast path (graspkit.batch.fast.evaluate_fast)
+and through the former fast path (evaluate_fast_exact, now only its fallback): CPU time, median
+of repeats, and their ratio. ``--profile``: where the certified path's time goes (CPU time per
+line of graspkit.batch.fast._evaluate_certified, top lines). The LAST line is ``speedup: X``
+(throughput ratio fast / full).
 
-    python3 benchmarks/batch.py [--n 100000] [--full 200] [--chunk 1000] [--dask-workers 0]
+    python3 benchmarks/batch.py [--n 100000] [--full 200] [--chunk 1000] [--dask-workers 0] [--profile]
 """
 
 from __future__ import annotations
@@ -35,11 +40,13 @@ def main() -> None:
     ap.add_argument("--chunk", type=int, default=1000)
     ap.add_argument("--dask-workers", type=int, default=0, help="also time the Dask engine (LocalCluster)")
     ap.add_argument("--config", default=str(ROOT / "configs" / "allegro_tripod.yaml"))
+    ap.add_argument("--profile", action="store_true", help="CPU time per line of the certified path")
     args = ap.parse_args()
 
     from graspkit.batch.candidates import Candidates
     from graspkit.batch.engine import run_batch, run_batch_dask
-    from graspkit.batch.fast import DIM_COLUMNS, evaluate_fast, precompute
+    from graspkit.batch import fast as fastmod
+    from graspkit.batch.fast import DIM_COLUMNS, evaluate_fast, evaluate_fast_exact, precompute
     from graspkit.batch.reference import evaluate_full_batch
     from graspkit.api import load
     from graspkit.core.fgm import build_fgm
@@ -61,11 +68,33 @@ def main() -> None:
     evaluate_fast(pre, S[:n1])
     t_chunk = time.perf_counter() - t
     t = time.perf_counter()
+    c0 = time.process_time()
     res = run_batch([("allegro_tripod", lin)], cands, chunk=args.chunk, progress=False)
     t_fast = time.perf_counter() - t
+    c_fast = time.process_time() - c0
     rate_fast = args.n / t_fast
     print(f"fast path: precompute {t_pre * 1e3:.1f} ms; {args.n} candidates in {t_fast:.2f} s "
           f"({rate_fast:,.0f} candidates/s, {t_fast / args.n * 1e6:.1f} us each; one chunk of {n1}: {t_chunk:.3f} s)")
+    print(f"fast path CPU time of this process (all threads): {c_fast:.2f} s ({args.n / c_fast:,.0f} candidates "
+          f"per CPU-second; wall {t_fast:.2f} s on {os.cpu_count()} cores shared with the machine's other load: "
+          f"uptime load average {os.getloadavg()[0]:.2f})")
+    # the certified path vs the former fast path (its fallback) on the same chunk, CPU time of this
+    # process (other processes on the machine do not count), interleaved repeats
+    Sc = np.ascontiguousarray(S[:n1])
+    cpu = {"new": [], "old": []}
+    for _ in range(7):
+        for key, f in (("new", evaluate_fast), ("old", evaluate_fast_exact)):
+            t = time.process_time()
+            f(pre, Sc)
+            cpu[key].append(time.process_time() - t)
+    t_new, t_old = float(np.median(cpu["new"])), float(np.median(cpu["old"]))
+    _, ok = fastmod._evaluate_certified(pre, Sc)
+    print(f"one chunk of {n1}, CPU time (median of 7): certified path {t_new * 1e3:.1f} ms "
+          f"({n1 / t_new:,.0f} candidates/s per core), former fast path {t_old * 1e3:.1f} ms "
+          f"({n1 / t_old:,.0f}/s) -> ratio {t_old / t_new:.2f}; certified {ok.mean():.2%} of the chunk "
+          f"(the rest by the former path)")
+    if args.profile:
+        profile_certified(fastmod, pre, Sc)
 
     if args.dask_workers:
         t = time.perf_counter()
@@ -104,8 +133,55 @@ def main() -> None:
     merr = float(np.max(np.abs(fast["margin"][small] / full["margin"][small] - 1))) if small.any() else 0.0
     nerr = max(float(np.max(np.abs(fast[c] - full[c]) / np.abs(full[c]))) for c in ("df_norm", "du_norm"))
     print(f"agreement on {m}: dims identical {dims_ok}; margin max rel err {merr:.2e}; norms max rel err {nerr:.2e}")
+    # candidates built to sit at the tolerance: S = [s1, s1 + t s2], t from 1e-8 to 0.1
+    r2 = np.random.default_rng(1)
+    s1, s2 = r2.standard_normal(lin.nq), r2.standard_normal(lin.nq)
+    ts = np.concatenate([np.logspace(-8, -1, 29), np.linspace(4e-6, 2.5e-5, 43)])
+    Sf = np.stack([np.column_stack([s1, s1 + t * s2]) for t in ts])
+    a, b = evaluate_fast(pre, Sf), evaluate_full_batch(lin, Sf)
+    fdims = all(np.array_equal(a[c], b[c]) for c in DIM_COLUMNS)
+    changed = sum(len(np.unique(b[c])) > 1 for c in DIM_COLUMNS)
+    both = (a["margin"] < 1e6) & (b["margin"] < 1e6)
+    ferr = float(np.max(np.abs(a["margin"][both] / b["margin"][both] - 1)))
+    print(f"agreement on {len(Sf)} candidates crossing the tolerance ({changed} dimension columns change, "
+          f"smallest margin {b['margin'].min():.4f}): dims identical {fdims}; margin max rel err {ferr:.2e}")
     print(f"target {TARGET:,} candidates/s: fast path {rate_fast:,.0f}/s -> ratio {rate_fast / TARGET:.2f} (>= 1 meets it)")
     print(f"speedup: {rate_fast / rate_full:.0f}")
+
+
+def profile_certified(fastmod, pre, S, repeats: int = 20, top: int = 15) -> None:
+    """CPU time per line of ``_evaluate_certified`` (a line tracer: adds ~10%), the top lines."""
+    import collections
+    import inspect
+    import sys
+
+    code = fastmod._evaluate_certified.__code__
+    tot = collections.Counter()
+    last = [None, 0.0]
+
+    def local(frame, event, arg):
+        if event in ("line", "return"):
+            now = time.process_time()
+            if last[0] is not None:
+                tot[last[0]] += now - last[1]
+            last[0] = frame.f_lineno if event == "line" else None
+            last[1] = time.process_time()
+        return local
+
+    def glob(frame, event, arg):
+        return local if frame.f_code is code else None
+
+    sys.settrace(glob)
+    try:
+        for _ in range(repeats):
+            fastmod._evaluate_certified(pre, S)
+    finally:
+        sys.settrace(None)
+    lines, first = inspect.getsourcelines(fastmod._evaluate_certified)
+    total = sum(tot.values())
+    print(f"profile of the certified path (CPU, per chunk of {len(S)}, traced): {total / repeats * 1e3:.2f} ms")
+    for ln, t in sorted(tot.items(), key=lambda x: -x[1])[:top]:
+        print(f"  {t / repeats * 1e3:6.2f} ms {t / total:5.1%}  {lines[ln - first].strip()[:90]}")
 
 
 if __name__ == "__main__":

@@ -148,3 +148,77 @@ def test_closed_form_singular_values_of_two_columns():
     assert np.all(np.abs(got - ref) <= 1e-14 * np.where(scale > 0, scale, 1.0))
     one = fast._svals_tall(S[:, :, :1])
     assert np.allclose(one[:, 0], np.linalg.norm(S[:, :, 0], axis=1), rtol=1e-15, atol=0)
+
+
+# ------------------------------------------------------------------------------------------------
+# the certified path (no eigensolver for the generic candidates) and its helpers
+# ------------------------------------------------------------------------------------------------
+
+def _spd(rng, N, p, spectra):
+    out = []
+    for n in range(N):
+        Q = np.linalg.qr(rng.standard_normal((p, p)))[0]
+        out.append(Q @ np.diag(spectra[n % len(spectra)]) @ Q.T)
+    return np.array(out)
+
+
+@pytest.mark.parametrize("p", [3, 6, 8])
+def test_certified_extreme_eigenvalues(p):
+    """_certified_lmin / _certified_lmax = eigvalsh to the certificate's width where they certify;
+    they refuse (not silently wrong) where the two extreme eigenvalues are too close; _lmin / _lmax
+    (LAPACK where refused) always agree."""
+    rng = np.random.default_rng(p)
+    spectra = [np.sort(10.0 ** rng.uniform(-5, 0, p)) for _ in range(40)]
+    for gap in (1e-12, 1e-6, 1e-3, 0.02, 0.1, 0.5):                    # close pairs at both ends
+        s = np.sort(rng.uniform(0.01, 1.0, p))
+        s[1] = s[0] * (1 + gap)
+        s[-2] = s[-1] / (1 + gap)
+        spectra.append(s)
+    G = _spd(rng, 4 * len(spectra), p, spectra)
+    ref = np.linalg.eigvalsh(G)
+    for fn, col, side in ((fast._certified_lmin, 0, -1), (fast._certified_lmax, -1, 1)):
+        lam, ok = fn(G)
+        assert ok.mean() > 0.7 and not ok.all(), fn.__name__
+        rel = (lam - ref[:, col]) / ref[:, col]
+        assert np.all(np.abs(rel[ok]) < fast._CERT_EPS), fn.__name__
+        assert np.all(side * rel[ok] <= 1e-9), fn.__name__             # the Rayleigh side (to rounding)
+    lam, pd = fast._lmin(G)
+    assert pd.all() and np.allclose(lam, ref[:, 0], rtol=fast._CERT_EPS, atol=0)
+    assert np.allclose(fast._lmax(G), ref[:, -1], rtol=fast._CERT_EPS, atol=0)
+    # not positive definite: refused
+    G[0] -= 2 * ref[0, 0] * np.eye(p)
+    assert not fast._certified_lmin(G[:2])[1][0] and not fast._lmin(G[:2])[1][0]
+
+
+def test_triangular_inverse_and_small_solve():
+    rng = np.random.default_rng(4)
+    A = rng.standard_normal((50, 8, 11))
+    L = np.linalg.cholesky(A @ np.swapaxes(A, 1, 2))
+    assert np.allclose(fast._inv_lower(L), np.linalg.inv(L), rtol=1e-12, atol=1e-12)
+    M, B = rng.standard_normal((50, 2, 2)), rng.standard_normal((50, 2, 3))
+    assert np.allclose(fast._solve_small(M, B), np.linalg.solve(M, B), rtol=1e-10, atol=1e-12)
+
+
+def test_certified_path_on_the_tripod(tripod):
+    """Random Allegro-tripod candidates are nearly all certified (the path the benchmark times), and
+    the certified rows are the full path's: the same dimensions, margins within 1e-6; the fading
+    family near the tolerance goes to the exact path where a decision is not clear, and the rows
+    of evaluate_fast do not depend on the chunk they are evaluated in."""
+    lin, pre = tripod
+    rng = np.random.default_rng(11)
+    S = rng.standard_normal((300, lin.nq, 2))
+    res, ok = fast._evaluate_certified(pre, S)
+    assert ok.mean() > 0.98
+    ref = evaluate_full_batch(lin, S[ok][:120])
+    for c in fast.DIM_COLUMNS:
+        assert np.array_equal(res[c][ok][:120], ref[c]), c
+    assert np.abs(res["margin"][ok][:120] / ref["margin"] - 1).max() < 1e-6
+    for c in ("df_norm", "du_norm"):
+        assert np.allclose(res[c][ok][:120], ref[c], rtol=1e-9, atol=0)
+    F = fading(lin)
+    _, okf = fast._evaluate_certified(pre, F)
+    assert okf.any() and not okf.all()                      # both paths on the family
+    whole = fast.evaluate_fast(pre, np.concatenate([S[:40], F]))
+    parts = [fast.evaluate_fast(pre, S[:40][i:i + 7]) for i in range(0, 40, 7)] + [fast.evaluate_fast(pre, f[None]) for f in F[:5]]
+    for c in fast.RESULT_COLUMNS:
+        assert np.array_equal(np.concatenate([p[c] for p in parts]), whole[c][:45]), c

@@ -141,12 +141,13 @@ def _transpose(X: np.ndarray) -> np.ndarray:
 
 
 def _lmul(A: np.ndarray, X: np.ndarray) -> np.ndarray:
-    """``A @ X[n]`` for every n, for a fixed ``A`` (m x p) and ``X`` (N x p x k), as one GEMM."""
+    """``A @ X[n]`` for every n, for a fixed ``A`` (m x p) and ``X`` (N x p x k): one product per
+    candidate (a single GEMM over the ``N k`` columns is not faster here, and BLAS picks other
+    kernels for few columns: a row would depend on its chunk in the last bits)."""
     N, p, k = X.shape
     if A.shape[0] == 0 or N == 0:
         return np.zeros((N, A.shape[0], k))
-    Y = A @ np.ascontiguousarray(np.moveaxis(X, 0, 1)).reshape(p, N * k)
-    return np.moveaxis(Y.reshape(A.shape[0], N, k), 0, 1)
+    return A @ X
 
 
 def _rows(idx: np.ndarray):
