@@ -47,10 +47,28 @@ Two paths compute the same table:
 * the **fast path** (:func:`evaluate_fast`): per grasp the ``S``-independent part is precomputed
   once (:func:`precompute`: the rigid canonical form ``W^f``, ``R^f`` (121)-(124),
   ``H = (K_q - R_τ^f)^{-1}`` (130), the equilibration of the fixed FGM columns); per candidate only
-  ``ns x ns`` and ``(nw + ns)``-column matrices change, and they are evaluated for a whole chunk of
-  candidates at once with numpy batched matmul / solve / Cholesky / SVD over the candidate axis.
+  ``k x k`` matrices (``k = nw + ns``) and ``k``-column blocks change, evaluated for a whole chunk
+  of candidates at once with numpy products and Cholesky factorisations over the candidate axis.
+  Two fast evaluations, the first with the second as its fallback:
 
-Fast-path algebra (inputs ``x = (w, σ_r)``, ``k = nw + ns`` columns; ``dv = M_v x``):
+  - :func:`_evaluate_certified` (the generic candidates, no eigensolver): the solution set is
+    parametrised by ``(w, σ)`` (:class:`_SigmaBasis`: every variable is ``F_v w + P_v S σ``, no
+    solve per candidate); ``K = Σ_g d_g^2 M_g^T M_g = L L^T`` from precomputed ``F_g^T F_g`` and
+    products with ``P S``; ``R = L^{-T}`` by forward substitution; per block (f, u, w, and η with
+    σ_r) its rows of ``D M R``, its group norms and the Grams of its normalised rows, which the
+    closures sum. Extreme eigenvalues are Rayleigh quotients at the dominant vector of the Gram
+    (or of its inverse ``L_G^{-T} L_G^{-1}``) raised to the power 128 by squarings, certified by
+    the trace bound ``λ_max <= tr(G^128)^(1/128)`` to ``_CERT_EPS = 1e-7`` (LAPACK where it does not
+    certify: the two extreme eigenvalues within ~10%). A candidate stays on this path when every
+    decision is generic and clear: rank S = n_σ; (f, w) [exactly], (η, σ_r), (w), (u, w),
+    (η, w, σ_r) [each only where one Cholesky of ``G - t I`` does not prove it above the row's
+    margin so far] of full rank with the smallest value above ``rtol (1 + 5e-7)`` and read
+    accurately from the Gram (else the stack's SVD); (f, u, w) and (f, u, q, w) then have full
+    column rank (interlacing). The dimensions follow from the sizes; the margin is certified.
+  - :func:`evaluate_fast_exact` (the former fast path) for every other candidate: near the
+    tolerance, rank-deficient closures, other grasps' non-generic structure, a friction template.
+
+Exact-path algebra (inputs ``x = (w, σ_r)``, ``k = nw + ns`` columns; ``dv = M_v x``):
 ``M_σ = [L T, L K_σ]`` with ``L = (K_σ + Σ - S^T R_τ^f H K_q S)^{-1}``, ``T = S^T (I + R_τ^f H) W_τ^f``;
 ``M_q = [H X, Y] = [H W_τ^f, 0] + H K_q S M_σ``; for ``v`` in f, τ, u, C_h, C_o:
 ``M_v = -([W_v^f, 0] + R_v^f [H X, Y])``; ``M_η = K_σ([0, I] - M_σ)``; ``M_{q_r} = S M_σ``;
@@ -62,11 +80,14 @@ are ``d_g = exp(γ0_g + b_g log|S|_2)`` (the Curtis–Reid solution is linear in
 only the ``S`` blocks depend on the candidate). ``K`` is formed from precomputed per-group Grams of
 the ``S``-independent blocks, so the cost per candidate does not depend on the number of contacts.
 
-Decisions (:func:`_closure_decisions`): from Gram eigenvalues where every value is kept clearly and
-accurately, else by the SVD. The closure ``(f, w)`` (on the Allegro tripod the one that most often
-sets the row's margin) is decided first; each further closure only where one Cholesky factorisation
-of its shifted Gram does not prove it full rank with a margin above the row's margin so far (then
-it changes neither a dimension nor the row's minimum margin).
+Exact-path decisions (:func:`_closure_decisions`): from Gram eigenvalues where every value is kept
+clearly and accurately, else by the SVD. The closure ``(f, w)`` (on the Allegro tripod the one
+that most often sets the row's margin) is decided first; each further closure only where one
+Cholesky factorisation of its shifted Gram does not prove it full rank with a margin above the
+row's margin so far (then it changes neither a dimension nor the row's minimum margin).
+
+Rows do not depend on the chunk they are evaluated in (every product is per candidate; a single
+candidate is evaluated as a pair: numpy takes other kernels for one matrix).
 """
 
 from __future__ import annotations
@@ -99,16 +120,16 @@ REQUIRE_NAMES: tuple[str, ...] = ("candidate",) + RESULT_COLUMNS
 
 #: Default number of candidates evaluated together by the fast path: large enough that the per-call
 #: overhead is spread thin, small enough that a chunk's (N x rows x k) temporaries stay in cache
-#: (on the 2-core test machine chunks of 1000 ran 15-40% faster than 5000, one or two threads).
+#: (on the 2-core test machine chunks of 1000 ran 15-40% faster than 5000, one or two threads; the
+#: certified path: 500 to 2000 within noise, 4000 and more 10-25% slower, 250 and fewer slower).
 DEFAULT_CHUNK: int = 1000
 
 
 #: Bytes of freed memory the C heap keeps at its top instead of returning them to the OS (glibc's
-#: ``M_TOP_PAD``, set once per process by the first :func:`evaluate_fast`; environment variable
-#: ``GRASPKIT_HEAP_PAD``, 0 leaves the allocator alone). A chunk's temporaries are ~15 MB that are
-#: freed and allocated again on every chunk; returned to the OS, they are faulted back in page by
-#: page: about 3,700 page faults and 30% of the fast path's time per chunk of 1000 on the 2-core
-#: test machine.
+#: ``M_TOP_PAD``, set once per process by the first :func:`evaluate_fast`; set this to 0 before
+#: to leave the allocator alone). A chunk's temporaries are ~15 MB, freed and allocated again on
+#: every chunk; returned to the OS, they are faulted back in page by page: about 3,700 page faults
+#: and 30% of the fast path's time per chunk of 1000 on the 2-core test machine.
 HEAP_PAD: int = 64 << 20
 _heap_padded = False
 
@@ -119,17 +140,15 @@ def _pad_heap() -> None:
     if _heap_padded:
         return
     _heap_padded = True
-    import os
     import platform
 
-    try:
-        pad = int(os.environ.get("GRASPKIT_HEAP_PAD", HEAP_PAD))
-        if pad > 0 and platform.system() == "Linux" and platform.libc_ver()[0] == "glibc":
-            import ctypes
+    if HEAP_PAD > 0 and platform.system() == "Linux" and platform.libc_ver()[0] == "glibc":
+        import ctypes
 
-            ctypes.CDLL(None).mallopt(-2, min(pad, 1 << 30))        # M_TOP_PAD = -2 (malloc.h)
-    except (ValueError, OSError, AttributeError):                       # pragma: no cover - not glibc
-        pass
+        try:
+            ctypes.CDLL(None).mallopt(-2, min(int(HEAP_PAD), 1 << 30))   # M_TOP_PAD = -2 (malloc.h)
+        except (OSError, AttributeError):                                # pragma: no cover
+            pass
 
 
 # ================================================================================================
