@@ -711,18 +711,16 @@ def _sigma_basis(Wr: dict, Rr: dict, HW: np.ndarray, HKq: np.ndarray, RtHKq: np.
 
 def _inv_lower(L: np.ndarray) -> np.ndarray:
     """Inverse of each lower-triangular matrix of the stack ``L`` (N x p x p) by forward
-    substitution, one row at a time over the whole stack (LAPACK ``dtrtri``'s recurrence)."""
+    substitution, one row at a time over the whole stack (LAPACK ``dtrtri``'s recurrence:
+    ``X_ii = 1 / L_ii``, ``X_{i,:i} = -L_{i,:i} X_{:i,:i} / L_ii``)."""
     N, p, _ = L.shape
     X = np.zeros_like(L)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        inv_d = 1.0 / np.diagonal(L, axis1=1, axis2=2)
-        for i in range(p):
-            if i:
-                r = -(L[:, i:i + 1, :i] @ X[:, :i, :])[:, 0, :]
-            else:
-                r = np.zeros((N, p))
-            r[:, i] += 1.0
-            X[:, i, :] = r * inv_d[:, i:i + 1]
+        inv_d = 1.0 / np.einsum("nii->ni", L)
+        X[:, 0, 0] = inv_d[:, 0]
+        for i in range(1, p):
+            X[:, i, :i] = (L[:, i:i + 1, :i] @ X[:, :i, :i])[:, 0, :] * (-inv_d[:, i:i + 1])
+            X[:, i, i] = inv_d[:, i]
     return X
 
 
@@ -833,6 +831,10 @@ def _lmin(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return lam, lam > 0
 
 
+#: Largest bound on the condition number of the scaled solution Gram ``K`` (with unit diagonal) on
+#: the certified path (its orthonormal basis is then exact to ~1e-8).
+_COND_MAX = 1e8
+
 #: The closures the certified path decides (the others contain (f, w): full column rank there).
 _GENERIC_CLOSURES = (("f", "w"), ("eta", "sigma_r"), ("w",), ("u", "w"), ("eta", "w", "sigma_r"))
 
@@ -899,6 +901,14 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     ok &= fin
     Lk[~fin] = np.eye(k)
     R = np.ascontiguousarray(_transpose(_inv_lower(Lk)))             # D M R is orthonormal
+    # D M R is orthonormal to ~eps cond(K_s) (K_s: K with unit diagonal; Cholesky's error bound):
+    # keep that far below the certificates' width (cond_2(K_s) <= |K_s|_F |K_s^{-1}|_F)
+    dk = np.einsum("nii->ni", K)
+    outer = dk[:, :, None] * dk[:, None, :]
+    Kinv = R @ np.ascontiguousarray(_transpose(R))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cond = np.sqrt((K * K / outer).sum(axis=(1, 2)) * (Kinv * Kinv * outer).sum(axis=(1, 2)))
+    ok &= cond < _COND_MAX
     # --- the closure variables' group blocks of the orthonormal basis D M R, per block -----------
     # blocks: "f", "u" (rigid rows [F, P S] R), "x" (eta and sigma_r rows), "w" (rows of R); each
     # row scaled by its group's d_g. Per block: its group norms, then the Gram of its normalised
