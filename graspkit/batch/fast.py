@@ -211,6 +211,8 @@ class BatchPrecomputation:
         G_groups: per rigid-variable group, the Gram ``E_g^T E_g`` of ``E = [W_v^f | R_v^f]``
             (rows of the group) and its index in ``groups``.
         rtol: tolerance of every rank decision.
+        friction: a force-model template (``batch --mu``); basis: the :class:`_SigmaBasis` of the
+            certified path (None: the exact path only).
     """
 
     name: str
@@ -334,7 +336,7 @@ def precompute(lin: Linearization, ns: int, *, Ks=None, Sigma=None, name: str = 
             Gi.append(g)
     return BatchPrecomputation(name, nq, nw, ns, Ks, Sigma, Wr, Rr, H, HW, MT, RtH, lin.Kq,
                     groups, gamma0, gamma0_zero, gamma_b, np.array(Gg), np.array(Gi, dtype=int), rtol,
-                    basis=_sigma_basis(Wr, Rr, HW, H @ lin.Kq, RtH @ lin.Kq, Ks, groups, nw))
+                    basis=_sigma_basis(Wr, Rr, HW, H @ lin.Kq, RtH @ lin.Kq, Ks, groups))
 
 
 # ================================================================================================
@@ -694,7 +696,12 @@ class _SigmaBasis:
 
 
 def _sigma_basis(Wr: dict, Rr: dict, HW: np.ndarray, HKq: np.ndarray, RtHKq: np.ndarray, Ks: np.ndarray,
-                 groups: tuple, nw: int) -> _SigmaBasis:
+                 groups: tuple) -> _SigmaBasis | None:
+    """The :class:`_SigmaBasis` of a grasp (None when ``K_σ`` is singular: the exact path only)."""
+    try:
+        Ki = np.linalg.inv(Ks)
+    except np.linalg.LinAlgError:
+        return None
     F = {v: -(Wr[v] + Rr[v] @ HW) for v in _RIGID}
     P = {v: -Rr[v] @ HKq for v in _RIGID}
     order = sorted((g for g, (v, _) in enumerate(groups) if v in F),
@@ -706,7 +713,7 @@ def _sigma_basis(Wr: dict, Rr: dict, HW: np.ndarray, HKq: np.ndarray, RtHKq: np.
     n_u = sum(len(groups[g][1]) for g in order if groups[g][0] == "u")
     rig = np.array(sorted(order), dtype=int)
     FF = np.array([(F[groups[g][0]][groups[g][1]].T @ F[groups[g][0]][groups[g][1]]).ravel() for g in rig])
-    return _SigmaBasis(np.vstack(Fs), np.vstack(Ps), rows, n_f, n_u, FF, rig, RtHKq, np.linalg.inv(Ks))
+    return _SigmaBasis(np.vstack(Fs), np.vstack(Ps), rows, n_f, n_u, FF, rig, RtHKq, Ki)
 
 
 def _inv_lower(L: np.ndarray) -> np.ndarray:
@@ -730,7 +737,8 @@ def _inv_lower(L: np.ndarray) -> np.ndarray:
 #: the certificate and go to LAPACK). 7 was the fastest on the Allegro tripod (6: 18% of the
 #: f-group norms fail; 8: more time in the products than saved).
 _SQUARINGS = 7
-#: Relative width of the Cholesky certificate of an eigenvalue from a Rayleigh quotient.
+#: Relative width of the certificate of an extreme eigenvalue read from a Rayleigh quotient (the
+#: trace bound of :func:`_dominant_vector` on the other side).
 _CERT_EPS = 1e-7
 
 
@@ -770,9 +778,9 @@ def _rayleigh(G: np.ndarray, x: np.ndarray) -> np.ndarray:
         return np.einsum("ni,ni->n", x, (G @ x[:, :, None])[:, :, 0]) / np.einsum("ni,ni->n", x, x)
 
 
-def _shifted_posdef(G: np.ndarray, t: np.ndarray, sign: float = 1.0) -> np.ndarray:
-    """Whether ``sign G - t I`` is positive definite (:func:`_posdef`), for each matrix of ``G``."""
-    A = np.multiply(G, sign) if sign != 1.0 else np.array(G, order="C")
+def _shifted_posdef(G: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Whether ``G - t I`` is positive definite (:func:`_posdef`), for each matrix of ``G``."""
+    A = np.array(G, order="C")
     _diag(A)[...] -= t[:, None]
     return np.isfinite(t) & _posdef(A)
 
@@ -843,15 +851,16 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     """``(columns, ok)``: the result columns of the candidates ``S`` (N x nq x ns) whose every rank
     decision is generic and clear, and ``ok`` marking them (the rest are for the exact path).
 
-    Generic and clear: ``rank S = n_σ``, and every closure of :data:`_GENERIC_CLOSURES` has full
-    rank ``min(rows, k)`` with its smallest singular value above ``rtol (1 + 5e-7)`` (certified,
-    and read from a Gram whose rounding error is negligible: ``_GRAM_TRUST``), the closure (f, w)
-    with at least ``k`` rows (so (f, u, w) and (f, u, q, w) have full column rank too, with larger
-    margins: interlacing). Then every dimension is fixed by the closures' sizes, and the margin is
-    the smallest ``s_min / rtol`` (certified to ``_CERT_EPS / 2`` relative): eigenvalues from
-    Rayleigh quotients certified by Cholesky factorisations (:func:`_certified_lmin`,
-    :func:`_certified_lmax`); a closure whose shifted Gram one Cholesky factorisation proves above
-    the row's margin so far is not evaluated further (as in :func:`_closure_decisions`).
+    Generic and clear: ``rank S = n_σ``; the scaled solution Gram well conditioned
+    (:data:`_COND_MAX`); every closure of :data:`_GENERIC_CLOSURES` of full rank ``min(rows, k)``
+    with its smallest singular value above ``rtol (1 + 5e-7)``, read from its Gram where that is
+    accurate (``_GRAM_TRUST``), else from the SVD of its stack; the closure (f, w) with at least
+    ``k`` rows (so (f, u, w) and (f, u, q, w) have full column rank too, with larger margins:
+    interlacing). Then every dimension is fixed by the closures' sizes, and the margin is the
+    smallest ``s_min / rtol`` (to ``_CERT_EPS / 2`` relative): extreme eigenvalues from
+    :func:`_lmin`, :func:`_lmax` (certified Rayleigh quotients, LAPACK where they do not certify);
+    a closure whose shifted Gram one Cholesky factorisation proves above the row's margin so far
+    is not evaluated further (as in :func:`_closure_decisions`).
     """
     N, nq, ns = S.shape
     nw, rtol, b = pre.nw, pre.rtol, pre.basis
