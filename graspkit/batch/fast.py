@@ -336,7 +336,7 @@ def precompute(lin: Linearization, ns: int, *, Ks=None, Sigma=None, name: str = 
             Gi.append(g)
     return BatchPrecomputation(name, nq, nw, ns, Ks, Sigma, Wr, Rr, H, HW, MT, RtH, lin.Kq,
                     groups, gamma0, gamma0_zero, gamma_b, np.array(Gg), np.array(Gi, dtype=int), rtol,
-                    basis=_sigma_basis(Wr, Rr, HW, H @ lin.Kq, RtH @ lin.Kq, Ks, groups))
+                    basis=_sigma_basis(Wr, Rr, HW, H @ lin.Kq, np.hstack([MT, RtH @ lin.Kq]), Ks, groups))
 
 
 # ================================================================================================
@@ -681,7 +681,8 @@ class _SigmaBasis:
             row_group: each row's group index; n_f, n_u: rows of f and of u (first).
         FF: per rigid group g, the flattened ``F_g^T F_g`` (``K_ww = Σ_g d_g^2 F_g^T F_g + ...``);
             rig: those groups' indices.
-        Peta: ``R_τ^f H K_q``; Ki: ``K_σ^{-1}``.
+        MTP: ``[(I + R_τ^f H) W_τ^f, R_τ^f H K_q]`` (``S^T MTP`` gives ``T`` and ``J``);
+        Ki: ``K_σ^{-1}``.
     """
 
     F: np.ndarray
@@ -691,11 +692,11 @@ class _SigmaBasis:
     n_u: int
     FF: np.ndarray
     rig: np.ndarray
-    Peta: np.ndarray
+    MTP: np.ndarray
     Ki: np.ndarray
 
 
-def _sigma_basis(Wr: dict, Rr: dict, HW: np.ndarray, HKq: np.ndarray, RtHKq: np.ndarray, Ks: np.ndarray,
+def _sigma_basis(Wr: dict, Rr: dict, HW: np.ndarray, HKq: np.ndarray, MTP: np.ndarray, Ks: np.ndarray,
                  groups: tuple) -> _SigmaBasis | None:
     """The :class:`_SigmaBasis` of a grasp (None when ``K_σ`` is singular: the exact path only)."""
     try:
@@ -713,7 +714,7 @@ def _sigma_basis(Wr: dict, Rr: dict, HW: np.ndarray, HKq: np.ndarray, RtHKq: np.
     n_u = sum(len(groups[g][1]) for g in order if groups[g][0] == "u")
     rig = np.array(sorted(order), dtype=int)
     FF = np.array([(F[groups[g][0]][groups[g][1]].T @ F[groups[g][0]][groups[g][1]]).ravel() for g in rig])
-    return _SigmaBasis(np.vstack(Fs), np.vstack(Ps), rows, n_f, n_u, FF, rig, RtHKq, Ki)
+    return _SigmaBasis(np.vstack(Fs), np.vstack(Ps), rows, n_f, n_u, FF, rig, MTP, Ki)
 
 
 def _inv_lower(L: np.ndarray) -> np.ndarray:
@@ -882,8 +883,9 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     K[:, :nw, :nw] = (d2[:, b.rig] @ b.FF).reshape(N, nw, nw)
     K[:, nw:, :nw] = ZT @ b.F
     K[:, nw:, nw:] = ZT @ Y
-    T = St @ pre.MT[None]                                            # (N, ns, nw)
-    J = pre.Sigma[None] - St @ (b.Peta @ S)
+    U = St @ b.MTP                                                   # S^T [(I + R_tau H) W_tau, R_tau H K_q]
+    T = U[:, :, :nw]                                                 # (N, ns, nw)
+    J = pre.Sigma[None] - U[:, :, nw:] @ S
     # eta and sigma_r rows, [-T, J] and K_sigma^{-1} [-T, K_sigma + J] (the unit rows: below)
     Mx = {"eta": np.concatenate([-T, J], axis=2)}
     Mx["sigma_r"] = b.Ki @ np.concatenate([-T, pre.Ks[None] + J], axis=2)
@@ -1010,7 +1012,7 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
                 t = np.maximum(np.maximum(thr, err), (floor * rtol) ** 2)
             todo = np.nonzero(ok & ~_shifted_posdef(Gm, t))[0]
         if todo.size:
-            lam, pd = _lmin(Gm[todo])
+            lam, pd = _lmin(Gm if todo.size == N else Gm[todo])
             low = lam * (1.0 - _CERT_EPS)
             good = pd & (low > thr) & (low > err[todo])
             marg = np.sqrt(np.maximum(lam, 0.0)) / rtol
