@@ -912,13 +912,10 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     ok &= fin
     Lk[~fin] = np.eye(k)
     R = np.ascontiguousarray(_transpose(_inv_lower(Lk)))             # D M R is orthonormal
-    # D M R is orthonormal to ~eps cond(K_s) (K_s: K with unit diagonal; Cholesky's error bound):
-    # keep that far below the certificates' width (cond_2(K_s) <= |K_s|_F |K_s^{-1}|_F)
-    dk = np.einsum("nii->ni", K)
-    outer = dk[:, :, None] * dk[:, None, :]
-    Kinv = R @ np.ascontiguousarray(_transpose(R))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        cond = np.sqrt((K * K / outer).sum(axis=(1, 2)) * (Kinv * Kinv * outer).sum(axis=(1, 2)))
+    # D M R is orthonormal to ~eps cond(K_s) (K_s = D_K^{-1/2} K D_K^{-1/2}, unit diagonal: Cholesky's
+    # error bound): keep that far below the certificates' width. cond_2(K_s) <= tr(K_s) |K_s^{-1}|_2
+    # <= k |D_K^{1/2} R|_F^2 = k Σ_j K_jj |row j of R|^2 (K_s^{-1} = (D_K^{1/2} R)(D_K^{1/2} R)^T)
+    cond = k * np.einsum("ni,ni->n", np.einsum("nii->ni", K), (R * R).sum(axis=2))
     ok &= cond < _COND_MAX
     # --- the closure variables' group blocks of the orthonormal basis D M R, per block -----------
     # blocks: "f", "u" (rigid rows [F, P S] R), "x" (eta and sigma_r rows), "w" (rows of R); each
