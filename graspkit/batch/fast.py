@@ -866,7 +866,7 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     N, nq, ns = S.shape
     nw, rtol, b = pre.nw, pre.rtol, pre.basis
     k = nw + ns
-    St = _transpose(S)
+    St = np.ascontiguousarray(_transpose(S))
     sS = _svals_tall(S)
     s0 = sS[:, 0]
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -897,8 +897,8 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
         elif v == "sigma":
             Kd[:, nw + idx] += d2[:, g][:, None]
         elif v == "q_r":
-            Sg = S[:, _rows(idx)]
-            K[:, nw:, nw:] += d2[:, g][:, None, None] * (_transpose(Sg) @ Sg)
+            r = _rows(idx)
+            K[:, nw:, nw:] += d2[:, g][:, None, None] * (St[:, :, r] @ S[:, r])
         elif v in Mx:
             extra.append(Mx[v][:, _rows(idx)] * d[:, g][:, None, None])
             rows_x.append((g, v, len(idx)))
