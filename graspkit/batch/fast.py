@@ -47,10 +47,28 @@ Two paths compute the same table:
 * the **fast path** (:func:`evaluate_fast`): per grasp the ``S``-independent part is precomputed
   once (:func:`precompute`: the rigid canonical form ``W^f``, ``R^f`` (121)-(124),
   ``H = (K_q - R_τ^f)^{-1}`` (130), the equilibration of the fixed FGM columns); per candidate only
-  ``ns x ns`` and ``(nw + ns)``-column matrices change, and they are evaluated for a whole chunk of
-  candidates at once with numpy batched matmul / solve / Cholesky / SVD over the candidate axis.
+  ``k x k`` matrices (``k = nw + ns``) and ``k``-column blocks change, evaluated for a whole chunk
+  of candidates at once with numpy products and Cholesky factorisations over the candidate axis.
+  Two fast evaluations, the first with the second as its fallback:
 
-Fast-path algebra (inputs ``x = (w, σ_r)``, ``k = nw + ns`` columns; ``dv = M_v x``):
+  - :func:`_evaluate_certified` (the generic candidates, no eigensolver): the solution set is
+    parametrised by ``(w, σ)`` (:class:`_SigmaBasis`: every variable is ``F_v w + P_v S σ``, no
+    solve per candidate); ``K = Σ_g d_g^2 M_g^T M_g = L L^T`` from precomputed ``F_g^T F_g`` and
+    products with ``P S``; ``R = L^{-T}`` by forward substitution; per block (f, u, w, and η with
+    σ_r) its rows of ``D M R``, its group norms and the Grams of its normalised rows, which the
+    closures sum. Extreme eigenvalues are Rayleigh quotients at the dominant vector of the Gram
+    (or of its inverse ``L_G^{-T} L_G^{-1}``) raised to the power 128 by squarings, certified by
+    the trace bound ``λ_max <= tr(G^128)^(1/128)`` to ``_CERT_EPS = 1e-7`` (LAPACK where it does not
+    certify: the two extreme eigenvalues within ~10%). A candidate stays on this path when every
+    decision is generic and clear: rank S = n_σ; (f, w) [exactly], (η, σ_r), (w), (u, w),
+    (η, w, σ_r) [each only where one Cholesky of ``G - t I`` does not prove it above the row's
+    margin so far] of full rank with the smallest value above ``rtol (1 + 5e-7)`` and read
+    accurately from the Gram (else the stack's SVD); (f, u, w) and (f, u, q, w) then have full
+    column rank (interlacing). The dimensions follow from the sizes; the margin is certified.
+  - :func:`evaluate_fast_exact` (the former fast path) for every other candidate: near the
+    tolerance, rank-deficient closures, other grasps' non-generic structure, a friction template.
+
+Exact-path algebra (inputs ``x = (w, σ_r)``, ``k = nw + ns`` columns; ``dv = M_v x``):
 ``M_σ = [L T, L K_σ]`` with ``L = (K_σ + Σ - S^T R_τ^f H K_q S)^{-1}``, ``T = S^T (I + R_τ^f H) W_τ^f``;
 ``M_q = [H X, Y] = [H W_τ^f, 0] + H K_q S M_σ``; for ``v`` in f, τ, u, C_h, C_o:
 ``M_v = -([W_v^f, 0] + R_v^f [H X, Y])``; ``M_η = K_σ([0, I] - M_σ)``; ``M_{q_r} = S M_σ``;
@@ -62,11 +80,14 @@ are ``d_g = exp(γ0_g + b_g log|S|_2)`` (the Curtis–Reid solution is linear in
 only the ``S`` blocks depend on the candidate). ``K`` is formed from precomputed per-group Grams of
 the ``S``-independent blocks, so the cost per candidate does not depend on the number of contacts.
 
-Decisions (:func:`_closure_decisions`): from Gram eigenvalues where every value is kept clearly and
-accurately, else by the SVD. The closure ``(f, w)`` (on the Allegro tripod the one that most often
-sets the row's margin) is decided first; each further closure only where one Cholesky factorisation
-of its shifted Gram does not prove it full rank with a margin above the row's margin so far (then
-it changes neither a dimension nor the row's minimum margin).
+Exact-path decisions (:func:`_closure_decisions`): from Gram eigenvalues where every value is kept
+clearly and accurately, else by the SVD. The closure ``(f, w)`` (on the Allegro tripod the one
+that most often sets the row's margin) is decided first; each further closure only where one
+Cholesky factorisation of its shifted Gram does not prove it full rank with a margin above the
+row's margin so far (then it changes neither a dimension nor the row's minimum margin).
+
+Rows do not depend on the chunk they are evaluated in (every product is per candidate; a single
+candidate is evaluated as a pair: numpy takes other kernels for one matrix).
 """
 
 from __future__ import annotations
@@ -99,8 +120,35 @@ REQUIRE_NAMES: tuple[str, ...] = ("candidate",) + RESULT_COLUMNS
 
 #: Default number of candidates evaluated together by the fast path: large enough that the per-call
 #: overhead is spread thin, small enough that a chunk's (N x rows x k) temporaries stay in cache
-#: (on the 2-core test machine chunks of 1000 ran 15-40% faster than 5000, one or two threads).
+#: (on the 2-core test machine chunks of 1000 ran 15-40% faster than 5000, one or two threads; the
+#: certified path: 500 to 2000 within noise, 4000 and more 10-25% slower, 250 and fewer slower).
 DEFAULT_CHUNK: int = 1000
+
+
+#: Bytes of freed memory the C heap keeps at its top instead of returning them to the OS (glibc's
+#: ``M_TOP_PAD``, set once per process by the first :func:`evaluate_fast`; set this to 0 before
+#: to leave the allocator alone). A chunk's temporaries are ~15 MB, freed and allocated again on
+#: every chunk; returned to the OS, they are faulted back in page by page: about 3,700 page faults
+#: and 30% of the fast path's time per chunk of 1000 on the 2-core test machine.
+HEAP_PAD: int = 64 << 20
+_heap_padded = False
+
+
+def _pad_heap() -> None:
+    """Once per process, on glibc: ``mallopt(M_TOP_PAD, HEAP_PAD)`` (see :data:`HEAP_PAD`)."""
+    global _heap_padded
+    if _heap_padded:
+        return
+    _heap_padded = True
+    import platform
+
+    if HEAP_PAD > 0 and platform.system() == "Linux" and platform.libc_ver()[0] == "glibc":
+        import ctypes
+
+        try:
+            ctypes.CDLL(None).mallopt(-2, min(int(HEAP_PAD), 1 << 30))   # M_TOP_PAD = -2 (malloc.h)
+        except (OSError, AttributeError):                                # pragma: no cover
+            pass
 
 
 # ================================================================================================
@@ -112,12 +160,13 @@ def _transpose(X: np.ndarray) -> np.ndarray:
 
 
 def _lmul(A: np.ndarray, X: np.ndarray) -> np.ndarray:
-    """``A @ X[n]`` for every n, for a fixed ``A`` (m x p) and ``X`` (N x p x k), as one GEMM."""
+    """``A @ X[n]`` for every n, for a fixed ``A`` (m x p) and ``X`` (N x p x k): one product per
+    candidate (a single GEMM over the ``N k`` columns is not faster here, and BLAS picks other
+    kernels for few columns: a row would depend on its chunk in the last bits)."""
     N, p, k = X.shape
     if A.shape[0] == 0 or N == 0:
         return np.zeros((N, A.shape[0], k))
-    Y = A @ np.ascontiguousarray(np.moveaxis(X, 0, 1)).reshape(p, N * k)
-    return np.moveaxis(Y.reshape(A.shape[0], N, k), 0, 1)
+    return A @ X
 
 
 def _rows(idx: np.ndarray):
@@ -162,6 +211,8 @@ class BatchPrecomputation:
         G_groups: per rigid-variable group, the Gram ``E_g^T E_g`` of ``E = [W_v^f | R_v^f]``
             (rows of the group) and its index in ``groups``.
         rtol: tolerance of every rank decision.
+        friction: a force-model template (``batch --mu``); basis: the :class:`_SigmaBasis` of the
+            certified path (None: the exact path only).
     """
 
     name: str
@@ -185,6 +236,7 @@ class BatchPrecomputation:
     G_index: np.ndarray
     rtol: float = DEFAULT_RTOL
     friction: object = None       # a ForceModel template (batch --mu): mu_star, friction_margin columns
+    basis: object = None          # _SigmaBasis: the fixed blocks of the (w, sigma) parametrisation
 
 
 
@@ -283,7 +335,8 @@ def precompute(lin: Linearization, ns: int, *, Ks=None, Sigma=None, name: str = 
             Gg.append(E[v][idx].T @ E[v][idx])
             Gi.append(g)
     return BatchPrecomputation(name, nq, nw, ns, Ks, Sigma, Wr, Rr, H, HW, MT, RtH, lin.Kq,
-                    groups, gamma0, gamma0_zero, gamma_b, np.array(Gg), np.array(Gi, dtype=int), rtol)
+                    groups, gamma0, gamma0_zero, gamma_b, np.array(Gg), np.array(Gi, dtype=int), rtol,
+                    basis=_sigma_basis(Wr, Rr, HW, H @ lin.Kq, np.hstack([MT, RtH @ lin.Kq]), Ks, groups))
 
 
 # ================================================================================================
@@ -471,10 +524,13 @@ _CLOSURES = (("w",), ("u", "w"), ("f", "w"), ("f", "u", "w"), ("f", "u", "q", "w
 _CLOSURE_VARS = frozenset(v for z in _CLOSURES for v in z)
 
 
-def evaluate_fast(pre: BatchPrecomputation, S: np.ndarray) -> dict:
-    """All result columns for a stack of candidates ``S`` (N x nq x ns), vectorised over N.
+def evaluate_fast_exact(pre: BatchPrecomputation, S: np.ndarray) -> dict:
+    """All result columns for a stack of candidates ``S`` (N x nq x ns) by the exact vectorised path
+    (LAPACK eigenvalues / SVDs for every decision that the Cholesky certificates do not settle).
 
-    Returns ``dict column -> array (N,)`` with the columns of :data:`RESULT_COLUMNS`.
+    The fallback of :func:`evaluate_fast` for the candidates its certificates do not cover (and
+    the former fast path, kept callable for the benchmark). Returns ``dict column -> array (N,)``
+    with the columns of :data:`RESULT_COLUMNS`.
     """
     S = np.asarray(S, dtype=float)
     if S.ndim == 2:
@@ -603,6 +659,439 @@ def evaluate_fast(pre: BatchPrecomputation, S: np.ndarray) -> dict:
     if pre.friction is not None:
         out.update(friction_columns(pre.friction, M["f"], nw))
     return {c: np.asarray(out[c]) for c in result_columns(pre)}
+
+
+# ================================================================================================
+# Certified fast path (the generic candidates) and the dispatch
+# ================================================================================================
+
+@dataclass
+class _SigmaBasis:
+    """The fixed blocks of the solution set of the soft-synergy FGM parametrised by ``(w, σ)``.
+
+    With ``x = (w, σ)`` (instead of ``(w, σ_r)``; the same column space, so the same singular
+    values of every closure) every variable is ``v = F_v w + P_v S σ`` for v in f, τ, u, C_h, C_o
+    (``F_v = -(W_v^f + R_v^f H W_τ^f)``, ``P_v = -R_v^f H K_q``) and q (``F_q = H W_τ^f``,
+    ``P_q = H K_q``); ``q_r = S σ``; ``η = -T w + J σ`` and ``σ_r = K_σ^{-1}(-T w + (K_σ + J) σ)``
+    with ``T = S^T (I + R_τ^f H) W_τ^f``, ``J = Σ - S^T R_τ^f H K_q S`` (from (130)-(132):
+    ``σ = L (T w + K_σ σ_r)``, ``L^{-1} = K_σ + J``). No solve per candidate is needed.
+
+    Attributes:
+        F, P: the rows of every rigid group stacked (the groups of f, then u, then the others);
+            row_group: each row's group index; n_f, n_u: rows of f and of u (first).
+        FF: per rigid group g, the flattened ``F_g^T F_g`` (``K_ww = Σ_g d_g^2 F_g^T F_g + ...``);
+            rig: those groups' indices.
+        MTP: ``[(I + R_τ^f H) W_τ^f, R_τ^f H K_q]`` (``S^T MTP`` gives ``T`` and ``J``);
+        Ki: ``K_σ^{-1}``.
+    """
+
+    F: np.ndarray
+    P: np.ndarray
+    row_group: np.ndarray
+    n_f: int
+    n_u: int
+    FF: np.ndarray
+    rig: np.ndarray
+    MTP: np.ndarray
+    Ki: np.ndarray
+
+
+def _sigma_basis(Wr: dict, Rr: dict, HW: np.ndarray, HKq: np.ndarray, MTP: np.ndarray, Ks: np.ndarray,
+                 groups: tuple) -> _SigmaBasis | None:
+    """The :class:`_SigmaBasis` of a grasp (None when ``K_σ`` is singular: the exact path only)."""
+    try:
+        Ki = np.linalg.inv(Ks)
+    except np.linalg.LinAlgError:
+        return None
+    F = {v: -(Wr[v] + Rr[v] @ HW) for v in _RIGID}
+    P = {v: -Rr[v] @ HKq for v in _RIGID}
+    order = sorted((g for g, (v, _) in enumerate(groups) if v in F),
+                   key=lambda g: (groups[g][0] != "f", groups[g][0] != "u", g))
+    Fs = [F[groups[g][0]][groups[g][1]] for g in order]
+    Ps = [P[groups[g][0]][groups[g][1]] for g in order]
+    rows = np.concatenate([np.full(len(groups[g][1]), g) for g in order])
+    n_f = sum(len(groups[g][1]) for g in order if groups[g][0] == "f")
+    n_u = sum(len(groups[g][1]) for g in order if groups[g][0] == "u")
+    rig = np.array(sorted(order), dtype=int)
+    FF = np.array([(F[groups[g][0]][groups[g][1]].T @ F[groups[g][0]][groups[g][1]]).ravel() for g in rig])
+    return _SigmaBasis(np.vstack(Fs), np.vstack(Ps), rows, n_f, n_u, FF, rig, MTP, Ki)
+
+
+def _inv_lower(L: np.ndarray) -> np.ndarray:
+    """Inverse of each lower-triangular matrix of the stack ``L`` (N x p x p) by forward
+    substitution, one row at a time over the whole stack (LAPACK ``dtrtri``'s recurrence:
+    ``X_ii = 1 / L_ii``, ``X_{i,:i} = -L_{i,:i} X_{:i,:i} / L_ii``)."""
+    N, p, _ = L.shape
+    X = np.zeros_like(L)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        inv_d = 1.0 / np.einsum("nii->ni", L)
+        X[:, 0, 0] = inv_d[:, 0]
+        for i in range(1, p):
+            X[:, i, :i] = (L[:, i:i + 1, :i] @ X[:, :i, :i])[:, 0, :] * (-inv_d[:, i:i + 1])
+            X[:, i, i] = inv_d[:, i]
+    return X
+
+
+#: Squarings of the (inverse) Gram before its Rayleigh quotient (``G^128``): the quotient's error is
+#: about ``λ (1 - r) r^256`` and the trace bound's ``λ r^128 / 128`` for the ratio ``r < 1`` of the
+#: two extreme eigenvalues (both below the certificate's width for ``r < 0.9``; closer pairs fail
+#: the certificate and go to LAPACK). 7 was the fastest on the Allegro tripod (6: 18% of the
+#: f-group norms fail; 8: more time in the products than saved).
+_SQUARINGS = 7
+#: Relative width of the certificate of an extreme eigenvalue read from a Rayleigh quotient (the
+#: trace bound of :func:`_dominant_vector` on the other side).
+_CERT_EPS = 1e-7
+
+
+def _diag(X: np.ndarray) -> np.ndarray:
+    """The diagonals of the stack ``X`` (N x p x p, C-contiguous) as a writable strided view (N x p)."""
+    N, p, _ = X.shape
+    return X.reshape(N, p * p)[:, ::p + 1]
+
+
+def _dominant_vector(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(x, log_up)`` for each PSD matrix of the stack ``W`` (N x p x p): ``x`` close to its
+    dominant eigenvector, the column of ``W^(2^_SQUARINGS)`` with the largest diagonal entry, and
+    ``log_up = log tr(W^n) / n`` (``n = 2^_SQUARINGS``), the log of an upper bound of its largest
+    eigenvalue (``λ_1^n <= Σ λ_i^n``; tight to ``Σ_{i>1} (λ_i/λ_1)^n / n`` relative).
+
+    The squarings are renormalised by the trace every two (the largest eigenvalue stays above
+    ``p^-4``: nothing overflows, little underflows); the scales are kept in ``log_up``."""
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
+        t = np.einsum("nii->n", W)
+        X = W * (1.0 / t)[:, None, None]
+        logc = np.log(t)
+        for j in range(_SQUARINGS):
+            X = X @ X
+            logc = 2.0 * logc
+            if j % 2:
+                t = np.einsum("nii->n", X)
+                X *= (1.0 / t)[:, None, None]
+                logc += np.log(t)
+        diag = np.einsum("nii->ni", X)
+        i = np.argmax(diag, axis=1)
+        log_up = (logc + np.log(diag.sum(axis=1))) / 2.0 ** _SQUARINGS
+        return X[np.arange(len(X)), :, i], log_up
+
+
+def _rayleigh(G: np.ndarray, x: np.ndarray) -> np.ndarray:
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return np.einsum("ni,ni->n", x, (G @ x[:, :, None])[:, :, 0]) / np.einsum("ni,ni->n", x, x)
+
+
+def _shifted_posdef(G: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Whether ``G - t I`` is positive definite (:func:`_posdef`), for each matrix of ``G``."""
+    A = np.array(G, order="C")
+    _diag(A)[...] -= t[:, None]
+    return np.isfinite(t) & _posdef(A)
+
+
+def _certified_lmax(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(λ, ok)``: the largest eigenvalue of each PSD matrix of ``G`` (N x p x p) without an
+    eigensolver: ``λ`` is the Rayleigh quotient at :func:`_dominant_vector`'s vector (so
+    ``λ <= λ_max`` up to rounding), ``ok`` where its trace bound ``tr(G^n)^(1/n) >= λ_max`` is
+    below ``λ (1 + _CERT_EPS)`` (the largest eigenvalue is then within ``_CERT_EPS`` of ``λ``; not
+    where the two largest eigenvalues are within a few per cent of each other)."""
+    x, log_up = _dominant_vector(G)
+    lam = _rayleigh(G, x)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return lam, (lam > 0) & (log_up - np.log(lam) < np.log1p(_CERT_EPS))
+
+
+def _lmax(G: np.ndarray) -> np.ndarray:
+    """The largest eigenvalue of each PSD matrix of ``G``: :func:`_certified_lmax`, LAPACK's
+    ``dsyevd`` where it is not certified."""
+    lam, ok = _certified_lmax(G)
+    if not ok.all():
+        lam[~ok] = np.linalg.eigvalsh(G[~ok])[:, -1]
+    return lam
+
+
+def _certified_lmin(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(λ, ok)``: the smallest eigenvalue of each symmetric positive definite matrix of ``G``
+    without an eigensolver: the Rayleigh quotient of ``G`` (so ``λ >= λ_min``) at the dominant
+    vector of ``G^{-1} = L^{-T} L^{-1}`` (Cholesky, :func:`_inv_lower`); ``ok`` where the trace
+    bound of ``G^{-1}`` puts ``λ_min`` above ``λ (1 - _CERT_EPS)`` (its rounding, from the
+    Cholesky factor, is of order ``p eps cond(G)``, below 1e-8 for the Grams decided here: see
+    ``_GRAM_TRUST``). Not ``ok`` where ``G`` is not numerically positive definite."""
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore", under="ignore"):
+        L = _cholesky_lo(np.ascontiguousarray(G), signature="d->d")
+    fin = np.isfinite(L).all(axis=(1, 2))
+    L[~fin] = np.eye(G.shape[1])
+    Li = _inv_lower(L)
+    x, log_up = _dominant_vector(np.ascontiguousarray(_transpose(Li)) @ Li)
+    lam = _rayleigh(G, x)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return lam, fin & (lam > 0) & (-log_up - np.log(lam) > np.log1p(-_CERT_EPS))
+
+
+def _lmin(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(λ, pd)``: the smallest eigenvalue of each symmetric matrix of ``G`` where it is
+    numerically positive definite (``pd``): :func:`_certified_lmin`, LAPACK's ``dsyevd`` where
+    the certificate fails (two smallest eigenvalues within a few per cent), and for ``p < 8``
+    (where ``dsyevd`` is as fast as the certificate)."""
+    if G.shape[1] < 8:
+        lam = np.linalg.eigvalsh(G)[:, 0]
+        return lam, lam > 0
+    lam, ok = _certified_lmin(G)
+    redo = np.nonzero(~ok)[0]
+    if redo.size:
+        lam[redo] = np.linalg.eigvalsh(G[redo])[:, 0]
+    return lam, lam > 0
+
+
+#: Largest bound on the condition number of the scaled solution Gram ``K`` (with unit diagonal) on
+#: the certified path (its orthonormal basis is then exact to ~1e-8).
+_COND_MAX = 1e8
+
+#: The closures the certified path decides (the others contain (f, w): full column rank there).
+_GENERIC_CLOSURES = (("f", "w"), ("eta", "sigma_r"), ("w",), ("u", "w"), ("eta", "w", "sigma_r"))
+
+
+def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, np.ndarray]:
+    """``(columns, ok)``: the result columns of the candidates ``S`` (N x nq x ns) whose every rank
+    decision is generic and clear, and ``ok`` marking them (the rest are for the exact path).
+
+    Generic and clear: ``rank S = n_σ``; the scaled solution Gram well conditioned
+    (:data:`_COND_MAX`); every closure of :data:`_GENERIC_CLOSURES` of full rank ``min(rows, k)``
+    with its smallest singular value above ``rtol (1 + 5e-7)``, read from its Gram where that is
+    accurate (``_GRAM_TRUST``), else from the SVD of its stack; the closure (f, w) with at least
+    ``k`` rows (so (f, u, w) and (f, u, q, w) have full column rank too, with larger margins:
+    interlacing). Then every dimension is fixed by the closures' sizes, and the margin is the
+    smallest ``s_min / rtol`` (to ``_CERT_EPS / 2`` relative): extreme eigenvalues from
+    :func:`_lmin`, :func:`_lmax` (certified Rayleigh quotients, LAPACK where they do not certify);
+    a closure whose shifted Gram one Cholesky factorisation proves above the row's margin so far
+    is not evaluated further (as in :func:`_closure_decisions`).
+    """
+    N, nq, ns = S.shape
+    nw, rtol, b = pre.nw, pre.rtol, pre.basis
+    k = nw + ns
+    St = np.ascontiguousarray(_transpose(S))
+    sS = _svals_tall(S)
+    s0 = sS[:, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        marg_S = sS[:, -1] / (rtol * s0)                              # rank S = ns: the kept side only
+    ok = marg_S > 1.0
+    with np.errstate(divide="ignore"):
+        logs = np.log(np.where(ok, s0, 1.0))
+    d = np.exp(pre.gamma0[None] + logs[:, None] * pre.gamma_b[None])        # (N, groups)
+    d2 = d * d
+    # --- the Gram K = M^T D^2 M of the scaled solution basis, x = (w, sigma) ---------------------
+    Y = b.P @ S                                                       # P_v S, every rigid row
+    ZT = np.ascontiguousarray(_transpose(Y)) * d2[:, b.row_group][:, None, :]    # (D^2 P S)^T
+    K = np.empty((N, k, k))
+    K[:, :nw, :nw] = (d2[:, b.rig] @ b.FF).reshape(N, nw, nw)
+    K[:, nw:, :nw] = ZT @ b.F
+    K[:, nw:, nw:] = ZT @ Y
+    U = St @ b.MTP                                                   # S^T [(I + R_tau H) W_tau, R_tau H K_q]
+    T = U[:, :, :nw]                                                 # (N, ns, nw)
+    J = pre.Sigma[None] - U[:, :, nw:] @ S
+    # eta and sigma_r rows, [-T, J] and K_sigma^{-1} [-T, K_sigma + J] (the unit rows: below)
+    Mx = {"eta": np.concatenate([-T, J], axis=2)}
+    Mx["sigma_r"] = b.Ki @ np.concatenate([-T, pre.Ks[None] + J], axis=2)
+    extra, rows_x = [], []
+    Kd = _diag(K)
+    for g, (v, idx) in enumerate(pre.groups):
+        if v == "w":
+            Kd[:, idx] += d2[:, g][:, None]
+        elif v == "sigma":
+            Kd[:, nw + idx] += d2[:, g][:, None]
+        elif v == "q_r":
+            r = _rows(idx)
+            K[:, nw:, nw:] += d2[:, g][:, None, None] * (St[:, :, r] @ S[:, r])
+        elif v in Mx:
+            extra.append(Mx[v][:, _rows(idx)] * d[:, g][:, None, None])
+            rows_x.append((g, v, len(idx)))
+    if extra:
+        E = np.concatenate(extra, axis=1)
+        K += _transpose(E) @ E
+    K[:, :nw, nw:] = _transpose(K[:, nw:, :nw])
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore", under="ignore"):
+        Lk = _cholesky_lo(K, signature="d->d")
+    fin = np.isfinite(Lk).all(axis=(1, 2))
+    ok &= fin
+    Lk[~fin] = np.eye(k)
+    R = np.ascontiguousarray(_transpose(_inv_lower(Lk)))             # D M R is orthonormal
+    # D M R is orthonormal to ~eps cond(K_s) (K_s = D_K^{-1/2} K D_K^{-1/2}, unit diagonal: Cholesky's
+    # error bound): keep that far below the certificates' width. cond_2(K_s) <= tr(K_s) |K_s^{-1}|_2
+    # <= k |D_K^{1/2} R|_F^2 = k Σ_j K_jj |row j of R|^2 (K_s^{-1} = (D_K^{1/2} R)(D_K^{1/2} R)^T)
+    cond = k * np.einsum("ni,ni->n", np.einsum("nii->ni", K), (R * R).sum(axis=2))
+    ok &= cond < _COND_MAX
+    # --- the closure variables' group blocks of the orthonormal basis D M R, per block -----------
+    # blocks: "f", "u" (rigid rows [F, P S] R), "x" (eta and sigma_r rows), "w" (rows of R); each
+    # row scaled by its group's d_g. Per block: its group norms, then the Gram of its normalised
+    # rows on the k side (and on the rows' side for the closures with fewer than k rows).
+    ntop = b.n_f + b.n_u
+    Btop = b.F[:ntop] @ R[:, :nw] + Y[:, :ntop] @ R[:, nw:]
+    Btop *= d[:, b.row_group[:ntop]][:, :, None]
+    parts = {"f": (Btop[:, :b.n_f], b.row_group[:b.n_f]), "u": (Btop[:, b.n_f:], b.row_group[b.n_f:ntop])}
+    if extra:
+        parts["x"] = (E @ R, np.concatenate([np.full(m, g) for g, _, m in rows_x]))
+    w_rows = np.concatenate([idx for _, (v, idx) in enumerate(pre.groups) if v == "w"] or [np.zeros(0, int)])
+    w_grp = np.concatenate([np.full(len(idx), g) for g, (v, idx) in enumerate(pre.groups) if v == "w"] or [np.zeros(0, int)])
+    if w_rows.size:
+        parts["w"] = (R[:, _rows(w_rows)] * d[:, w_grp][:, :, None], w_grp)
+    big, side = {}, {}                          # Grams of the normalised blocks: k x k, rows x rows
+    normed = {}                                 # (block, 1 / its rows' group norms)
+    for v, (B, grp) in parts.items():
+        m = B.shape[1]
+        if m == 0:
+            continue
+        BT = np.ascontiguousarray(_transpose(B))
+        bounds = np.flatnonzero(np.r_[True, grp[1:] != grp[:-1], True])
+        spans = list(zip(bounds[:-1], bounds[1:]))
+        inv = np.empty((N, m))
+        if len(spans) == 1 and m > 3:           # one large group: its k x k Gram gives the norm
+            Gk = BT @ B
+            c = _inv_norm(_lmax(Gk if m > k else B @ BT), rtol)
+            big[v] = Gk * (c * c)[:, None, None]
+            inv[:] = c[:, None]
+            normed[v] = (B, inv)
+            if m < k:
+                side[v] = (B @ BT) * (c * c)[:, None, None]
+            continue
+        Gs = B @ BT                             # (N, m, m): the groups' small Grams on its diagonal
+        smalls = [(lo, hi) for lo, hi in spans if hi - lo <= 3]
+        if smalls:
+            P3 = np.zeros((N, len(smalls), 3, 3))
+            for j, (lo, hi) in enumerate(smalls):
+                P3[:, j, :hi - lo, :hi - lo] = Gs[:, lo:hi, lo:hi]
+            lam3 = _gram_lmax(P3.reshape(-1, 3, 3)).reshape(N, len(smalls))
+            for j, (lo, hi) in enumerate(smalls):
+                inv[:, lo:hi] = _inv_norm(lam3[:, j], rtol)[:, None]
+        for lo, hi in spans:
+            if hi - lo > 3:
+                Bg = B[:, lo:hi]
+                lam = _lmax(np.ascontiguousarray(Gs[:, lo:hi, lo:hi]) if hi - lo <= k else BT[:, :, lo:hi] @ Bg)
+                inv[:, lo:hi] = _inv_norm(lam, rtol)[:, None]
+        normed[v] = (B, inv)
+        B = B * inv[:, :, None]
+        BT *= inv[:, None, :]
+        big[v] = BT @ B
+        if m < k:
+            side[v] = B @ BT
+    block_of = {"f": "f", "u": "u", "w": "w", "eta": "x", "sigma_r": "x"}
+    rows_of = {v: parts[v][0].shape[1] for v in parts}
+
+    def stack_svals(names, idx):
+        """Singular values of the closure's normalised stack for the candidates ``idx`` (SVD)."""
+        blocks = sorted({block_of[v] for v in names})
+        return _svals(np.concatenate([normed[v][0][idx] * normed[v][1][idx][:, :, None] for v in blocks], axis=1))
+
+    def stack_gram(names):
+        """(rows, Gram of the closure's normalised stack on its smaller side, or None)."""
+        blocks = sorted({block_of.get(v) for v in names} - {None})
+        if len(blocks) != len({block_of.get(v) for v in names}) or any(v not in big for v in blocks):
+            return 0, None
+        m = sum(rows_of[v] for v in blocks)
+        if m >= k:
+            Gm = big[blocks[0]]
+            for v in blocks[1:]:
+                Gm = Gm + big[v]
+            return m, Gm
+        return (m, side[blocks[0]]) if len(blocks) == 1 else (m, None)
+
+    floor = marg_S.copy()
+    thr = rtol * rtol * (1.0 + _GRAM_CLEAR)
+    dims = {}
+    for z in _GENERIC_CLOSURES:
+        m, Gm = stack_gram(z)
+        if Gm is None or (z == ("f", "w") and m < k):   # not the generic structure
+            ok[:] = False
+        if not ok.any():
+            return {}, ok
+        dims[z] = k - min(m, k)
+        err = (_GRAM_TRUST * 20.0 * (m + k) * np.finfo(float).eps) * np.einsum("nii->n", Gm)
+        if z == ("f", "w"):
+            todo = np.nonzero(ok)[0]
+        else:
+            with np.errstate(over="ignore", invalid="ignore"):
+                t = np.maximum(np.maximum(thr, err), (floor * rtol) ** 2)
+            todo = np.nonzero(ok & ~_shifted_posdef(Gm, t))[0]
+        if todo.size:
+            lam, pd = _lmin(Gm if todo.size == N else Gm[todo])
+            low = lam * (1.0 - _CERT_EPS)
+            good = pd & (low > thr) & (low > err[todo])
+            marg = np.sqrt(np.maximum(lam, 0.0)) / rtol
+            svd = np.nonzero(pd & (low > thr) & ~good)[0]     # clear, but the Gram is too coarse
+            if svd.size:                                       # to read it: the stack's SVD
+                sv = stack_svals(z, todo[svd])[:, min(m, k) - 1]
+                good[svd] = sv > rtol * (1.0 + _GRAM_CLEAR)
+                marg[svd] = sv / rtol
+            ok[todo[~good]] = False
+            floor[todo] = np.minimum(floor[todo], marg)
+    dw, dwf, dwu = dims[("w",)], dims[("f", "w")], dims[("u", "w")]
+    da, daw = dims[("eta", "sigma_r")], dims[("eta", "w", "sigma_r")]
+    const = {"internal_forces": dw - dwf, "pure_squeeze": dwu, "kinematic": dwf,
+             "spurious_squeeze": max(dw - dwu - dwf, 0), "redundant": 0, "internal_other": 0,
+             "external": k - dw, "external_structural": da - daw}
+    out = {"rank_S": np.full(N, ns, dtype=np.int64)}
+    for c, val in const.items():
+        out[c] = np.full(N, val, dtype=np.int64)
+    out["margin"] = floor
+    out["near"] = floor < NEAR_FACTOR
+    # response to the unit synergy inputs: sigma = (K_sigma + J)^{-1} K_sigma dsigma_r, w = 0
+    X = _solve_small(pre.Ks[None] + J, np.broadcast_to(pre.Ks, (N, ns, ns)))
+    resp = Y[:, :ntop] @ X
+    out["df_norm"] = np.sqrt((resp[:, :b.n_f] ** 2).sum(axis=(1, 2)))
+    out["du_norm"] = np.sqrt((resp[:, b.n_f:] ** 2).sum(axis=(1, 2)))
+    return out, ok
+
+
+def _solve_small(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``A^{-1} B`` for stacks of 2 x 2 ``A`` by Cramer's rule (``np.linalg.solve`` otherwise)."""
+    if A.shape[1] != 2:
+        return np.linalg.solve(A, B)
+    a, b, c, d = A[:, 0, 0], A[:, 0, 1], A[:, 1, 0], A[:, 1, 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv_det = 1.0 / (a * d - b * c)
+    X = np.empty(B.shape)
+    X[:, 0] = (d[:, None] * B[:, 0] - b[:, None] * B[:, 1]) * inv_det[:, None]
+    X[:, 1] = (a[:, None] * B[:, 1] - c[:, None] * B[:, 0]) * inv_det[:, None]
+    return X
+
+
+def _inv_norm(nrm2: np.ndarray, rtol: float) -> np.ndarray:
+    """``1 / |B|_2`` from ``|B|_2^2`` (1 where the block is below ``rtol``: left as it is, as in
+    :mod:`graspkit.analysis.subspaces`)."""
+    nrm = np.sqrt(np.maximum(nrm2, 0.0))
+    return 1.0 / np.where(nrm > rtol, nrm, 1.0)
+
+
+def evaluate_fast(pre: BatchPrecomputation, S: np.ndarray) -> dict:
+    """All result columns for a stack of candidates ``S`` (N x nq x ns), vectorised over N.
+
+    The candidates whose decisions :func:`_evaluate_certified` certifies (generic dimensions, every
+    singular value clear of the tolerance) are evaluated there; the others (near the tolerance,
+    rank-deficient closures, an uncertified eigenvalue) by :func:`evaluate_fast_exact`. Returns
+    ``dict column -> array (N,)`` with the columns of :data:`RESULT_COLUMNS` (and
+    :data:`FRICTION_COLUMNS` with a friction template).
+    """
+    _pad_heap()
+    S = np.asarray(S, dtype=float)
+    if S.ndim == 2:
+        S = S[None]
+    if S.shape[1:] != (pre.nq, pre.ns) or pre.friction is not None or pre.basis is None or len(S) == 0:
+        return evaluate_fast_exact(pre, S)
+    if len(S) == 1:                      # (see below: one matrix takes other kernels)
+        return {c: v[:1] for c, v in evaluate_fast(pre, S[[0, 0]]).items()}
+    S = np.ascontiguousarray(S)
+    res, ok = _evaluate_certified(pre, S)
+    if ok.all():
+        return {c: res[c] for c in RESULT_COLUMNS}
+    if not ok.any():
+        return evaluate_fast_exact(pre, S)
+    bad = np.nonzero(~ok)[0]
+    # (at least two candidates: numpy / BLAS use other kernels for one matrix, and a row must not
+    # depend on its chunk in the last bit)
+    rest = evaluate_fast_exact(pre, S[bad] if bad.size > 1 else S[np.r_[bad, bad]])
+    out = {}
+    for c in RESULT_COLUMNS:
+        col = np.empty(len(S), dtype=rest[c].dtype)
+        col[ok] = res[c][ok]
+        col[bad] = rest[c][:bad.size]
+        out[c] = col
+    return out
 
 
 def result_columns(pre: BatchPrecomputation) -> tuple[str, ...]:
