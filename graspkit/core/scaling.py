@@ -225,13 +225,77 @@ def block_entries(A: np.ndarray, rows: Sequence[np.ndarray], cols: Sequence[np.n
 _LAYOUT_MEMO: dict = {}
 
 
+class _GroupedLayout:
+    """The blocks ``A[rows_h, cols_g]`` of :func:`scaling_groups` that the equations can fill (a
+    block of no equation's variable is zero in every matrix of the structure), gathered from ``A``
+    in one ``take``: block after block, each row-major (so a block's segment, reshaped, is
+    ``A[np.ix_(rows_h, cols_g)]`` entry for entry), with a 0/1 mask of the entries off each block's
+    diagonal. The largest ``|entry|`` of every block, and of its off-diagonal part, are then one
+    ``maximum.reduceat`` each over that vector, instead of a pass over the non-zeros of ``A`` and
+    one gather per block."""
+
+    def __init__(self, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray], shape: tuple[int, int],
+                 filled: np.ndarray):
+        rows = [np.asarray(r, dtype=int) for r in rows]
+        cols = [np.asarray(c, dtype=int) for c in cols]
+        take, off, starts, self.blocks = [], [], [], []
+        k = 0
+        for h, r in enumerate(rows):
+            for g, c in enumerate(cols):
+                if not len(r) or not len(c) or not filled[np.ix_(r, c)].any():
+                    continue
+                take.append((r[:, None] * shape[1] + c[None, :]).ravel())
+                off.append((np.arange(len(r))[:, None] != np.arange(len(c))[None, :]).ravel())
+                self.blocks.append((h, g, k, len(r), len(c)))
+                starts.append(k)
+                k += len(r) * len(c)
+        self.take = np.concatenate(take) if take else np.zeros(0, dtype=int)
+        self.off = np.concatenate(off).astype(float) if off else np.zeros(0)
+        self.starts = np.asarray(starts, dtype=int)
+        for a in (self.take, self.off, self.starts):
+            a.setflags(write=False)
+
+    def norms(self, A: np.ndarray) -> list:
+        """``[(h, g, |A_hg|_2)]`` of the non-zero blocks, in row-major block order: the numbers of
+        :meth:`_Blocks.norms` (the same block entries in the same order go into every Gram)."""
+        if not self.blocks:
+            return []
+        v = A.take(self.take)
+        a = np.abs(v)
+        absmax = np.maximum.reduceat(a, self.starts).tolist()
+        a *= self.off
+        offmax = np.maximum.reduceat(a, self.starts).tolist()
+        out, by_size = [], {}
+        for (h, g, k, nr, nc), top, o in zip(self.blocks, absmax, offmax):
+            if top == 0.0:
+                continue
+            if o > 0.0:                          # not (rectangular-)diagonal: |B|_2 from its Gram
+                B = v[k:k + nr * nc].reshape(nr, nc)
+                Gm = B @ B.T if nr <= nc else B.T @ B
+                by_size.setdefault(Gm.shape[0], []).append((len(out), Gm))
+            out.append([h, g, top])              # diagonal blocks: the largest |entry|, exactly
+        for items in by_size.values():
+            lam = np.linalg.eigvalsh(np.array([Gm for _, Gm in items]))[:, -1]
+            for (i, _), val in zip(items, lam.tolist()):
+                out[i][2] = max(val, 0.0) ** 0.5
+        return [tuple(e) for e in out]
+
+
 def _layout(system: BlockSystem) -> tuple:
-    """(rows, cols, _Blocks, row group of each row, column group of each column) of ``system``,
-    memoised by what :func:`scaling_groups` reads: variables, equation names and sizes, labels."""
-    lin = system.lin
-    labels = tuple(getattr(lin, "f_labels", ()) or ()) if lin is not None else ()
-    key = (tuple((v.name, v.size) for v in system.variables), tuple((eq.name, eq.rows) for eq in system.equations),
-           labels)
+    """(rows, cols, _GroupedLayout, row group of each row, column group of each column) of
+    ``system``, memoised by what :func:`scaling_groups` reads (variables, equation names and sizes,
+    labels) and by the variables each equation has a block of; for an FGM of
+    :func:`~graspkit.core.fgm.build_fgm`, by the structure key it records in ``system.derived``."""
+    derived = system.derived
+    hit = derived.get("core.scaling.layout")
+    if hit is not None:
+        return hit
+    key = derived.get("core.fgm.structure")
+    if key is None:
+        lin = system.lin
+        labels = tuple(getattr(lin, "f_labels", ()) or ()) if lin is not None else ()
+        key = (tuple((v.name, v.size) for v in system.variables),
+               tuple((eq.name, eq.rows, tuple(eq.blocks)) for eq in system.equations), labels)
     hit = _LAYOUT_MEMO.get(key)
     if hit is None:
         rows, cols = scaling_groups(system)
@@ -241,10 +305,18 @@ def _layout(system: BlockSystem) -> tuple:
             rg[idx] = h
         for g, idx in enumerate(cols):
             cg[idx] = g
-        hit = (rows, cols, _Blocks(rows, cols, (r, c)), rg, cg)
+        filled = np.zeros((r, c), dtype=bool)          # where an equation has a block
+        for rs, eq in zip(system.row_slices(), system.equations):
+            for name in eq.blocks:
+                filled[rs, system.slice(name)] = True
+        # (rho; gamma; 0)[index] gives the log scale of each row, then of each column (0: no group)
+        n = len(rows) + len(cols)
+        index = np.concatenate([np.where(rg >= 0, rg, n), np.where(cg >= 0, len(rows) + cg, n)])
+        hit = (rows, cols, _GroupedLayout(rows, cols, (r, c), filled), rg, cg, index, {})
         if len(_LAYOUT_MEMO) > 256:
             _LAYOUT_MEMO.clear()
         _LAYOUT_MEMO[key] = hit
+    derived["core.scaling.layout"] = hit
     return hit
 
 
@@ -256,12 +328,19 @@ def group_scales(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
     :func:`equilibration` for the cached value.
     """
     A = system.A
-    rows, cols, blocks, rg, cg = _layout(system)
-    entries = [(h, g, float(np.log(v))) for h, g, v in blocks.norms(A)]
-    rho, gamma = curtis_reid(entries, len(rows), len(cols))
-    dr = np.where(rg >= 0, np.exp(-np.append(rho, 0.0)[rg]), 1.0)
-    dc = np.where(cg >= 0, np.exp(-np.append(gamma, 0.0)[cg]), 1.0)
-    return dr, dc
+    rows, cols, blocks, _, _, index, pinvs = _layout(system)
+    norms = blocks.norms(A)
+    n = len(rows) + len(cols)
+    x = np.zeros(n + 1)                           # (rho; gamma; 0)
+    if norms:
+        pattern = tuple((h, g) for h, g, _ in norms)
+        P = pinvs.get(pattern)                    # curtis_reid's operator, per pattern of this layout
+        if P is None:
+            P = pinvs[pattern] = _design_pinv(pattern, len(rows), len(cols))
+        x[:n] = P @ np.log(np.array([v for _, _, v in norms]))
+    d = np.exp(-x)[index]
+    r = A.shape[0]
+    return d[:r], d[r:]
 
 
 def equilibration(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
