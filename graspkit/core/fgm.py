@@ -42,7 +42,7 @@ paper's (33) and (121)/(125) are reproduced by :func:`graspkit.core.solve.gerome
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import InitVar, dataclass, field
 from functools import cached_property
 from typing import Iterable, Mapping, Sequence
 
@@ -169,6 +169,9 @@ class BlockSystem:
     systems :meth:`with_inputs` makes. The modules that compute such results own their keys and
     fill it (:func:`graspkit.core.scaling.equilibration`, :func:`graspkit.core.solve.solution_space`);
     the system itself never reads it.
+
+    ``checked=True`` (:func:`build_fgm` from a checked :class:`Linearization`, :meth:`with_inputs`
+    of a system already built) skips the per-block shape and finiteness checks, not the inputs'.
     """
 
     variables: tuple[Variable, ...]
@@ -177,13 +180,14 @@ class BlockSystem:
     model: str = "custom"
     lin: Linearization | None = field(default=None, compare=False, repr=False)
     derived: dict = field(default_factory=dict, compare=False, repr=False)
+    checked: InitVar[bool] = False
 
-    def __post_init__(self):
+    def __post_init__(self, checked: bool = False):
         names = [v.name for v in self.variables]
         if len(set(names)) != len(names):
             raise BlockShapeError(f"duplicate variable names in {names}")
         sizes = {v.name: v.size for v in self.variables}
-        for eq in self.equations:
+        for eq in () if checked else self.equations:
             if not eq.blocks:
                 raise BlockShapeError(f"equation {eq.name} {eq.ref}: has no blocks")
             rows = {np.shape(b)[0] for b in eq.blocks.values()}
@@ -287,7 +291,7 @@ class BlockSystem:
     def with_inputs(self, inputs: Sequence[str]) -> "BlockSystem":
         """The same equations with other independent variables (same total size)."""
         other = BlockSystem(self.variables, self.equations, tuple(inputs), self.model, self.lin,
-                            derived=self.derived)         # same matrix A: share what depends on A only
+                            derived=self.derived, checked=True)   # same matrix A: share what depends on A only
         return other
 
     def extended(self, variables: Iterable[Variable] = (), equations: Iterable[Equation] = (),
@@ -346,13 +350,30 @@ def build_fgm(lin: Linearization, model: str = "soft_synergy", inputs: Sequence[
         raise BlockShapeError(f"model {model!r} needs a synergy matrix S (nq x ns), none given")
     c, nq, nw = lin.c, lin.nq, lin.nw
     ns = lin.ns if needs_s else 0
-    size = {"f": c, "tau": nq, "eta": ns, "u": nw, "C_h": c, "C_o": c, "q": nq, "q_r": nq,
-            "sigma": ns, "w": nw, "sigma_r": ns}
-    variables = tuple(Variable(n, size[n], VARIABLE_DOC[n]) for n in MODEL_VARIABLES[model])
+    key = ("build_fgm", model, c, nq, nw, ns, tuple(lin.f_labels))   # the structure of A
+    hit = _STRUCTURES.get(key)
+    if hit is None:
+        size = {"f": c, "tau": nq, "eta": ns, "u": nw, "C_h": c, "C_o": c, "q": nq, "q_r": nq,
+                "sigma": ns, "w": nw, "sigma_r": ns}
+        variables = tuple(Variable(n, size[n], VARIABLE_DOC[n]) for n in MODEL_VARIABLES[model])
+        eyes = {}
+        for n, k in size.items():                      # identity blocks, shared read-only
+            eyes[n] = np.eye(k)
+            eyes[n].setflags(write=False)
+        if len(_STRUCTURES) > 256:
+            _STRUCTURES.clear()
+        hit = _STRUCTURES[key] = (variables, eyes)
+    variables, eyes = hit
     blocks = {k: getattr(lin, k) for k in ("G", "Gt", "J", "Q", "U", "Kc", "Kq", "Ks", "S", "Sigma")}
-    eqs = [Equation(n, b, ref) for n, b, ref in model_equations(model, blocks, lambda v: np.eye(size[v]))]
+    eqs = tuple(Equation(n, b, ref) for n, b, ref in model_equations(model, blocks, eyes.__getitem__))
     chosen = tuple(MODELS[model] if inputs is None else inputs)
-    return BlockSystem(variables, tuple(eqs), chosen, model, lin)
+    # the Linearization checked every block (shape, finiteness): the blocks here are those,
+    # their negatives and identities
+    return BlockSystem(variables, eqs, chosen, model, lin, {"core.fgm.structure": key}, checked=True)
+
+
+#: build_fgm's structures: (model, sizes, labels) -> (variables, identity blocks)
+_STRUCTURES: dict = {}
 
 
 def with_default_inputs(system: BlockSystem) -> BlockSystem:
