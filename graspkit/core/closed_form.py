@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..exceptions import RankError, UnknownName
+from . import lapack
 from .fgm import FULLY_ACTUATED, MODELS
 from .linearization import Linearization
 
@@ -42,12 +43,12 @@ class BlockInverse:
 
 def _solve(name: str, equation: str, K: np.ndarray, B: np.ndarray, log: list) -> np.ndarray:
     """``K^{-1} B`` by LU, after checking that ``K`` (a named block) is not singular."""
-    s = np.linalg.svd(K, compute_uv=False)
+    s = lapack.singular_values(K)
     cond = float(s[0] / s[-1]) if s[-1] > 0 else np.inf
     log.append(BlockInverse(name, equation, cond))
     if not np.isfinite(cond) or cond > SINGULAR_COND:
         raise RankError(f"{name} {equation} is singular (condition number {cond:.3g}): the inputs do not determine the system")
-    return np.linalg.solve(K, B)
+    return lapack.solve(K, B)
 
 
 def fully_actuated_blocks(lin: Linearization, log: list | None = None) -> tuple[dict, dict]:
@@ -123,7 +124,7 @@ def closed_form_stiffness(lin: Linearization, model: str) -> np.ndarray:
     He = lin.Kq + lin.Q + JtKc @ J
     rhs = JtKc @ Gt.T - lin.U                                # nq x nw
     if model == "elastic":
-        dq = np.linalg.solve(He, rhs)
+        dq = lapack.solve(He, rhs)
     elif model == "soft_synergy":
         S, Kq = lin.S, lin.Kq
         KqS = Kq @ S
@@ -131,7 +132,9 @@ def closed_form_stiffness(lin: Linearization, model: str) -> np.ndarray:
         big = np.empty((nq + ns, nq + ns))
         big[:nq, :nq], big[:nq, nq:] = He, -KqS
         big[nq:, :nq], big[nq:, nq:] = -KqS.T, lin.Ks + lin.Sigma + S.T @ KqS
-        dq = np.linalg.solve(big, np.vstack([rhs, np.zeros((ns, rhs.shape[1]))]))[:nq]
+        b = np.zeros((nq + ns, rhs.shape[1]))
+        b[:nq] = rhs
+        dq = lapack.solve(big, b)[:nq]
     else:
         raise UnknownName("actuation model", model, MODELS)
     if not np.all(np.isfinite(dq)):

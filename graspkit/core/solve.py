@@ -410,7 +410,15 @@ def canonical_form(system: BlockSystem, method: str = "auto", *, check_rank: boo
         raise ArgumentError(f"no closed form for model {system.model!r} with inputs {system.inputs}")
     if method in ("auto", "closed_form") and applies:
         coef, log = closed_form_coefficients(system.lin, system.model)
-        C = np.vstack([np.hstack([coef[v][i] for i in system.inputs]) for v in system.dependent])
+        sizes = system.sizes
+        C = np.empty((sum(sizes[v] for v in system.dependent), sum(sizes[i] for i in system.inputs)))
+        r = 0
+        for v in system.dependent:                   # [coef[v][inputs]] row after row
+            c, n = 0, sizes[v]
+            for i in system.inputs:
+                C[r:r + n, c:c + sizes[i]] = coef[v][i]
+                c += sizes[i]
+            r += n
         cond = max(b.condition for b in log)
         return CanonicalForm(system, C, {v: coef[v] for v in system.dependent}, "closed form (App. D)", cond)
     if method not in ("auto", "lu", "closed_form"):

@@ -331,6 +331,7 @@ def balancing_preload(G: np.ndarray, w: np.ndarray, contacts: Sequence[Contact] 
 _HAT = np.zeros((3, 9))
 for _i, _j, _k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
     _HAT[_k, 3 * _i + _j], _HAT[_k, 3 * _j + _i] = -1.0, 1.0
+_HAT_ABS = np.abs(_HAT)
 _I3 = np.eye(3)
 _I3.setflags(write=False)
 _LAYOUTS: dict = {}
@@ -357,28 +358,97 @@ def _contact_layout(cts: Sequence[Contact]) -> tuple:
     return lay
 
 
-def _contact_poses(hand: Hand, cts: Sequence[Contact], fids: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
-    """World rotations (p x 3 x 3) and origins (p x 3) of the contact frames ``g_{a c_i}``, at the
-    configuration of the last kinematics pass (the same frames as :func:`contact_frames`)."""
-    data = hand.data
-    Ls = [contact_rotation_local(ct) for ct in cts]
-    pts = np.array([ct.point for ct in cts])
-    world = [ct.frame == "world" for ct in cts]
-    if all(world):
-        R = np.array([contact_rotation_world(ct, _I3) if L is None else L for ct, L in zip(cts, Ls)])
-        return R, pts
-    g_al = np.array([data.oMf[f].homogeneous for f in fids])
-    R_al = g_al[:, :3, :3]
-    if any(L is None for L in Ls):
-        R = np.array([contact_rotation_world(ct, _I3 if w else Ra) for ct, w, Ra in zip(cts, world, R_al)])
-    else:
-        R = R_al @ np.array(Ls)
-    p = (R_al @ pts[:, :, None])[:, :, 0] + g_al[:, :3, 3]
-    for i, w in enumerate(world):
-        if w:
-            R[i] = contact_rotation_world(cts[i], _I3) if Ls[i] is None else Ls[i]
+class _Plan:
+    """What :func:`linearize` needs of a grasp that does not depend on the configuration or the
+    preload: the contact layout (:func:`_contact_layout`), the Pinocchio frame and joint of every
+    contact, the contacts' rotations and points in their frames, ``K_c`` and ``K_q`` (read-only)
+    and the labels of the reference geometry. Kept on the grasp (:func:`_plan`) and rebuilt when
+    the hand, the contacts (the objects in ``grasp.contacts``), ``Kq`` or ``Ks`` are other objects;
+    a :class:`~graspkit.kinematics.contacts.Contact` is a value, never changed in place."""
+
+    def __init__(self, hand: Hand, cts: Sequence[Contact], Kq, Ks):
+        self.hand, self.cts, self.Kq_in, self.Ks_in = hand, tuple(cts), Kq, Ks
+        (self.comp, self.owner, self.sizes, self.starts, self.Bs, self.f_labels,
+         self.names) = _contact_layout(cts)
+        links = [hand.moving_link_joint(ct.link, what=f"contact {ct.name!r}") for ct in cts]
+        self.fids = [fj[0] for fj in links]
+        jids = [fj[1] for fj in links]
+        self.uniq = list(dict.fromkeys(jids))          # contacts on one link share J and H
+        self.sel = None if len(self.uniq) == len(cts) else [self.uniq.index(j) for j in jids]
+        Ls = [contact_rotation_local(ct) for ct in cts]
+        self.pts = np.array([ct.point for ct in cts])
+        world = [ct.frame == "world" for ct in cts]
+        self.world = [i for i, w in enumerate(world) if w]
+        self.fixed = None                              # (R, p) when every contact is given in the world
+        self.L = None if any(L is None for L in Ls) else np.array(Ls)   # rotations in their frames
+        self.Ls, self.world_flags = Ls, world
+        if all(world):
+            self.fixed = (np.array([contact_rotation_world(ct, _I3) if L is None else L for ct, L in zip(cts, Ls)]),
+                          self.pts)
+        self.Kq = expand_stiffness("Kq", Kq, hand.nz, "joints")
+        self.Kq.setflags(write=False)
+        self.Ks_by_size: dict = {}
+        c = self.comp.size
+        self.Kc = np.zeros((c, c))
+        for ct, a, n in zip(cts, self.starts, self.sizes):
+            self.Kc[a:a + n, a:a + n] = ct.K
+        self.Kc.setflags(write=False)
+        self.contact_links = tuple(ct.link for ct in cts)
+        self.contact_models = tuple(ct.model for ct in cts)
+        self.notes = tuple(n for ct in cts for n in ct.notes)
+        self.Bs_tuple = tuple(self.Bs)
+        self.joint_names = tuple(hand.joint_names)
+
+    def matches(self, hand: Hand, cts: Sequence[Contact], Kq, Ks) -> bool:
+        mine = self.cts
+        return (hand is self.hand and Kq is self.Kq_in and Ks is self.Ks_in and len(cts) == len(mine)
+                and all(a is b for a, b in zip(cts, mine)))
+
+    def synergy_stiffness(self, ns: int) -> np.ndarray:
+        """``K_sigma`` (ns x ns, read-only): the identity by default."""
+        K = self.Ks_by_size.get(ns)
+        if K is None:
+            K = np.eye(ns) if self.Ks_in is None else expand_stiffness("Ks", self.Ks_in, ns, "synergies")
+            K.setflags(write=False)
+            self.Ks_by_size[ns] = K
+        return K
+
+    def poses(self, data) -> tuple[np.ndarray, np.ndarray]:
+        """World rotations (p x 3 x 3) and origins (p x 3) of the contact frames at the
+        configuration of the last kinematics pass on ``data``."""
+        if self.fixed is not None:
+            return self.fixed[0].copy(), self.pts.copy()
+        cts, pts = self.cts, self.pts
+        g_al = np.array([data.oMf[f].homogeneous for f in self.fids])
+        R_al = g_al[:, :3, :3]
+        if self.L is None:
+            R = np.array([contact_rotation_world(ct, _I3 if w else Ra) for ct, w, Ra in zip(cts, self.world_flags, R_al)])
+        else:
+            R = R_al @ self.L
+        p = (R_al @ pts[:, :, None])[:, :, 0] + g_al[:, :3, 3]
+        for i in self.world:
+            R[i] = contact_rotation_world(cts[i], _I3) if self.Ls[i] is None else self.Ls[i]
             p[i] = pts[i]
-    return R, p
+        return R, p
+
+
+def _plan(grasp: Grasp) -> _Plan:
+    """The :class:`_Plan` of ``grasp`` (kept on it as ``_linearize_plan``)."""
+    plan = grasp.__dict__.get("_linearize_plan")
+    if plan is None or not plan.matches(grasp.hand, grasp.contacts, grasp.Kq, grasp.Ks):
+        plan = _Plan(grasp.hand, grasp.contacts, grasp.Kq, grasp.Ks)
+        grasp.__dict__["_linearize_plan"] = plan
+    return plan
+
+
+_EPS = float(np.finfo(float).eps)
+
+
+def _drop(M: np.ndarray, magnitude: np.ndarray) -> np.ndarray:
+    """:func:`drop_roundoff` of a float64 ``M`` (one ``where``)."""
+    if not magnitude.size:
+        return drop_roundoff(M, magnitude)
+    return np.where(np.abs(M) <= ROUNDOFF_FACTOR * _EPS * float(magnitude.max()), 0.0, M)
 
 
 def linearize(grasp: Grasp) -> Linearization:
@@ -397,20 +467,19 @@ def linearize(grasp: Grasp) -> Linearization:
     its selected columns, ``^bG = Ad_{g_{ba}}^{-T} [X_i B_i]`` (6), the rows of ``J`` are
     ``(X_i B_i)^T ^aJ_i`` (17, since ``Ad_{g_{c a}} = X_i^T``), ``w_i^a = X_i B_i f_i``, ``Q`` one
     contraction of the joints' Hessians with those wrenches (107) and ``U = sum_i ^aJ_i^T D(w_i^a)
-    xi_o`` (120) as two matrix products over the stacked contacts.
+    xi_o`` (120) as two matrix products over the stacked contacts. What does not depend on the
+    configuration or the preload (the contact layout, frames and joints, ``K_c``, ``K_q``) is
+    computed once per grasp (:class:`_Plan`); ``K_c``, ``K_q``, ``K_sigma`` are read-only.
     """
     hand, cts = grasp.hand, grasp.contacts
     model, data = hand.model, hand.data
+    plan = _plan(grasp)
     kinematics(model, data, hand.q, hessians=True)      # the one kinematics pass
     P, nv = len(cts), model.nv
-    comp, owner, sizes, starts, Bs, f_labels, names = _contact_layout(cts)
+    comp, owner, starts, uniq, sel = plan.comp, plan.owner, plan.starts, plan.uniq, plan.sel
     c = comp.size
-    links = [hand.moving_link_joint(ct.link, what=f"contact {ct.name!r}") for ct in cts]
-    R, p = _contact_poses(hand, cts, [fj[0] for fj in links])
-    jids = [fj[1] for fj in links]
-    uniq = list(dict.fromkeys(jids))                    # contacts on one link share J and H
+    R, p = plan.poses(data)
     Jw = joint_world_jacobians(model, data, uniq)
-    sel = None if len(uniq) == P else [uniq.index(j) for j in jids]
     if sel is not None:
         Jw = Jw[sel]
 
@@ -427,7 +496,9 @@ def linearize(grasp: Grasp) -> Linearization:
     if grasp.planar:
         _check_planar(cts, g_ac, Jw, R_b)
 
-    sk = (np.concatenate([p, p_b[None]]) @ _HAT).reshape(P + 1, 3, 3)   # p_i^, p_b^
+    pb = np.empty((P + 1, 3))
+    pb[:P], pb[P] = p, p_b
+    sk = (pb @ _HAT).reshape(P + 1, 3, 3)               # p_i^, p_b^
     X = np.zeros((P, 6, 6))
     X[:, :3, :3] = X[:, 3:, 3:] = R
     X[:, 3:, :3] = sk[:P] @ R
@@ -439,8 +510,9 @@ def linearize(grasp: Grasp) -> Linearization:
     Jo = object_jacobian(R_b, obj.u_param)
     Gt = G if obj.u_param == "body" else Jo.T @ G       # (14)
     J = (XB[:, None, :] @ Jw[owner])[:, 0]              # (17)
-    W = np.add.reduceat(XB * f_bar[:, None], starts, axis=0)            # w_i^a (p x 6)
-    Wabs = np.add.reduceat(np.abs(XB * f_bar[:, None]), starts, axis=0)   # sizes of the terms of w_i^a
+    XBf = XB * f_bar[:, None]
+    W = np.add.reduceat(XBf, starts, axis=0)            # w_i^a (p x 6)
+    Wabs = np.add.reduceat(np.abs(XBf), starts, axis=0)  # sizes of the terms of w_i^a
     if sel is None:
         Wj, Wj_abs = W, Wabs
     else:                                               # wrenches summed per joint
@@ -448,22 +520,25 @@ def linearize(grasp: Grasp) -> Linearization:
         np.add.at(Wj, sel, W)
         np.add.at(Wj_abs, sel, Wabs)
     Q, Q_mag = hessian_wrench_product(model, data, uniq, Wj, magnitudes=Wj_abs)   # (22), (107)
-    Q = drop_roundoff(Q, Q_mag)                         # cancellation round-off is exactly 0
+    Q = _drop(Q, Q_mag)                                 # cancellation round-off is exactly 0 (drop_roundoff)
     # U (120): sum_i ^aJ_i^T D(w_i) xi_o, D(w) = [[0, -f^], [-f^, -m^]] (spatial.dual_cross_matrix)
     skw = (W.reshape(2 * P, 3) @ _HAT).reshape(P, 6, 3)                  # [f_i^; m_i^]
     A1 = -(Jw[:, 3:].reshape(3 * P, nv).T @ skw[:, :3].reshape(3 * P, 3))   # sum_i -w_i^T f_i^
     A2 = -(Jw.reshape(6 * P, nv).T @ skw.reshape(6 * P, 3))               # sum_i -(v_i^T f_i^ + w_i^T m_i^)
     # the size of the terms summed, for drop_roundoff
-    skm = (Wabs.reshape(2 * P, 3) @ np.abs(_HAT)).reshape(P, 6, 3)         # |f_i^|, |m_i^| bounds
-    A1m = np.abs(Jw[:, 3:]).reshape(3 * P, nv).T @ skm[:, :3].reshape(3 * P, 3)
-    A2m = np.abs(Jw).reshape(6 * P, nv).T @ skm.reshape(6 * P, 3)
+    skm = (Wabs.reshape(2 * P, 3) @ _HAT_ABS).reshape(P, 6, 3)            # |f_i^|, |m_i^| bounds
+    Jabs = np.abs(Jw)
+    A1m = Jabs[:, 3:].reshape(3 * P, nv).T @ skm[:, :3].reshape(3 * P, 3)
+    A2m = Jabs.reshape(6 * P, nv).T @ skm.reshape(6 * P, 3)
+    U, U_mag = np.empty((nv, 6)), np.empty((nv, 6))
     if obj.u_param == "body":                           # xi_o = Ad_{g_ab}
-        U = np.hstack([A1 @ R_b, (A1 @ sk[P] + A2) @ R_b])
-        U_mag = np.hstack([A1m @ np.abs(R_b), (A1m @ np.abs(sk[P]) + A2m) @ np.abs(R_b)])
+        aR = np.abs(R_b)
+        U[:, :3], U[:, 3:] = A1 @ R_b, (A1 @ sk[P] + A2) @ R_b
+        U_mag[:, :3], U_mag[:, 3:] = A1m @ aR, (A1m @ np.abs(sk[P]) + A2m) @ aR
     else:                                               # xi_o = Ad_{g_ab} J_o = [[I, p_b^], [0, I]]
-        U = np.hstack([A1, A1 @ sk[P] + A2])
-        U_mag = np.hstack([A1m, A1m @ np.abs(sk[P]) + A2m])
-    U = drop_roundoff(U, U_mag)
+        U[:, :3], U[:, 3:] = A1, A1 @ sk[P] + A2
+        U_mag[:, :3], U_mag[:, 3:] = A1m, A1m @ np.abs(sk[P]) + A2m
+    U = _drop(U, U_mag)
 
     # mimic coupling q = S_m z + b
     if hand.mimics:
@@ -474,10 +549,7 @@ def linearize(grasp: Grasp) -> Linearization:
     if grasp.planar:
         G, Gt, U = G[PLANAR_INDICES], Gt[PLANAR_INDICES], U[:, PLANAR_INDICES]
 
-    Kc = np.zeros((c, c))
-    for ct, a, n in zip(cts, starts, sizes):
-        Kc[a:a + n, a:a + n] = ct.K
-    Kq = expand_stiffness("Kq", grasp.Kq, nz, "joints")
+    Kc, Kq = plan.Kc, plan.Kq
 
     S = Sigma = Ks = None
     tau_bar = J.T @ f_bar
@@ -496,18 +568,18 @@ def linearize(grasp: Grasp) -> Linearization:
             Sigma = np.einsum("j,jab->ab", tau_bar, H)
             Sigma = 0.5 * (Sigma + Sigma.T)
     if S is not None:
-        Ks = np.eye(S.shape[1]) if grasp.Ks is None else expand_stiffness("Ks", grasp.Ks, S.shape[1], "synergies")
+        Ks = plan.synergy_stiffness(S.shape[1])
 
     reference = ReferenceGeometry(
         hand=hand.name, grasp=grasp.name, contact_poses=tuple(g_ac),
-        contact_links=tuple(ct.link for ct in cts), contact_models=tuple(ct.model for ct in cts),
-        object_pose=g_ab, object_shape=obj.shape, u_param=obj.u_param, J_o=Jo, B=tuple(Bs),
+        contact_links=plan.contact_links, contact_models=plan.contact_models,
+        object_pose=g_ab, object_shape=obj.shape, u_param=obj.u_param, J_o=Jo, B=plan.Bs_tuple,
         preload_wrench_body=G @ f_bar, tau_reference=tau_bar, q_reference=hand.configuration(),
-        notes=tuple(n for ct in cts for n in ct.notes))
+        notes=plan.notes)
     return Linearization(
         G=G, Gt=Gt, J=J, Q=Q, U=U, Kc=Kc, Kq=Kq, S=S, Ks=Ks, Sigma=Sigma, planar=grasp.planar,
-        joint_names=tuple(hand.joint_names), contact_names=names,
-        f_labels=f_labels, preload=f_bar, reference=reference,
+        joint_names=plan.joint_names, contact_names=plan.names,
+        f_labels=plan.f_labels, preload=f_bar, reference=reference,
         source=f"linearize({grasp.name!r}) of hand {hand.name!r}", built=True)
 
 
