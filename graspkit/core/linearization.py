@@ -43,11 +43,13 @@ def _as_matrix(name: str, value, shape: tuple[int, int]) -> np.ndarray:
 
 
 def _finite_arrays(blocks) -> bool:
-    """Whether every block is a 2-D float64 array with only finite entries (a finite sum of all the
-    entries, in one reduction: NaN and inf propagate)."""
+    """Whether every block is a 2-D float64 array with only finite entries (a finite sum of the
+    blocks' sums: NaN and inf propagate)."""
     if not all(type(b) is np.ndarray and b.dtype == np.float64 and b.ndim == 2 for b in blocks):
         return False
-    total = float(np.add.reduce(np.concatenate([b.ravel() for b in blocks])))
+    total = 0.0
+    for b in blocks:               # each block's sum: NaN and inf propagate (a sum never hides one)
+        total += float(np.add.reduce(b, axis=None)) if b.size else 0.0
     return total - total == 0.0
 
 

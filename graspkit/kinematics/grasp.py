@@ -42,6 +42,8 @@ from ..core.scaling import grasp_matrix_scales, scaled_pinv
 from .spatial import adjoint, coadjoint, dual_cross_matrix, homogeneous, inverse, is_rotation
 
 PLANAR_INDICES = [0, 1, 5]   # (vx, vy, wz) / (fx, fy, mz)
+_EYE4 = np.eye(4)
+_EYE4.setflags(write=False)
 U_PARAMS = ("world", "body")
 
 
@@ -71,7 +73,7 @@ class ObjectFrame:
     def pose_world(self, contact_poses_world: Sequence[np.ndarray]) -> np.ndarray:
         """``g_ab`` (4x4): ``position`` (default: the centroid of the contact points) and ``rotation``
         (default: identity, {B} parallel to {A}). The one statement of the object-frame default."""
-        g = np.eye(4)
+        g = _EYE4.copy()
         if self.rotation is not None:
             g[:3, :3] = np.asarray(self.rotation, dtype=float)
         if self.position is None:

@@ -408,15 +408,22 @@ def hessian_wrench_product(model: pin.Model, data: pin.Data, joint_ids, wrenches
             return Q
         return Q, (np.asarray(magnitudes, dtype=float).reshape(-1) @ np.abs(H)).reshape(nv, nv)
     # buffer of each tensor read in Fortran order (_fix_layout): element [a, i, k] at a + 6 i + 6 nv k
+    n = len(raw)
     if all(h.flags.c_contiguous for h in raw):        # the buffer in index order: one copy for all
-        buf = np.array(raw).reshape(len(raw), nv * nv, 6)
+        buf = np.array(raw).reshape(n, nv * nv, 6)
     else:
-        buf = np.array([np.ravel(h, order="K") for h in raw]).reshape(len(raw), nv * nv, 6)
-    Q = (buf @ W[:, :, None]).sum(axis=0).reshape(nv, nv).T
+        buf = np.array([np.ravel(h, order="K") for h in raw]).reshape(n, nv * nv, 6)
     if magnitudes is None:
-        return Q
-    M = np.asarray(magnitudes, dtype=float).reshape(len(joint_ids), 6)
-    return Q, (np.abs(buf) @ M[:, :, None]).sum(axis=0).reshape(nv, nv).T
+        return (buf @ W[:, :, None]).sum(axis=0).reshape(nv, nv).T
+    # Q and M in one batched product: [H; |H|] against [w; m] (each product is the separate one's)
+    both = np.empty((2, n, nv * nv, 6))
+    both[0] = buf
+    np.abs(buf, out=both[1])
+    wm = np.empty((2, n, 6, 1))
+    wm[0, :, :, 0] = W
+    wm[1, :, :, 0] = np.asarray(magnitudes, dtype=float).reshape(n, 6)
+    QM = (both @ wm).sum(axis=1)
+    return QM[0].reshape(nv, nv).T, QM[1].reshape(nv, nv).T
 
 
 # --------------------------------------------------------------------------------------------
