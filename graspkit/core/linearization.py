@@ -15,7 +15,7 @@ axes through the {B} origin [rad]); ``w`` the external wrench on the object in {
 
 from __future__ import annotations
 
-from dataclasses import InitVar, dataclass, field, replace
+from dataclasses import MISSING, InitVar, dataclass, field, fields, replace
 
 import numpy as np
 
@@ -272,6 +272,29 @@ class Linearization:
         if not self.f_labels:
             set_("f_labels", tuple(f"f{k + 1}" for k in range(c)))
 
+    @classmethod
+    def _from_linearize(cls, **values) -> "Linearization":
+        """The record :func:`graspkit.kinematics.grasp.linearize` returns: ``cls(**values, built=True)``
+        without the dataclass ``__init__`` when there are no synergy blocks to check (the S of a
+        grasp is the user's): G, Gt, J, Q, U are float64 arrays it built with the right shapes, and
+        only their finiteness is checked (one sum each); K_c and K_q are its checked stiffnesses."""
+        G = values["G"]
+        if (values.get("S") is not None or G.shape[0] not in (3, 6)
+                or not _finite_arrays(tuple(values[k] for k in ("G", "Gt", "J", "Q", "U")))):
+            return cls(**values, built=True)
+        obj = object.__new__(cls)
+        d = obj.__dict__
+        d.update(_FIELD_DEFAULTS)
+        d.update(values)
+        nq, c = values["J"].shape[1], G.shape[1]
+        if d["preload"] is not None:
+            d["preload"] = np.asarray(d["preload"], dtype=float).reshape(c)
+        if not d["joint_names"]:
+            d["joint_names"] = tuple(f"q{k + 1}" for k in range(nq))
+        if not d["f_labels"]:
+            d["f_labels"] = tuple(f"f{k + 1}" for k in range(c))
+        return obj
+
     # sizes ------------------------------------------------------------------------------------
     @property
     def c(self) -> int:
@@ -296,3 +319,7 @@ class Linearization:
         S = np.asarray(S, dtype=float)
         S = S.reshape(self.nq, -1) if S.ndim == 1 else S
         return replace(self, S=S, Ks=Ks, Sigma=Sigma)
+
+
+#: Linearization's fields with defaults (for Linearization._from_linearize)
+_FIELD_DEFAULTS = {f.name: f.default for f in fields(Linearization) if f.default is not MISSING}

@@ -29,6 +29,7 @@ joints (``hand.joint_names``), mimic coupling applied (``J S_m``, ``S_m^T Q S_m`
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
@@ -400,11 +401,20 @@ class _Plan:
         self.notes = tuple(n for ct in cts for n in ct.notes)
         self.Bs_tuple = tuple(self.Bs)
         self.joint_names = tuple(hand.joint_names)
+        self._q_key, self._q_ref = None, None
 
     def matches(self, hand: Hand, cts: Sequence[Contact], Kq, Ks) -> bool:
         mine = self.cts
         return (hand is self.hand and Kq is self.Kq_in and Ks is self.Ks_in and len(cts) == len(mine)
-                and all(a is b for a, b in zip(cts, mine)))
+                and all(map(operator.is_, cts, mine)))
+
+    def configuration(self, hand: Hand) -> dict:
+        """``hand.configuration()`` (a new dict), computed again only when ``hand.q`` changed."""
+        q = hand.q
+        key = q.tobytes()
+        if key != self._q_key:
+            self._q_key, self._q_ref = key, hand.configuration()
+        return dict(self._q_ref)
 
     def synergy_stiffness(self, ns: int) -> np.ndarray:
         """``K_sigma`` (ns x ns, read-only): the identity by default."""
@@ -523,23 +533,26 @@ def linearize(grasp: Grasp) -> Linearization:
         np.add.at(Wj_abs, sel, Wabs)
     Q, Q_mag = hessian_wrench_product(model, data, uniq, Wj, magnitudes=Wj_abs)   # (22), (107)
     Q = _drop(Q, Q_mag)                                 # cancellation round-off is exactly 0 (drop_roundoff)
-    # U (120): sum_i ^aJ_i^T D(w_i) xi_o, D(w) = [[0, -f^], [-f^, -m^]] (spatial.dual_cross_matrix)
-    skw = (W.reshape(2 * P, 3) @ _HAT).reshape(P, 6, 3)                  # [f_i^; m_i^]
-    A1 = -(Jw[:, 3:].reshape(3 * P, nv).T @ skw[:, :3].reshape(3 * P, 3))   # sum_i -w_i^T f_i^
-    A2 = -(Jw.reshape(6 * P, nv).T @ skw.reshape(6 * P, 3))               # sum_i -(v_i^T f_i^ + w_i^T m_i^)
-    # the size of the terms summed, for drop_roundoff
-    skm = (Wabs.reshape(2 * P, 3) @ _HAT_ABS).reshape(P, 6, 3)            # |f_i^|, |m_i^| bounds
-    Jabs = np.abs(Jw)
-    A1m = Jabs[:, 3:].reshape(3 * P, nv).T @ skm[:, :3].reshape(3 * P, 3)
-    A2m = Jabs.reshape(6 * P, nv).T @ skm.reshape(6 * P, 3)
-    U, U_mag = np.empty((nv, 6)), np.empty((nv, 6))
-    if obj.u_param == "body":                           # xi_o = Ad_{g_ab}
+    # U (120): sum_i ^aJ_i^T D(w_i) xi_o, D(w) = [[0, -f^], [-f^, -m^]] (spatial.dual_cross_matrix):
+    # with ^aJ_i = [v_i; w_i], A = [A1 | A2] = -sum_i ^aJ_i^T [[0, f_i^], [f_i^, m_i^]] in one product,
+    # A1 = -sum_i w_i^T f_i^, A2 = -sum_i (v_i^T f_i^ + w_i^T m_i^); the same with the terms' sizes
+    # (|J|, bounds of |f^|, |m^|) for drop_roundoff
+    K = np.zeros((2, P, 6, 6))
+    K[0, :, :, 3:] = (W.reshape(2 * P, 3) @ _HAT).reshape(P, 6, 3)            # [f_i^; m_i^]
+    K[1, :, :, 3:] = (Wabs.reshape(2 * P, 3) @ _HAT_ABS).reshape(P, 6, 3)     # |f_i^|, |m_i^| bounds
+    K[:, :, 3:, :3] = K[:, :, :3, 3:]
+    JT = Jw.reshape(6 * P, nv).T
+    A = -(JT @ K[0].reshape(6 * P, 6))
+    Am = np.abs(JT) @ K[1].reshape(6 * P, 6)
+    A[:, 3:] += A[:, :3] @ sk[P]                       # xi_o = Ad_{g_ab} J_o = [[I, p_b^], [0, I]] (world)
+    Am[:, 3:] += Am[:, :3] @ np.abs(sk[P])
+    if obj.u_param == "body":                           # xi_o = Ad_{g_ab} = that times blkdiag(R_b, R_b)
         aR = np.abs(R_b)
-        U[:, :3], U[:, 3:] = A1 @ R_b, (A1 @ sk[P] + A2) @ R_b
-        U_mag[:, :3], U_mag[:, 3:] = A1m @ aR, (A1m @ np.abs(sk[P]) + A2m) @ aR
-    else:                                               # xi_o = Ad_{g_ab} J_o = [[I, p_b^], [0, I]]
-        U[:, :3], U[:, 3:] = A1, A1 @ sk[P] + A2
-        U_mag[:, :3], U_mag[:, 3:] = A1m, A1m @ np.abs(sk[P]) + A2m
+        U, U_mag = np.empty((nv, 6)), np.empty((nv, 6))
+        U[:, :3], U[:, 3:] = A[:, :3] @ R_b, A[:, 3:] @ R_b
+        U_mag[:, :3], U_mag[:, 3:] = Am[:, :3] @ aR, Am[:, 3:] @ aR
+    else:
+        U, U_mag = A, Am
     U = _drop(U, U_mag)
 
     # mimic coupling q = S_m z + b
@@ -576,13 +589,13 @@ def linearize(grasp: Grasp) -> Linearization:
         hand=hand.name, grasp=grasp.name, contact_poses=tuple(g_ac),
         contact_links=plan.contact_links, contact_models=plan.contact_models,
         object_pose=g_ab, object_shape=obj.shape, u_param=obj.u_param, J_o=Jo, B=plan.Bs_tuple,
-        preload_wrench_body=G @ f_bar, tau_reference=tau_bar, q_reference=hand.configuration(),
+        preload_wrench_body=G @ f_bar, tau_reference=tau_bar, q_reference=plan.configuration(hand),
         notes=plan.notes)
-    return Linearization(
+    return Linearization._from_linearize(
         G=G, Gt=Gt, J=J, Q=Q, U=U, Kc=Kc, Kq=Kq, S=S, Ks=Ks, Sigma=Sigma, planar=grasp.planar,
         joint_names=plan.joint_names, contact_names=plan.names,
         f_labels=plan.f_labels, preload=f_bar, reference=reference,
-        source=f"linearize({grasp.name!r}) of hand {hand.name!r}", built=True)
+        source=f"linearize({grasp.name!r}) of hand {hand.name!r}")
 
 
 def _check_planar(frames, g_ac, Js, R_b, tol: float = 1e-9) -> None:
