@@ -30,7 +30,8 @@ import numpy as np
 from ..exceptions import ArgumentError
 from ..core.closed_form import closed_form_stiffness
 from ..core.fgm import MODELS, BlockSystem
-from ..core.rank import DEFAULT_RTOL, COND_WARN, RankDecision, range_basis, svd_rank
+from ..core import lapack
+from ..core.rank import DEFAULT_RTOL, COND_WARN, RankDecision, decide_rank, range_basis
 from ..core.solve import CanonicalForm, canonical_form
 
 
@@ -156,7 +157,7 @@ def _range_in_user_units(cf: CanonicalForm, var: str, inp: str, rtol: float, sca
     B, dec = range_basis(cf.scaled_coef(var, inp), rtol, label=label, scale=scale)
     if dec.rank == 0:
         return B, dec
-    Q, _ = np.linalg.qr(cf.col_scale[cf.system.slice(var)][:, None] * B)   # ỹ = dy / D_c -> dy
+    Q = lapack.qr_q(cf.col_scale[cf.system.slice(var)][:, None] * B)   # ỹ = dy / D_c -> dy
     return Q, dec
 
 
@@ -175,7 +176,7 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
     d_dep = np.concatenate([d[system.slice(v)] for v in system.dependent])
     Cx = cf.C[:, system.sizes[system.inputs[0]]:] * (d[system.slice(x)][None, :] / d_dep[:, None])
     # |C̃_x|_2 from its (ns x ns) Gram: the largest eigenvalue is exact to a few ulps
-    scale = float(np.sqrt(max(np.linalg.eigvalsh(Cx.T @ Cx)[-1], 0.0))) if Cx.size else 0.0
+    scale = float(np.sqrt(max(lapack.eigvalsh(Cx.T @ Cx)[-1], 0.0))) if Cx.size else 0.0
     internal, dec_f = _range_in_user_units(cf, "f", x, rtol, scale, "rank R_f (controllable internal forces)")
     disp, dec_u = _range_in_user_units(cf, "u", x, rtol, scale, "rank R_u (controllable object displacements)")
     Cg = -Wu                                                    # §4.4
@@ -186,7 +187,7 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
         if d.near:
             warnings.append(f"{d.label} is decided within a factor {d.margin:.3g} of the tolerance")
     # K_g exists iff C_g is invertible (decided in equilibrated units)
-    _, _, _, dec_c = svd_rank(cf.scaled_coef("u", "w"), rtol, label="rank C_g (grasp compliance)")
+    dec_c = decide_rank(lapack.singular_values(cf.scaled_coef("u", "w")), rtol, label="rank C_g (grasp compliance)")
     if dec_c.rank == len(Cg):
         Kg = grasp_stiffness(system, rank_decided=True)
         check = float(np.abs(Kg @ Cg - np.eye(len(Cg))).max())

@@ -48,7 +48,7 @@ def _solve(name: str, equation: str, K: np.ndarray, B: np.ndarray, log: list) ->
     log.append(BlockInverse(name, equation, cond))
     if not np.isfinite(cond) or cond > SINGULAR_COND:
         raise RankError(f"{name} {equation} is singular (condition number {cond:.3g}): the inputs do not determine the system")
-    return lapack.solve(K, B)
+    return np.linalg.solve(K, B)
 
 
 def fully_actuated_blocks(lin: Linearization, log: list | None = None) -> tuple[dict, dict]:
@@ -124,7 +124,7 @@ def closed_form_stiffness(lin: Linearization, model: str) -> np.ndarray:
     He = lin.Kq + lin.Q + JtKc @ J
     rhs = JtKc @ Gt.T - lin.U                                # nq x nw
     if model == "elastic":
-        dq = lapack.solve(He, rhs)
+        dq = np.linalg.solve(He, rhs)
     elif model == "soft_synergy":
         S, Kq = lin.S, lin.Kq
         KqS = Kq @ S
@@ -134,7 +134,7 @@ def closed_form_stiffness(lin: Linearization, model: str) -> np.ndarray:
         big[nq:, :nq], big[nq:, nq:] = -KqS.T, lin.Ks + lin.Sigma + S.T @ KqS
         b = np.zeros((nq + ns, rhs.shape[1]))
         b[:nq] = rhs
-        dq = lapack.solve(big, b)[:nq]
+        dq = np.linalg.solve(big, b)[:nq]
     else:
         raise UnknownName("actuation model", model, MODELS)
     if not np.all(np.isfinite(dq)):

@@ -3,10 +3,11 @@
 ``numpy.linalg`` spends more time checking and wrapping its arguments than LAPACK spends on a
 6x6 matrix; the analysis of one grasp makes about a dozen such calls. These wrappers call
 SciPy's LAPACK (``scipy.linalg.lapack``, imported on first use) directly on float64 arrays and
-behave like the ``numpy.linalg`` function they name: the same LAPACK routine (``gesv``,
-``gesdd``, ``syevd`` on the lower triangle), the same results up to the last bits of the BLAS
-build, ``numpy.linalg.LinAlgError`` where numpy raises it, and numpy itself for anything else
-(stacks, empty or non-finite arrays, a routine that does not converge).
+behave like the ``numpy.linalg`` function they name: the same LAPACK routine (``gesdd``,
+``syevd`` on the lower triangle, ``geqrf`` + ``orgqr``), the same results up to the last bits of
+the BLAS build, and numpy itself for anything else (stacks, empty arrays, a routine that does not
+converge, which numpy then reports). Linear solves stay ``numpy.linalg.solve`` (its LU gives the
+reports' last digits; SciPy's ``gesv`` differs there on some 20 x 20 systems).
 """
 
 from __future__ import annotations
@@ -25,15 +26,6 @@ def _lapack():
     return _LAPACK
 
 
-def solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``numpy.linalg.solve(a, b)`` for a square 2-D ``a`` and a 2-D ``b``: LU with partial
-    pivoting (``dgesv``); ``LinAlgError`` for an exactly singular ``a``."""
-    if a.ndim != 2 or b.ndim != 2 or not a.size or not b.size:
-        return np.linalg.solve(a, b)
-    _, _, x, info = _lapack().dgesv(a, b)
-    return x if info == 0 else np.linalg.solve(a, b)     # numpy decides (and raises) otherwise
-
-
 def singular_values(a: np.ndarray) -> np.ndarray:
     """``numpy.linalg.svd(a, compute_uv=False)`` of a 2-D ``a`` (``dgesdd``), descending."""
     if a.ndim != 2 or not a.size:
@@ -48,3 +40,25 @@ def eigvalsh(a: np.ndarray) -> np.ndarray:
         return np.linalg.eigvalsh(a)
     w, _, info = _lapack().dsyevd(a, compute_v=0, lower=1)
     return w if info == 0 else np.linalg.eigvalsh(a)
+
+
+def svd(a: np.ndarray, full_matrices: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``numpy.linalg.svd(a, full_matrices)`` of a 2-D ``a`` (``dgesdd``): ``(U, s, Vt)``."""
+    if a.ndim != 2 or not a.size:
+        return np.linalg.svd(a, full_matrices=full_matrices)
+    u, s, vt, info = _lapack().dgesdd(a, compute_uv=1, full_matrices=int(full_matrices))
+    return (u, s, vt) if info == 0 else np.linalg.svd(a, full_matrices=full_matrices)
+
+
+def qr_q(a: np.ndarray) -> np.ndarray:
+    """``numpy.linalg.qr(a)[0]`` (reduced, m x min(m, n)) of a 2-D ``a``: ``dgeqrf`` then ``dorgqr``."""
+    m, n = a.shape if a.ndim == 2 else (0, 0)
+    if a.ndim != 2 or not a.size:
+        return np.linalg.qr(a)[0]
+    lapack = _lapack()
+    qr, tau, _, info = lapack.dgeqrf(a)
+    if info != 0:
+        return np.linalg.qr(a)[0]
+    k = min(m, n)
+    q, _, info = lapack.dorgqr(qr[:, :k], tau)
+    return q if info == 0 else np.linalg.qr(a)[0]

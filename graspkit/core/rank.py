@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import lapack
+
 #: Default relative tolerance of every rank decision (singular values below ``rtol * s_max`` are 0).
 #: Looser than the rounding of the paper's printed synergy (74) (≈5e-7 relative), tight enough for
 #: double precision on well-scaled grasps.
@@ -122,7 +124,7 @@ def svd_rank(M: np.ndarray, rtol: float = DEFAULT_RTOL, *, label: str = "", scal
     if M.size == 0:
         return (np.zeros((M.shape[0], M.shape[0])), np.zeros(0), np.eye(M.shape[1]),
                 RankDecision(0, 0, rtol, 0.0, np.inf, 0.0, np.inf, label))
-    U, s, Vt = np.linalg.svd(M, full_matrices=True)
+    U, s, Vt = lapack.svd(M, full_matrices=True)
     return U, s, Vt, decide_rank(s, rtol, label=label, scale=scale)
 
 
@@ -134,7 +136,7 @@ def null_space(M: np.ndarray, rtol: float = DEFAULT_RTOL, *, label: str = "null 
     if M.size == 0 or m < k:
         _, _, Vt, dec = svd_rank(M, rtol, label=label, scale=scale)
     else:                              # all of V is in the thin SVD; no m x m U
-        _, s, Vt = np.linalg.svd(M, full_matrices=False)
+        _, s, Vt = lapack.svd(M, full_matrices=False)
         dec = decide_rank(s, rtol, label=label, scale=scale)
     return Vt[dec.rank:].T.copy(), dec
 
