@@ -227,40 +227,50 @@ _LAYOUT_MEMO: dict = {}
 
 class _GroupedLayout:
     """The blocks ``A[rows_h, cols_g]`` of :func:`scaling_groups` that the equations can fill (a
-    block of no equation's variable is zero in every matrix of the structure), gathered from ``A``
-    in one ``take``: block after block, each row-major (so a block's segment, reshaped, is
-    ``A[np.ix_(rows_h, cols_g)]`` entry for entry), with a 0/1 mask of the entries off each block's
-    diagonal. The largest ``|entry|`` of every block, and of its off-diagonal part, are then one
-    ``maximum.reduceat`` each over that vector, instead of a pass over the non-zeros of ``A`` and
-    one gather per block."""
+    block of no equation's variable is zero in every matrix of the structure), gathered in one
+    ``take`` from the equations' blocks laid end to end (row-major, in the order of
+    :func:`_block_list`; so ``A`` itself is not needed): block after block, each row-major (a
+    block's segment, reshaped, is ``A[np.ix_(rows_h, cols_g)]`` entry for entry), with a 0/1 mask of
+    the entries off each block's diagonal. The largest ``|entry|`` of every block, and of its
+    off-diagonal part, are then one ``maximum.reduceat`` each over that vector, instead of a pass
+    over the non-zeros of ``A`` and one gather per block."""
 
     def __init__(self, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray], shape: tuple[int, int],
-                 filled: np.ndarray):
+                 source: np.ndarray):
         rows = [np.asarray(r, dtype=int) for r in rows]
         cols = [np.asarray(c, dtype=int) for c in cols]
         take, off, starts, self.blocks = [], [], [], []
         k = 0
         for h, r in enumerate(rows):
             for g, c in enumerate(cols):
-                if not len(r) or not len(c) or not filled[np.ix_(r, c)].any():
+                if not len(r) or not len(c):
                     continue
-                take.append((r[:, None] * shape[1] + c[None, :]).ravel())
+                src = source[np.ix_(r, c)].ravel()
+                if not np.any(src >= 0):
+                    continue
+                take.append(src)
                 off.append((np.arange(len(r))[:, None] != np.arange(len(c))[None, :]).ravel())
                 self.blocks.append((h, g, k, len(r), len(c)))
                 starts.append(k)
                 k += len(r) * len(c)
-        self.take = np.concatenate(take) if take else np.zeros(0, dtype=int)
+        take = np.concatenate(take) if take else np.zeros(0, dtype=int)
+        self.partial = bool(np.any(take < 0))           # a block partly outside the equations' blocks
+        self.take = np.where(take < 0, 0, take)
+        self.zero = take < 0
         self.off = np.concatenate(off).astype(float) if off else np.zeros(0)
         self.starts = np.asarray(starts, dtype=int)
-        for a in (self.take, self.off, self.starts):
+        for a in (self.take, self.zero, self.off, self.starts):
             a.setflags(write=False)
 
-    def norms(self, A: np.ndarray) -> list:
-        """``[(h, g, |A_hg|_2)]`` of the non-zero blocks, in row-major block order: the numbers of
-        :meth:`_Blocks.norms` (the same block entries in the same order go into every Gram)."""
+    def norms(self, values: np.ndarray) -> list:
+        """``[(h, g, |A_hg|_2)]`` of the non-zero blocks, in row-major block order, from ``values``
+        (the equations' blocks laid end to end): the numbers of :meth:`_Blocks.norms` (the same
+        block entries in the same order go into every Gram)."""
         if not self.blocks:
             return []
-        v = A.take(self.take)
+        v = values.take(self.take)
+        if self.partial:
+            v[self.zero] = 0.0
         a = np.abs(v)
         absmax = np.maximum.reduceat(a, self.starts).tolist()
         a *= self.off
@@ -279,6 +289,11 @@ class _GroupedLayout:
             for (i, _), val in zip(items, lam.tolist()):
                 out[i][2] = max(val, 0.0) ** 0.5
         return [tuple(e) for e in out]
+
+
+def _block_list(system: BlockSystem) -> list:
+    """The equations' blocks in order (equation after equation, each in its ``blocks`` order)."""
+    return [b for eq in system.equations for b in eq.blocks.values()]
 
 
 def _layout(system: BlockSystem) -> tuple:
@@ -305,14 +320,18 @@ def _layout(system: BlockSystem) -> tuple:
             rg[idx] = h
         for g, idx in enumerate(cols):
             cg[idx] = g
-        filled = np.zeros((r, c), dtype=bool)          # where an equation has a block
+        source = np.full((r, c), -1)                   # entry of A -> its place in the blocks laid end to end
+        k = 0
         for rs, eq in zip(system.row_slices(), system.equations):
             for name in eq.blocks:
-                filled[rs, system.slice(name)] = True
+                cs = system.slice(name)
+                n = (rs.stop - rs.start) * (cs.stop - cs.start)
+                source[rs, cs] = np.arange(k, k + n).reshape(rs.stop - rs.start, cs.stop - cs.start)
+                k += n
         # (rho; gamma; 0)[index] gives the log scale of each row, then of each column (0: no group)
         n = len(rows) + len(cols)
         index = np.concatenate([np.where(rg >= 0, rg, n), np.where(cg >= 0, len(rows) + cg, n)])
-        hit = (rows, cols, _GroupedLayout(rows, cols, (r, c), filled), rg, cg, index, {})
+        hit = (rows, cols, _GroupedLayout(rows, cols, (r, c), source), rg, cg, index, {})
         if len(_LAYOUT_MEMO) > 256:
             _LAYOUT_MEMO.clear()
         _LAYOUT_MEMO[key] = hit
@@ -327,9 +346,8 @@ def group_scales(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
     on :func:`scaling_groups`): ``D_r = exp(-ρ)``, ``D_c = exp(-γ)``. Computed every call; use
     :func:`equilibration` for the cached value.
     """
-    A = system.A
     rows, cols, blocks, _, _, index, pinvs = _layout(system)
-    norms = blocks.norms(A)
+    norms = blocks.norms(np.concatenate([np.asarray(b, dtype=float).ravel() for b in _block_list(system)]))
     n = len(rows) + len(cols)
     x = np.zeros(n + 1)                           # (rho; gamma; 0)
     if norms:
@@ -339,7 +357,7 @@ def group_scales(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
             P = pinvs[pattern] = _design_pinv(pattern, len(rows), len(cols))
         x[:n] = P @ np.log(np.array([v for _, _, v in norms]))
     d = np.exp(-x)[index]
-    r = A.shape[0]
+    r = system.shape[0]
     return d[:r], d[r:]
 
 
