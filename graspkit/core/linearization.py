@@ -275,12 +275,17 @@ class Linearization:
     @classmethod
     def _from_linearize(cls, **values) -> "Linearization":
         """The record :func:`graspkit.kinematics.grasp.linearize` returns: ``cls(**values, built=True)``
-        without the dataclass ``__init__`` when there are no synergy blocks to check (the S of a
-        grasp is the user's): G, Gt, J, Q, U are float64 arrays it built with the right shapes, and
-        only their finiteness is checked (one sum each); K_c and K_q are its checked stiffnesses."""
-        G = values["G"]
-        if (values.get("S") is not None or G.shape[0] not in (3, 6)
-                or not _finite_arrays(tuple(values[k] for k in ("G", "Gt", "J", "Q", "U")))):
+        without the dataclass ``__init__``. G, Gt, J, Q, U (and S, Sigma with synergies) are float64
+        arrays it built with the right shapes, and only their finiteness is checked (one sum each);
+        K_c, K_q and K_sigma are its checked stiffnesses. Anything else (S or Sigma not of shape
+        nq x ns, ns x ns) takes ``__init__``, which reports it."""
+        G, S = values["G"], values.get("S")
+        keys = ("G", "Gt", "J", "Q", "U") if S is None else ("G", "Gt", "J", "Q", "U", "S", "Sigma")
+        blocks = tuple(values[k] for k in keys)
+        if (G.shape[0] not in (3, 6) or not _finite_arrays(blocks)
+                or (S is not None and (S.shape[0] != values["J"].shape[1]
+                                       or values["Sigma"].shape != (S.shape[1], S.shape[1])
+                                       or values["Ks"].shape != (S.shape[1], S.shape[1])))):
             return cls(**values, built=True)
         obj = object.__new__(cls)
         d = obj.__dict__
