@@ -32,7 +32,7 @@ from ..core.closed_form import closed_form_stiffness
 from ..core.fgm import MODELS, BlockSystem
 from ..core import lapack
 from ..core.rank import DEFAULT_RTOL, COND_WARN, RankDecision, decide_rank, range_basis
-from ..core.solve import CanonicalForm, canonical_form
+from ..core.solve import CanonicalForm, _dep_ind_columns, canonical_form
 
 
 @dataclass(frozen=True)
@@ -173,7 +173,7 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
     # The bases are the ranges found there, mapped back to the user's units.
     x = system.inputs[1]
     d = cf.col_scale
-    d_dep = np.concatenate([d[system.slice(v)] for v in system.dependent])
+    d_dep = d[_dep_ind_columns(system)[0]]
     Cx = cf.C[:, system.sizes[system.inputs[0]]:] * (d[system.slice(x)][None, :] / d_dep[:, None])
     # |C̃_x|_2 from its (ns x ns) Gram: the largest eigenvalue is exact to a few ulps
     scale = float(np.sqrt(max(lapack.eigvalsh(Cx.T @ Cx)[-1], 0.0))) if Cx.size else 0.0

@@ -145,7 +145,11 @@ def range_basis(M: np.ndarray, rtol: float = DEFAULT_RTOL, *, label: str = "rang
                 scale: float | None = None) -> tuple[np.ndarray, RankDecision]:
     """Orthonormal basis (columns) of ``range(M)`` and the rank decision."""
     M = np.atleast_2d(np.asarray(M, dtype=float))
-    U, _, _, dec = svd_rank(M, rtol, label=label, scale=scale)
+    if not M.size:
+        U, _, _, dec = svd_rank(M, rtol, label=label, scale=scale)
+        return U[:, :dec.rank].copy(), dec
+    U, s, _ = lapack.svd(M, full_matrices=False)     # the rank <= min(m, n) columns of U are in the thin SVD
+    dec = decide_rank(s, rtol, label=label, scale=scale)
     return U[:, :dec.rank].copy(), dec
 
 

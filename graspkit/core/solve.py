@@ -383,9 +383,16 @@ def _coef_dict(system: BlockSystem, C: np.ndarray) -> dict:
 
 
 def _dep_ind_columns(system: BlockSystem):
-    dep = np.concatenate([np.arange(system.shape[1])[system.slice(n)] for n in system.dependent])
-    ind = np.concatenate([np.arange(system.shape[1])[system.slice(n)] for n in system.inputs])
-    return dep, ind
+    """Columns of ``A`` of the dependent variables and of the inputs (read-only, per inputs)."""
+    cache = system.derived.setdefault("core.solve.columns", {})
+    hit = cache.get(system.inputs)
+    if hit is None:
+        cols = np.arange(system.shape[1])
+        hit = tuple(np.concatenate([cols[system.slice(n)] for n in names]) for names in (system.dependent, system.inputs))
+        for a in hit:
+            a.setflags(write=False)
+        cache[system.inputs] = hit
+    return hit
 
 
 def canonical_form(system: BlockSystem, method: str = "auto", *, check_rank: bool = True) -> CanonicalForm:
