@@ -51,13 +51,20 @@ def _solve(name: str, equation: str, K: np.ndarray, B: np.ndarray, log: list) ->
     return np.linalg.solve(K, B)
 
 
+def _hstack(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.hstack([a, b])`` of two 2-D float arrays with the same rows."""
+    out = np.empty((a.shape[0], a.shape[1] + b.shape[1]))
+    out[:, :a.shape[1]], out[:, a.shape[1]:] = a, b
+    return out
+
+
 def fully_actuated_blocks(lin: Linearization, log: list | None = None) -> tuple[dict, dict]:
     """``(W^f, R^f)``: the fully actuated canonical form (123)–(124), variables f, tau, u, C_h, C_o."""
     log = [] if log is None else log
     G, Gt, J, Q, U, Kc = lin.G, lin.Gt, lin.J, lin.Q, lin.U, lin.Kc
     KcGtT = Kc @ Gt.T                                         # c x nw
     M = G @ KcGtT                                             # G K_c G_t^T
-    Minv_G_Kc = _solve("G K_c G_t^T", "(123)", M, np.hstack([np.eye(lin.nw), G @ Kc]), log)
+    Minv_G_Kc = _solve("G K_c G_t^T", "(123)", M, _hstack(np.eye(lin.nw), G @ Kc), log)
     Minv, N = Minv_G_Kc[:, :lin.nw], Minv_G_Kc[:, lin.nw:] @ J  # M^-1, M^-1 G K_c J
     JtKcGtT_U = J.T @ KcGtT - U
     W = {"f": KcGtT @ Minv, "tau": JtKcGtT_U @ Minv, "u": -Minv,
@@ -80,7 +87,7 @@ def closed_form_coefficients(lin: Linearization, model: str) -> tuple[dict, list
         coef["q"] = {"w": np.zeros((lin.nq, lin.nw)), "sigma": -S}
         return coef, log
     Kq = lin.Kq
-    HX = _solve("K_q - R_tau^f", "(127), (130) H", Kq - Rf["tau"], np.hstack([Wf["tau"], Kq]), log)
+    HX = _solve("K_q - R_tau^f", "(127), (130) H", Kq - Rf["tau"], _hstack(Wf["tau"], Kq), log)
     X, Y = HX[:, :lin.nw], HX[:, lin.nw:]                    # H W_tau^f, H K_q
     if model == "elastic":                                   # (127)-(128)
         coef = {v: {"w": Wf[v] + Rf[v] @ X, "q_r": Rf[v] @ Y} for v in FULLY_ACTUATED}
@@ -91,7 +98,7 @@ def closed_form_coefficients(lin: Linearization, model: str) -> tuple[dict, list
     S, Ks, Sg = lin.S, lin.Ks, lin.Sigma
     T = S.T @ (Wf["tau"] + Rf["tau"] @ X)                    # (130)
     LT_LKs = _solve("K_sigma + Sigma - S^T R_tau^f H K_q S", "(130) L^-1", Ks + Sg - S.T @ Rf["tau"] @ Y @ S,
-                    np.hstack([T, Ks]), log)
+                    _hstack(T, Ks), log)
     LT, LKs = LT_LKs[:, :lin.nw], LT_LKs[:, lin.nw:]
     HZ = X + Y @ S @ LT                                      # H (W_tau^f + K_q S L T)
     V = Y @ S @ LKs                                          # H K_q S L K_sigma

@@ -384,15 +384,22 @@ def _coef_dict(system: BlockSystem, C: np.ndarray) -> dict:
 
 def _dep_ind_columns(system: BlockSystem):
     """Columns of ``A`` of the dependent variables and of the inputs (read-only, per inputs)."""
-    cache = system.derived.setdefault("core.solve.columns", {})
-    hit = cache.get(system.inputs)
+    structure = system.derived.get("core.fgm.structure")      # build_fgm's: memoised per structure
+    cache = system.derived.setdefault("core.solve.columns", {}) if structure is None else _COLUMNS
+    key = system.inputs if structure is None else (structure, system.inputs)
+    hit = cache.get(key)
     if hit is None:
         cols = np.arange(system.shape[1])
         hit = tuple(np.concatenate([cols[system.slice(n)] for n in names]) for names in (system.dependent, system.inputs))
         for a in hit:
             a.setflags(write=False)
-        cache[system.inputs] = hit
+        if len(_COLUMNS) > 256:
+            _COLUMNS.clear()
+        cache[key] = hit
     return hit
+
+
+_COLUMNS: dict = {}
 
 
 def canonical_form(system: BlockSystem, method: str = "auto", *, check_rank: bool = True) -> CanonicalForm:
