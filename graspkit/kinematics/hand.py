@@ -413,17 +413,66 @@ def hessian_wrench_product(model: pin.Model, data: pin.Data, joint_ids, wrenches
         buf = np.array(raw).reshape(n, nv * nv, 6)
     else:
         buf = np.array([np.ravel(h, order="K") for h in raw]).reshape(n, nv * nv, 6)
-    if magnitudes is None:
-        return (buf @ W[:, :, None]).sum(axis=0).reshape(nv, nv).T
-    # Q and M in one batched product: [H; |H|] against [w; m] (each product is the separate one's)
-    both = np.empty((2, n, nv * nv, 6))
-    both[0] = buf
-    np.abs(buf, out=both[1])
+    # only the entries (i, k) with both joints in joint j's support can be non-zero: gather those
+    # rows of every tensor (padded to one length with a zero row) and sum each product into Q
+    rows, target = _support_rows(model, joint_ids, buf)
+    both = np.empty((2, n, rows.shape[1], 6))
+    both[0] = buf.reshape(n * nv * nv, 6)[rows]
     wm = np.empty((2, n, 6, 1))
     wm[0, :, :, 0] = W
+    if magnitudes is None:
+        return _scatter(both[0] @ wm[0], target, nv)
+    np.abs(both[0], out=both[1])
     wm[1, :, :, 0] = np.asarray(magnitudes, dtype=float).reshape(n, 6)
-    QM = (both @ wm).sum(axis=1)
-    return QM[0].reshape(nv, nv).T, QM[1].reshape(nv, nv).T
+    QM = both @ wm
+    return _scatter(QM[0], target, nv), _scatter(QM[1], target, nv)
+
+
+def _scatter(products: np.ndarray, target: np.ndarray, nv: int) -> np.ndarray:
+    """``Q`` (nv x nv) from the products of :func:`hessian_wrench_product` (n x rows x 1), each
+    added to its entry ``target`` = ``k nv + i`` in joint order (``nv^2``: padding, dropped)."""
+    return np.bincount(target.ravel(), products.ravel(), nv * nv + 1)[:-1].reshape(nv, nv).T
+
+
+_SUPPORT_ROWS: dict = {}
+
+
+def _support_rows(model: pin.Model, joint_ids, buf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For :func:`hessian_wrench_product`: per joint ``joint_ids[j]``, the rows ``j nv^2 + k nv + i``
+    of the stacked Hessians ``buf`` (n x nv^2 x 6, row ``k nv + i`` = ``H_j[:, i, k]``) with ``i``
+    and ``k`` in its support (the velocity indices of the joints from the root to it), padded to
+    one length with the index of a row outside every support (zero), and their entries
+    ``k nv + i`` of ``Q`` (padding: ``nv^2``). Memoised per model and joints; the first call for
+    them checks that every row outside the supports is zero (else every row is used)."""
+    key = (id(model), tuple(joint_ids))
+    hit = _SUPPORT_ROWS.get(key)
+    if hit is not None and hit[0] is model:
+        return hit[1]
+    n, nv = len(joint_ids), model.nv
+    ts = []
+    for j in joint_ids:
+        sup = np.array([v for jj in model.supports[j] if jj > 0 for v in range(model.idx_vs[jj], model.idx_vs[jj] + model.nvs[jj])],
+                       dtype=int)
+        ts.append(np.sort((sup[None, :] * nv + sup[:, None]).ravel()))
+    rest = np.ones(n * nv * nv, dtype=bool)
+    for p, t in enumerate(ts):
+        rest[p * nv * nv + t] = False
+    width = max((t.size for t in ts), default=0)
+    pad = int(np.argmax(rest)) if rest.any() else 0                # (no padding without a free row)
+    rows = np.full((n, width), pad)
+    target = np.full((n, width), nv * nv)
+    for p, t in enumerate(ts):
+        rows[p, :t.size] = p * nv * nv + t
+        target[p, :t.size] = t
+    if np.any(buf.reshape(n * nv * nv, 6)[rest]):                  # not the support pattern: every row
+        rows = np.arange(n * nv * nv).reshape(n, nv * nv)
+        target = np.tile(np.arange(nv * nv), (n, 1))
+    for a in (rows, target):
+        a.setflags(write=False)
+    if len(_SUPPORT_ROWS) > 256:
+        _SUPPORT_ROWS.clear()
+    _SUPPORT_ROWS[key] = (model, (rows, target))
+    return rows, target
 
 
 # --------------------------------------------------------------------------------------------
