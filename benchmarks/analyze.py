@@ -95,7 +95,7 @@ def main() -> None:
           f"(ratio {TARGETS['load'] / load:.2f})")
 
 
-def syngrasp_analysis(problem, *, subspaces: bool) -> float:
+def syngrasp_analysis(problem, *, subspaces: bool, stages: dict | None = None) -> float:
     """Seconds for SynGrasp's analysis of a loaded model: linearize, FGM, canonical form (the maps
     V, P, Q, T, Y of SGquasistaticMaps), grasp compliance and stiffness (SGgraspStiffness), the
     controllable internal forces (ima P) and the rigid-body motions (ker P = n_sigma - rank R_f);
@@ -107,14 +107,20 @@ def syngrasp_analysis(problem, *, subspaces: bool) -> float:
 
     t0 = time.perf_counter()
     lin = linearize(problem.grasp)
+    ta = time.perf_counter()
     system = build_fgm(lin, "soft_synergy")
+    tb = time.perf_counter()
     props = grasp_properties(system, rtol=problem.rtol)
+    tc = time.perf_counter()
     rigid_body = lin.ns - props.internal_decision.rank
     if subspaces:
         dims = decompose(system, rtol=problem.rtol).dims
         rigid_body = dims["kinematic"] + dims["redundant"]
     t1 = time.perf_counter()
     assert props.internal_forces.shape[1] == 4 and rigid_body == 0
+    if stages is not None:                  # seconds per stage (issue #14 profile)
+        for k, v in (("linearize", ta - t0), ("build_fgm", tb - ta), ("grasp_properties", tc - tb)):
+            stages.setdefault(k, []).append(v)
     return t1 - t0
 
 
@@ -124,10 +130,10 @@ def syngrasp_comparison(repeat: int) -> tuple[float, float]:
     ref = json.loads((ROOT / "benchmarks" / "data" / "syngrasp_timings.json").read_text())["timings"]
     problem = load(ROOT / "configs" / "human_syngrasp_example.yaml")
     n = max(repeat, 25)
-    same, rich = [], []
+    same, rich, stages = [], [], {}
     for flag, acc in ((False, same), (True, rich)):
         syngrasp_analysis(problem, subspaces=flag)                       # warm-up
-        acc.extend(syngrasp_analysis(problem, subspaces=flag) for _ in range(n))
+        acc.extend(syngrasp_analysis(problem, subspaces=flag, stages=None if flag else stages) for _ in range(n))
     same, rich = statistics.median(same), statistics.median(rich)
     full, analysis = ref["full"][1], ref["analysis"][1]
     print()
@@ -139,6 +145,9 @@ def syngrasp_comparison(repeat: int) -> tuple[float, float]:
     print(f"  graspkit, with the task-subspace decomposition as well                                     "
           f" {rich * 1e3:8.2f} ms  -> SynGrasp full / graspkit = {full / rich:.1f}x")
     print(f"  SynGrasp analysis only / graspkit same analysis = {analysis / same:.2f}x")
+    print("  graspkit same analysis by stage (medians): " + ", ".join(
+        f"{k} {statistics.median(v) * 1e3:.3f} ms" for k, v in stages.items())
+        + " (grasp_properties: canonical form App. D, equilibration, ranks of R_f, R_u, C_g, K_g)")
     return same * 1e3, rich * 1e3
 
 

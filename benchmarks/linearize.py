@@ -4,7 +4,10 @@ fingertip contacts (plain script: ``python benchmarks/linearize.py [repeats]``).
 Printed beside it, in the same run: Pinocchio's own kinematics pass for the model (joint Jacobians,
 frame placements, kinematic Hessians: the floor of ``linearize``) and the ratio to the issue #14
 target of 100 us. The finite-difference check of Pinocchio's Hessian memory layout
-(``kinematics.hand.check_hessian_layout``) runs once per process, in the warm-up call.
+(``kinematics.hand.check_hessian_layout``) runs once per process, in the warm-up call (and the
+check that the Hessians vanish outside each joint's support once per model and joints). The
+repeated calls reuse the grasp's plan (``grasp._Plan``: what does not depend on the configuration
+or the preload); the last line times a new Grasp each call, plan included.
 """
 
 import os
@@ -50,12 +53,20 @@ def main(repeats: int = 200) -> None:
         pin.updateFramePlacements(m, d)
         pin.computeJointKinematicHessians(m, d, q)
         floor.append(time.perf_counter() - t0)
+    fresh = []                              # a new Grasp each call: its linearize plan is built too
+    for _ in range(max(repeats // 4, 25)):
+        g = Grasp(hand, contacts, preload=grasp.preload, Kq=1.0)
+        t0 = time.perf_counter()
+        linearize(g)
+        fresh.append(time.perf_counter() - t0)
     med, pmed = statistics.median(times), statistics.median(floor)
     print(f"Hessian layout: {check_hessian_layout()} (finite-difference check in the warm-up call, {warm * 1e3:.1f} ms)")
     print(f"Pinocchio kinematics pass (Jacobians + placements + Hessians): median {pmed * 1e6:.1f} us")
     print(f"linearize(allegro_right_hand, 4 soft-finger contacts, nq=16, c=16): "
           f"median {med * 1e3:.3f} ms over {repeats} runs (min {min(times) * 1e3:.3f} ms); "
           f"target {TARGET * 1e3:.3f} ms -> ratio {TARGET / med:.2f} (>= 1 meets it)")
+    print(f"  of which not Pinocchio's pass: {(med - pmed) * 1e6:.1f} us; a new Grasp each call (its plan - contact "
+          f"layout, frames, K_c, K_q - built in the call): median {statistics.median(fresh) * 1e3:.3f} ms")
 
 
 if __name__ == "__main__":
