@@ -282,17 +282,18 @@ class _GroupedLayout:
             if o > 0.0:                          # not (rectangular-)diagonal: |B|_2 from its Gram
                 B = v[k:k + nr * nc].reshape(nr, nc)
                 Gm = B @ B.T if nr <= nc else B.T @ B
-                same = by_size.setdefault(Gm.shape[0], [])
-                for users, other in same:        # the FGM repeats blocks (J and -J^T, S, G, G_t^T):
-                    if np.array_equal(Gm, other):   # an equal Gram has the same eigenvalues
-                        users.append(len(out))
-                        break
+                # the FGM repeats blocks (J and -J^T, S and -S^T, G and G_t^T): a Gram equal to
+                # one already seen (the same bytes) has the same eigenvalues
+                same = by_size.setdefault(Gm.shape[0], {})
+                users = same.get(key := Gm.tobytes())
+                if users is None:
+                    same[key] = ([len(out)], Gm)
                 else:
-                    same.append(([len(out)], Gm))
+                    users[0].append(len(out))
             out.append([h, g, top])              # diagonal blocks: the largest |entry|, exactly
         for items in by_size.values():
-            lam = np.linalg.eigvalsh(np.array([Gm for _, Gm in items]))[:, -1]
-            for (users, _), val in zip(items, lam.tolist()):
+            lam = np.linalg.eigvalsh(np.array([Gm for _, Gm in items.values()]))[:, -1]
+            for (users, _), val in zip(items.values(), lam.tolist()):
                 for i in users:
                     out[i][2] = max(val, 0.0) ** 0.5
         return [tuple(e) for e in out]

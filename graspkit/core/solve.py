@@ -30,7 +30,8 @@ from typing import Mapping
 import numpy as np
 
 from ..exceptions import ArgumentError, RankError, SingularPivotError
-from .fgm import BlockSystem, match_pivots
+from .closed_form import closed_form_coefficients
+from .fgm import MODELS, BlockSystem, match_pivots
 from .scaling import equilibration
 from .rank import DEFAULT_RTOL, NEAR_FACTOR, RankDecision, decide_rank, null_space, svd_rank
 
@@ -416,9 +417,6 @@ def canonical_form(system: BlockSystem, method: str = "auto", *, check_rank: boo
     ``check_rank=False`` skips the SVD rank decision of ``A_d`` in the ``lu`` method, for callers
     that have already decided it another way (``condition`` is then NaN).
     """
-    from .closed_form import closed_form_coefficients
-    from .fgm import MODELS
-
     applies = system.lin is not None and system.model in MODELS and system.inputs == MODELS[system.model]
     if method == "closed_form" and not applies:
         raise ArgumentError(f"no closed form for model {system.model!r} with inputs {system.inputs}")
