@@ -144,6 +144,7 @@ def closed_form_stiffness(lin: Linearization, model: str) -> np.ndarray:
         dq = np.linalg.solve(big, b)[:nq]
     else:
         raise UnknownName("actuation model", model, MODELS)
-    if not np.all(np.isfinite(dq)):
+    total = float(np.add.reduce(dq, axis=None))       # NaN and inf propagate into the sum
+    if total - total != 0.0:
         raise np.linalg.LinAlgError("singular")
     return M - (G @ Kc @ J) @ dq

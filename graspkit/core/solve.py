@@ -423,7 +423,8 @@ def canonical_form(system: BlockSystem, method: str = "auto", *, check_rank: boo
     if method in ("auto", "closed_form") and applies:
         coef, log = closed_form_coefficients(system.lin, system.model)
         sizes = system.sizes
-        C = np.empty((sum(sizes[v] for v in system.dependent), sum(sizes[i] for i in system.inputs)))
+        r, n = system.shape
+        C = np.empty((r, n - r))                     # A_d is square (the inputs' sizes were checked)
         r = 0
         for v in system.dependent:                   # [coef[v][inputs]] row after row
             c, n = 0, sizes[v]
