@@ -67,10 +67,11 @@ def fully_actuated_blocks(lin: Linearization, log: list | None = None) -> tuple[
     Minv_G_Kc = _solve("G K_c G_t^T", "(123)", M, _hstack(np.eye(lin.nw), G @ Kc), log)
     Minv, N = Minv_G_Kc[:, :lin.nw], Minv_G_Kc[:, lin.nw:] @ J  # M^-1, M^-1 G K_c J
     JtKcGtT_U = J.T @ KcGtT - U
+    GtN = Gt.T @ N
     W = {"f": KcGtT @ Minv, "tau": JtKcGtT_U @ Minv, "u": -Minv,
          "C_h": np.zeros((lin.c, lin.nw)), "C_o": -Gt.T @ Minv}                      # (123)
-    R = {"f": Kc @ (Gt.T @ N - J), "tau": -Q - J.T @ Kc @ J + JtKcGtT_U @ N,
-         "u": -N, "C_h": -J, "C_o": -Gt.T @ N}                                        # (124)
+    R = {"f": Kc @ (GtN - J), "tau": -Q - J.T @ Kc @ J + JtKcGtT_U @ N,
+         "u": -N, "C_h": -J, "C_o": -GtN}                                             # (124)
     return W, R
 
 
@@ -100,8 +101,9 @@ def closed_form_coefficients(lin: Linearization, model: str) -> tuple[dict, list
     LT_LKs = _solve("K_sigma + Sigma - S^T R_tau^f H K_q S", "(130) L^-1", Ks + Sg - S.T @ Rf["tau"] @ Y @ S,
                     _hstack(T, Ks), log)
     LT, LKs = LT_LKs[:, :lin.nw], LT_LKs[:, lin.nw:]
-    HZ = X + Y @ S @ LT                                      # H (W_tau^f + K_q S L T)
-    V = Y @ S @ LKs                                          # H K_q S L K_sigma
+    YS = Y @ S
+    HZ = X + YS @ LT                                         # H (W_tau^f + K_q S L T)
+    V = YS @ LKs                                             # H K_q S L K_sigma
     coef = {v: {"w": Wf[v] + Rf[v] @ HZ, "sigma_r": Rf[v] @ V} for v in FULLY_ACTUATED}       # (131), (132)
     coef["q"] = {"w": -HZ, "sigma_r": -V}
     coef["q_r"] = {"w": -S @ LT, "sigma_r": -S @ LKs}
