@@ -374,10 +374,15 @@ class _Plan:
         (self.comp, self.owner, self.sizes, self.starts, self.Bs, self.f_labels,
          self.names) = _contact_layout(cts)
         links = [hand.moving_link_joint(ct.link, what=f"contact {ct.name!r}") for ct in cts]
-        self.fids = [fj[0] for fj in links]
+        fids = [fj[0] for fj in links]
+        self.fids = list(dict.fromkeys(fids))          # contacts on one link share its placement
+        self.fsel = None if len(self.fids) == len(cts) else np.array([self.fids.index(f) for f in fids])
         jids = [fj[1] for fj in links]
         self.uniq = list(dict.fromkeys(jids))          # contacts on one link share J and H
         self.sel = None if len(self.uniq) == len(cts) else [self.uniq.index(j) for j in jids]
+        if self.sel is not None:                       # contacts grouped by joint (stable), for sums per joint
+            self.by_joint = np.argsort(self.sel, kind="stable")
+            self.joint_starts = np.searchsorted(np.asarray(self.sel)[self.by_joint], np.arange(len(self.uniq)))
         Ls = [contact_rotation_local(ct) for ct in cts]
         self.pts = np.array([ct.point for ct in cts])
         world = [ct.frame == "world" for ct in cts]
@@ -432,6 +437,8 @@ class _Plan:
             return self.fixed[0].copy(), self.pts.copy()
         cts, pts = self.cts, self.pts
         g_al = np.array([data.oMf[f].homogeneous for f in self.fids])
+        if self.fsel is not None:
+            g_al = g_al[self.fsel]
         R_al = g_al[:, :3, :3]
         if self.L is None:
             R = np.array([contact_rotation_world(ct, _I3 if w else Ra) for ct, w, Ra in zip(cts, self.world_flags, R_al)])
@@ -527,10 +534,9 @@ def linearize(grasp: Grasp) -> Linearization:
     Wabs = np.add.reduceat(np.abs(XBf), starts, axis=0)  # sizes of the terms of w_i^a
     if sel is None:
         Wj, Wj_abs = W, Wabs
-    else:                                               # wrenches summed per joint
-        Wj, Wj_abs = np.zeros((len(uniq), 6)), np.zeros((len(uniq), 6))
-        np.add.at(Wj, sel, W)
-        np.add.at(Wj_abs, sel, Wabs)
+    else:                                               # wrenches summed per joint, in contact order
+        Wj = np.add.reduceat(W[plan.by_joint], plan.joint_starts, axis=0)
+        Wj_abs = np.add.reduceat(Wabs[plan.by_joint], plan.joint_starts, axis=0)
     Q, Q_mag = hessian_wrench_product(model, data, uniq, Wj, magnitudes=Wj_abs)   # (22), (107)
     Q = _drop(Q, Q_mag)                                 # cancellation round-off is exactly 0 (drop_roundoff)
     # U (120): sum_i ^aJ_i^T D(w_i) xi_o, D(w) = [[0, -f^], [-f^, -m^]] (spatial.dual_cross_matrix):
