@@ -381,8 +381,29 @@ def place_base(model: pin.Model, M: pin.SE3) -> None:
 
 def joint_world_jacobians(model: pin.Model, data: pin.Data, joint_ids) -> np.ndarray:
     """``^aJ`` (n x 6 x nv) of the joints ``joint_ids``, after :func:`kinematics`: the WORLD
-    Jacobian of any frame rigidly attached to joint j's body (eq. 100), one array for all."""
-    return np.array([pin.getJointJacobian(model, data, j, pin.WORLD) for j in joint_ids])
+    Jacobian of any frame rigidly attached to joint j's body (eq. 100), one array for all: the
+    columns of ``data.J`` (every joint's world twist) in joint j's support, zero elsewhere — what
+    ``pin.getJointJacobian`` returns, compared with it on the first call per model and joints."""
+    key = (id(model), tuple(joint_ids))
+    hit = _SUPPORT_MASKS.get(key)
+    if hit is None or hit[0] is not model:
+        ref = np.array([pin.getJointJacobian(model, data, j, pin.WORLD) for j in joint_ids])
+        mask = np.zeros((len(joint_ids), 1, model.nv), dtype=bool)
+        for p, j in enumerate(joint_ids):
+            for jj in model.supports[j]:
+                if jj > 0:
+                    mask[p, 0, model.idx_vs[jj]:model.idx_vs[jj] + model.nvs[jj]] = True
+        same = np.array_equal(np.where(mask, data.J, 0.0), ref)
+        if len(_SUPPORT_MASKS) > 256:
+            _SUPPORT_MASKS.clear()
+        _SUPPORT_MASKS[key] = (model, mask if same else None)
+        return ref
+    if hit[1] is None:                                 # not that pattern: Pinocchio's per joint
+        return np.array([pin.getJointJacobian(model, data, j, pin.WORLD) for j in joint_ids])
+    return np.where(hit[1], data.J, 0.0)
+
+
+_SUPPORT_MASKS: dict = {}
 
 
 def hessian_wrench_product(model: pin.Model, data: pin.Data, joint_ids, wrenches, *, magnitudes=None):
