@@ -48,7 +48,7 @@ def _solve(name: str, equation: str, K: np.ndarray, B: np.ndarray, log: list) ->
     log.append(BlockInverse(name, equation, cond))
     if not np.isfinite(cond) or cond > SINGULAR_COND:
         raise RankError(f"{name} {equation} is singular (condition number {cond:.3g}): the inputs do not determine the system")
-    return np.linalg.solve(K, B)
+    return lapack.solve_nonsingular(K, B)
 
 
 def _hstack(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -6,8 +6,9 @@ SciPy's LAPACK (``scipy.linalg.lapack``, imported on first use) directly on floa
 behave like the ``numpy.linalg`` function they name: the same LAPACK routine (``gesdd``,
 ``syevd`` on the lower triangle, ``geqrf`` + ``orgqr``), the same results up to the last bits of
 the BLAS build, and numpy itself for anything else (stacks, empty arrays, a routine that does not
-converge, which numpy then reports). Linear solves stay ``numpy.linalg.solve`` (its LU gives the
-reports' last digits; SciPy's ``gesv`` differs there on some 20 x 20 systems).
+converge, which numpy then reports). Linear solves are numpy's own LU (its ``gesv`` gives the
+reports' last digits; SciPy's differs there on some 20 x 20 systems): :func:`solve_nonsingular`
+calls numpy's solve kernel directly for a matrix already known to be regular.
 """
 
 from __future__ import annotations
@@ -15,6 +16,11 @@ from __future__ import annotations
 import numpy as np
 
 _LAPACK = None
+try:                                      # numpy.linalg.solve's kernel (the same LU, bit for bit)
+    from numpy.linalg import _umath_linalg as _UMATH
+    _UMATH.solve
+except (ImportError, AttributeError):     # pragma: no cover - another numpy layout: the public solve
+    _UMATH = None
 
 
 def _lapack():
@@ -62,3 +68,15 @@ def qr_q(a: np.ndarray) -> np.ndarray:
     k = min(m, n)
     q, _, info = lapack.dorgqr(qr[:, :k], tau)
     return q if info == 0 else np.linalg.qr(a)[0]
+
+
+def solve_nonsingular(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``numpy.linalg.solve(a, b)`` (2-D float64 ``a``, ``b``) for an ``a`` whose condition number the
+    caller has checked: numpy's LU kernel without its argument checks; a non-finite result (an
+    exactly singular LU after all, or non-finite input) is redone by ``numpy.linalg.solve``,
+    which raises or returns what it returns."""
+    if _UMATH is None or a.ndim != 2 or b.ndim != 2 or a.dtype != np.float64 or b.dtype != np.float64:
+        return np.linalg.solve(a, b)
+    x = _UMATH.solve(a, b, signature="dd->d")
+    total = float(np.add.reduce(x, axis=None)) if x.size else 0.0
+    return x if total - total == 0.0 else np.linalg.solve(a, b)
