@@ -379,6 +379,13 @@ def place_base(model: pin.Model, M: pin.SE3) -> None:
             model.frames[k] = fr
 
 
+def support_velocities(model: pin.Model, joint_id: int) -> np.ndarray:
+    """Velocity indices (into ``v``, ``nv``) of the joints from the root to ``joint_id``, itself
+    included: the columns its WORLD Jacobian and kinematic Hessian can fill."""
+    return np.array([v for j in model.supports[joint_id] if j > 0
+                     for v in range(model.idx_vs[j], model.idx_vs[j] + model.nvs[j])], dtype=int)
+
+
 def joint_world_jacobians(model: pin.Model, data: pin.Data, joint_ids) -> np.ndarray:
     """``^aJ`` (n x 6 x nv) of the joints ``joint_ids``, after :func:`kinematics`: the WORLD
     Jacobian of any frame rigidly attached to joint j's body (eq. 100), one array for all: the
@@ -390,9 +397,7 @@ def joint_world_jacobians(model: pin.Model, data: pin.Data, joint_ids) -> np.nda
         ref = np.array([pin.getJointJacobian(model, data, j, pin.WORLD) for j in joint_ids])
         mask = np.zeros((len(joint_ids), 1, model.nv), dtype=bool)
         for p, j in enumerate(joint_ids):
-            for jj in model.supports[j]:
-                if jj > 0:
-                    mask[p, 0, model.idx_vs[jj]:model.idx_vs[jj] + model.nvs[jj]] = True
+            mask[p, 0, support_velocities(model, j)] = True
         same = np.array_equal(np.where(mask, data.J, 0.0), ref)
         if len(_SUPPORT_MASKS) > 256:
             _SUPPORT_MASKS.clear()
@@ -472,8 +477,7 @@ def _support_rows(model: pin.Model, joint_ids, buf: np.ndarray) -> tuple[np.ndar
     n, nv = len(joint_ids), model.nv
     ts = []
     for j in joint_ids:
-        sup = np.array([v for jj in model.supports[j] if jj > 0 for v in range(model.idx_vs[jj], model.idx_vs[jj] + model.nvs[jj])],
-                       dtype=int)
+        sup = support_velocities(model, j)
         ts.append(np.sort((sup[None, :] * nv + sup[:, None]).ravel()))
     rest = np.ones(n * nv * nv, dtype=bool)
     for p, t in enumerate(ts):
