@@ -398,14 +398,14 @@ def joint_world_jacobians(model: pin.Model, data: pin.Data, joint_ids) -> np.nda
         mask = np.zeros((len(joint_ids), 1, model.nv), dtype=bool)
         for p, j in enumerate(joint_ids):
             mask[p, 0, support_velocities(model, j)] = True
-        same = np.array_equal(np.where(mask, data.J, 0.0), ref)
+        same = np.array_equal(np.where(mask, np.ascontiguousarray(data.J), 0.0), ref)
         if len(_SUPPORT_MASKS) > 256:
             _SUPPORT_MASKS.clear()
         _SUPPORT_MASKS[key] = (model, mask if same else None)
         return ref
     if hit[1] is None:                                 # not that pattern: Pinocchio's per joint
         return np.array([pin.getJointJacobian(model, data, j, pin.WORLD) for j in joint_ids])
-    return np.where(hit[1], data.J, 0.0)
+    return np.where(hit[1], np.ascontiguousarray(data.J), 0.0)      # C order, as np.array of the list
 
 
 _SUPPORT_MASKS: dict = {}
