@@ -1,0 +1,102 @@
+"""The per-call shortcuts of linearize and of the SynGrasp-equivalent analysis (issue #14) give the
+numbers of the computations they replace, bit for bit:
+
+* ``linearize`` called again on a grasp (its plan kept, the Jacobians read from ``data.J``, the
+  Hessian contraction over the support rows) equals the first call and a new Grasp's; a changed
+  contact list or joint stiffness rebuilds the plan;
+* the equilibration's block norms gathered from the equations' blocks equal ``block_entries`` of
+  the assembled FGM (the non-zero pass over ``A``), on every model of every bundled config;
+* ``core.lapack`` equals ``numpy.linalg``.
+"""
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from graspkit.core import lapack
+from graspkit.core.fgm import MODELS, build_fgm
+from graspkit.core.scaling import _block_list, _layout, block_entries, scaling_groups
+from graspkit.kinematics.grasp import Grasp, linearize
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
+KEYS = ("G", "Gt", "J", "Q", "U", "Kc", "Kq", "S", "Ks", "Sigma")
+
+
+def grasp_of(cfg: Path) -> Grasp:
+    import warnings
+
+    from graspkit.api import load
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return load(cfg).grasp
+
+
+def same(a, b) -> bool:
+    return all((getattr(a, k) is None and getattr(b, k) is None) or np.array_equal(getattr(a, k), getattr(b, k))
+               for k in KEYS)
+
+
+@pytest.mark.parametrize("cfg", CONFIGS, ids=[c.stem for c in CONFIGS])
+def test_linearize_again_is_bitwise_the_first(cfg):
+    grasp = grasp_of(cfg)
+    fresh = replace(grasp)                          # a new Grasp: no plan yet
+    first = linearize(fresh)
+    again = [linearize(grasp) for _ in range(3)]
+    assert all(same(first, lin) for lin in again)
+    assert np.array_equal(np.array(first.reference.contact_poses), np.array(again[-1].reference.contact_poses))
+    assert first.reference.q_reference == again[-1].reference.q_reference
+
+
+def test_plan_follows_the_contacts_and_the_stiffness():
+    grasp = grasp_of(ROOT / "configs" / "allegro_tripod.yaml")
+    lin = linearize(grasp)
+    grasp.Kq = 2.0 * np.asarray(lin.Kq).diagonal()  # a new object: the plan is rebuilt
+    assert np.allclose(linearize(grasp).Kq, 2.0 * lin.Kq)
+    c2 = sum(ct.size for ct in grasp.contacts[:2])
+    grasp.contacts, grasp.preload = grasp.contacts[:2], np.asarray(grasp.preload)[:c2]   # the layout follows
+    two = linearize(grasp)
+    assert two.c == sum(ct.size for ct in grasp.contacts)
+    assert same(two, linearize(replace(grasp)))
+    with pytest.raises(ValueError):                 # the plan's stiffness blocks are shared, read-only
+        two.Kc[0, 0] = 1.0
+
+
+@pytest.mark.parametrize("cfg", CONFIGS, ids=[c.stem for c in CONFIGS])
+def test_block_norms_from_the_blocks_equal_those_of_A(cfg):
+    lin = linearize(grasp_of(cfg))
+    for model in MODELS:
+        if model in ("soft_synergy", "eigengrasp") and lin.S is None:
+            continue
+        system = build_fgm(lin, model)
+        rows, cols = scaling_groups(system)
+        values = np.concatenate([np.asarray(b, dtype=float).ravel() for b in _block_list(system)])
+        new = _layout(system)[2].norms(values)
+        ref = block_entries(system.A, rows, cols)
+        assert [e[:2] for e in new] == [e[:2] for e in ref]
+        assert [np.log(e[2]) for e in new] == [e[2] for e in ref]
+
+
+def test_lapack_wrappers_equal_numpy():
+    rng = np.random.default_rng(5)
+    for shape in ((6, 6), (15, 4), (4, 15), (20, 20), (3, 1)):
+        a = rng.normal(size=shape)
+        for full in (True, False):
+            U, s, Vt = np.linalg.svd(a, full_matrices=full)
+            u, s2, vt = lapack.svd(a, full_matrices=full)
+            assert u.shape == U.shape and vt.shape == Vt.shape
+            assert np.allclose(np.abs(u.T @ U).diagonal()[:min(shape)], 1.0, atol=1e-12)
+            assert np.allclose(s2, s, rtol=1e-14, atol=0)
+        assert np.allclose(lapack.singular_values(a), np.linalg.svd(a, compute_uv=False), rtol=1e-14, atol=0)
+        q = lapack.qr_q(a)
+        assert q.shape == np.linalg.qr(a)[0].shape and np.allclose(q @ (q.T @ a), a, atol=1e-12)
+        sym = a.T @ a
+        assert np.allclose(lapack.eigvalsh(sym), np.linalg.eigvalsh(sym), rtol=1e-12, atol=1e-12 * np.abs(sym).max())
+        if shape[0] == shape[1]:
+            b = rng.normal(size=(shape[0], 3))
+            assert np.array_equal(lapack.solve_nonsingular(a, b), np.linalg.solve(a, b))
+    with pytest.raises(np.linalg.LinAlgError):
+        lapack.solve_nonsingular(np.ones((3, 3)), np.ones((3, 1)))
