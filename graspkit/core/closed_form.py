@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..exceptions import RankError, UnknownName
+from . import lapack
 from .fgm import FULLY_ACTUATED, MODELS
 from .linearization import Linearization
 
@@ -42,12 +43,19 @@ class BlockInverse:
 
 def _solve(name: str, equation: str, K: np.ndarray, B: np.ndarray, log: list) -> np.ndarray:
     """``K^{-1} B`` by LU, after checking that ``K`` (a named block) is not singular."""
-    s = np.linalg.svd(K, compute_uv=False)
+    s = lapack.singular_values(K)
     cond = float(s[0] / s[-1]) if s[-1] > 0 else np.inf
     log.append(BlockInverse(name, equation, cond))
     if not np.isfinite(cond) or cond > SINGULAR_COND:
         raise RankError(f"{name} {equation} is singular (condition number {cond:.3g}): the inputs do not determine the system")
-    return np.linalg.solve(K, B)
+    return lapack.solve_nonsingular(K, B)
+
+
+def _hstack(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.hstack([a, b])`` of two 2-D float arrays with the same rows."""
+    out = np.empty((a.shape[0], a.shape[1] + b.shape[1]))
+    out[:, :a.shape[1]], out[:, a.shape[1]:] = a, b
+    return out
 
 
 def fully_actuated_blocks(lin: Linearization, log: list | None = None) -> tuple[dict, dict]:
@@ -56,13 +64,14 @@ def fully_actuated_blocks(lin: Linearization, log: list | None = None) -> tuple[
     G, Gt, J, Q, U, Kc = lin.G, lin.Gt, lin.J, lin.Q, lin.U, lin.Kc
     KcGtT = Kc @ Gt.T                                         # c x nw
     M = G @ KcGtT                                             # G K_c G_t^T
-    Minv_G_Kc = _solve("G K_c G_t^T", "(123)", M, np.hstack([np.eye(lin.nw), G @ Kc]), log)
+    Minv_G_Kc = _solve("G K_c G_t^T", "(123)", M, _hstack(np.eye(lin.nw), G @ Kc), log)
     Minv, N = Minv_G_Kc[:, :lin.nw], Minv_G_Kc[:, lin.nw:] @ J  # M^-1, M^-1 G K_c J
     JtKcGtT_U = J.T @ KcGtT - U
+    GtN = Gt.T @ N
     W = {"f": KcGtT @ Minv, "tau": JtKcGtT_U @ Minv, "u": -Minv,
          "C_h": np.zeros((lin.c, lin.nw)), "C_o": -Gt.T @ Minv}                      # (123)
-    R = {"f": Kc @ (Gt.T @ N - J), "tau": -Q - J.T @ Kc @ J + JtKcGtT_U @ N,
-         "u": -N, "C_h": -J, "C_o": -Gt.T @ N}                                        # (124)
+    R = {"f": Kc @ (GtN - J), "tau": -Q - J.T @ Kc @ J + JtKcGtT_U @ N,
+         "u": -N, "C_h": -J, "C_o": -GtN}                                             # (124)
     return W, R
 
 
@@ -79,7 +88,7 @@ def closed_form_coefficients(lin: Linearization, model: str) -> tuple[dict, list
         coef["q"] = {"w": np.zeros((lin.nq, lin.nw)), "sigma": -S}
         return coef, log
     Kq = lin.Kq
-    HX = _solve("K_q - R_tau^f", "(127), (130) H", Kq - Rf["tau"], np.hstack([Wf["tau"], Kq]), log)
+    HX = _solve("K_q - R_tau^f", "(127), (130) H", Kq - Rf["tau"], _hstack(Wf["tau"], Kq), log)
     X, Y = HX[:, :lin.nw], HX[:, lin.nw:]                    # H W_tau^f, H K_q
     if model == "elastic":                                   # (127)-(128)
         coef = {v: {"w": Wf[v] + Rf[v] @ X, "q_r": Rf[v] @ Y} for v in FULLY_ACTUATED}
@@ -90,10 +99,11 @@ def closed_form_coefficients(lin: Linearization, model: str) -> tuple[dict, list
     S, Ks, Sg = lin.S, lin.Ks, lin.Sigma
     T = S.T @ (Wf["tau"] + Rf["tau"] @ X)                    # (130)
     LT_LKs = _solve("K_sigma + Sigma - S^T R_tau^f H K_q S", "(130) L^-1", Ks + Sg - S.T @ Rf["tau"] @ Y @ S,
-                    np.hstack([T, Ks]), log)
+                    _hstack(T, Ks), log)
     LT, LKs = LT_LKs[:, :lin.nw], LT_LKs[:, lin.nw:]
-    HZ = X + Y @ S @ LT                                      # H (W_tau^f + K_q S L T)
-    V = Y @ S @ LKs                                          # H K_q S L K_sigma
+    YS = Y @ S
+    HZ = X + YS @ LT                                         # H (W_tau^f + K_q S L T)
+    V = YS @ LKs                                             # H K_q S L K_sigma
     coef = {v: {"w": Wf[v] + Rf[v] @ HZ, "sigma_r": Rf[v] @ V} for v in FULLY_ACTUATED}       # (131), (132)
     coef["q"] = {"w": -HZ, "sigma_r": -V}
     coef["q_r"] = {"w": -S @ LT, "sigma_r": -S @ LKs}
@@ -131,9 +141,12 @@ def closed_form_stiffness(lin: Linearization, model: str) -> np.ndarray:
         big = np.empty((nq + ns, nq + ns))
         big[:nq, :nq], big[:nq, nq:] = He, -KqS
         big[nq:, :nq], big[nq:, nq:] = -KqS.T, lin.Ks + lin.Sigma + S.T @ KqS
-        dq = np.linalg.solve(big, np.vstack([rhs, np.zeros((ns, rhs.shape[1]))]))[:nq]
+        b = np.zeros((nq + ns, rhs.shape[1]))
+        b[:nq] = rhs
+        dq = np.linalg.solve(big, b)[:nq]
     else:
         raise UnknownName("actuation model", model, MODELS)
-    if not np.all(np.isfinite(dq)):
+    total = float(np.add.reduce(dq, axis=None))       # NaN and inf propagate into the sum
+    if total - total != 0.0:
         raise np.linalg.LinAlgError("singular")
     return M - (G @ Kc @ J) @ dq

@@ -15,7 +15,7 @@ axes through the {B} origin [rad]); ``w`` the external wrench on the object in {
 
 from __future__ import annotations
 
-from dataclasses import InitVar, dataclass, field, replace
+from dataclasses import MISSING, InitVar, dataclass, field, fields, replace
 
 import numpy as np
 
@@ -43,11 +43,13 @@ def _as_matrix(name: str, value, shape: tuple[int, int]) -> np.ndarray:
 
 
 def _finite_arrays(blocks) -> bool:
-    """Whether every block is a 2-D float64 array with only finite entries (a finite sum of all the
-    entries, in one reduction: NaN and inf propagate)."""
+    """Whether every block is a 2-D float64 array with only finite entries (a finite sum of the
+    blocks' sums: NaN and inf propagate)."""
     if not all(type(b) is np.ndarray and b.dtype == np.float64 and b.ndim == 2 for b in blocks):
         return False
-    total = float(np.add.reduce(np.concatenate([b.ravel() for b in blocks])))
+    total = 0.0
+    for b in blocks:               # each block's sum: NaN and inf propagate (a sum never hides one)
+        total += float(np.add.reduce(b, axis=None)) if b.size else 0.0
     return total - total == 0.0
 
 
@@ -270,6 +272,34 @@ class Linearization:
         if not self.f_labels:
             set_("f_labels", tuple(f"f{k + 1}" for k in range(c)))
 
+    @classmethod
+    def _from_linearize(cls, **values) -> "Linearization":
+        """The record :func:`graspkit.kinematics.grasp.linearize` returns: ``cls(**values, built=True)``
+        without the dataclass ``__init__``. G, Gt, J, Q, U (and S, Sigma with synergies) are float64
+        arrays it built with the right shapes, and only their finiteness is checked (one sum each);
+        K_c, K_q and K_sigma are its checked stiffnesses. Anything else (S or Sigma not of shape
+        nq x ns, ns x ns) takes ``__init__``, which reports it."""
+        G, S = values["G"], values.get("S")
+        keys = ("G", "Gt", "J", "Q", "U") if S is None else ("G", "Gt", "J", "Q", "U", "S", "Sigma")
+        blocks = tuple(values[k] for k in keys)
+        if (G.shape[0] not in (3, 6) or not _finite_arrays(blocks)
+                or (S is not None and (S.shape[0] != values["J"].shape[1]
+                                       or values["Sigma"].shape != (S.shape[1], S.shape[1])
+                                       or values["Ks"].shape != (S.shape[1], S.shape[1])))):
+            return cls(**values, built=True)
+        obj = object.__new__(cls)
+        d = obj.__dict__
+        d.update(_FIELD_DEFAULTS)
+        d.update(values)
+        nq, c = values["J"].shape[1], G.shape[1]
+        if d["preload"] is not None:
+            d["preload"] = np.asarray(d["preload"], dtype=float).reshape(c)
+        if not d["joint_names"]:
+            d["joint_names"] = tuple(f"q{k + 1}" for k in range(nq))
+        if not d["f_labels"]:
+            d["f_labels"] = tuple(f"f{k + 1}" for k in range(c))
+        return obj
+
     # sizes ------------------------------------------------------------------------------------
     @property
     def c(self) -> int:
@@ -294,3 +324,7 @@ class Linearization:
         S = np.asarray(S, dtype=float)
         S = S.reshape(self.nq, -1) if S.ndim == 1 else S
         return replace(self, S=S, Ks=Ks, Sigma=Sigma)
+
+
+#: Linearization's fields with defaults (for Linearization._from_linearize)
+_FIELD_DEFAULTS = {f.name: f.default for f in fields(Linearization) if f.default is not MISSING}

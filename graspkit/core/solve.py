@@ -30,7 +30,8 @@ from typing import Mapping
 import numpy as np
 
 from ..exceptions import ArgumentError, RankError, SingularPivotError
-from .fgm import BlockSystem, match_pivots
+from .closed_form import closed_form_coefficients
+from .fgm import MODELS, BlockSystem, match_pivots
 from .scaling import equilibration
 from .rank import DEFAULT_RTOL, NEAR_FACTOR, RankDecision, decide_rank, null_space, svd_rank
 
@@ -383,9 +384,23 @@ def _coef_dict(system: BlockSystem, C: np.ndarray) -> dict:
 
 
 def _dep_ind_columns(system: BlockSystem):
-    dep = np.concatenate([np.arange(system.shape[1])[system.slice(n)] for n in system.dependent])
-    ind = np.concatenate([np.arange(system.shape[1])[system.slice(n)] for n in system.inputs])
-    return dep, ind
+    """Columns of ``A`` of the dependent variables and of the inputs (read-only, per inputs)."""
+    structure = system.derived.get("core.fgm.structure")      # build_fgm's: memoised per structure
+    cache = system.derived.setdefault("core.solve.columns", {}) if structure is None else _COLUMNS
+    key = system.inputs if structure is None else (structure, system.inputs)
+    hit = cache.get(key)
+    if hit is None:
+        cols = np.arange(system.shape[1])
+        hit = tuple(np.concatenate([cols[system.slice(n)] for n in names]) for names in (system.dependent, system.inputs))
+        for a in hit:
+            a.setflags(write=False)
+        if len(_COLUMNS) > 256:
+            _COLUMNS.clear()
+        cache[key] = hit
+    return hit
+
+
+_COLUMNS: dict = {}
 
 
 def canonical_form(system: BlockSystem, method: str = "auto", *, check_rank: bool = True) -> CanonicalForm:
@@ -402,15 +417,21 @@ def canonical_form(system: BlockSystem, method: str = "auto", *, check_rank: boo
     ``check_rank=False`` skips the SVD rank decision of ``A_d`` in the ``lu`` method, for callers
     that have already decided it another way (``condition`` is then NaN).
     """
-    from .closed_form import closed_form_coefficients
-    from .fgm import MODELS
-
     applies = system.lin is not None and system.model in MODELS and system.inputs == MODELS[system.model]
     if method == "closed_form" and not applies:
         raise ArgumentError(f"no closed form for model {system.model!r} with inputs {system.inputs}")
     if method in ("auto", "closed_form") and applies:
         coef, log = closed_form_coefficients(system.lin, system.model)
-        C = np.vstack([np.hstack([coef[v][i] for i in system.inputs]) for v in system.dependent])
+        sizes = system.sizes
+        r, n = system.shape
+        C = np.empty((r, n - r))                     # A_d is square (the inputs' sizes were checked)
+        r = 0
+        for v in system.dependent:                   # [coef[v][inputs]] row after row
+            c, n = 0, sizes[v]
+            for i in system.inputs:
+                C[r:r + n, c:c + sizes[i]] = coef[v][i]
+                c += sizes[i]
+            r += n
         cond = max(b.condition for b in log)
         return CanonicalForm(system, C, {v: coef[v] for v in system.dependent}, "closed form (App. D)", cond)
     if method not in ("auto", "lu", "closed_form"):

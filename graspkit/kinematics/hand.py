@@ -379,10 +379,36 @@ def place_base(model: pin.Model, M: pin.SE3) -> None:
             model.frames[k] = fr
 
 
+def support_velocities(model: pin.Model, joint_id: int) -> np.ndarray:
+    """Velocity indices (into ``v``, ``nv``) of the joints from the root to ``joint_id``, itself
+    included: the columns its WORLD Jacobian and kinematic Hessian can fill."""
+    return np.array([v for j in model.supports[joint_id] if j > 0
+                     for v in range(model.idx_vs[j], model.idx_vs[j] + model.nvs[j])], dtype=int)
+
+
 def joint_world_jacobians(model: pin.Model, data: pin.Data, joint_ids) -> np.ndarray:
     """``^aJ`` (n x 6 x nv) of the joints ``joint_ids``, after :func:`kinematics`: the WORLD
-    Jacobian of any frame rigidly attached to joint j's body (eq. 100), one array for all."""
-    return np.array([pin.getJointJacobian(model, data, j, pin.WORLD) for j in joint_ids])
+    Jacobian of any frame rigidly attached to joint j's body (eq. 100), one array for all: the
+    columns of ``data.J`` (every joint's world twist) in joint j's support, zero elsewhere — what
+    ``pin.getJointJacobian`` returns, compared with it on the first call per model and joints."""
+    key = (id(model), tuple(joint_ids))
+    hit = _SUPPORT_MASKS.get(key)
+    if hit is None or hit[0] is not model:
+        ref = np.array([pin.getJointJacobian(model, data, j, pin.WORLD) for j in joint_ids])
+        mask = np.zeros((len(joint_ids), 1, model.nv), dtype=bool)
+        for p, j in enumerate(joint_ids):
+            mask[p, 0, support_velocities(model, j)] = True
+        same = np.array_equal(np.where(mask, np.ascontiguousarray(data.J), 0.0), ref)
+        if len(_SUPPORT_MASKS) > 256:
+            _SUPPORT_MASKS.clear()
+        _SUPPORT_MASKS[key] = (model, mask if same else None)
+        return ref
+    if hit[1] is None:                                 # not that pattern: Pinocchio's per joint
+        return np.array([pin.getJointJacobian(model, data, j, pin.WORLD) for j in joint_ids])
+    return np.where(hit[1], np.ascontiguousarray(data.J), 0.0)      # C order, as np.array of the list
+
+
+_SUPPORT_MASKS: dict = {}
 
 
 def hessian_wrench_product(model: pin.Model, data: pin.Data, joint_ids, wrenches, *, magnitudes=None):
@@ -408,15 +434,70 @@ def hessian_wrench_product(model: pin.Model, data: pin.Data, joint_ids, wrenches
             return Q
         return Q, (np.asarray(magnitudes, dtype=float).reshape(-1) @ np.abs(H)).reshape(nv, nv)
     # buffer of each tensor read in Fortran order (_fix_layout): element [a, i, k] at a + 6 i + 6 nv k
+    n = len(raw)
     if all(h.flags.c_contiguous for h in raw):        # the buffer in index order: one copy for all
-        buf = np.array(raw).reshape(len(raw), nv * nv, 6)
+        buf = np.array(raw).reshape(n, nv * nv, 6)
     else:
-        buf = np.array([np.ravel(h, order="K") for h in raw]).reshape(len(raw), nv * nv, 6)
-    Q = (buf @ W[:, :, None]).sum(axis=0).reshape(nv, nv).T
+        buf = np.array([np.ravel(h, order="K") for h in raw]).reshape(n, nv * nv, 6)
+    # only the entries (i, k) with both joints in joint j's support can be non-zero: gather those
+    # rows of every tensor (padded to one length with a zero row) and sum each product into Q
+    rows, target = _support_rows(model, joint_ids, buf)
+    both = np.empty((2, n, rows.shape[1], 6))
+    both[0] = buf.reshape(n * nv * nv, 6)[rows]
+    wm = np.empty((2, n, 6, 1))
+    wm[0, :, :, 0] = W
     if magnitudes is None:
-        return Q
-    M = np.asarray(magnitudes, dtype=float).reshape(len(joint_ids), 6)
-    return Q, (np.abs(buf) @ M[:, :, None]).sum(axis=0).reshape(nv, nv).T
+        return _scatter(both[0] @ wm[0], target, nv)
+    np.abs(both[0], out=both[1])
+    wm[1, :, :, 0] = np.asarray(magnitudes, dtype=float).reshape(n, 6)
+    QM = both @ wm
+    return _scatter(QM[0], target, nv), _scatter(QM[1], target, nv)
+
+
+def _scatter(products: np.ndarray, target: np.ndarray, nv: int) -> np.ndarray:
+    """``Q`` (nv x nv) from the products of :func:`hessian_wrench_product` (n x rows x 1), each
+    added to its entry ``target`` = ``k nv + i`` in joint order (``nv^2``: padding, dropped)."""
+    return np.bincount(target.ravel(), products.ravel(), nv * nv + 1)[:-1].reshape(nv, nv).T
+
+
+_SUPPORT_ROWS: dict = {}
+
+
+def _support_rows(model: pin.Model, joint_ids, buf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For :func:`hessian_wrench_product`: per joint ``joint_ids[j]``, the rows ``j nv^2 + k nv + i``
+    of the stacked Hessians ``buf`` (n x nv^2 x 6, row ``k nv + i`` = ``H_j[:, i, k]``) with ``i``
+    and ``k`` in its support (the velocity indices of the joints from the root to it), padded to
+    one length with the index of a row outside every support (zero), and their entries
+    ``k nv + i`` of ``Q`` (padding: ``nv^2``). Memoised per model and joints; the first call for
+    them checks that every row outside the supports is zero (else every row is used)."""
+    key = (id(model), tuple(joint_ids))
+    hit = _SUPPORT_ROWS.get(key)
+    if hit is not None and hit[0] is model:
+        return hit[1]
+    n, nv = len(joint_ids), model.nv
+    ts = []
+    for j in joint_ids:
+        sup = support_velocities(model, j)
+        ts.append(np.sort((sup[None, :] * nv + sup[:, None]).ravel()))
+    rest = np.ones(n * nv * nv, dtype=bool)
+    for p, t in enumerate(ts):
+        rest[p * nv * nv + t] = False
+    width = max((t.size for t in ts), default=0)
+    pad = int(np.argmax(rest)) if rest.any() else 0                # (no padding without a free row)
+    rows = np.full((n, width), pad)
+    target = np.full((n, width), nv * nv)
+    for p, t in enumerate(ts):
+        rows[p, :t.size] = p * nv * nv + t
+        target[p, :t.size] = t
+    if np.any(buf.reshape(n * nv * nv, 6)[rest]):                  # not the support pattern: every row
+        rows = np.arange(n * nv * nv).reshape(n, nv * nv)
+        target = np.tile(np.arange(nv * nv), (n, 1))
+    for a in (rows, target):
+        a.setflags(write=False)
+    if len(_SUPPORT_ROWS) > 256:
+        _SUPPORT_ROWS.clear()
+    _SUPPORT_ROWS[key] = (model, (rows, target))
+    return rows, target
 
 
 # --------------------------------------------------------------------------------------------
