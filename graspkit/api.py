@@ -27,7 +27,7 @@ from .config.schema import GraspConfig, load_config
 from .exceptions import ArgumentError, ConfigError, GraspkitError, RankError, UnknownName
 from .core.fgm import MODELS, BlockSystem, build_fgm, with_default_inputs
 from .core.linearization import Linearization
-from .core.rank import RankDecision, null_space, svd_rank
+from .core.rank import RankDecision, decide_rank, null_space, svd_rank
 from .core.scaling import equilibration, grasp_matrix_scales, jacobian_scales
 from .core.solve import find_x, solution_space
 from .report.analysis import json_ready
@@ -460,19 +460,39 @@ _PROPERTY_KEYS = ("internal_forces", "force_transmission", "object_displacements
 
 
 def _subspaces(system: BlockSystem, rtol: float):
-    """Task subspaces of ``system`` (graspkit.analysis.subspaces, decomposition (56)) -> (Decomposition, dict).
+    """Task subspaces of ``system`` (graspkit.analysis.subspaces, decomposition (56)) ->
+    (Decomposition, ScaledNullSpace, dict).
 
     The dict maps each subspace name (``internal`` = N(w) of eq. 49, then the seven of
-    :mod:`graspkit.analysis.subspaces`) to ``{dim, margin, near, conditions, equation}``; ``_info`` holds
-    the method, the null-space dimension, whether SVD and RREF agree, and warnings.
+    :mod:`graspkit.analysis.subspaces`) to ``{dim, margin, near, conditions, equation}``. The
+    report's ``subspaces_info`` (method, null-space dimension, whether SVD and RREF agree,
+    warnings) is made by :func:`_subspaces_info` when the report is built.
     """
-    from .analysis.subspaces import subspace_report
+    from .analysis.subspaces import decompose, scaled_null_space, subspace_summary
 
-    dec, d = subspace_report(system, rtol, with_decomposition=True)
-    info = {k: d[k] for k in ("model", "inputs", "method", "rtol", "null_dim", "actuation_level", "scaling") if k in d}
-    info["methods_agree"] = d["methods_agree"]
-    info["warnings"] = list(d.get("warnings", []))
-    return dec, d["subspaces"], info
+    space = scaled_null_space(system, rtol)
+    dec = decompose(system, "svd", rtol, space=space)
+    return dec, space, subspace_summary(dec, space)
+
+
+def _subspaces_info(dec, space, summary: dict) -> dict:
+    """``subspaces_info`` of the report: the summary's method, sizes and warnings, and the SVD /
+    RREF cross-check (:func:`graspkit.analysis.subspaces.methods_cross_check`; its warning last)."""
+    from .analysis.subspaces import methods_cross_check
+
+    info = {k: summary[k] for k in ("model", "inputs", "method", "rtol", "null_dim", "actuation_level", "scaling")
+            if k in summary}
+    info["methods_agree"], warning = methods_cross_check(dec, space)
+    info["warnings"] = list(summary.get("warnings", [])) + ([warning] if warning else [])
+    return info
+
+
+def _scaled_rank(M: np.ndarray, dr: np.ndarray, dc: np.ndarray, rtol: float, label: str) -> RankDecision:
+    """Rank decision of ``diag(dr) M diag(dc)`` from its singular values alone (no vectors)."""
+    Ms = dr[:, None] * M * dc[None, :]
+    if Ms.size == 0:
+        return svd_rank(Ms, rtol, label=label)[3]
+    return decide_rank(np.linalg.svd(Ms, compute_uv=False), rtol, label=label)
 
 
 def _rank_dict(dec: RankDecision, label: str) -> dict:
@@ -483,15 +503,28 @@ def _rank_dict(dec: RankDecision, label: str) -> dict:
 
 class Analysis:
     """The result of :meth:`GraspProblem.analyze`. ``to_dict()`` is the JSON report
-    (docs/report.md); ``str()`` the text report; ``_repr_markdown_`` for notebooks."""
+    (docs/report.md); ``str()`` the text report; ``_repr_markdown_`` for notebooks.
 
-    def __init__(self, problem: GraspProblem, system: BlockSystem, report: dict, properties=None,
-                 subspaces=None):
+    :meth:`compute` takes every numerical decision (FGM, §4 properties, stability, task
+    subspaces, ranks of G and J); the report dictionary (``report``, ``to_dict()``) is assembled
+    and made JSON-ready on first use, with the SVD / RREF cross-check of the subspaces."""
+
+    def __init__(self, problem: GraspProblem, system: BlockSystem, report: dict | None = None, properties=None,
+                 subspaces=None, *, parts: dict | None = None):
         self.problem = problem
         self.system = system
-        self.report = report
+        self._report = report
+        self._parts = parts
         self.properties = properties
         self.subspaces = subspaces
+
+    @property
+    def report(self) -> dict:
+        """The JSON-ready report dictionary (docs/report.md), built on first use."""
+        if self._report is None:
+            self._report = self._build_report()
+            self._parts = None
+        return self._report
 
     @classmethod
     def compute(cls, problem: GraspProblem, model: str | None = None, inputs=None) -> "Analysis":
@@ -528,34 +561,49 @@ class Analysis:
         t["properties"] = time.perf_counter() - t0
 
         t0 = time.perf_counter()
-        sub_obj, sub_dict, sub_info = None, None, None
+        sub_obj, sub_space, sub_dict = None, None, None
         try:
-            sub_obj, sub_dict, sub_info = _subspaces(default, rtol)
-            warnings_ += [str(w) for w in sub_info.get("warnings", [])]
+            sub_obj, sub_space, sub_dict = _subspaces(default, rtol)
+            warnings_ += [str(w) for w in sub_dict.get("warnings", [])]
         except GraspkitError as err:
             warnings_.append(f"task subspaces unavailable: {err}")
         t["subspaces"] = time.perf_counter() - t0
 
         # G and J decided in their unit-group scaling (graspkit.scaling), so their margins do not
         # change with the units, like every other decision
-        dr, dc = grasp_matrix_scales(lin.G, lin.f_labels)
-        _, _, _, dec_g = svd_rank(dr[:, None] * lin.G * dc[None, :], rtol, label="rank G")
-        dr, dc = jacobian_scales(lin.J, lin.f_labels)
-        _, _, _, dec_j = svd_rank(dr[:, None] * lin.J * dc[None, :], rtol, label="rank J")
+        dec_g = _scaled_rank(lin.G, *grasp_matrix_scales(lin.G, lin.f_labels), rtol, "rank G")
+        dec_j = _scaled_rank(lin.J, *jacobian_scales(lin.J, lin.f_labels), rtol, "rank J")
+        later: list[str] = []                             # after the subspaces' cross-check warning
         for dec in (dec_a, dec_g, dec_j):
             if dec.near:
-                warnings_.append(f"{dec.label} is decided within a factor {dec.margin:.3g} of the tolerance")
-        cfg, built = problem.config, problem.built
+                later.append(f"{dec.label} is decided within a factor {dec.margin:.3g} of the tolerance")
         if dec_g.rank < lin.nw:
-            warnings_.append(f"G has rank {dec_g.rank} < {lin.nw}: the contacts cannot resist every external wrench")
+            later.append(f"G has rank {dec_g.rank} < {lin.nw}: the contacts cannot resist every external wrench")
+        parts = {"default": default, "nullity": nullity, "dec_a": dec_a, "dec_g": dec_g, "dec_j": dec_j,
+                 "stability": stability, "load_stiff": load_stiff, "space": sub_space, "sub_dict": sub_dict,
+                 "warnings": warnings_, "later": later,
+                 "joints": problem.hand.configuration()}         # the hand's state now, not when reported
+        return cls(problem, system, None, props, sub_obj, parts=parts)
+
+    def _build_report(self) -> dict:
+        """The report dictionary of :meth:`compute`'s results, JSON-ready (docs/report.md)."""
+        from ._version import __version__
+
+        p, problem, system, props = self._parts, self.problem, self.system, self.properties
+        lin, cfg, built = problem.linearization, problem.config, problem.built
+        dec_a, stability, load_stiff = p["dec_a"], p["stability"], p["load_stiff"]
+        sub_info = None
+        warnings_ = list(p["warnings"])
+        if p["sub_dict"] is not None:
+            sub_info = _subspaces_info(self.subspaces, p["space"], p["sub_dict"])
+            warnings_ += sub_info["warnings"][len(p["sub_dict"].get("warnings", [])):]
+        warnings_ += p["later"]
         ref = lin.reference
         contacts = []
         pos = None if ref is None else ref.contact_positions_world
         for k, c in enumerate(built.contacts):
             contacts.append({"name": c.name, "link": c.link, "model": c.model, "size": c.size,
-                             "position_world": None if pos is None else [float(x) for x in pos[k]]})
-        from ._version import __version__
-
+                             "position_world": None if pos is None else np.asarray(pos[k], dtype=float).tolist()})
         pd = {} if props is None else props.to_dict()
         if load_stiff is not None:                       # world-fixed load: K_g - L_w, C_eff (stability.py)
             pd.update(load_stiff)
@@ -570,7 +618,7 @@ class Analysis:
                 "planar": lin.planar,
                 "actuation": system.model,
                 "joints": list(lin.joint_names),
-                "joint_configuration": {k: float(v) for k, v in problem.hand.configuration().items()},
+                "joint_configuration": {k: float(v) for k, v in p["joints"].items()},
                 "contacts": contacts,
                 "f_labels": list(lin.f_labels),
                 "synergies": list(built.synergy_names) if lin.S is not None else [],
@@ -580,30 +628,31 @@ class Analysis:
             },
             "contacts": list(built.contact_geometry),          # as used: world frame, m
             "fgm": {
-                "shape": list(A.shape),
-                "nullity": int(nullity),
+                "shape": list(system.A.shape),
+                "nullity": int(p["nullity"]),
                 "inputs": list(system.inputs),
                 "dependent": list(system.dependent),
                 "variables": {v.name: v.size for v in system.variables},
                 "rank": _rank_dict(dec_a, dec_a.label or "rank A (FGM)"),
             },
-            "ranks": {"G": _rank_dict(dec_g, "rank G"), "J": _rank_dict(dec_j, "rank J")},
-            "preload": {"f": [float(x) for x in built.preload], "labels": list(lin.f_labels),
-                        "external_wrench": [float(x) for x in built.external_wrench],
+            "ranks": {"G": _rank_dict(p["dec_g"], "rank G"), "J": _rank_dict(p["dec_j"], "rank J")},
+            "preload": {"f": np.asarray(built.preload, dtype=float).tolist(), "labels": list(lin.f_labels),
+                        "external_wrench": np.asarray(built.external_wrench, dtype=float).tolist(),
                         "balance_error": built.balance_error, "source": built.preload_source,
-                        "tau": [float(x) for x in (lin.J.T @ built.preload if ref is None else ref.tau_reference)]},
+                        "tau": np.asarray(lin.J.T @ built.preload if ref is None else ref.tau_reference,
+                                          dtype=float).tolist()},
             "matrices": {k: (None if getattr(lin, k) is None else np.asarray(getattr(lin, k)).tolist())
                          for k in ("G", "Gt", "J", "Q", "U", "Kc", "Kq", "S", "Ks", "Sigma")},
-            "properties_inputs": list(default.inputs),
+            "properties_inputs": list(p["default"].inputs),
             **{k: pd.get(k) for k in _PROPERTY_KEYS},
             "stability": None if stability is None else stability.to_dict(),
             "load_stiffness": None if load_stiff is None else load_stiff["load_stiffness"],
-            "subspaces": sub_dict,
+            "subspaces": None if p["sub_dict"] is None else p["sub_dict"]["subspaces"],
             "subspaces_info": sub_info,
-            "rtol": rtol,
+            "rtol": problem.rtol,
             "warnings": list(dict.fromkeys(warnings_)),       # each once, in order
         }
-        return cls(problem, system, json_ready(report), props, sub_obj)
+        return json_ready(report)
 
     # labelled results -------------------------------------------------------------------------
     def _lab(self, name: str, n: int) -> list[str]:

@@ -77,6 +77,7 @@ pivot tolerance, iterated on the variable of interest). They are compared in the
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Iterable, Mapping, Sequence
 
 import numpy as np
@@ -158,27 +159,42 @@ class ScaledNullSpace:
     def dim(self) -> int:
         return self.Gamma_scaled.shape[1]
 
+    @cached_property
+    def normalised(self) -> np.ndarray:
+        """Γ̃ with every unit group ``Γ̃_g`` divided by ``|Γ̃_g|_2`` (n x k, read-only): the rows of
+        :meth:`block` for every variable at once."""
+        b = np.array(self.Gamma_scaled)
+        system = self.system
+        for v in system.variables:
+            s = system.slice(v.name)
+            part = b[s]
+            groups = self.groups.get(v.name) or (np.arange(part.shape[0]),)
+            for g, nrm in zip(groups, self.block_norm[v.name]):
+                if nrm > 0:
+                    part[g] /= nrm
+        b.setflags(write=False)
+        return b
+
+    @cached_property
+    def y_scale(self) -> np.ndarray:
+        """``d`` of every component of ``y`` (``dy = ỹ / d``), in the order of the variables."""
+        return np.concatenate([self.col_scale[v.name] for v in self.system.variables])
+
     def block(self, name: str) -> np.ndarray:
         """Normalised block of ``name``: each unit group ``Γ̃_g`` divided by ``|Γ̃_g|_2`` (k columns)."""
-        if name not in self._blocks:
-            b = self.Gamma_scaled[self.system.slice(name)].copy()
-            groups = self.groups.get(name) or (np.arange(b.shape[0]),)
-            for g, nrm in zip(groups, self.block_norm[name]):
-                if nrm > 0:
-                    b[g] /= nrm
-            self._blocks[name] = b
-        return self._blocks[name]
+        return self.normalised[self.system.slice(name)]
 
     def stacked(self, names: Iterable[str]) -> np.ndarray:
         names = list(names)
         if not names:
             return np.zeros((0, self.dim))
-        return np.vstack([self.block(n) for n in names])
+        if len(names) == 1:
+            return self.block(names[0])
+        return np.concatenate([self.block(n) for n in names])
 
     def to_y(self, X: np.ndarray) -> np.ndarray:
         """``dy`` (original units) of the null-space coordinates ``X`` (k x m)."""
-        d = np.concatenate([self.col_scale[v.name] for v in self.system.variables])
-        return (self.Gamma_scaled @ X) / d[:, None]
+        return (self.Gamma_scaled @ X) / self.y_scale[:, None]
 
     def closure(self, zero: Iterable[str]) -> "Closure":
         """``N(Z)`` for the zero set ``Z`` (cached): dimension, basis in coordinates, decision."""
@@ -286,33 +302,32 @@ def rref_split(M: np.ndarray, tol: float = DEFAULT_RTOL) -> RREFSplit:
     """
     M = np.atleast_2d(np.asarray(M, dtype=float))
     r, k = M.shape
-    L = M.T.copy()                     # k x r: one row per basis vector
-    Pi = np.eye(k)
+    T = np.empty((k, r + k))           # [L | Pi]: L = M^T (one row per basis vector), Pi = I
+    T[:, :r] = M.T
+    T[:, r:] = np.eye(k)
+    Pi = T[:, r:]
     rank, pivots, smallest = 0, [], np.inf
     for col in range(r):
         if rank == k:
             break
-        rows = np.arange(rank, k)
-        scale = np.linalg.norm(Pi[rows], axis=1)
-        rel = np.abs(L[rows, col]) / scale
-        j = int(np.argmax(rel))
+        P = Pi[rank:]
+        scale = np.sqrt(np.add.reduce(P * P, axis=1))      # |row of Pi| (as np.linalg.norm)
+        rel = np.abs(T[rank:, col]) / scale
+        j = int(rel.argmax())
         if rel[j] <= tol:
             continue
-        p = rows[j]
-        L[[rank, p]] = L[[p, rank]]
-        Pi[[rank, p]] = Pi[[p, rank]]
+        if j:
+            T[[rank, rank + j]] = T[[rank + j, rank]]
         smallest = min(smallest, float(rel[j]))
-        piv = L[rank, col]
-        L[rank] /= piv
-        Pi[rank] /= piv
-        fct = L[:, col].copy()                 # eliminate the column from every other row at once
+        T[rank] /= T[rank, col]
+        fct = T[:, col].copy()                 # eliminate the column from every other row at once
         fct[rank] = 0.0                        # (rows with a zero factor are left as they are)
-        hit = np.nonzero(fct)[0]
+        hit = np.flatnonzero(fct)
         if hit.size:
-            L[hit] -= fct[hit, None] * L[rank]
-            Pi[hit] -= fct[hit, None] * Pi[rank]
+            T[hit] -= fct[hit, None] * T[rank]
         pivots.append(col)
         rank += 1
+    L, Pi = T[:, :r], np.ascontiguousarray(Pi)
     if rank < k:
         scale = np.linalg.norm(Pi[rank:], axis=1)
         largest = float(np.max(np.abs(L[rank:]).max(axis=1) / scale)) if r else 0.0
@@ -412,16 +427,21 @@ class Decomposition:
 
 
 def _normalise_columns(system: BlockSystem, Y: np.ndarray, var: str) -> np.ndarray:
-    """Scale each column so that its ``var`` block (whole vector if ``var == "y"``) has max entry +1."""
-    Y = Y.copy()
-    for i in range(Y.shape[1]):
-        part = Y[:, i] if var == "y" else Y[system.slice(var), i]
-        if part.size == 0 or np.max(np.abs(part)) == 0:
-            part = Y[:, i]
-        j = int(np.argmax(np.abs(part)))
-        if part[j] != 0:
-            Y[:, i] /= part[j]
-    return Y
+    """Scale each column so that its ``var`` block (whole vector if ``var == "y"``) has max entry +1
+    (a column whose block vanishes: its largest entry overall; a zero column stays)."""
+    if Y.shape[1] == 0:
+        return Y.copy()
+    part = Y if var == "y" else Y[system.slice(var)]
+    if part.shape[0] == 0:
+        part = Y
+    mag = np.abs(part)
+    j = np.argmax(mag, axis=0)                    # the first of equal magnitudes, as argmax
+    cols = np.arange(Y.shape[1])
+    lead = part[j, cols]
+    if part is not Y and not np.all(lead):        # the block vanishes on a column: its whole vector
+        whole = Y[np.argmax(np.abs(Y), axis=0), cols]
+        lead = np.where(mag.max(axis=0) == 0, whole, lead)
+    return Y / np.where(lead != 0, lead, 1.0)[None, :]
 
 
 def _top_directions(M: np.ndarray, X: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
@@ -714,20 +734,36 @@ def subspace_report(system: BlockSystem, rtol: float = DEFAULT_RTOL, method: str
     """For ``graspkit analyze``: dims and margins of the decomposition (56), both methods compared.
 
     ``subspaces`` also holds ``internal`` (N(w), eq. 49) first. With ``with_decomposition`` returns
-    ``(Decomposition, dict)``.
+    ``(Decomposition, dict)``. The same as :func:`subspace_summary` of :func:`decompose` plus
+    ``methods_agree`` (and a warning when they disagree) from :func:`methods_cross_check`.
     """
     space = scaled_null_space(system, rtol)
     dec = decompose(system, method, rtol, space=space)
-    if method == "svd":            # the cross-check needs only the RREF dimensions
-        other_dims = _rref_dims(space, actuation_variables(system, None))
-    else:
-        other_dims = decompose(system, "svd", rtol, space=space).dims
+    out = subspace_summary(dec, space)
+    out["methods_agree"], warning = methods_cross_check(dec, space)
+    if warning:
+        out["warnings"].append(warning)
+    return (dec, out) if with_decomposition else out
+
+
+def subspace_summary(dec: Decomposition, space: ScaledNullSpace) -> dict:
+    """:meth:`Decomposition.to_dict` (no bases) with ``internal`` (N(w), eq. 49: dim, margin,
+    near of the closure ``N(w)``, already decided) first in ``subspaces``; no new factorisation."""
     out = dec.to_dict(bases=False)
     cw = space.closure(("w",)).decision
     internal = {"name": "internal", "conditions": "w = 0", "equation": "(49)", "dim": int(space.dim_of(("w",))),
                 "margin": float(cw.margin) if np.isfinite(cw.margin) else None, "near": bool(cw.near)}
     out["subspaces"] = {"internal": internal, **out["subspaces"]}
-    out["methods_agree"] = dec.dims == other_dims
-    if not out["methods_agree"]:
-        out["warnings"].append(f"SVD and RREF subspace dimensions disagree: {dec.dims} vs {other_dims}")
-    return (dec, out) if with_decomposition else out
+    return out
+
+
+def methods_cross_check(dec: Decomposition, space: ScaledNullSpace) -> tuple[bool, str | None]:
+    """Do the SVD and the RREF (§6) methods give the same dimensions of the decomposition ``dec``
+    (made on ``space``)? ``(agree, warning or None)``. For an SVD decomposition only the RREF
+    dimensions are computed (:func:`_rref_dims`: the same splits, no bases)."""
+    if dec.method == "svd":
+        other = _rref_dims(space, dec.actuation)
+    else:
+        other = decompose(dec.system, "svd", space.rtol, dec.actuation, space=space).dims
+    agree = dec.dims == other
+    return agree, None if agree else f"SVD and RREF subspace dimensions disagree: {dec.dims} vs {other}"
