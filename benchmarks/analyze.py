@@ -7,7 +7,9 @@ Times ``graspkit.load(path).analyze()`` itself, by the stages it records in
 (G, J, Q, U with Pinocchio Hessians), fgm (assembly + equilibrated rank decision), properties (§4,
 including the canonical form A_d^-1 A_i of eq. 46: internal forces, compliance, stiffness),
 subspaces (decomposition (56), SVD and RREF); total is the wall time of the whole call, ranks of
-G and J and the report included. Prints a plain table (milliseconds).
+G and J included. Prints a plain table (milliseconds). The report dictionary (``to_dict()``, JSON-ready,
+with the SVD / RREF cross-check of the subspaces) is built on first use: its time is printed
+after the targets, with analyze + to_dict (what ``graspkit analyze`` computes before rendering).
 
 The column ``analyze`` is ``total - load``. Then the SynGrasp comparison (issue #9): SynGrasp 2.2's recorded Octave timings for its example
 grasp on the paradigmatic hand (benchmarks/data/syngrasp_timings.json) beside graspkit's median on
@@ -47,15 +49,22 @@ STAGES = ["load", "linearize", "fgm", "properties", "subspaces", "analyze", "tot
 TARGETS = {"syngrasp": 0.5, "analyze": 2.0, "load": 3.0}
 
 
-def one(path: Path) -> dict:
+def one(path: Path, report: bool = False) -> dict:
+    """Stage timings of ``load(path).analyze()`` (seconds); with ``report`` also ``report``: the
+    first ``to_dict()`` of the result (the JSON-ready report, built on first use)."""
     from graspkit.api import load
 
     t0 = time.perf_counter()
     g = load(path)
     g.linearization
-    g.analyze()
+    a = g.analyze()
     total = time.perf_counter() - t0
-    return {**{s: g.timings[s] for s in STAGES[:-2]}, "analyze": total - g.timings["load"], "total": total}
+    out = {**{s: g.timings[s] for s in STAGES[:-2]}, "analyze": total - g.timings["load"], "total": total}
+    if report:
+        t1 = time.perf_counter()
+        a.to_dict()
+        out["report"] = time.perf_counter() - t1
+    return out
 
 
 def main() -> None:
@@ -75,13 +84,17 @@ def main() -> None:
         runs = [one(ROOT / "configs" / f"{case}.yaml") for _ in range(args.repeat)]
         meds[case] = med = {s: statistics.median(r[s] for r in runs) * 1e3 for s in STAGES}
         print(f"{case:26s}" + "".join(f"{med[s]:11.2f}" for s in STAGES))
-    print("(analyze = total - load: linearize + FGM + properties + subspaces + ranks of G, J + the report)")
+    print("(analyze = total - load: linearize + FGM + properties + subspaces + ranks of G, J; the report dict is "
+          "built on first use, timed below)")
     same, rich = syngrasp_comparison(args.repeat)
     # the issue #14 targets on SynGrasp's grasp, in this run
     case = ROOT / "configs" / "human_syngrasp_example.yaml"
-    runs = [one(case) for _ in range(max(args.repeat, 25))]
+    runs = [one(case, report=True) for _ in range(max(args.repeat, 25))]
     analyze = statistics.median(r["analyze"] for r in runs) * 1e3
     load = statistics.median(r["load"] for r in runs) * 1e3
+    report = statistics.median(r["report"] for r in runs) * 1e3
+    with_report = statistics.median(r["analyze"] + r["report"] for r in runs) * 1e3
+    stages = {s: statistics.median(r[s] for r in runs) * 1e3 for s in STAGES[1:5]}
     ref = json.loads((ROOT / "benchmarks" / "data" / "syngrasp_timings.json").read_text())["timings"]
     print()
     print("targets (issue #14), human_syngrasp_example, medians of this run:")
@@ -93,6 +106,11 @@ def main() -> None:
           f"(ratio {TARGETS['analyze'] / analyze:.2f})")
     print(f"  config load                   {load:8.3f} ms  target {TARGETS['load']:.2f} ms "
           f"(ratio {TARGETS['load'] / load:.2f})")
+    other = analyze - sum(stages.values())
+    print("  where the full analyze goes:  " + ", ".join(f"{k} {v:.3f}" for k, v in stages.items())
+          + f", other (ranks of G and J, orchestration) {other:.3f} ms")
+    print(f"  the report dict (first to_dict(): JSON-ready conversion + SVD/RREF cross-check of the "
+          f"subspaces) {report:8.3f} ms; analyze + to_dict {with_report:8.3f} ms")
 
 
 def syngrasp_analysis(problem, *, subspaces: bool) -> float:

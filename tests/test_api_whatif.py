@@ -140,6 +140,22 @@ def test_no_call_mutates_a_grasp(allegro):
     assert json.dumps(allegro.analyze().to_dict(), sort_keys=True) == report
 
 
+def test_report_built_later_is_the_report_of_the_analysis(allegro):
+    """The report dict is assembled on first use: made after other calls on the grasp (and on its
+    variants, which share the hand model), it is the one made right after analyze, and it is
+    built once."""
+    now = allegro.analyze()
+    expected = json.dumps(now.to_dict(), sort_keys=True)
+    later = allegro.analyze()
+    allegro.with_joints({"joint_1.0": 1.0}).analyze().to_dict()
+    allegro.respond(sigma_r=[0.0, 1.0])
+    allegro.modes()
+    allegro.forces(mu=0.5)
+    assert json.dumps(later.to_dict(), sort_keys=True) == expected
+    assert later.to_dict() is later.to_dict() and later.report is later.to_dict()
+    assert later.to_dict()["subspaces_info"]["methods_agree"] is True
+
+
 def test_a_grasp_cannot_be_changed_in_place(allegro):
     with pytest.raises(TypeError):
         allegro.config.joints["joint_1.0"] = 0.9          # was silently ignored before

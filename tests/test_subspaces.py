@@ -18,7 +18,7 @@ from graspkit.core.fgm import build_fgm  # noqa: E402
 from graspkit.core.rank import DEFAULT_RTOL  # noqa: E402
 from graspkit.core.solve import find_x  # noqa: E402
 from graspkit.analysis.subspaces import SUBSPACE_NAMES, compare_methods, decompose, kinematic_displacement, realize, rref_split, scaled_null_space, squeeze
-from graspkit.analysis.subspaces import subspace_report
+from graspkit.analysis.subspaces import _normalise_columns, methods_cross_check, subspace_report, subspace_summary
 from graspkit.exceptions import ArgumentError, UnknownName
 from graspkit.report.modes import decomposition_text, modes_dict, modes_text
 
@@ -274,6 +274,97 @@ def test_report_helpers_are_json():
     assert "pure_squeeze" in decomposition_text(decompose(system))
     with pytest.raises(UnknownName, match="unknown subspace 'nonsense'"):
         modes_dict(system, "nonsense")
+
+
+def test_subspace_report_is_summary_and_cross_check():
+    """``graspkit analyze`` builds the report's subspaces from subspace_summary (no factorisation)
+    and, when the report is rendered, methods_cross_check: together they are subspace_report; the
+    cross-check reports a disagreement of the dimensions when there is one."""
+    for make, _ in PAPER.values():
+        system = make()
+        space = scaled_null_space(system)
+        dec = decompose(system, space=space)
+        out = subspace_summary(dec, space)
+        out["methods_agree"], warning = methods_cross_check(dec, space)
+        assert out == subspace_report(system) and out["methods_agree"] and warning is None
+        assert out["subspaces"]["internal"]["dim"] == space.closure(("w",)).dim
+        assert methods_cross_check(decompose(system, "rref", space=space), space) == (True, None)
+    # a decomposition whose pure squeeze is one dimension larger than the RREF finds
+    bent = replace(dec, subspaces={**dec.subspaces, "pure_squeeze": replace(dec["pure_squeeze"], dim=dec["pure_squeeze"].dim + 1)})
+    agree, warning = methods_cross_check(bent, space)
+    assert not agree and "SVD and RREF subspace dimensions disagree" in warning and "'pure_squeeze': 2" in warning
+
+
+def _normalise_reference(system, Y, var):
+    """Column by column: the largest entry of the ``var`` block (of the whole column if the block
+    vanishes) becomes +1."""
+    Y = Y.copy()
+    for i in range(Y.shape[1]):
+        part = Y[:, i] if var == "y" else Y[system.slice(var), i]
+        if part.size == 0 or np.max(np.abs(part)) == 0:
+            part = Y[:, i]
+        j = int(np.argmax(np.abs(part)))
+        if part[j] != 0:
+            Y[:, i] /= part[j]
+    return Y
+
+
+def test_normalise_columns_matches_column_by_column():
+    system = PAPER["precision_synergy"][0]()
+    rng = np.random.default_rng(5)
+    n = system.shape[1]
+    for var in ("f", "u", "q", "w", "y"):
+        Y = rng.standard_normal((n, 6))
+        Y[system.slice("f") if var == "y" else system.slice(var), 1] = 0.0   # block vanishes: whole column
+        Y[:, 2] = 0.0                                                          # zero column stays
+        Y[system.slice("u"), 3] = -5.0                                         # ties: the first
+        got = _normalise_columns(system, Y, var)
+        assert np.array_equal(got, _normalise_reference(system, Y, var))
+    assert _normalise_columns(system, np.zeros((n, 0)), "f").shape == (n, 0)
+
+
+def _rref_reference(M, tol):
+    """Gauss-Jordan on ``M^T`` and ``Pi`` kept as two arrays (the §6 procedure written out)."""
+    M = np.atleast_2d(np.asarray(M, dtype=float))
+    r, k = M.shape
+    L, Pi = M.T.copy(), np.eye(k)
+    rank, pivots, smallest = 0, [], np.inf
+    for col in range(r):
+        if rank == k:
+            break
+        rows = np.arange(rank, k)
+        rel = np.abs(L[rows, col]) / np.linalg.norm(Pi[rows], axis=1)
+        j = int(np.argmax(rel))
+        if rel[j] <= tol:
+            continue
+        p = rows[j]
+        L[[rank, p]], Pi[[rank, p]] = L[[p, rank]], Pi[[p, rank]]
+        smallest = min(smallest, float(rel[j]))
+        piv = L[rank, col]
+        L[rank] /= piv
+        Pi[rank] /= piv
+        for i in range(k):
+            if i != rank and L[i, col] != 0:
+                f = L[i, col]
+                L[i] -= f * L[rank]
+                Pi[i] -= f * Pi[rank]
+        pivots.append(col)
+        rank += 1
+    return rank, tuple(pivots), Pi, smallest
+
+
+def test_rref_split_matches_reference():
+    rng = np.random.default_rng(11)
+    for t in range(300):
+        r, k = int(rng.integers(1, 20)), int(rng.integers(1, 11))
+        M = rng.standard_normal((r, k))
+        if t % 3 == 0:                                   # rank deficient, with exact zeros
+            M = M[:, :max(1, k // 2)] @ rng.standard_normal((max(1, k // 2), k))
+            M[rng.random(M.shape) < 0.3] = 0.0
+        sp = rref_split(M, 1e-5)
+        rank, pivots, Pi, smallest = _rref_reference(M, 1e-5)
+        assert (sp.rank, sp.pivots) == (rank, pivots)
+        assert np.array_equal(sp.Pi, Pi) and (sp.smallest_pivot == smallest or rank == 0)
 
 
 def test_realize_checks_arguments():

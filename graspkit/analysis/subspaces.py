@@ -163,17 +163,22 @@ class ScaledNullSpace:
     def normalised(self) -> np.ndarray:
         """Γ̃ with every unit group ``Γ̃_g`` divided by ``|Γ̃_g|_2`` (n x k, read-only): the rows of
         :meth:`block` for every variable at once."""
-        b = np.array(self.Gamma_scaled)
         system = self.system
+        scale = np.ones(self.Gamma_scaled.shape[0])       # |Γ̃_g|_2 of each row's group (1: vanishing group)
         for v in system.variables:
-            s = system.slice(v.name)
-            part = b[s]
-            groups = self.groups.get(v.name) or (np.arange(part.shape[0]),)
+            rows = scale[system.slice(v.name)]
+            groups = self.groups.get(v.name) or (np.arange(rows.shape[0]),)
             for g, nrm in zip(groups, self.block_norm[v.name]):
                 if nrm > 0:
-                    part[g] /= nrm
+                    rows[g] = nrm
+        b = self.Gamma_scaled / scale[:, None]
         b.setflags(write=False)
         return b
+
+    @cached_property
+    def slices(self) -> dict:
+        """variable -> its rows of ``y`` (as :meth:`BlockSystem.slice`)."""
+        return {n: self.system.slice(n) for n in self.system.names}
 
     @cached_property
     def y_scale(self) -> np.ndarray:
@@ -444,12 +449,15 @@ def _normalise_columns(system: BlockSystem, Y: np.ndarray, var: str) -> np.ndarr
     return Y / np.where(lead != 0, lead, 1.0)[None, :]
 
 
-def _top_directions(M: np.ndarray, X: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
+def _top_directions(M: np.ndarray, X: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray | None]:
     """The ``m`` directions of span(X) (orthonormal columns) along which ``M`` responds most, and
-    the singular values of ``M X`` (descending, padded with zeros to one per column of ``X``)."""
+    the singular values of ``M X`` (descending, padded with zeros to one per column of ``X``);
+    ``None`` instead of them when ``m == 0`` (nothing asked: no SVD)."""
     k = X.shape[1]
     if M.shape[0] == 0 or k == 0:
         return X[:, :max(m, 0)], np.zeros(k)
+    if m == 0:
+        return np.zeros((X.shape[0], 0)), None
     _, s, Vt = np.linalg.svd(M @ X, full_matrices=False)      # m <= rank(M X) rows of Vt suffice
     s = np.concatenate([s, np.zeros(k - len(s))])
     return (X @ Vt[:m].T if m > 0 else np.zeros((X.shape[0], 0))), s
@@ -469,10 +477,13 @@ def _complement_of_sum(X: np.ndarray, parts: Sequence[np.ndarray], m: int) -> np
 def _make_subspace(space: ScaledNullSpace, name: str, X: np.ndarray, decisions) -> Subspace:
     system = space.system
     info = SUBSPACE_INFO[name]
-    Y = _normalise_columns(system, space.to_y(X), info[2])
+    if X.shape[1]:
+        Y = _normalise_columns(system, space.to_y(X), info[2])
+    else:
+        Y = np.zeros((space.Gamma_scaled.shape[0], 0))
     margins = [d.margin for d in decisions]
     margin = float(min(margins)) if margins else np.inf
-    slices = {n: system.slice(n) for n in system.names}
+    slices = space.slices
     return Subspace(name, info[0], info[1], X.shape[1], Y, {n: Y[slices[n]] for n in system.inputs},
                     margin, tuple(decisions), system.names, slices)
 
