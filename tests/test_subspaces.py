@@ -18,7 +18,7 @@ from graspkit.core.fgm import build_fgm  # noqa: E402
 from graspkit.core.rank import DEFAULT_RTOL  # noqa: E402
 from graspkit.core.solve import find_x  # noqa: E402
 from graspkit.analysis.subspaces import SUBSPACE_NAMES, compare_methods, decompose, kinematic_displacement, realize, rref_split, scaled_null_space, squeeze
-from graspkit.analysis.subspaces import _normalise_columns, methods_cross_check, subspace_report, subspace_summary
+from graspkit.analysis.subspaces import _normalise_columns, _null_space, _svd, methods_cross_check, subspace_report, subspace_summary
 from graspkit.exceptions import ArgumentError, UnknownName
 from graspkit.report.modes import decomposition_text, modes_dict, modes_text
 
@@ -365,6 +365,37 @@ def test_rref_split_matches_reference():
         rank, pivots, Pi, smallest = _rref_reference(M, 1e-5)
         assert (sp.rank, sp.pivots) == (rank, pivots)
         assert np.array_equal(sp.Pi, Pi) and (sp.smallest_pivot == smallest or rank == 0)
+
+
+def test_direct_svd_is_numpys():
+    """The closures' SVD (LAPACK gesdd called directly) gives numpy.linalg.svd's factors (the same
+    routine: equal up to the last bits of the LAPACK build), and the null space / decision of
+    core.rank.null_space."""
+    from graspkit.core.rank import null_space
+
+    rng = np.random.default_rng(3)
+    for t in range(200):
+        m, k = int(rng.integers(1, 40)), int(rng.integers(1, 12))
+        M = rng.standard_normal((m, k))
+        if t % 2:
+            M = M[:, :1] @ rng.standard_normal((1, k)) + 1e-7 * M       # numerically rank 1
+        for full in (True, False):
+            U, s, Vt = _svd(M, full)
+            U0, s0, Vt0 = np.linalg.svd(M, full_matrices=full)
+            assert U.shape == U0.shape and Vt.shape == Vt0.shape
+            np.testing.assert_allclose(s, s0, rtol=1e-13, atol=1e-15 * s0[0])
+            r = len(s)
+            np.testing.assert_allclose((U[:, :r] * s) @ Vt[:r], M, atol=1e-13 * s0[0])   # an SVD of M
+            np.testing.assert_allclose(U.T @ U, np.eye(U.shape[1]), atol=1e-13)
+            np.testing.assert_allclose(Vt @ Vt.T, np.eye(Vt.shape[0]), atol=1e-13)
+        X, dec = _null_space(M, 1e-5, "t")
+        X0, dec0 = null_space(M, 1e-5, scale=1.0, label="t")
+        assert dec.rank == dec0.rank and X.shape == X0.shape
+        assert dec.margin == pytest.approx(dec0.margin, rel=1e-12) or min(dec.margin, dec0.margin) > 1e8
+        if X.shape[1]:
+            np.testing.assert_allclose(X @ X.T, X0 @ X0.T, atol=1e-9)           # the same subspace
+    X, dec = _null_space(np.zeros((3, 0)), 1e-5, "empty")
+    assert X.shape == (0, 0) and dec == null_space(np.zeros((3, 0)), 1e-5, scale=1.0, label="empty")[1]
 
 
 def test_realize_checks_arguments():
