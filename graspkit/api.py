@@ -641,8 +641,8 @@ class Analysis:
                         "balance_error": built.balance_error, "source": built.preload_source,
                         "tau": np.asarray(lin.J.T @ built.preload if ref is None else ref.tau_reference,
                                           dtype=float).tolist()},
-            "matrices": {k: (None if getattr(lin, k) is None else np.asarray(getattr(lin, k)).tolist())
-                         for k in ("G", "Gt", "J", "Q", "U", "Kc", "Kq", "S", "Ks", "Sigma")},
+            "matrices": {k: (None if getattr(lin, k) is None else np.asarray(getattr(lin, k), dtype=float))
+                         for k in ("G", "Gt", "J", "Q", "U", "Kc", "Kq", "S", "Ks", "Sigma")},   # lists below
             "properties_inputs": list(p["default"].inputs),
             **{k: pd.get(k) for k in _PROPERTY_KEYS},
             "stability": None if stability is None else stability.to_dict(),

@@ -352,14 +352,14 @@ def rref_split(M: np.ndarray, tol: float = DEFAULT_RTOL) -> RREFSplit:
         if rel[j] <= tol:
             continue
         if j:
-            T[[rank, rank + j]] = T[[rank + j, rank]]
+            row = T[rank].copy()
+            T[rank] = T[rank + j]
+            T[rank + j] = row
         smallest = min(smallest, float(rel[j]))
         T[rank] /= T[rank, col]
         fct = T[:, col].copy()                 # eliminate the column from every other row at once
-        fct[rank] = 0.0                        # (rows with a zero factor are left as they are)
-        hit = np.flatnonzero(fct)
-        if hit.size:
-            T[hit] -= fct[hit, None] * T[rank]
+        fct[rank] = 0.0                        # (a zero factor leaves its row as it is, up to the sign of 0)
+        T -= fct[:, None] * T[rank]
         pivots.append(col)
         rank += 1
     L, Pi = T[:, :r], np.ascontiguousarray(Pi)

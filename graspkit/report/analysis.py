@@ -336,7 +336,8 @@ def json_ready(x):
     """JSON-safe copy: numpy -> lists/floats, NaN/inf -> None, tuples -> lists.
 
     Exact types first (a report is mostly lists of Python floats from ``tolist()``): a list of
-    floats with a finite sum has no NaN or inf and is copied whole."""
+    floats with a finite sum has no NaN or inf and is copied whole; a finite float64 array becomes
+    its ``tolist()`` in one go (no walk over its rows)."""
     t = type(x)
     if t is float:
         return x if x - x == 0.0 else None
@@ -350,6 +351,8 @@ def json_ready(x):
     if t is str or t is int or t is bool or x is None:
         return x
     if t is np.ndarray:
+        if x.dtype == np.float64 and np.isfinite(x).all():
+            return x.tolist()                            # nested lists of finite floats: JSON as they are
         return json_ready(x.tolist())
     if isinstance(x, dict):
         return {str(k): json_ready(v) for k, v in x.items()}
