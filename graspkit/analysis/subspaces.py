@@ -383,24 +383,37 @@ class Subspace:
 
     Attributes:
         name, conditions, equation: see :data:`SUBSPACE_INFO`.
-        dim: dimension. basis: ``n x dim`` (columns are ``dy``), each column scaled so that its
-            distinguishing variable (f, u, q or w) has largest entry +1.
+        dim: dimension. coords: its basis in the coordinates of Γ̃ (k x dim, orthonormal columns).
+        basis: ``n x dim`` (columns are ``dy``), each column scaled so that its distinguishing
+            variable (f, u, q or w) has largest entry +1 (computed from ``coords`` on first use).
         inputs: input variable -> ``size x dim`` matrix: the inputs (e.g. ``dw``, ``dq_r``,
             ``dsigma_r``) that produce each basis vector.
         margin: smallest margin of the rank decisions that fixed ``dim``; near: margin < 100.
         decisions: those decisions (labels, ranks, margins).
+        space: the :class:`ScaledNullSpace` of ``coords``.
     """
 
     name: str
     conditions: str
     equation: str
     dim: int
-    basis: np.ndarray
-    inputs: dict
+    coords: np.ndarray
     margin: float
     decisions: tuple = ()
     variable_names: tuple = ()
     slices: dict = field(default_factory=dict, repr=False)
+    space: ScaledNullSpace | None = field(default=None, repr=False, compare=False)
+
+    @cached_property
+    def basis(self) -> np.ndarray:
+        n = self.space.Gamma_scaled.shape[0]
+        if not self.dim:
+            return np.zeros((n, 0))
+        return _normalise_columns(self.space.system, self.space.to_y(self.coords), SUBSPACE_INFO[self.name][2])
+
+    @cached_property
+    def inputs(self) -> dict:
+        return {n: self.basis[self.slices[n]] for n in self.space.system.inputs}
 
     @property
     def near(self) -> bool:
@@ -505,17 +518,12 @@ def _complement_of_sum(X: np.ndarray, parts: Sequence[np.ndarray], m: int) -> np
 
 
 def _make_subspace(space: ScaledNullSpace, name: str, X: np.ndarray, decisions) -> Subspace:
-    system = space.system
+    """The subspace spanned by the null-space coordinates ``X`` (its basis in ``dy`` on first use)."""
     info = SUBSPACE_INFO[name]
-    if X.shape[1]:
-        Y = _normalise_columns(system, space.to_y(X), info[2])
-    else:
-        Y = np.zeros((space.Gamma_scaled.shape[0], 0))
     margins = [d.margin for d in decisions]
     margin = float(min(margins)) if margins else np.inf
-    slices = space.slices
-    return Subspace(name, info[0], info[1], X.shape[1], Y, {n: Y[slices[n]] for n in system.inputs},
-                    margin, tuple(decisions), system.names, slices)
+    return Subspace(name, info[0], info[1], X.shape[1], X, margin, tuple(decisions), space.system.names,
+                    space.slices, space)
 
 
 def decompose(system: BlockSystem, method: str = "svd", rtol: float = DEFAULT_RTOL,
