@@ -282,6 +282,15 @@ class GraspProblem:
                 v.setflags(write=False)
         return lin
 
+    @cached_property
+    def _kinematic_ranks(self) -> tuple[RankDecision, RankDecision]:
+        """Rank decisions of the grasp matrix G and of the hand Jacobian J (report key ``ranks``),
+        each taken on its unit-group scaling (:func:`graspkit.core.scaling.grasp_matrix_scales`,
+        ``jacobian_scales``), so that margins do not change with the units; computed once per grasp."""
+        lin = self.linearization
+        return (_scaled_rank(lin.G, *grasp_matrix_scales(lin.G, lin.f_labels), self.rtol, "rank G"),
+                _scaled_rank(lin.J, *jacobian_scales(lin.J, lin.f_labels), self.rtol, "rank J"))
+
     def system(self, model: str | None = None, inputs: Sequence[str] | None = None) -> BlockSystem:
         """The FGM of ``model`` (default: the config's actuation) with ``inputs`` (default: the
         config's ``inputs``, else the model's default).
@@ -569,10 +578,7 @@ class Analysis:
             warnings_.append(f"task subspaces unavailable: {err}")
         t["subspaces"] = time.perf_counter() - t0
 
-        # G and J decided in their unit-group scaling (graspkit.scaling), so their margins do not
-        # change with the units, like every other decision
-        dec_g = _scaled_rank(lin.G, *grasp_matrix_scales(lin.G, lin.f_labels), rtol, "rank G")
-        dec_j = _scaled_rank(lin.J, *jacobian_scales(lin.J, lin.f_labels), rtol, "rank J")
+        dec_g, dec_j = problem._kinematic_ranks             # G and J in their unit-group scaling
         later: list[str] = []                             # after the subspaces' cross-check warning
         for dec in (dec_a, dec_g, dec_j):
             if dec.near:
