@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import io
 import json
+from itertools import chain
 
 import numpy as np
 
@@ -330,21 +331,32 @@ def response_markdown(resp) -> str:
 
 # JSON ---------------------------------------------------------------------------------------------
 _FLOAT_ONLY = {float}
+_LIST_ONLY = {list}
+_PLAIN = {str, int, bool, type(None)}                         # JSON values as they are
 
 
 def json_ready(x):
     """JSON-safe copy: numpy -> lists/floats, NaN/inf -> None, tuples -> lists.
 
     Exact types first (a report is mostly lists of Python floats from ``tolist()``): a list of
-    floats with a finite sum has no NaN or inf and is copied whole; a finite float64 array becomes
-    its ``tolist()`` in one go (no walk over its rows)."""
+    floats with a finite sum has no NaN or inf and is copied whole, and so is a list of such lists
+    (a matrix) or of strings, ints, bools and None; a finite float64 array becomes its ``tolist()`` in one go (no walk over its rows)."""
     t = type(x)
     if t is float:
         return x if x - x == 0.0 else None
     if t is list or t is tuple:
-        if x and type(x[0]) is float and set(map(type, x)) == _FLOAT_ONLY:
+        types = set(map(type, x))
+        if types == _FLOAT_ONLY:
             total = sum(x)
             return list(x) if total - total == 0.0 else [v if v - v == 0.0 else None for v in x]
+        if types <= _PLAIN:                                   # names, labels, sizes, flags
+            return list(x)
+        if types == _LIST_ONLY:                               # a matrix, row by row
+            flat = list(chain.from_iterable(x))
+            if flat and set(map(type, flat)) == _FLOAT_ONLY:
+                total = sum(flat)
+                if total - total == 0.0:
+                    return [list(r) for r in x]
         return [json_ready(v) for v in x]
     if t is dict:
         return {str(k): json_ready(v) for k, v in x.items()}
