@@ -470,30 +470,30 @@ _PROPERTY_KEYS = ("internal_forces", "force_transmission", "object_displacements
 
 def _subspaces(system: BlockSystem, rtol: float):
     """Task subspaces of ``system`` (graspkit.analysis.subspaces, decomposition (56)) ->
-    (Decomposition, ScaledNullSpace, dict).
-
-    The dict maps each subspace name (``internal`` = N(w) of eq. 49, then the seven of
-    :mod:`graspkit.analysis.subspaces`) to ``{dim, margin, near, conditions, equation}``. The
-    report's ``subspaces_info`` (method, null-space dimension, whether SVD and RREF agree,
-    warnings) is made by :func:`_subspaces_info` when the report is built.
-    """
-    from .analysis.subspaces import decompose, scaled_null_space, subspace_summary
+    (Decomposition, ScaledNullSpace); the report's entries are made by :func:`_subspace_entries`."""
+    from .analysis.subspaces import decompose, scaled_null_space
 
     space = scaled_null_space(system, rtol)
-    dec = decompose(system, "svd", rtol, space=space)
-    return dec, space, subspace_summary(dec, space)
+    return decompose(system, "svd", rtol, space=space), space
 
 
-def _subspaces_info(dec, space, summary: dict) -> dict:
-    """``subspaces_info`` of the report: the summary's method, sizes and warnings, and the SVD /
-    RREF cross-check (:func:`graspkit.analysis.subspaces.methods_cross_check`; its warning last)."""
-    from .analysis.subspaces import methods_cross_check
+def _subspace_entries(dec, space) -> tuple[dict, dict]:
+    """The report's ``subspaces`` and ``subspaces_info``.
 
+    ``subspaces`` maps each subspace name (``internal`` = N(w) of eq. 49, then the seven of
+    :mod:`graspkit.analysis.subspaces`) to ``{dim, margin, near, conditions, equation}``;
+    ``subspaces_info`` holds the method, the sizes, whether SVD and RREF agree
+    (:func:`graspkit.analysis.subspaces.methods_cross_check`, run here) and the warnings (the
+    decomposition's, then the cross-check's).
+    """
+    from .analysis.subspaces import methods_cross_check, subspace_summary
+
+    summary = subspace_summary(dec, space)
     info = {k: summary[k] for k in ("model", "inputs", "method", "rtol", "null_dim", "actuation_level", "scaling")
             if k in summary}
     info["methods_agree"], warning = methods_cross_check(dec, space)
     info["warnings"] = list(summary.get("warnings", [])) + ([warning] if warning else [])
-    return info
+    return summary["subspaces"], info
 
 
 def _scaled_rank(M: np.ndarray, dr: np.ndarray, dc: np.ndarray, rtol: float, label: str) -> RankDecision:
@@ -570,10 +570,10 @@ class Analysis:
         t["properties"] = time.perf_counter() - t0
 
         t0 = time.perf_counter()
-        sub_obj, sub_space, sub_dict = None, None, None
+        sub_obj, sub_space = None, None
         try:
-            sub_obj, sub_space, sub_dict = _subspaces(default, rtol)
-            warnings_ += [str(w) for w in sub_dict.get("warnings", [])]
+            sub_obj, sub_space = _subspaces(default, rtol)
+            warnings_ += [str(w) for w in sub_obj.warnings]
         except GraspkitError as err:
             warnings_.append(f"task subspaces unavailable: {err}")
         t["subspaces"] = time.perf_counter() - t0
@@ -586,7 +586,7 @@ class Analysis:
         if dec_g.rank < lin.nw:
             later.append(f"G has rank {dec_g.rank} < {lin.nw}: the contacts cannot resist every external wrench")
         parts = {"default": default, "nullity": nullity, "dec_a": dec_a, "dec_g": dec_g, "dec_j": dec_j,
-                 "stability": stability, "load_stiff": load_stiff, "space": sub_space, "sub_dict": sub_dict,
+                 "stability": stability, "load_stiff": load_stiff, "space": sub_space,
                  "warnings": warnings_, "later": later,
                  "joints": problem.hand.configuration()}         # the hand's state now, not when reported
         return cls(problem, system, None, props, sub_obj, parts=parts)
@@ -598,11 +598,11 @@ class Analysis:
         p, problem, system, props = self._parts, self.problem, self.system, self.properties
         lin, cfg, built = problem.linearization, problem.config, problem.built
         dec_a, stability, load_stiff = p["dec_a"], p["stability"], p["load_stiff"]
-        sub_info = None
+        sub_dict, sub_info = None, None
         warnings_ = list(p["warnings"])
-        if p["sub_dict"] is not None:
-            sub_info = _subspaces_info(self.subspaces, p["space"], p["sub_dict"])
-            warnings_ += sub_info["warnings"][len(p["sub_dict"].get("warnings", [])):]
+        if self.subspaces is not None:
+            sub_dict, sub_info = _subspace_entries(self.subspaces, p["space"])
+            warnings_ += sub_info["warnings"][len(self.subspaces.warnings):]     # the cross-check's
         warnings_ += p["later"]
         ref = lin.reference
         contacts = []
@@ -653,7 +653,7 @@ class Analysis:
             **{k: pd.get(k) for k in _PROPERTY_KEYS},
             "stability": None if stability is None else stability.to_dict(),
             "load_stiffness": None if load_stiff is None else load_stiff["load_stiffness"],
-            "subspaces": None if p["sub_dict"] is None else p["sub_dict"]["subspaces"],
+            "subspaces": sub_dict,
             "subspaces_info": sub_info,
             "rtol": problem.rtol,
             "warnings": list(dict.fromkeys(warnings_)),       # each once, in order

@@ -153,7 +153,6 @@ class ScaledNullSpace:
     rtol: float
     groups: dict = field(default_factory=dict)
     _closures: dict = field(default_factory=dict, repr=False)
-    _blocks: dict = field(default_factory=dict, repr=False)
 
     @property
     def dim(self) -> int:
