@@ -6,10 +6,11 @@ Times ``graspkit.load(path).analyze()`` itself, by the stages it records in
 ``GraspProblem.timings``: load (YAML + schema + hand URDF + contacts + preload check), linearize
 (G, J, Q, U with Pinocchio Hessians), fgm (assembly + equilibrated rank decision), properties (§4,
 including the canonical form A_d^-1 A_i of eq. 46: internal forces, compliance, stiffness),
-subspaces (decomposition (56), SVD and RREF); total is the wall time of the whole call, ranks of
-G and J included. Prints a plain table (milliseconds). The report dictionary (``to_dict()``, JSON-ready,
-with the SVD / RREF cross-check of the subspaces) is built on first use: its time is printed
-after the targets, with analyze + to_dict (what ``graspkit analyze`` computes before rendering).
+subspaces (decomposition (56) by SVD: dims, margins, warnings); total is the wall time of the
+whole call, ranks of G and J included. Prints a plain table (milliseconds). The report dictionary
+(``to_dict()``: JSON-ready, with the SVD / RREF cross-check of the subspaces) is built on first
+use; its time is printed after the targets, with analyze + to_dict (what ``graspkit analyze``
+computes before rendering).
 
 The column ``analyze`` is ``total - load``. Then the SynGrasp comparison (issue #9): SynGrasp 2.2's recorded Octave timings for its example
 grasp on the paradigmatic hand (benchmarks/data/syngrasp_timings.json) beside graspkit's median on
