@@ -105,9 +105,11 @@ def main() -> None:
     print(f"  with the decomposition (56)   {rich:8.3f} ms")
     print(f"  full analyze (analyze column) {analyze:8.3f} ms  target {TARGETS['analyze']:.2f} ms "
           f"(ratio {TARGETS['analyze'] / analyze:.2f})")
-    other = analyze - sum(stages.values())
+    other = statistics.median(r["analyze"] - sum(r[s] for s in STAGES[1:5]) for r in runs) * 1e3
+    fast = sorted(r["analyze"] for r in runs)[len(runs) // 10] * 1e3
     print("  where the full analyze goes:  " + ", ".join(f"{k} {v:.3f}" for k, v in stages.items())
-          + f", other (ranks of G and J, orchestration) {other:.3f} ms")
+          + f", other (ranks of G and J, orchestration) {other:.3f} ms (medians per stage); the fastest "
+          f"tenth of the runs {fast:.3f} ms (the rest: this machine's noise)")
     print(f"  the report dict (first to_dict(): JSON-ready conversion + SVD/RREF cross-check of the "
           f"subspaces) {report:8.3f} ms; analyze + to_dict {with_report:8.3f} ms")
     print(f"  config load                   {load:8.3f} ms  target {TARGETS['load']:.2f} ms "
