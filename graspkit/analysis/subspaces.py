@@ -77,6 +77,7 @@ pivot tolerance, iterated on the variable of interest). They are compared in the
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Iterable, Mapping, Sequence
 
 import numpy as np
@@ -84,7 +85,7 @@ import numpy as np
 from ..exceptions import ArgumentError
 from ..core.fgm import BlockSystem
 from ..core.scaling import unit_groups
-from ..core.rank import DEFAULT_RTOL, NEAR_FACTOR, RankDecision, null_space, svd_rank
+from ..core.rank import DEFAULT_RTOL, NEAR_FACTOR, RankDecision, decide_rank, null_space, svd_rank
 from ..core.solve import solution_space
 
 #: Subspaces of the decomposition (56), in the order of its columns, then the external ones.
@@ -152,33 +153,52 @@ class ScaledNullSpace:
     rtol: float
     groups: dict = field(default_factory=dict)
     _closures: dict = field(default_factory=dict, repr=False)
-    _blocks: dict = field(default_factory=dict, repr=False)
 
     @property
     def dim(self) -> int:
         return self.Gamma_scaled.shape[1]
 
+    @cached_property
+    def normalised(self) -> np.ndarray:
+        """Γ̃ with every unit group ``Γ̃_g`` divided by ``|Γ̃_g|_2`` (n x k, read-only): the rows of
+        :meth:`block` for every variable at once."""
+        system = self.system
+        scale = np.ones(self.Gamma_scaled.shape[0])       # |Γ̃_g|_2 of each row's group (1: vanishing group)
+        for v in system.variables:
+            rows = scale[system.slice(v.name)]
+            groups = self.groups.get(v.name) or (np.arange(rows.shape[0]),)
+            for g, nrm in zip(groups, self.block_norm[v.name]):
+                if nrm > 0:
+                    rows[g] = nrm
+        b = self.Gamma_scaled / scale[:, None]
+        b.setflags(write=False)
+        return b
+
+    @cached_property
+    def slices(self) -> dict:
+        """variable -> its rows of ``y`` (as :meth:`BlockSystem.slice`)."""
+        return {n: self.system.slice(n) for n in self.system.names}
+
+    @cached_property
+    def y_scale(self) -> np.ndarray:
+        """``d`` of every component of ``y`` (``dy = ỹ / d``), in the order of the variables."""
+        return np.concatenate([self.col_scale[v.name] for v in self.system.variables])
+
     def block(self, name: str) -> np.ndarray:
         """Normalised block of ``name``: each unit group ``Γ̃_g`` divided by ``|Γ̃_g|_2`` (k columns)."""
-        if name not in self._blocks:
-            b = self.Gamma_scaled[self.system.slice(name)].copy()
-            groups = self.groups.get(name) or (np.arange(b.shape[0]),)
-            for g, nrm in zip(groups, self.block_norm[name]):
-                if nrm > 0:
-                    b[g] /= nrm
-            self._blocks[name] = b
-        return self._blocks[name]
+        return self.normalised[self.system.slice(name)]
 
     def stacked(self, names: Iterable[str]) -> np.ndarray:
         names = list(names)
         if not names:
             return np.zeros((0, self.dim))
-        return np.vstack([self.block(n) for n in names])
+        if len(names) == 1:
+            return self.block(names[0])
+        return np.concatenate([self.block(n) for n in names])
 
     def to_y(self, X: np.ndarray) -> np.ndarray:
         """``dy`` (original units) of the null-space coordinates ``X`` (k x m)."""
-        d = np.concatenate([self.col_scale[v.name] for v in self.system.variables])
-        return (self.Gamma_scaled @ X) / d[:, None]
+        return (self.Gamma_scaled @ X) / self.y_scale[:, None]
 
     def closure(self, zero: Iterable[str]) -> "Closure":
         """``N(Z)`` for the zero set ``Z`` (cached): dimension, basis in coordinates, decision."""
@@ -190,7 +210,7 @@ class ScaledNullSpace:
                 X = np.eye(self.dim)
                 dec = RankDecision(0, 0, self.rtol, self.rtol, np.inf, 0.0, np.inf, "no constraint")
             else:
-                X, dec = null_space(M, self.rtol, scale=1.0, label=f"rank Γ[{','.join(names)}]")
+                X, dec = _null_space(M, self.rtol, f"rank Γ[{','.join(names)}]")
             self._closures[key] = Closure(tuple(names), X.shape[1], X, dec)
         return self._closures[key]
 
@@ -245,6 +265,36 @@ def scaled_null_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> Scaled
     return ScaledNullSpace(system, Gs, col_scale, block_norm, space.decision, rtol, groups)
 
 
+def _svd(M: np.ndarray, full: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``numpy.linalg.svd(M, full_matrices=full)`` of a 2-D ``M``: LAPACK ``dgesdd`` called directly
+    (SciPy's LAPACK, imported on first use), as numpy does, without numpy's per-call argument
+    handling, which costs as much as the factorisation of these k-column blocks (k = dim Γ, about 10);
+    numpy itself for an empty ``M`` or when ``dgesdd`` reports a failure."""
+    global _GESDD
+    if M.size == 0:
+        return np.linalg.svd(M, full_matrices=full)
+    if _GESDD is None:
+        from scipy.linalg.lapack import dgesdd
+
+        _GESDD = dgesdd
+    U, s, Vt, info = _GESDD(M, compute_uv=1, full_matrices=int(full))
+    return (U, s, Vt) if info == 0 else np.linalg.svd(M, full_matrices=full)
+
+
+_GESDD = None
+
+
+def _null_space(M: np.ndarray, rtol: float, label: str) -> tuple[np.ndarray, RankDecision]:
+    """:func:`graspkit.core.rank.null_space` of the stacked normalised blocks ``M`` (scale 1: the
+    blocks have unit spectral norm), through :func:`_svd`: the full ``V`` when ``M`` has fewer rows
+    than columns, the thin SVD otherwise."""
+    if M.size == 0:
+        return null_space(M, rtol, scale=1.0, label=label)
+    _, s, Vt = _svd(M, full=M.shape[0] < M.shape[1])
+    dec = decide_rank(s, rtol, scale=1.0, label=label)
+    return Vt[dec.rank:].T.copy(), dec
+
+
 # ----------------------------------------------------------------------------------------------
 # RREF with an explicit pivot tolerance (§6, eq. 57)
 # ----------------------------------------------------------------------------------------------
@@ -286,33 +336,32 @@ def rref_split(M: np.ndarray, tol: float = DEFAULT_RTOL) -> RREFSplit:
     """
     M = np.atleast_2d(np.asarray(M, dtype=float))
     r, k = M.shape
-    L = M.T.copy()                     # k x r: one row per basis vector
-    Pi = np.eye(k)
+    T = np.empty((k, r + k))           # [L | Pi]: L = M^T (one row per basis vector), Pi = I
+    T[:, :r] = M.T
+    T[:, r:] = np.eye(k)
+    Pi = T[:, r:]
     rank, pivots, smallest = 0, [], np.inf
     for col in range(r):
         if rank == k:
             break
-        rows = np.arange(rank, k)
-        scale = np.linalg.norm(Pi[rows], axis=1)
-        rel = np.abs(L[rows, col]) / scale
-        j = int(np.argmax(rel))
+        P = Pi[rank:]
+        scale = np.sqrt(np.add.reduce(P * P, axis=1))      # |row of Pi| (as np.linalg.norm)
+        rel = np.abs(T[rank:, col]) / scale
+        j = int(rel.argmax())
         if rel[j] <= tol:
             continue
-        p = rows[j]
-        L[[rank, p]] = L[[p, rank]]
-        Pi[[rank, p]] = Pi[[p, rank]]
+        if j:
+            row = T[rank].copy()
+            T[rank] = T[rank + j]
+            T[rank + j] = row
         smallest = min(smallest, float(rel[j]))
-        piv = L[rank, col]
-        L[rank] /= piv
-        Pi[rank] /= piv
-        fct = L[:, col].copy()                 # eliminate the column from every other row at once
-        fct[rank] = 0.0                        # (rows with a zero factor are left as they are)
-        hit = np.nonzero(fct)[0]
-        if hit.size:
-            L[hit] -= fct[hit, None] * L[rank]
-            Pi[hit] -= fct[hit, None] * Pi[rank]
+        T[rank] /= T[rank, col]
+        fct = T[:, col].copy()                 # eliminate the column from every other row at once
+        fct[rank] = 0.0                        # (a zero factor leaves its row as it is, up to the sign of 0)
+        T -= fct[:, None] * T[rank]
         pivots.append(col)
         rank += 1
+    L, Pi = T[:, :r], np.ascontiguousarray(Pi)
     if rank < k:
         scale = np.linalg.norm(Pi[rank:], axis=1)
         largest = float(np.max(np.abs(L[rank:]).max(axis=1) / scale)) if r else 0.0
@@ -333,24 +382,37 @@ class Subspace:
 
     Attributes:
         name, conditions, equation: see :data:`SUBSPACE_INFO`.
-        dim: dimension. basis: ``n x dim`` (columns are ``dy``), each column scaled so that its
-            distinguishing variable (f, u, q or w) has largest entry +1.
+        dim: dimension. coords: its basis in the coordinates of Γ̃ (k x dim, orthonormal columns).
+        basis: ``n x dim`` (columns are ``dy``), each column scaled so that its distinguishing
+            variable (f, u, q or w) has largest entry +1 (computed from ``coords`` on first use).
         inputs: input variable -> ``size x dim`` matrix: the inputs (e.g. ``dw``, ``dq_r``,
             ``dsigma_r``) that produce each basis vector.
         margin: smallest margin of the rank decisions that fixed ``dim``; near: margin < 100.
         decisions: those decisions (labels, ranks, margins).
+        space: the :class:`ScaledNullSpace` of ``coords``.
     """
 
     name: str
     conditions: str
     equation: str
     dim: int
-    basis: np.ndarray
-    inputs: dict
+    coords: np.ndarray
     margin: float
     decisions: tuple = ()
     variable_names: tuple = ()
     slices: dict = field(default_factory=dict, repr=False)
+    space: ScaledNullSpace | None = field(default=None, repr=False, compare=False)
+
+    @cached_property
+    def basis(self) -> np.ndarray:
+        n = self.space.Gamma_scaled.shape[0]
+        if not self.dim:
+            return np.zeros((n, 0))
+        return _normalise_columns(self.space.system, self.space.to_y(self.coords), SUBSPACE_INFO[self.name][2])
+
+    @cached_property
+    def inputs(self) -> dict:
+        return {n: self.basis[self.slices[n]] for n in self.space.system.inputs}
 
     @property
     def near(self) -> bool:
@@ -412,25 +474,33 @@ class Decomposition:
 
 
 def _normalise_columns(system: BlockSystem, Y: np.ndarray, var: str) -> np.ndarray:
-    """Scale each column so that its ``var`` block (whole vector if ``var == "y"``) has max entry +1."""
-    Y = Y.copy()
-    for i in range(Y.shape[1]):
-        part = Y[:, i] if var == "y" else Y[system.slice(var), i]
-        if part.size == 0 or np.max(np.abs(part)) == 0:
-            part = Y[:, i]
-        j = int(np.argmax(np.abs(part)))
-        if part[j] != 0:
-            Y[:, i] /= part[j]
-    return Y
+    """Scale each column so that its ``var`` block (whole vector if ``var == "y"``) has max entry +1
+    (a column whose block vanishes: its largest entry overall; a zero column stays)."""
+    if Y.shape[1] == 0:
+        return Y.copy()
+    part = Y if var == "y" else Y[system.slice(var)]
+    if part.shape[0] == 0:
+        part = Y
+    mag = np.abs(part)
+    j = np.argmax(mag, axis=0)                    # the first of equal magnitudes, as argmax
+    cols = np.arange(Y.shape[1])
+    lead = part[j, cols]
+    if part is not Y and not np.all(lead):        # the block vanishes on a column: its whole vector
+        whole = Y[np.argmax(np.abs(Y), axis=0), cols]
+        lead = np.where(mag.max(axis=0) == 0, whole, lead)
+    return Y / np.where(lead != 0, lead, 1.0)[None, :]
 
 
-def _top_directions(M: np.ndarray, X: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
+def _top_directions(M: np.ndarray, X: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray | None]:
     """The ``m`` directions of span(X) (orthonormal columns) along which ``M`` responds most, and
-    the singular values of ``M X`` (descending, padded with zeros to one per column of ``X``)."""
+    the singular values of ``M X`` (descending, padded with zeros to one per column of ``X``);
+    ``None`` instead of them when ``m == 0`` (nothing asked: no SVD)."""
     k = X.shape[1]
     if M.shape[0] == 0 or k == 0:
         return X[:, :max(m, 0)], np.zeros(k)
-    _, s, Vt = np.linalg.svd(M @ X, full_matrices=False)      # m <= rank(M X) rows of Vt suffice
+    if m == 0:
+        return np.zeros((X.shape[0], 0)), None
+    _, s, Vt = _svd(M @ X, full=False)                         # m <= rank(M X) rows of Vt suffice
     s = np.concatenate([s, np.zeros(k - len(s))])
     return (X @ Vt[:m].T if m > 0 else np.zeros((X.shape[0], 0))), s
 
@@ -447,14 +517,12 @@ def _complement_of_sum(X: np.ndarray, parts: Sequence[np.ndarray], m: int) -> np
 
 
 def _make_subspace(space: ScaledNullSpace, name: str, X: np.ndarray, decisions) -> Subspace:
-    system = space.system
+    """The subspace spanned by the null-space coordinates ``X`` (its basis in ``dy`` on first use)."""
     info = SUBSPACE_INFO[name]
-    Y = _normalise_columns(system, space.to_y(X), info[2])
     margins = [d.margin for d in decisions]
     margin = float(min(margins)) if margins else np.inf
-    slices = {n: system.slice(n) for n in system.names}
-    return Subspace(name, info[0], info[1], X.shape[1], Y, {n: Y[slices[n]] for n in system.inputs},
-                    margin, tuple(decisions), system.names, slices)
+    return Subspace(name, info[0], info[1], X.shape[1], X, margin, tuple(decisions), space.system.names,
+                    space.slices, space)
 
 
 def decompose(system: BlockSystem, method: str = "svd", rtol: float = DEFAULT_RTOL,
@@ -714,20 +782,36 @@ def subspace_report(system: BlockSystem, rtol: float = DEFAULT_RTOL, method: str
     """For ``graspkit analyze``: dims and margins of the decomposition (56), both methods compared.
 
     ``subspaces`` also holds ``internal`` (N(w), eq. 49) first. With ``with_decomposition`` returns
-    ``(Decomposition, dict)``.
+    ``(Decomposition, dict)``. The same as :func:`subspace_summary` of :func:`decompose` plus
+    ``methods_agree`` (and a warning when they disagree) from :func:`methods_cross_check`.
     """
     space = scaled_null_space(system, rtol)
     dec = decompose(system, method, rtol, space=space)
-    if method == "svd":            # the cross-check needs only the RREF dimensions
-        other_dims = _rref_dims(space, actuation_variables(system, None))
-    else:
-        other_dims = decompose(system, "svd", rtol, space=space).dims
+    out = subspace_summary(dec, space)
+    out["methods_agree"], warning = methods_cross_check(dec, space)
+    if warning:
+        out["warnings"].append(warning)
+    return (dec, out) if with_decomposition else out
+
+
+def subspace_summary(dec: Decomposition, space: ScaledNullSpace) -> dict:
+    """:meth:`Decomposition.to_dict` (no bases) with ``internal`` (N(w), eq. 49: dim, margin,
+    near of the closure ``N(w)``, already decided) first in ``subspaces``; no new factorisation."""
     out = dec.to_dict(bases=False)
     cw = space.closure(("w",)).decision
     internal = {"name": "internal", "conditions": "w = 0", "equation": "(49)", "dim": int(space.dim_of(("w",))),
                 "margin": float(cw.margin) if np.isfinite(cw.margin) else None, "near": bool(cw.near)}
     out["subspaces"] = {"internal": internal, **out["subspaces"]}
-    out["methods_agree"] = dec.dims == other_dims
-    if not out["methods_agree"]:
-        out["warnings"].append(f"SVD and RREF subspace dimensions disagree: {dec.dims} vs {other_dims}")
-    return (dec, out) if with_decomposition else out
+    return out
+
+
+def methods_cross_check(dec: Decomposition, space: ScaledNullSpace) -> tuple[bool, str | None]:
+    """Do the SVD and the RREF (§6) methods give the same dimensions of the decomposition ``dec``
+    (made on ``space``)? ``(agree, warning or None)``. For an SVD decomposition only the RREF
+    dimensions are computed (:func:`_rref_dims`: the same splits, no bases)."""
+    if dec.method == "svd":
+        other = _rref_dims(space, dec.actuation)
+    else:
+        other = decompose(dec.system, "svd", space.rtol, dec.actuation, space=space).dims
+    agree = dec.dims == other
+    return agree, None if agree else f"SVD and RREF subspace dimensions disagree: {dec.dims} vs {other}"
