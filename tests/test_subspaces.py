@@ -17,8 +17,9 @@ from paper_cases import (PRECISION_S, PRECISION_S_EXACT, power_linearization,  #
 from graspkit.core.fgm import build_fgm  # noqa: E402
 from graspkit.core.rank import DEFAULT_RTOL  # noqa: E402
 from graspkit.core.solve import find_x  # noqa: E402
+from graspkit.core import lapack
 from graspkit.analysis.subspaces import SUBSPACE_NAMES, compare_methods, decompose, kinematic_displacement, realize, rref_split, scaled_null_space, squeeze
-from graspkit.analysis.subspaces import _normalise_columns, _null_space, _svd, methods_cross_check, subspace_report, subspace_summary
+from graspkit.analysis.subspaces import _normalise_columns, _null_space, methods_cross_check, subspace_report, subspace_summary
 from graspkit.exceptions import ArgumentError, UnknownName
 from graspkit.report.modes import decomposition_text, modes_dict, modes_text
 
@@ -368,7 +369,7 @@ def test_rref_split_matches_reference():
 
 
 def test_direct_svd_is_numpys():
-    """The closures' SVD (LAPACK gesdd called directly) gives numpy.linalg.svd's factors (the same
+    """The closures' SVD (core.lapack.svd: LAPACK gesdd called directly) gives numpy.linalg.svd's factors (the same
     routine: equal up to the last bits of the LAPACK build), and the null space / decision of
     core.rank.null_space."""
     from graspkit.core.rank import null_space
@@ -380,7 +381,7 @@ def test_direct_svd_is_numpys():
         if t % 2:
             M = M[:, :1] @ rng.standard_normal((1, k)) + 1e-7 * M       # numerically rank 1
         for full in (True, False):
-            U, s, Vt = _svd(M, full)
+            U, s, Vt = lapack.svd(M, full_matrices=full)
             U0, s0, Vt0 = np.linalg.svd(M, full_matrices=full)
             assert U.shape == U0.shape and Vt.shape == Vt0.shape
             np.testing.assert_allclose(s, s0, rtol=1e-13, atol=1e-15 * s0[0])

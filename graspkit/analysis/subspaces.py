@@ -83,6 +83,7 @@ from typing import Iterable, Mapping, Sequence
 import numpy as np
 
 from ..exceptions import ArgumentError
+from ..core import lapack
 from ..core.fgm import BlockSystem
 from ..core.scaling import unit_groups
 from ..core.rank import DEFAULT_RTOL, NEAR_FACTOR, RankDecision, decide_rank, null_space, svd_rank
@@ -265,32 +266,13 @@ def scaled_null_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> Scaled
     return ScaledNullSpace(system, Gs, col_scale, block_norm, space.decision, rtol, groups)
 
 
-def _svd(M: np.ndarray, full: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``numpy.linalg.svd(M, full_matrices=full)`` of a 2-D ``M``: LAPACK ``dgesdd`` called directly
-    (SciPy's LAPACK, imported on first use), as numpy does, without numpy's per-call argument
-    handling, which costs as much as the factorisation of these k-column blocks (k = dim Γ, about 10);
-    numpy itself for an empty ``M`` or when ``dgesdd`` reports a failure."""
-    global _GESDD
-    if M.size == 0:
-        return np.linalg.svd(M, full_matrices=full)
-    if _GESDD is None:
-        from scipy.linalg.lapack import dgesdd
-
-        _GESDD = dgesdd
-    U, s, Vt, info = _GESDD(M, compute_uv=1, full_matrices=int(full))
-    return (U, s, Vt) if info == 0 else np.linalg.svd(M, full_matrices=full)
-
-
-_GESDD = None
-
-
 def _null_space(M: np.ndarray, rtol: float, label: str) -> tuple[np.ndarray, RankDecision]:
     """:func:`graspkit.core.rank.null_space` of the stacked normalised blocks ``M`` (scale 1: the
-    blocks have unit spectral norm), through :func:`_svd`: the full ``V`` when ``M`` has fewer rows
+    blocks have unit spectral norm), through :func:`graspkit.core.lapack.svd`: the full ``V`` when ``M`` has fewer rows
     than columns, the thin SVD otherwise."""
     if M.size == 0:
         return null_space(M, rtol, scale=1.0, label=label)
-    _, s, Vt = _svd(M, full=M.shape[0] < M.shape[1])
+    _, s, Vt = lapack.svd(M, full_matrices=M.shape[0] < M.shape[1])
     dec = decide_rank(s, rtol, scale=1.0, label=label)
     return Vt[dec.rank:].T.copy(), dec
 
@@ -500,7 +482,7 @@ def _top_directions(M: np.ndarray, X: np.ndarray, m: int) -> tuple[np.ndarray, n
         return X[:, :max(m, 0)], np.zeros(k)
     if m == 0:
         return np.zeros((X.shape[0], 0)), None
-    _, s, Vt = _svd(M @ X, full=False)                         # m <= rank(M X) rows of Vt suffice
+    _, s, Vt = lapack.svd(M @ X, full_matrices=False)                         # m <= rank(M X) rows of Vt suffice
     s = np.concatenate([s, np.zeros(k - len(s))])
     return (X @ Vt[:m].T if m > 0 else np.zeros((X.shape[0], 0))), s
 
