@@ -6,6 +6,7 @@ stderr, ``<file>: <field path>: <problem>``, with exit status 2 and no traceback
 
 from __future__ import annotations
 
+import copy
 import functools
 import json
 import os
@@ -15,15 +16,67 @@ from pathlib import Path
 from typing import List, Optional, Sequence
 
 import typer
+import typer.core
 
 from .exceptions import ConfigError, GraspkitError, UnknownName
 from .io.output import check_output, is_stdout, write_bytes, write_text
 from .io.sanitize import one_line, terminal
 
-app = typer.Typer(
+class _OneLineErrorsGroup(typer.core.TyperGroup):
+    """The ``graspkit`` group: a command-line usage error is formatted by :func:`_usage_error_one_line`.
+
+    typer formats usage errors with ``typer.rich_utils`` (which imports rich: ~70 ms); the one-line
+    formatter replaces ``rich_utils.rich_format_error`` only once such an error is raised, so a
+    command that parses cleanly never imports rich."""
+
+    def make_context(self, *args, **kwargs):
+        try:
+            return super().make_context(*args, **kwargs)
+        except typer.TyperException:                 # the group's own usage errors (also: no arguments)
+            _install_one_line_usage_errors()
+            raise
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except typer.TyperException:                 # an unknown command, a command's usage errors
+            _install_one_line_usage_errors()
+            raise
+
+
+class _Graspkit(typer.Typer):
+    """The ``graspkit`` app. Called as a program (the console script, ``python -m graspkit``) with a
+    command name first, it builds the click command of that command alone (with the group's
+    callback and settings): typer otherwise converts all commands' signatures on every start.
+    Anything else (``-h``, ``--version``, an unknown name) and :class:`typer.testing.CliRunner`
+    build the whole group."""
+
+    def __call__(self, *args, **kwargs):
+        words = kwargs.get("args", args[0] if args else None)
+        words = sys.argv[1:] if words is None else list(words)
+        info = _registered_command(self, words[0]) if words else None
+        if info is None:
+            return super().__call__(*args, **kwargs)
+        one = copy.copy(self)                        # same settings and callback; one command
+        one.registered_commands = [info]
+        return typer.Typer.__call__(one, *args, **kwargs)
+
+
+def _registered_command(app: typer.Typer, name: str):
+    """The registered command (typer ``CommandInfo``) invoked as ``name``, or None."""
+    from typer.main import get_command_name
+
+    for info in app.registered_commands:
+        if (info.name or get_command_name(info.callback.__name__)) == name:
+            return info
+    return None
+
+
+app = _Graspkit(
     name="graspkit",
     help="Quasi-static grasp analysis for synergistic underactuated hands (Fundamental Grasp Matrix, "
          "GEROME-B, task subspaces).",
+    cls=_OneLineErrorsGroup,
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
@@ -89,12 +142,14 @@ def _usage_error_one_line(err) -> None:
                err=True)
 
 
-try:                                            # the one place where command-line errors are formatted
-    from typer import rich_utils as _rich_utils
-
-    _rich_utils.rich_format_error = _usage_error_one_line
-except ImportError:  # pragma: no cover - typer without rich
-    pass
+def _install_one_line_usage_errors() -> None:
+    """Make :func:`_usage_error_one_line` the formatter of typer's usage errors (the one place where
+    command-line errors are formatted); called on the error path only (:class:`_OneLineErrorsGroup`)."""
+    try:
+        from typer import rich_utils
+    except ImportError:  # pragma: no cover - typer without rich
+        return
+    rich_utils.rich_format_error = _usage_error_one_line
 
 
 def _errors_as_one_line(fn):
