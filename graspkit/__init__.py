@@ -35,7 +35,6 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING
 
-from ._version import __version__
 from .exceptions import (ArgumentError, BlockShapeError, ConfigError, GraspkitError, ModelError, NonFiniteError,
                          RankError, SingularPivotError, StiffnessError, UnknownName)
 
@@ -67,6 +66,11 @@ __all__ = ["__version__", *_LAZY,
 
 
 def __getattr__(name: str):
+    if name == "__version__":       # read from the installed metadata (importlib.metadata: ~10 ms) on first use
+        from ._version import __version__
+
+        globals()[name] = __version__
+        return __version__
     mod = _LAZY.get(name)
     if mod is None:
         raise AttributeError(f"module 'graspkit' has no attribute {name!r}")
@@ -81,6 +85,7 @@ def __dir__():
 
 
 if TYPE_CHECKING:  # pragma: no cover (for type checkers and IDEs: the same names, eagerly)
+    from ._version import __version__
     from .analysis.modes import named_modes
     from .analysis.properties import grasp_properties
     from .analysis.subspaces import decompose, kinematic_displacement, realize, squeeze

@@ -11,6 +11,11 @@
 3. **Compose and construct** with the C composer and the safe constructor (no Python tags), then
    the duplicate-key check on the node graph (each node visited once, so aliases cost nothing).
 
+A *plain* document (mappings, sequences and untagged str / int / float / bool / null scalars; no
+anchors, aliases, complex or duplicate keys: every bundled config) is instead built in one pass
+over libyaml's events with the same resolution and the same limits (steps 2-3 at once, about 3x
+faster); anything else, and every error, goes through the three steps above.
+
 Scalars are resolved as the YAML 1.2 core schema does for numbers: ``2e3`` and ``1e-6`` are
 floats (YAML 1.1 reads them as strings), ``010`` is 10, ``0o17`` and ``0x1F`` are octal and hex,
 ``1_000`` is a string; a YAML 1.1 sexagesimal number such as ``1:30`` (90 in YAML 1.1) is refused
@@ -60,25 +65,35 @@ _Resolver12.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_RE, list("-+
 _Resolver12.add_implicit_resolver(_SEXAGESIMAL_TAG, _SEXA_RE, list("-+0123456789"))
 
 
+def _int12(value: str) -> int:
+    """A YAML 1.2 core integer (decimal, ``0o`` octal, ``0x`` hex); the caller checks the digits."""
+    if value.startswith("0o"):
+        return int(value[2:], 8)
+    if value.startswith("0x"):
+        return int(value[2:], 16)
+    return int(value, 10)
+
+
+def _float12(value: str) -> float:
+    """A YAML 1.2 core float (``.inf``, ``-.inf``, ``.nan`` in any of their spellings)."""
+    value = value.lower()
+    if value.lstrip("+-") == ".inf":
+        return float("-inf") if value.startswith("-") else float("inf")
+    if value == ".nan":
+        return float("nan")
+    return float(value)
+
+
 class _Constructor(SafeConstructor):
     def construct_int12(self, node):
         value = self.construct_scalar(node)
         digits = value.lstrip("+-")
         if len(digits) > _MAX_INT_DIGITS:
             raise ConstructorError(None, None, f"an integer of {len(digits)} digits is out of range", node.start_mark)
-        if value.startswith("0o"):
-            return int(value[2:], 8)
-        if value.startswith("0x"):
-            return int(value[2:], 16)
-        return int(value, 10)
+        return _int12(value)
 
     def construct_float12(self, node):
-        value = self.construct_scalar(node).lower()
-        if value.lstrip("+-") == ".inf":
-            return float("-inf") if value.startswith("-") else float("inf")
-        if value == ".nan":
-            return float("nan")
-        return float(value)
+        return _float12(self.construct_scalar(node))
 
     def construct_sexagesimal(self, node):
         raise ConstructorError(None, None, f"{short(node.value, 30)} is a YAML 1.1 sexagesimal number (base 60); write "
@@ -195,8 +210,121 @@ def _duplicate_key(node) -> tuple | None:
     return None
 
 
+_NOT_PLAIN = object()      # what _plain_document returns for a document it leaves to the full reader
+_STR, _INT, _FLOAT = "tag:yaml.org,2002:str", "tag:yaml.org,2002:int", "tag:yaml.org,2002:float"
+_BOOL, _NULL = "tag:yaml.org,2002:bool", "tag:yaml.org,2002:null"
+
+
+def _plain_scalar(value: str, implicit: tuple) -> tuple:
+    """``(resolved tag, Python value)`` of an untagged scalar as :class:`_Resolver12` resolves and
+    :class:`_Constructor` constructs it, for the tags str, int, float, bool and null; ``(tag,
+    _NOT_PLAIN)`` for any other tag (timestamp, merge ``<<``, sexagesimal, ...) or an integer of too
+    many digits."""
+    tag = _STR
+    if implicit[0]:                    # a plain scalar: the implicit resolvers of its first character
+        table = _Resolver12.yaml_implicit_resolvers
+        for t, rx in table.get(value[:1], []) + table.get(None, []):
+            if rx.match(value):
+                tag = t
+                break
+    if tag is _STR:
+        return tag, value
+    if tag == _INT:
+        return tag, (_int12(value) if len(value.lstrip("+-")) <= _MAX_INT_DIGITS else _NOT_PLAIN)
+    if tag == _FLOAT:
+        return tag, _float12(value)
+    if tag == _BOOL:
+        return tag, SafeConstructor.bool_values[value.lower()]
+    if tag == _NULL:
+        return tag, None
+    return tag, _NOT_PLAIN
+
+
+def _plain_document(text: str):
+    """The document of ``text`` built in one pass over libyaml's events, when it is plain YAML: one
+    document of mappings, sequences and untagged scalars resolving to str, int, float, bool or
+    null, without anchors, aliases, complex or duplicate keys, within the depth and node limits.
+
+    Returns :data:`_NOT_PLAIN` for anything else (and on any parser error): :func:`loads_yaml`
+    then reads the text with the full reader (event scan, composer, safe constructor, duplicate-key
+    check), which gives the same value for a plain document and the errors for the rest. The
+    result is the same as the full reader's: keys compared as the duplicate-key check does
+    (resolved tag and source text), later equal keys replace earlier ones as in the constructor."""
+    max_depth, max_nodes = limit("yaml_depth"), limit("yaml_nodes")
+    p = _Scanner(text)
+    Scalar, MapStart, MapEnd = _ev.ScalarEvent, _ev.MappingStartEvent, _ev.MappingEndEvent
+    SeqStart, SeqEnd = _ev.SequenceStartEvent, _ev.SequenceEndEvent
+    # open containers: [container, keys seen (mappings) or None, pending key, key expected]
+    stack: list[list] = []
+    root, total = _NOT_PLAIN, 0
+    try:
+        if type(p.get_event()) is not _ev.StreamStartEvent or type(p.get_event()) is not _ev.DocumentStartEvent:
+            return _NOT_PLAIN
+        while True:
+            ev = p.get_event()
+            t = type(ev)
+            if t is Scalar:
+                if ev.anchor is not None or ev.tag is not None:
+                    return _NOT_PLAIN
+                total += 1
+                tag, value = _plain_scalar(ev.value, ev.implicit)
+                if value is _NOT_PLAIN:
+                    return _NOT_PLAIN
+                if stack and stack[-1][3]:                # a mapping key
+                    top = stack[-1]
+                    key = (tag, ev.value)
+                    if key in top[1]:
+                        return _NOT_PLAIN                 # the full reader names the duplicate
+                    top[1].add(key)
+                    top[2], top[3] = value, False
+                    continue
+            elif t is MapStart or t is SeqStart:
+                if ev.anchor is not None or ev.tag is not None or (stack and stack[-1][3]):
+                    return _NOT_PLAIN                     # anchored, tagged, or a complex key
+                total += 1
+                if len(stack) >= max_depth or total > max_nodes:
+                    return _NOT_PLAIN
+                stack.append([{}, set(), None, True] if t is MapStart else [[], None, None, False])
+                continue
+            elif t is MapEnd or t is SeqEnd:
+                value = stack.pop()[0]
+            elif t is _ev.DocumentEndEvent:
+                break
+            else:                                         # an alias, a second document, ...
+                return _NOT_PLAIN
+            if total > max_nodes:
+                return _NOT_PLAIN
+            if not stack:
+                root = value
+            elif stack[-1][1] is None:
+                stack[-1][0].append(value)
+            else:
+                top = stack[-1]
+                top[0][top[2]] = value
+                top[3] = True
+        if root is _NOT_PLAIN or type(p.get_event()) is not _ev.StreamEndEvent:
+            return _NOT_PLAIN
+        return root
+    except Exception:  # noqa: BLE001 (a syntax or reader error: the full reader reports it)
+        return _NOT_PLAIN
+    finally:
+        p.dispose()
+
+
 def loads_yaml(text: str, file=None):
-    """Parse YAML ``text`` by the rules of this module (``file`` names it in errors)."""
+    """Parse YAML ``text`` by the rules of this module (``file`` names it in errors): a plain
+    document in one pass over libyaml's events (:func:`_plain_document`), anything else (and every
+    error) by the full reader (:func:`loads_yaml_full`)."""
+    if HAVE_LIBYAML:
+        data = _plain_document(text)
+        if data is not _NOT_PLAIN:
+            return data
+    return loads_yaml_full(text, file)
+
+
+def loads_yaml_full(text: str, file=None):
+    """The full reader: event scan for the limits (:func:`_scan`), composer, safe constructor and
+    duplicate-key check. Same value as :func:`loads_yaml` for any text; slower on plain documents."""
     f = None if file is None else str(file)
     try:
         _scan(text, f)

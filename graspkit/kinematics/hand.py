@@ -24,7 +24,7 @@ import importlib.metadata
 import os
 import warnings
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -61,11 +61,18 @@ def available_models() -> dict[str, Path]:
     ``robots/*/urdf/<name>.urdf`` and ``robots/*/robots/<name>.urdf`` of example-robot-data (e.g.
     ``allegro_right_hand``, ``talos_full_v2``) and the aliases of :data:`MODEL_ALIASES`."""
     found = dict(_example_robot_data_models())
-    found.update(bundled_models())
+    found.update(_bundled_models())
     for alias, target in MODEL_ALIASES.items():
         if target in found:
             found.setdefault(alias, found[target])
     return found
+
+
+@functools.lru_cache(maxsize=1)
+def _bundled_models() -> tuple[tuple[str, Path], ...]:
+    """``(name, hand.urdf)`` of the bundled models (:func:`graspkit.models.bundled_models`, listed once
+    per process like example-robot-data's: the package's files do not change under a running process)."""
+    return tuple(bundled_models().items())
 
 
 @functools.lru_cache(maxsize=1)
@@ -94,6 +101,9 @@ def _resolve(name_or_path) -> tuple[Path, str]:
         if not p.is_file():
             raise ModelError(f"URDF file not found: {s}")
         return p.resolve(), p.stem if p.name != "hand.urdf" else p.parent.name
+    bundled = dict(_bundled_models())
+    if s in bundled:                      # a bundled name wins over every other (available_models)
+        return bundled[s], s
     models = available_models()
     if s not in models:
         raise UnknownName("hand model", s, models, n=3,
@@ -116,10 +126,8 @@ def _parse_urdf(path: Path) -> ET.Element:
     (:mod:`graspkit.io.limits`: ``urdf_bytes``, ``urdf_joints``, ``urdf_links``) before Pinocchio
     allocates anything (a 1000-joint chain needs tens of GB in ``createData``), and refuse moving
     joints with a zero axis."""
-    from ..io.limits import check_limit
-
     try:
-        check_limit("urdf_bytes", path.stat().st_size, file=path)
+        _check_urdf_size(path, path.stat().st_size)
         root = ET.parse(path).getroot()
     except ET.ParseError as err:
         raise ModelError(f"URDF does not parse: {path}: {err}") from None
@@ -128,8 +136,7 @@ def _parse_urdf(path: Path) -> ET.Element:
     if root.tag != "robot":
         raise ModelError(f"URDF does not parse: {path}: root element is <{root.tag}>, expected <robot>")
     joints = [j for j in root.iter("joint") if j.get("type") not in (None, "fixed")]
-    check_limit("urdf_joints", len(joints), file=path, field="joints")
-    check_limit("urdf_links", sum(1 for _ in root.iter("link")), file=path, field="links")
+    _check_urdf_counts(path, len(joints), sum(1 for _ in root.iter("link")))
     for j in joints:
         if j.get("type") in ("revolute", "continuous", "prismatic"):
             ax = j.find("axis")
@@ -145,6 +152,77 @@ def _parse_urdf(path: Path) -> ET.Element:
                     raise ModelError(f"URDF {path}: joint {j.get('name')!r}: axis xyz=\"{ax.get('xyz')}\" is zero; a "
                                      f"{j.get('type')} joint needs a direction")
     return root
+
+
+def _check_urdf_size(path: Path, size: int) -> None:
+    from ..io.limits import check_limit
+
+    check_limit("urdf_bytes", size, file=path)
+
+
+def _check_urdf_counts(path: Path, joints: int, links: int) -> None:
+    from ..io.limits import check_limit
+
+    check_limit("urdf_joints", joints, file=path, field="joints")
+    check_limit("urdf_links", links, file=path, field="links")
+
+
+@dataclass
+class _ParsedUrdf:
+    """What :meth:`Hand.load` reads of one URDF file: the parsed XML, its counts for the limits,
+    the Pinocchio model and the hands built on it per class (templates: loads get clones)."""
+
+    root: ET.Element
+    size: int
+    joints: int
+    links: int
+    mimics: tuple
+    model: pin.Model
+    templates: dict = field(default_factory=dict)
+
+
+#: parsed URDFs of this process, keyed by the resolved path and the file's state (device, inode,
+#: size, modification time in ns): an edited or replaced file is parsed again
+_URDF_CACHE: dict[tuple, _ParsedUrdf] = {}
+_URDF_CACHE_SIZE = 16
+
+
+def _urdf_key(path: Path) -> tuple | None:
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None          # _parse_urdf reports it
+    return (str(path), st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
+
+
+def _parsed_urdf(path: Path) -> _ParsedUrdf:
+    """The parsed URDF and its Pinocchio model, from the cache when the file is unchanged (the
+    limits are checked again on every load: they may have changed)."""
+    key = _urdf_key(path)
+    hit = _URDF_CACHE.get(key) if key is not None else None
+    if hit is not None:
+        _check_urdf_size(path, hit.size)
+        _check_urdf_counts(path, hit.joints, hit.links)
+        return hit
+    root = _parse_urdf(path)
+    with _CapturedStderr() as cap:                    # urdfdom prints its errors on fd 2
+        try:
+            model = pin.buildModelFromUrdf(str(path))
+            err = None
+        except Exception as e:  # noqa: BLE001 (pinocchio raises ValueError/RuntimeError)
+            err = e
+    if err is not None:
+        said = _urdfdom_problem(cap.text)
+        raise ModelError(f"URDF does not parse: {path}: {err}" + (f" (urdfdom: {said})" if said else ""))
+    mimics = tuple(_mimics(root, path))
+    parsed = _ParsedUrdf(root=root, size=key[3] if key else path.stat().st_size,
+                         joints=sum(1 for j in root.iter("joint") if j.get("type") not in (None, "fixed")),
+                         links=sum(1 for _ in root.iter("link")), mimics=mimics, model=model)
+    if key is not None:
+        while len(_URDF_CACHE) >= _URDF_CACHE_SIZE:
+            _URDF_CACHE.pop(next(iter(_URDF_CACHE)))
+        _URDF_CACHE[key] = parsed
+    return parsed
 
 
 def _urdf_float(el: ET.Element, key: str, default: float, path, what: str) -> float:
@@ -497,30 +575,45 @@ class Hand:
         and reported in ``load_warnings`` (they matter for display only).
         """
         path, name = _resolve(name_or_path)
-        root = _parse_urdf(path)
+        parsed = _parsed_urdf(path)            # parsed once per file state in a process
         dirs = [str(d) for d in (package_dirs or [])]
         share = example_robot_data_dir()
         if share is not None:
             dirs.append(str(share))
         dirs.append(str(path.parent))
-        with _CapturedStderr() as cap:                    # urdfdom prints its errors on fd 2
-            try:
-                model = pin.buildModelFromUrdf(str(path))
-                err = None
-            except Exception as e:  # noqa: BLE001 (pinocchio raises ValueError/RuntimeError)
-                err = e
-        if err is not None:
-            said = _urdfdom_problem(cap.text)
-            raise ModelError(f"URDF does not parse: {path}: {err}" + (f" (urdfdom: {said})" if said else ""))
-        refs = mesh_references(root, path.parent, dirs)
+        refs = mesh_references(parsed.root, path.parent, dirs)      # looked up on every load
         notes = [f"{name}: mesh not found (display only): {fn}" for fn, p in refs if p is None]
         for n in notes:
             warnings.warn(n, stacklevel=2)
-        if base_placement is not None:
+        if base_placement is not None:          # a moved base: the hand's own copy of the model
+            model = pin.Model(parsed.model)
             place_base(model, se3(base_placement))
-        hand = cls(model, name=name, urdf_path=path, mimics=_mimics(root, path), load_warnings=notes, package_dirs=dirs)
+            hand = cls(model, name=name, urdf_path=path, mimics=list(parsed.mimics), load_warnings=notes,
+                       package_dirs=dirs)
+        else:
+            template = parsed.templates.get(cls)
+            if template is None:               # the coupling, names and limits derived once
+                template = parsed.templates[cls] = cls(parsed.model, name=name, urdf_path=path,
+                                                       mimics=list(parsed.mimics))
+            hand = template._clone(name=name, load_warnings=notes, package_dirs=dirs)
         hand.mesh_files = tuple(p for _, p in refs if p is not None)
         return hand
+
+    def _clone(self, *, name: str, load_warnings: list[str], package_dirs) -> "Hand":
+        """A new Hand on this hand's (read-only) model, as ``Hand(self.model, ...)`` makes it (the
+        coupling, names, limits and default configuration copied, not derived again), with its own
+        data at the default configuration."""
+        h = object.__new__(type(self))
+        h.__dict__.update(self.__dict__)
+        h.data = self.model.createData()
+        h.name, h.load_warnings, h.package_dirs = name, list(load_warnings), list(package_dirs)
+        h.mesh_files, h.robot_name, h.locked, h.collision_links = (), None, {}, None
+        h.mimics, h._idx_q, h.link_frame_ids = dict(self.mimics), dict(self._idx_q), dict(self.link_frame_ids)
+        for k in ("S_m", "b", "_z_index", "lower", "upper", "z_default"):
+            setattr(h, k, getattr(self, k).copy())
+        h._link_joints = {}
+        h.q = h.full_q(h.z_default)
+        return h
 
     def copy(self) -> "Hand":
         """A new Hand on the same (read-only) Pinocchio model: its own data and configuration,
