@@ -183,3 +183,62 @@ def test_base_placement_does_not_move_the_cached_model():
     np.testing.assert_allclose(moved.link_placement(plain.link_names[-1])[:3, 3] - M[:3, 3],
                                again.link_placement(plain.link_names[-1])[:3, 3], atol=1e-12)
     assert fid == moved.link_frame_id(plain.link_names[-1])
+
+
+# ------------------------------------------------------------------------------------------------
+# collision geometry of the URDF: shared between loads of one file state, rebuilt when a mesh changes
+_URDF_WITH_MESH = """<?xml version="1.0"?>
+<robot name="probe">
+  <link name="palm"/>
+  <joint name="j1" type="revolute">
+    <parent link="palm"/><child link="tip"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+  <link name="tip">
+    <collision><origin xyz="1 0 0" rpy="0 0 0"/><geometry><mesh filename="tet.stl"/></geometry></collision>
+  </link>
+</robot>
+"""
+
+
+def _tetrahedron(scale: float) -> str:
+    v = scale * np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
+    faces = [(0, 2, 1), (0, 1, 3), (0, 3, 2), (1, 2, 3)]
+    out = ["solid tet"]
+    for f in faces:
+        a, b, c = v[list(f)]
+        n = np.cross(b - a, c - a)
+        n /= np.linalg.norm(n)
+        out += [f"facet normal {n[0]:.6f} {n[1]:.6f} {n[2]:.6f}", "outer loop",
+                *[f"vertex {p[0]:.6f} {p[1]:.6f} {p[2]:.6f}" for p in (a, b, c)], "endloop", "endfacet"]
+    return "\n".join(out + ["endsolid tet", ""])
+
+
+def _gap(hand, point) -> float:
+    from graspkit.kinematics.geometry import hand_geometry, object_geometry, nearest_pair
+
+    g = np.eye(4)
+    g[:3, 3] = point
+    return nearest_pair(hand_geometry(hand), "tip", object_geometry({"type": "sphere", "radius": 0.1}, g)).gap
+
+
+def test_collision_geometry_is_shared_and_follows_the_mesh_file(tmp_path):
+    from graspkit.kinematics.geometry import hand_geometry
+
+    (tmp_path / "hand.urdf").write_text(_URDF_WITH_MESH)
+    mesh = tmp_path / "tet.stl"
+    mesh.write_text(_tetrahedron(0.1))
+    a, b = Hand.load(str(tmp_path / "hand.urdf")), Hand.load(str(tmp_path / "hand.urdf"))
+    ga, gb = hand_geometry(a), hand_geometry(b)
+    assert ga.model.geometryObjects[0].geometry is gb.model.geometryObjects[0].geometry     # built once
+    assert ga.by_link == gb.by_link == {"tip": [0]} and ga.hand is a and gb.hand is b
+    point = [1.3, 0.0, 0.0]                    # the sphere's centre on the x axis beyond the mesh
+    assert _gap(a, point) == pytest.approx(0.3 - 0.1 - 0.1, abs=1e-6)       # (STL stores float32)
+    st = os.stat(mesh)
+    mesh.write_text(_tetrahedron(0.15))           # the same mesh file, larger
+    os.utime(mesh, ns=(st.st_atime_ns, st.st_mtime_ns + 10 ** 9))
+    c = Hand.load(str(tmp_path / "hand.urdf"))
+    assert c.model is a.model                     # the URDF did not change
+    assert hand_geometry(c).model.geometryObjects[0].geometry is not ga.model.geometryObjects[0].geometry
+    assert _gap(c, point) == pytest.approx(0.3 - 0.15 - 0.1, abs=1e-6)

@@ -23,6 +23,7 @@ direction between the witness points), and from the hull's face planes for meshe
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -339,6 +340,58 @@ def _urdf_keeping_collisions(path, links) -> str:
     return ET.tostring(root, encoding="unicode")
 
 
+#: the URDF collision objects of loaded hands: key (below) -> (Pinocchio model, objects)
+_URDF_GEOMETRY: dict[tuple, tuple] = {}
+_URDF_GEOMETRY_SIZE = 16
+
+
+def _file_state(path) -> tuple:
+    try:
+        st = os.stat(path)
+    except OSError:
+        return (str(path), None)
+    return (str(path), st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
+
+
+def _urdf_collision_objects(hand) -> tuple:
+    """``(link, name, parent joint, parent frame, placement, coal geometry)`` of every ``<collision>``
+    element of the hand's URDF (a mesh replaced by its convex hull), read by
+    :func:`pinocchio.buildGeomFromUrdf`.
+
+    Cached per process for the same Pinocchio model (hands loaded from one unchanged URDF share
+    it), URDF and mesh files in the same state (device, inode, size, mtime), package folders and
+    kept links; the coal geometries are shared (nothing changes them after they are built)."""
+    model = hand.model
+    keep = hand.collision_links                      # a hand out of a robot: only its links' meshes
+    key = (id(model), _file_state(hand.urdf_path), tuple(str(d) for d in hand.package_dirs),
+           None if keep is None else tuple(sorted(keep)), tuple(_file_state(m) for m in hand.mesh_files))
+    hit = _URDF_GEOMETRY.get(key)
+    if hit is not None and hit[0] is model:
+        return hit[1]
+    try:
+        if keep is None:
+            gm = pin.buildGeomFromUrdf(model, str(hand.urdf_path), pin.GeometryType.COLLISION,
+                                       package_dirs=list(hand.package_dirs))
+        else:
+            gm = pin.buildGeomFromUrdfString(model, _urdf_keeping_collisions(hand.urdf_path, keep),
+                                             pin.GeometryType.COLLISION, package_dirs=list(hand.package_dirs))
+    except Exception as err:  # noqa: BLE001 (pinocchio raises ValueError/RuntimeError)
+        raise ModelError(f"{hand.name}: cannot read the URDF's collision geometry: {err}") from None
+    objects = []
+    for go in gm.geometryObjects:
+        geo = go.geometry
+        if isinstance(geo, coal.BVHModelBase):      # a mesh: its convex hull
+            geo.buildConvexRepresentation(False)
+            geo = _convex(np.asarray(geo.convex.points()))
+        objects.append((model.frames[go.parentFrame].name, go.name, go.parentJoint, go.parentFrame,
+                        pin.SE3(go.placement), geo))
+    objects = tuple(objects)
+    while len(_URDF_GEOMETRY) >= _URDF_GEOMETRY_SIZE:
+        _URDF_GEOMETRY.pop(next(iter(_URDF_GEOMETRY)))
+    _URDF_GEOMETRY[key] = (model, objects)
+    return objects
+
+
 def hand_geometry(hand, link_shapes: dict | None = None, *, base_dir: Path | None = None,
                   urdf: bool = True) -> HandGeometry:
     """Collision geometry of ``hand`` (:class:`graspkit.hand.Hand`): the URDF's ``<collision>``
@@ -347,32 +400,15 @@ def hand_geometry(hand, link_shapes: dict | None = None, *, base_dir: Path | Non
     ``rotation`` or ``rpy`` in link coordinates. A link named in ``link_shapes`` loses its URDF geometry.
     """
     model = hand.model
-    if urdf and hand.urdf_path is not None:
-        keep = hand.collision_links                      # a hand out of a robot: only its links' meshes
-        try:
-            if keep is None:
-                gm = pin.buildGeomFromUrdf(model, str(hand.urdf_path), pin.GeometryType.COLLISION,
-                                           package_dirs=list(hand.package_dirs))
-            else:
-                gm = pin.buildGeomFromUrdfString(model, _urdf_keeping_collisions(hand.urdf_path, keep),
-                                                 pin.GeometryType.COLLISION, package_dirs=list(hand.package_dirs))
-        except Exception as err:  # noqa: BLE001 (pinocchio raises ValueError/RuntimeError)
-            raise ModelError(f"{hand.name}: cannot read the URDF's collision geometry: {err}") from None
-    else:
-        gm = pin.GeometryModel()
+    urdf_objects = _urdf_collision_objects(hand) if urdf and hand.urdf_path is not None else ()
     link_shapes = dict(link_shapes or {})
     out = pin.GeometryModel()
     by_link: dict[str, list[int]] = {}
     sources: dict[str, str] = {}
-    for go in gm.geometryObjects:
-        link = model.frames[go.parentFrame].name
+    for link, name, parent_joint, parent_frame, placement, geo in urdf_objects:
         if link in link_shapes:
             continue
-        geo = go.geometry
-        if isinstance(geo, coal.BVHModelBase):      # a mesh: its convex hull
-            geo.buildConvexRepresentation(False)
-            geo = _convex(np.asarray(geo.convex.points()))
-        g2 = pin.GeometryObject(go.name, go.parentJoint, go.parentFrame, go.placement, geo)
+        g2 = pin.GeometryObject(name, parent_joint, parent_frame, placement, geo)
         by_link.setdefault(link, []).append(out.addGeometryObject(g2))
         sources[link] = "urdf"
     for link, specs in link_shapes.items():

@@ -87,6 +87,24 @@ def _example_robot_data_models() -> tuple[tuple[str, Path], ...]:
     return tuple(found.items())
 
 
+def _model_urdf(name: str) -> Path | None:
+    """``available_models().get(name)`` without listing every example-robot-data robot: a bundled
+    model wins, then the first (sorted) ``robots/*/urdf/<name>.urdf``, then ``robots/*/robots/<name>.urdf``
+    (the order in which :func:`available_models` keeps the first of equal names), then an alias."""
+    bundled = dict(_bundled_models())
+    if name in bundled:
+        return bundled[name]
+    share = example_robot_data_dir()
+    if share is not None and name and not name.startswith(".") and "/" not in name and os.sep not in name:
+        for sub in ("urdf", "robots"):
+            hits = sorted(glob.glob(os.path.join(glob.escape(str(share / "example-robot-data" / "robots")), "*", sub,
+                                                 glob.escape(name) + ".urdf")))
+            if hits:
+                return Path(hits[0])
+    target = MODEL_ALIASES.get(name)
+    return _model_urdf(target) if target is not None and target != name else None
+
+
 def looks_like_path(s: str) -> bool:
     """Whether a ``hand`` / robot argument names a file rather than a model: it ends in ``.urdf`` /
     ``.xml`` or holds a path separator (one rule for hands, robots and config entries)."""
@@ -101,9 +119,9 @@ def _resolve(name_or_path) -> tuple[Path, str]:
         if not p.is_file():
             raise ModelError(f"URDF file not found: {s}")
         return p.resolve(), p.stem if p.name != "hand.urdf" else p.parent.name
-    bundled = dict(_bundled_models())
-    if s in bundled:                      # a bundled name wins over every other (available_models)
-        return bundled[s], s
+    hit = _model_urdf(s)
+    if hit is not None:
+        return hit, s
     models = available_models()
     if s not in models:
         raise UnknownName("hand model", s, models, n=3,
@@ -255,7 +273,11 @@ def resolve_mesh(filename: str, urdf_dir: Path, package_dirs=()) -> Path | None:
     it does not exist. (Shared by :meth:`Hand.load` and the viewer.)"""
     if filename.startswith("package://"):
         rel = filename[len("package://"):].lstrip("/")     # example-robot-data's Talos writes package:///
-        return next((Path(d) / rel for d in package_dirs if (Path(d) / rel).is_file()), None)
+        for d in package_dirs:                             # (os.path: a URDF names tens of meshes)
+            p = os.path.join(os.fspath(d), rel)
+            if os.path.isfile(p):
+                return Path(p)
+        return None
     if filename.startswith("file://"):
         p = Path(filename[len("file://"):])
     else:
@@ -266,8 +288,14 @@ def resolve_mesh(filename: str, urdf_dir: Path, package_dirs=()) -> Path | None:
 
 def mesh_references(root: ET.Element, urdf_dir: Path, package_dirs) -> list[tuple[str, Path | None]]:
     """``(filename, resolved file or None)`` of every ``<mesh>`` of a parsed URDF."""
-    return [(m.get("filename", ""), resolve_mesh(m.get("filename", ""), urdf_dir, package_dirs))
-            for m in root.iter("mesh")]
+    found: dict[str, Path | None] = {}           # a file named twice (visual and collision) is looked up once
+    out = []
+    for m in root.iter("mesh"):
+        fn = m.get("filename", "")
+        if fn not in found:
+            found[fn] = resolve_mesh(fn, urdf_dir, package_dirs)
+        out.append((fn, found[fn]))
+    return out
 
 
 def _missing_meshes(root: ET.Element, urdf_dir: Path, package_dirs: list[str]) -> list[str]:
@@ -372,14 +400,16 @@ def check_hessian_layout(*, tol: float = 1e-6) -> str:
     model = pin.Model()
     parent = 0
     axes = [pin.JointModelRX(), pin.JointModelRY(), pin.JointModelRZ(), pin.JointModelPY()]
-    rng = np.random.default_rng(7)
+    # generic skew placements and configuration: fixed golden-angle samples in [-1, 1] (numpy.random,
+    # 10 ms to import, is not needed for them)
+    x = np.sin(np.arange(1.0, 29.0) * 2.399963229728653)
     for k, jm in enumerate(axes):
-        M = pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3))
+        M = pin.SE3(pin.exp3(x[6 * k:6 * k + 3]), x[6 * k + 3:6 * k + 6])
         parent = model.addJoint(parent, jm, M, f"j{k}")
     model.addFrame(pin.Frame("tip", parent, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
     data = model.createData()
     fid = model.getFrameId("tip")
-    q = rng.normal(size=model.nq)
+    q = x[24:24 + model.nq]
     kinematics(model, data, q, hessians=True)
     H_raw = np.array(pin.getFrameKinematicHessian(model, data, fid, pin.WORLD))
     fd = world_jacobian_derivative_fd(model, data, q, fid)
