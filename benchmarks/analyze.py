@@ -18,7 +18,8 @@ controllable internal forces, and the rigid-body motions = kinematic + redundant
 
 Last, the issue #14 targets on that grasp with their ratios (target / measured: >= 1 meets it):
 the SynGrasp-equivalent analysis (<= 0.5 ms, i.e. >= 4x SynGrasp's 1.96 ms), the full analyze
-(<= 2 ms) and the config load (<= 3 ms).
+(<= 2 ms) and the config load (<= 3 ms); beside the load, the same load with the per-process caches
+emptied and the full YAML reader (what every load cost before them).
 
 BLAS threads are limited to one (the matrices are small: threads only add overhead on 2 cores).
 """
@@ -93,6 +94,27 @@ def main() -> None:
           f"(ratio {TARGETS['analyze'] / analyze:.2f})")
     print(f"  config load                   {load:8.3f} ms  target {TARGETS['load']:.2f} ms "
           f"(ratio {TARGETS['load'] / load:.2f})")
+    cold = statistics.median(cold_load(case) for _ in range(max(args.repeat, 25))) * 1e3
+    print(f"  config load without the caches{cold:8.3f} ms  (URDF parsed and collision geometry built again, the full "
+          f"YAML reader; the first load of a file in a process): the caches and the one-pass reader give "
+          f"{cold / load:.2f}x")
+
+
+def cold_load(path: Path) -> float:
+    """Seconds of ``graspkit.load(path)`` with the per-process caches emptied (parsed URDFs, URDF
+    collision geometry) and the full YAML reader instead of the one-pass one: the load as before
+    issue #14's caching, in this run."""
+    from graspkit.io import yaml_reader
+    from graspkit.kinematics import geometry, hand
+    from graspkit.api import load
+
+    hand._URDF_CACHE.clear()
+    geometry._URDF_GEOMETRY.clear()
+    fast, yaml_reader.loads_yaml = yaml_reader.loads_yaml, yaml_reader.loads_yaml_full
+    try:
+        return load(path).timings["load"]
+    finally:
+        yaml_reader.loads_yaml = fast
 
 
 def syngrasp_analysis(problem, *, subspaces: bool) -> float:

@@ -9,6 +9,11 @@ hits them alike); printed are the median and the minimum wall time of
 * ``python3 -c "import numpy, pinocchio"``     what ``validate`` cannot avoid (it loads the URDF);
 * ``python3 -m graspkit validate CONFIG``      the command;
 * ``<bin>/graspkit validate CONFIG``           the console script next to ``sys.executable``, if any;
+* ``python3 -c "import numpy, pinocchio, typer, pydantic, yaml, ..."``  every library ``validate``
+  needs, imported as it imports them (typer's pydantic adapters, pydantic's plugin look-up): the
+  floor of any typer + pydantic command;
+* with ``--compare DIR``: ``python3 -m graspkit validate CONFIG`` of the checkout in DIR (e.g. the
+  main branch) in the same alternation, and the speed-up against it;
 
 and the command's time above the floor and its ratio to the target of 0.25 s. Python byte-code is
 cached in a temporary ``PYTHONPYCACHEPREFIX`` (warmed first), as an installed package has its
@@ -29,11 +34,18 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET = 0.25
+LIBRARIES = "import numpy, pinocchio, typer, pydantic, yaml"
+#: the libraries as validate imports them: typer's command building imports its pydantic adapters
+#: (TypeAdapter), a pydantic model looks up pydantic plugins (importlib.metadata), graspkit reads
+#: YAML with libyaml's parser
+LIBRARIES_CODE = ("import numpy, pinocchio, typer, typer.main, typer._adapters, pydantic.main, yaml, yaml._yaml; "
+                  "from pydantic.plugin._loader import get_plugins; list(get_plugins())")
+COMPARED = "python3 -m graspkit validate (--compare)"
 
 
-def wall(cmd: list[str], env: dict) -> float:
+def wall(cmd: list[str], env: dict, cwd: Path = ROOT) -> float:
     t0 = time.perf_counter()
-    res = subprocess.run(cmd, env=env, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    res = subprocess.run(cmd, env=env, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     dt = time.perf_counter() - t0
     if res.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed ({res.returncode}): {res.stderr.decode()[-500:]}")
@@ -44,6 +56,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=15)
     ap.add_argument("--config", default="configs/allegro_tripod.yaml")
+    ap.add_argument("--compare", metavar="DIR", help="also time the graspkit of the checkout in DIR (e.g. main)")
     args = ap.parse_args()
     py = sys.executable
     script = Path(py).parent / "graspkit"
@@ -54,16 +67,25 @@ def main() -> None:
     }
     if script.is_file():
         cmds["graspkit validate (console script)"] = [str(script), "validate", args.config]
+    cmds[LIBRARIES] = [py, "-c", LIBRARIES_CODE]
+    config = str((ROOT / args.config).resolve())
+    if args.compare:
+        cmds[COMPARED] = [py, "-m", "graspkit", "validate", config]
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep),
                    PYTHONPYCACHEPREFIX=cache)
         env.pop("PYTHONDONTWRITEBYTECODE", None)
-        for cmd in cmds.values():                      # warm the byte-code cache and the file cache
-            wall(cmd, env)
+        envs, cwds = {k: env for k in cmds}, {k: ROOT for k in cmds}
+        if args.compare:                               # the other checkout first on the path, and the cwd
+            other = Path(args.compare).resolve()       # (python -m puts the cwd first)
+            envs[COMPARED] = dict(env, PYTHONPATH=os.pathsep.join([str(other), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
+            cwds[COMPARED] = other
+        for k, cmd in cmds.items():                    # warm the byte-code cache and the file cache
+            wall(cmd, envs[k], cwds[k])
         times: dict[str, list[float]] = {k: [] for k in cmds}
         for _ in range(args.repeat):
             for k, cmd in cmds.items():
-                times[k].append(wall(cmd, env))
+                times[k].append(wall(cmd, envs[k], cwds[k]))
     print(f"wall time of {args.repeat} fresh starts each (median / min), config {args.config}")
     for k, ts in times.items():
         print(f"  {k:36s} {statistics.median(ts):6.3f} s  / {min(ts):6.3f} s")
@@ -72,6 +94,12 @@ def main() -> None:
     print(f"validate above the numpy + pinocchio import floor: {cmd - floor:.3f} s (median)")
     print(f"validate: {cmd:.3f} s median, {min(times['python3 -m graspkit validate']):.3f} s min; "
           f"target {TARGET} s -> ratio {TARGET / cmd:.2f} (>= 1 meets it)")
+    libs = statistics.median(times[LIBRARIES])
+    print(f"validate above the floor of its libraries (numpy, pinocchio, typer, pydantic, yaml): {cmd - libs:.3f} s "
+          f"(median); that floor alone: {libs:.3f} s -> ratio to the target {TARGET / libs:.2f}")
+    if args.compare:
+        other = statistics.median(times[COMPARED])
+        print(f"speed-up against {args.compare}: {other:.3f} s -> {cmd:.3f} s = {other / cmd:.2f}x (medians, same run)")
 
 
 if __name__ == "__main__":

@@ -217,3 +217,48 @@ def test_numerics_do_not_print():
             if isinstance(n, ast.Call) and isinstance(n.func, ast.Name) and n.func.id == "print":
                 hits.append(f"{p.relative_to(PKG.parent)}:{n.lineno}")
     assert not hits, hits
+
+
+#: what ``graspkit validate`` never imports (issue #14: a CLI that starts at once); rich only for
+#: help and usage errors, numpy.random not at all
+NOT_FOR_VALIDATE = ("scipy", "sympy", "meshcat", "dask", "distributed", "matplotlib", "trimesh", "rich",
+                    "numpy.random")
+
+
+def _modules_after(argv: list[str]) -> tuple[int, set[str]]:
+    """Exit status and ``sys.modules`` of a fresh ``python -m graspkit ARGV`` (run in a subprocess)."""
+    import json
+    import os
+    import subprocess
+
+    code = ("import json, runpy, sys\n"
+            f"sys.argv = ['graspkit', *{argv!r}]\n"
+            "rc = 0\n"
+            "try:\n"
+            "    runpy.run_module('graspkit', run_name='__main__', alter_sys=True)\n"
+            "except SystemExit as e:\n"
+            "    rc = e.code or 0\n"
+            "sys.stdout.flush()\n"
+            "sys.stderr.write('\\nMODULES ' + json.dumps([rc, sorted(sys.modules)]) + '\\n')\n")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(PKG.parent), os.environ.get("PYTHONPATH", "")]))
+    res = subprocess.run([sys.executable, "-c", code], cwd=PKG.parent, env=env, capture_output=True, text=True,
+                         timeout=120)
+    rc, mods = json.loads(res.stderr.rsplit("MODULES ", 1)[1])
+    return rc, set(mods)
+
+
+def _heavy(mods: set[str]) -> list[str]:
+    return sorted(m for m in mods if any(m == n or m.startswith(n + ".") for n in NOT_FOR_VALIDATE))
+
+
+@pytest.mark.parametrize("config", ["configs/allegro_tripod.yaml", "configs/human_syngrasp_example.yaml"])
+def test_validate_imports_no_heavy_package(config):
+    rc, mods = _modules_after(["validate", config])
+    assert rc == 0
+    assert {"numpy", "pinocchio", "pydantic", "yaml", "typer", "graspkit.config.schema"} <= mods   # the walk sees them
+    assert not _heavy(mods), _heavy(mods)
+
+
+def test_a_usage_error_still_gets_the_one_line_formatter():
+    rc, mods = _modules_after(["validate", "configs/allegro_tripod.yaml", "--no-such-option"])
+    assert rc == 2 and "typer.rich_utils" in mods          # rich only on this error path
