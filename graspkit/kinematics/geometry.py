@@ -24,6 +24,7 @@ direction between the witness points), and from the hull's face planes for meshe
 from __future__ import annotations
 
 import os
+import threading
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -343,6 +344,7 @@ def _urdf_keeping_collisions(path, links) -> str:
 #: the URDF collision objects of loaded hands: key (below) -> (Pinocchio model, objects)
 _URDF_GEOMETRY: dict[tuple, tuple] = {}
 _URDF_GEOMETRY_SIZE = 16
+_URDF_GEOMETRY_LOCK = threading.Lock()
 
 
 def _file_state(path) -> tuple:
@@ -386,9 +388,10 @@ def _urdf_collision_objects(hand) -> tuple:
         objects.append((model.frames[go.parentFrame].name, go.name, go.parentJoint, go.parentFrame,
                         pin.SE3(go.placement), geo))
     objects = tuple(objects)
-    while len(_URDF_GEOMETRY) >= _URDF_GEOMETRY_SIZE:
-        _URDF_GEOMETRY.pop(next(iter(_URDF_GEOMETRY)))
-    _URDF_GEOMETRY[key] = (model, objects)
+    with _URDF_GEOMETRY_LOCK:
+        while len(_URDF_GEOMETRY) >= _URDF_GEOMETRY_SIZE:
+            _URDF_GEOMETRY.pop(next(iter(_URDF_GEOMETRY)))
+        _URDF_GEOMETRY[key] = (model, objects)
     return objects
 
 

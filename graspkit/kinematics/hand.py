@@ -22,6 +22,7 @@ import functools
 import glob
 import importlib.metadata
 import os
+import threading
 import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
@@ -203,6 +204,7 @@ class _ParsedUrdf:
 #: size, modification time in ns): an edited or replaced file is parsed again
 _URDF_CACHE: dict[tuple, _ParsedUrdf] = {}
 _URDF_CACHE_SIZE = 16
+_CACHE_LOCK = threading.Lock()
 
 
 def _urdf_key(path: Path) -> tuple | None:
@@ -237,9 +239,10 @@ def _parsed_urdf(path: Path) -> _ParsedUrdf:
                          joints=sum(1 for j in root.iter("joint") if j.get("type") not in (None, "fixed")),
                          links=sum(1 for _ in root.iter("link")), mimics=mimics, model=model)
     if key is not None:
-        while len(_URDF_CACHE) >= _URDF_CACHE_SIZE:
-            _URDF_CACHE.pop(next(iter(_URDF_CACHE)))
-        _URDF_CACHE[key] = parsed
+        with _CACHE_LOCK:                             # (threads of a Dask worker load grasps too)
+            while len(_URDF_CACHE) >= _URDF_CACHE_SIZE:
+                _URDF_CACHE.pop(next(iter(_URDF_CACHE)))
+            _URDF_CACHE[key] = parsed
     return parsed
 
 
