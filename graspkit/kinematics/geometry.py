@@ -23,7 +23,6 @@ direction between the witness points), and from the hull's face planes for meshe
 
 from __future__ import annotations
 
-import os
 import threading
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -33,6 +32,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import ModelError
+from .hand import _file_state
 
 __all__ = ["read_mesh", "OBJECT_SHAPES", "LINK_SHAPES", "ObjectGeometry", "HandGeometry", "NearestPair", "shape_geometry",
            "object_geometry", "hand_geometry", "nearest_pair", "nearest_pairs", "point_distances"]
@@ -345,14 +345,6 @@ def _urdf_keeping_collisions(path, links) -> str:
 _URDF_GEOMETRY: dict[tuple, tuple] = {}
 _URDF_GEOMETRY_SIZE = 16
 _URDF_GEOMETRY_LOCK = threading.Lock()
-
-
-def _file_state(path) -> tuple:
-    try:
-        st = os.stat(path)
-    except OSError:
-        return (str(path), None)
-    return (str(path), st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
 
 
 def _urdf_collision_objects(hand) -> tuple:

@@ -154,8 +154,8 @@ def _parse_urdf(path: Path) -> ET.Element:
         raise ModelError(f"URDF cannot be read: {path}: {err.strerror}") from None
     if root.tag != "robot":
         raise ModelError(f"URDF does not parse: {path}: root element is <{root.tag}>, expected <robot>")
-    joints = [j for j in root.iter("joint") if j.get("type") not in (None, "fixed")]
-    _check_urdf_counts(path, len(joints), sum(1 for _ in root.iter("link")))
+    joints = _moving_joints(root)
+    _check_urdf_counts(path, len(joints), _count_links(root))
     for j in joints:
         if j.get("type") in ("revolute", "continuous", "prismatic"):
             ax = j.find("axis")
@@ -171,6 +171,14 @@ def _parse_urdf(path: Path) -> ET.Element:
                     raise ModelError(f"URDF {path}: joint {j.get('name')!r}: axis xyz=\"{ax.get('xyz')}\" is zero; a "
                                      f"{j.get('type')} joint needs a direction")
     return root
+
+
+def _moving_joints(root: ET.Element) -> list[ET.Element]:
+    return [j for j in root.iter("joint") if j.get("type") not in (None, "fixed")]
+
+
+def _count_links(root: ET.Element) -> int:
+    return sum(1 for _ in root.iter("link"))
 
 
 def _check_urdf_size(path: Path, size: int) -> None:
@@ -207,19 +215,21 @@ _URDF_CACHE_SIZE = 16
 _CACHE_LOCK = threading.Lock()
 
 
-def _urdf_key(path: Path) -> tuple | None:
+def _file_state(path) -> tuple:
+    """``(path, device, inode, size, mtime in ns)`` of a file (``(path, None)`` if it cannot be
+    read): the key of the per-process caches of what was read from it."""
     try:
         st = os.stat(path)
     except OSError:
-        return None          # _parse_urdf reports it
+        return (str(path), None)
     return (str(path), st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
 
 
 def _parsed_urdf(path: Path) -> _ParsedUrdf:
     """The parsed URDF and its Pinocchio model, from the cache when the file is unchanged (the
     limits are checked again on every load: they may have changed)."""
-    key = _urdf_key(path)
-    hit = _URDF_CACHE.get(key) if key is not None else None
+    key = _file_state(path)
+    hit = _URDF_CACHE.get(key) if key[1] is not None else None
     if hit is not None:
         _check_urdf_size(path, hit.size)
         _check_urdf_counts(path, hit.joints, hit.links)
@@ -235,10 +245,9 @@ def _parsed_urdf(path: Path) -> _ParsedUrdf:
         said = _urdfdom_problem(cap.text)
         raise ModelError(f"URDF does not parse: {path}: {err}" + (f" (urdfdom: {said})" if said else ""))
     mimics = tuple(_mimics(root, path))
-    parsed = _ParsedUrdf(root=root, size=key[3] if key else path.stat().st_size,
-                         joints=sum(1 for j in root.iter("joint") if j.get("type") not in (None, "fixed")),
-                         links=sum(1 for _ in root.iter("link")), mimics=mimics, model=model)
-    if key is not None:
+    parsed = _ParsedUrdf(root=root, size=path.stat().st_size, joints=len(_moving_joints(root)),
+                         links=_count_links(root), mimics=mimics, model=model)
+    if key[1] is not None:
         with _CACHE_LOCK:                             # (threads of a Dask worker load grasps too)
             while len(_URDF_CACHE) >= _URDF_CACHE_SIZE:
                 _URDF_CACHE.pop(next(iter(_URDF_CACHE)))
