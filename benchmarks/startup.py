@@ -99,7 +99,9 @@ def main() -> None:
           f"(median); that floor alone: {libs:.3f} s -> ratio to the target {TARGET / libs:.2f}")
     if args.compare:
         other = statistics.median(times[COMPARED])
-        print(f"speed-up against {args.compare}: {other:.3f} s -> {cmd:.3f} s = {other / cmd:.2f}x (medians, same run)")
+        lo, lo_other = min(times["python3 -m graspkit validate"]), min(times[COMPARED])
+        print(f"speed-up against {args.compare}: {other:.3f} s -> {cmd:.3f} s = {other / cmd:.2f}x (medians, same run; "
+              f"minimums {lo_other:.3f} s -> {lo:.3f} s = {lo_other / lo:.2f}x)")
 
 
 if __name__ == "__main__":

@@ -13,7 +13,7 @@
 
 A *plain* document (mappings, sequences and untagged str / int / float / bool / null scalars; no
 anchors, aliases, complex or duplicate keys: every bundled config) is instead built in one pass
-over libyaml's events with the same resolution and the same limits (steps 2-3 at once, about 3x
+over libyaml's events with the same resolution and the same limits (steps 2-3 at once, about 2x
 faster); anything else, and every error, goes through the three steps above.
 
 Scalars are resolved as the YAML 1.2 core schema does for numbers: ``2e3`` and ``1e-6`` are
