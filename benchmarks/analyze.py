@@ -95,21 +95,23 @@ def main() -> None:
     print(f"  config load                   {load:8.3f} ms  target {TARGETS['load']:.2f} ms "
           f"(ratio {TARGETS['load'] / load:.2f})")
     cold = statistics.median(cold_load(case) for _ in range(max(args.repeat, 25))) * 1e3
-    print(f"  config load without the caches{cold:8.3f} ms  (URDF parsed and collision geometry built again, the full "
+    print(f"  config load without the caches{cold:8.3f} ms  (URDF, synergy CSV parsed and collision geometry built again, the full "
           f"YAML reader; the first load of a file in a process): the caches and the one-pass reader give "
           f"{cold / load:.2f}x")
 
 
 def cold_load(path: Path) -> float:
     """Seconds of ``graspkit.load(path)`` with the per-process caches emptied (parsed URDFs, URDF
-    collision geometry) and the full YAML reader instead of the one-pass one: the load as before
+    collision geometry, synergy CSV files) and the full YAML reader instead of the one-pass one: the load as before
     issue #14's caching, in this run."""
+    from graspkit.config import files
     from graspkit.io import yaml_reader
     from graspkit.kinematics import geometry, hand
     from graspkit.api import load
 
     hand._URDF_CACHE.clear()
     geometry._URDF_GEOMETRY.clear()
+    files._READ.clear()
     fast, yaml_reader.loads_yaml = yaml_reader.loads_yaml, yaml_reader.loads_yaml_full
     try:
         return load(path).timings["load"]

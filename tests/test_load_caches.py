@@ -242,3 +242,26 @@ def test_collision_geometry_is_shared_and_follows_the_mesh_file(tmp_path):
     assert c.model is a.model                     # the URDF did not change
     assert hand_geometry(c).model.geometryObjects[0].geometry is not ga.model.geometryObjects[0].geometry
     assert _gap(c, point) == pytest.approx(0.3 - 0.15 - 0.1, abs=1e-6)
+
+
+# ------------------------------------------------------------------------------------------------
+# synergy CSV files: parsed once per file state, every caller gets its own arrays
+def test_synergy_csv_is_read_again_after_an_edit(tmp_path):
+    from graspkit.config.files import read_matrix_file
+
+    path = tmp_path / "s.csv"
+    path.write_text("j1,1.0,2.0\nj2,3.0,4.0\n")
+    a, names = read_matrix_file(path, "c.yaml", "synergies.file")
+    b, _ = read_matrix_file(path, "c.yaml", "synergies.file")
+    assert names == ["j1", "j2"] and a.tolist() == [[1.0, 2.0], [3.0, 4.0]] and a is not b
+    a[0, 0] = 99.0
+    names.append("x")
+    again, names2 = read_matrix_file(path, "c.yaml", "synergies.file")
+    assert again[0, 0] == 1.0 and names2 == ["j1", "j2"]        # the caller's changes do not leak
+    st = os.stat(path)
+    path.write_text("j1,5.0,6.0\nj2,7.0,8.0\n")                   # same size
+    os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns + 10 ** 9))
+    assert read_matrix_file(path, "c.yaml", "synergies.file")[0].tolist() == [[5.0, 6.0], [7.0, 8.0]]
+    path.write_text("j1,nan,6.0\nj2,7.0,8.0\n")
+    with pytest.raises(GraspkitError, match="NaN or inf"):
+        read_matrix_file(path, "c.yaml", "synergies.file")

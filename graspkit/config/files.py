@@ -4,19 +4,46 @@
 
 from __future__ import annotations
 
+import threading
 from pathlib import Path
 
 import numpy as np
 
 from ..exceptions import ConfigError
+from ..io.file_state import file_state
 
 __all__ = ["read_matrix_file"]
 
 
+#: matrices read by this process: file state (:func:`graspkit.io.file_state.file_state`) -> (M, names)
+_READ: dict[tuple, tuple[np.ndarray, list[str] | None]] = {}
+_READ_SIZE = 32
+_READ_LOCK = threading.Lock()
+
+
 def read_matrix_file(path: Path, file, field) -> tuple[np.ndarray, list[str] | None]:
-    """``(M, row names or None)`` of a synergy matrix file; :class:`ConfigError` at ``file: field`` otherwise."""
+    """``(M, row names or None)`` of a synergy matrix file; :class:`ConfigError` at ``file: field`` otherwise.
+
+    A ``.csv`` / ``.txt`` file read before in this process and unchanged since (same device, inode,
+    size and mtime) is not parsed again; the caller gets its own copy of the matrix and names."""
     if not path.is_file():
         raise ConfigError(f"synergy file not found: {path}", file=file, field=field)
+    if path.suffix not in (".csv", ".txt"):             # (np.load is fast; its size limit is checked each time)
+        return _read_matrix_file(path, file, field)
+    key = file_state(path)
+    hit = _READ.get(key) if key[1] is not None else None
+    if hit is None:
+        hit = _read_matrix_file(path, file, field)
+        if key[1] is not None:
+            with _READ_LOCK:
+                while len(_READ) >= _READ_SIZE:
+                    _READ.pop(next(iter(_READ)), None)
+                _READ[key] = hit
+    M, names = hit
+    return M.copy(), None if names is None else list(names)
+
+
+def _read_matrix_file(path: Path, file, field) -> tuple[np.ndarray, list[str] | None]:
     try:
         if path.suffix == ".npy":
             from ..io.limits import check_array_header

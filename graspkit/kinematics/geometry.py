@@ -32,7 +32,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import ModelError
-from .hand import _file_state
+from ..io.file_state import file_state
 
 __all__ = ["read_mesh", "OBJECT_SHAPES", "LINK_SHAPES", "ObjectGeometry", "HandGeometry", "NearestPair", "shape_geometry",
            "object_geometry", "hand_geometry", "nearest_pair", "nearest_pairs", "point_distances"]
@@ -357,8 +357,8 @@ def _urdf_collision_objects(hand) -> tuple:
     kept links; the coal geometries are shared (nothing changes them after they are built)."""
     model = hand.model
     keep = hand.collision_links                      # a hand out of a robot: only its links' meshes
-    key = (id(model), _file_state(hand.urdf_path), tuple(str(d) for d in hand.package_dirs),
-           None if keep is None else tuple(sorted(keep)), tuple(_file_state(m) for m in hand.mesh_files))
+    key = (id(model), file_state(hand.urdf_path), tuple(str(d) for d in hand.package_dirs),
+           None if keep is None else tuple(sorted(keep)), tuple(file_state(m) for m in hand.mesh_files))
     hit = _URDF_GEOMETRY.get(key)
     if hit is not None and hit[0] is model:
         return hit[1]

@@ -32,6 +32,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import HessianLayoutError, ModelError, UnknownName
+from ..io.file_state import file_state
 from ..models import bundled_models
 from .spatial import se3
 
@@ -215,20 +216,10 @@ _URDF_CACHE_SIZE = 16
 _CACHE_LOCK = threading.Lock()
 
 
-def _file_state(path) -> tuple:
-    """``(path, device, inode, size, mtime in ns)`` of a file (``(path, None)`` if it cannot be
-    read): the key of the per-process caches of what was read from it."""
-    try:
-        st = os.stat(path)
-    except OSError:
-        return (str(path), None)
-    return (str(path), st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
-
-
 def _parsed_urdf(path: Path) -> _ParsedUrdf:
     """The parsed URDF and its Pinocchio model, from the cache when the file is unchanged (the
     limits are checked again on every load: they may have changed)."""
-    key = _file_state(path)
+    key = file_state(path)
     hit = _URDF_CACHE.get(key) if key[1] is not None else None
     if hit is not None:
         _check_urdf_size(path, hit.size)
