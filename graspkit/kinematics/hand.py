@@ -22,15 +22,17 @@ import functools
 import glob
 import importlib.metadata
 import os
+import threading
 import warnings
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
 from ..exceptions import HessianLayoutError, ModelError, UnknownName
+from ..io.file_state import file_state
 from ..models import bundled_models
 from .spatial import se3
 
@@ -61,11 +63,18 @@ def available_models() -> dict[str, Path]:
     ``robots/*/urdf/<name>.urdf`` and ``robots/*/robots/<name>.urdf`` of example-robot-data (e.g.
     ``allegro_right_hand``, ``talos_full_v2``) and the aliases of :data:`MODEL_ALIASES`."""
     found = dict(_example_robot_data_models())
-    found.update(bundled_models())
+    found.update(_bundled_models())
     for alias, target in MODEL_ALIASES.items():
         if target in found:
             found.setdefault(alias, found[target])
     return found
+
+
+@functools.lru_cache(maxsize=1)
+def _bundled_models() -> tuple[tuple[str, Path], ...]:
+    """``(name, hand.urdf)`` of the bundled models (:func:`graspkit.models.bundled_models`, listed once
+    per process like example-robot-data's: the package's files do not change under a running process)."""
+    return tuple(bundled_models().items())
 
 
 @functools.lru_cache(maxsize=1)
@@ -78,6 +87,24 @@ def _example_robot_data_models() -> tuple[tuple[str, Path], ...]:
             for f in sorted(glob.glob(str(share / "example-robot-data" / "robots" / "*" / sub / "*.urdf"))):
                 found.setdefault(Path(f).stem, Path(f))
     return tuple(found.items())
+
+
+def _model_urdf(name: str) -> Path | None:
+    """``available_models().get(name)`` without listing every example-robot-data robot: a bundled
+    model wins, then the first (sorted) ``robots/*/urdf/<name>.urdf``, then ``robots/*/robots/<name>.urdf``
+    (the order in which :func:`available_models` keeps the first of equal names), then an alias."""
+    bundled = dict(_bundled_models())
+    if name in bundled:
+        return bundled[name]
+    share = example_robot_data_dir()
+    if share is not None and name and not name.startswith(".") and "/" not in name and os.sep not in name:
+        for sub in ("urdf", "robots"):
+            hits = sorted(glob.glob(os.path.join(glob.escape(str(share / "example-robot-data" / "robots")), "*", sub,
+                                                 glob.escape(name) + ".urdf")))
+            if hits:
+                return Path(hits[0])
+    target = MODEL_ALIASES.get(name)
+    return _model_urdf(target) if target is not None and target != name else None
 
 
 def looks_like_path(s: str) -> bool:
@@ -94,6 +121,9 @@ def _resolve(name_or_path) -> tuple[Path, str]:
         if not p.is_file():
             raise ModelError(f"URDF file not found: {s}")
         return p.resolve(), p.stem if p.name != "hand.urdf" else p.parent.name
+    hit = _model_urdf(s)
+    if hit is not None:
+        return hit, s
     models = available_models()
     if s not in models:
         raise UnknownName("hand model", s, models, n=3,
@@ -116,10 +146,8 @@ def _parse_urdf(path: Path) -> ET.Element:
     (:mod:`graspkit.io.limits`: ``urdf_bytes``, ``urdf_joints``, ``urdf_links``) before Pinocchio
     allocates anything (a 1000-joint chain needs tens of GB in ``createData``), and refuse moving
     joints with a zero axis."""
-    from ..io.limits import check_limit
-
     try:
-        check_limit("urdf_bytes", path.stat().st_size, file=path)
+        _check_urdf_size(path, path.stat().st_size)
         root = ET.parse(path).getroot()
     except ET.ParseError as err:
         raise ModelError(f"URDF does not parse: {path}: {err}") from None
@@ -127,9 +155,8 @@ def _parse_urdf(path: Path) -> ET.Element:
         raise ModelError(f"URDF cannot be read: {path}: {err.strerror}") from None
     if root.tag != "robot":
         raise ModelError(f"URDF does not parse: {path}: root element is <{root.tag}>, expected <robot>")
-    joints = [j for j in root.iter("joint") if j.get("type") not in (None, "fixed")]
-    check_limit("urdf_joints", len(joints), file=path, field="joints")
-    check_limit("urdf_links", sum(1 for _ in root.iter("link")), file=path, field="links")
+    joints = _moving_joints(root)
+    _check_urdf_counts(path, len(joints), _count_links(root))
     for j in joints:
         if j.get("type") in ("revolute", "continuous", "prismatic"):
             ax = j.find("axis")
@@ -145,6 +172,78 @@ def _parse_urdf(path: Path) -> ET.Element:
                     raise ModelError(f"URDF {path}: joint {j.get('name')!r}: axis xyz=\"{ax.get('xyz')}\" is zero; a "
                                      f"{j.get('type')} joint needs a direction")
     return root
+
+
+def _moving_joints(root: ET.Element) -> list[ET.Element]:
+    return [j for j in root.iter("joint") if j.get("type") not in (None, "fixed")]
+
+
+def _count_links(root: ET.Element) -> int:
+    return sum(1 for _ in root.iter("link"))
+
+
+def _check_urdf_size(path: Path, size: int) -> None:
+    from ..io.limits import check_limit
+
+    check_limit("urdf_bytes", size, file=path)
+
+
+def _check_urdf_counts(path: Path, joints: int, links: int) -> None:
+    from ..io.limits import check_limit
+
+    check_limit("urdf_joints", joints, file=path, field="joints")
+    check_limit("urdf_links", links, file=path, field="links")
+
+
+@dataclass
+class _ParsedUrdf:
+    """What :meth:`Hand.load` reads of one URDF file: the parsed XML, its counts for the limits,
+    the Pinocchio model and the hands built on it per class (templates: loads get clones)."""
+
+    root: ET.Element
+    size: int
+    joints: int
+    links: int
+    mimics: tuple
+    model: pin.Model
+    templates: dict = field(default_factory=dict)
+
+
+#: parsed URDFs of this process, keyed by the resolved path and the file's state (device, inode,
+#: size, modification time in ns): an edited or replaced file is parsed again
+_URDF_CACHE: dict[tuple, _ParsedUrdf] = {}
+_URDF_CACHE_SIZE = 16
+_CACHE_LOCK = threading.Lock()
+
+
+def _parsed_urdf(path: Path) -> _ParsedUrdf:
+    """The parsed URDF and its Pinocchio model, from the cache when the file is unchanged (the
+    limits are checked again on every load: they may have changed)."""
+    key = file_state(path)
+    hit = _URDF_CACHE.get(key) if key[1] is not None else None
+    if hit is not None:
+        _check_urdf_size(path, hit.size)
+        _check_urdf_counts(path, hit.joints, hit.links)
+        return hit
+    root = _parse_urdf(path)
+    with _CapturedStderr() as cap:                    # urdfdom prints its errors on fd 2
+        try:
+            model = pin.buildModelFromUrdf(str(path))
+            err = None
+        except Exception as e:  # noqa: BLE001 (pinocchio raises ValueError/RuntimeError)
+            err = e
+    if err is not None:
+        said = _urdfdom_problem(cap.text)
+        raise ModelError(f"URDF does not parse: {path}: {err}" + (f" (urdfdom: {said})" if said else ""))
+    mimics = tuple(_mimics(root, path))
+    parsed = _ParsedUrdf(root=root, size=path.stat().st_size, joints=len(_moving_joints(root)),
+                         links=_count_links(root), mimics=mimics, model=model)
+    if key[1] is not None:
+        with _CACHE_LOCK:                             # (threads of a Dask worker load grasps too)
+            while len(_URDF_CACHE) >= _URDF_CACHE_SIZE:
+                _URDF_CACHE.pop(next(iter(_URDF_CACHE)))
+            _URDF_CACHE[key] = parsed
+    return parsed
 
 
 def _urdf_float(el: ET.Element, key: str, default: float, path, what: str) -> float:
@@ -177,7 +276,11 @@ def resolve_mesh(filename: str, urdf_dir: Path, package_dirs=()) -> Path | None:
     it does not exist. (Shared by :meth:`Hand.load` and the viewer.)"""
     if filename.startswith("package://"):
         rel = filename[len("package://"):].lstrip("/")     # example-robot-data's Talos writes package:///
-        return next((Path(d) / rel for d in package_dirs if (Path(d) / rel).is_file()), None)
+        for d in package_dirs:                             # (os.path: a URDF names tens of meshes)
+            p = os.path.join(os.fspath(d), rel)
+            if os.path.isfile(p):
+                return Path(p)
+        return None
     if filename.startswith("file://"):
         p = Path(filename[len("file://"):])
     else:
@@ -188,8 +291,14 @@ def resolve_mesh(filename: str, urdf_dir: Path, package_dirs=()) -> Path | None:
 
 def mesh_references(root: ET.Element, urdf_dir: Path, package_dirs) -> list[tuple[str, Path | None]]:
     """``(filename, resolved file or None)`` of every ``<mesh>`` of a parsed URDF."""
-    return [(m.get("filename", ""), resolve_mesh(m.get("filename", ""), urdf_dir, package_dirs))
-            for m in root.iter("mesh")]
+    found: dict[str, Path | None] = {}           # a file named twice (visual and collision) is looked up once
+    out = []
+    for m in root.iter("mesh"):
+        fn = m.get("filename", "")
+        if fn not in found:
+            found[fn] = resolve_mesh(fn, urdf_dir, package_dirs)
+        out.append((fn, found[fn]))
+    return out
 
 
 def _missing_meshes(root: ET.Element, urdf_dir: Path, package_dirs: list[str]) -> list[str]:
@@ -294,14 +403,16 @@ def check_hessian_layout(*, tol: float = 1e-6) -> str:
     model = pin.Model()
     parent = 0
     axes = [pin.JointModelRX(), pin.JointModelRY(), pin.JointModelRZ(), pin.JointModelPY()]
-    rng = np.random.default_rng(7)
+    # generic skew placements and configuration: fixed golden-angle samples in [-1, 1] (numpy.random,
+    # 10 ms to import, is not needed for them)
+    x = np.sin(np.arange(1.0, 29.0) * 2.399963229728653)
     for k, jm in enumerate(axes):
-        M = pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3))
+        M = pin.SE3(pin.exp3(x[6 * k:6 * k + 3]), x[6 * k + 3:6 * k + 6])
         parent = model.addJoint(parent, jm, M, f"j{k}")
     model.addFrame(pin.Frame("tip", parent, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
     data = model.createData()
     fid = model.getFrameId("tip")
-    q = rng.normal(size=model.nq)
+    q = x[24:24 + model.nq]
     kinematics(model, data, q, hessians=True)
     H_raw = np.array(pin.getFrameKinematicHessian(model, data, fid, pin.WORLD))
     fd = world_jacobian_derivative_fd(model, data, q, fid)
@@ -578,30 +689,45 @@ class Hand:
         and reported in ``load_warnings`` (they matter for display only).
         """
         path, name = _resolve(name_or_path)
-        root = _parse_urdf(path)
+        parsed = _parsed_urdf(path)            # parsed once per file state in a process
         dirs = [str(d) for d in (package_dirs or [])]
         share = example_robot_data_dir()
         if share is not None:
             dirs.append(str(share))
         dirs.append(str(path.parent))
-        with _CapturedStderr() as cap:                    # urdfdom prints its errors on fd 2
-            try:
-                model = pin.buildModelFromUrdf(str(path))
-                err = None
-            except Exception as e:  # noqa: BLE001 (pinocchio raises ValueError/RuntimeError)
-                err = e
-        if err is not None:
-            said = _urdfdom_problem(cap.text)
-            raise ModelError(f"URDF does not parse: {path}: {err}" + (f" (urdfdom: {said})" if said else ""))
-        refs = mesh_references(root, path.parent, dirs)
+        refs = mesh_references(parsed.root, path.parent, dirs)      # looked up on every load
         notes = [f"{name}: mesh not found (display only): {fn}" for fn, p in refs if p is None]
         for n in notes:
             warnings.warn(n, stacklevel=2)
-        if base_placement is not None:
+        if base_placement is not None:          # a moved base: the hand's own copy of the model
+            model = pin.Model(parsed.model)
             place_base(model, se3(base_placement))
-        hand = cls(model, name=name, urdf_path=path, mimics=_mimics(root, path), load_warnings=notes, package_dirs=dirs)
+            hand = cls(model, name=name, urdf_path=path, mimics=list(parsed.mimics), load_warnings=notes,
+                       package_dirs=dirs)
+        else:
+            template = parsed.templates.get(cls)
+            if template is None:               # the coupling, names and limits derived once
+                template = parsed.templates[cls] = cls(parsed.model, name=name, urdf_path=path,
+                                                       mimics=list(parsed.mimics))
+            hand = template._clone(name=name, load_warnings=notes, package_dirs=dirs)
         hand.mesh_files = tuple(p for _, p in refs if p is not None)
         return hand
+
+    def _clone(self, *, name: str, load_warnings: list[str], package_dirs) -> "Hand":
+        """A new Hand on this hand's (read-only) model, as ``Hand(self.model, ...)`` makes it (the
+        coupling, names, limits and default configuration copied, not derived again), with its own
+        data at the default configuration."""
+        h = object.__new__(type(self))
+        h.__dict__.update(self.__dict__)
+        h.data = self.model.createData()
+        h.name, h.load_warnings, h.package_dirs = name, list(load_warnings), list(package_dirs)
+        h.mesh_files, h.robot_name, h.locked, h.collision_links = (), None, {}, None
+        h.mimics, h._idx_q, h.link_frame_ids = dict(self.mimics), dict(self._idx_q), dict(self.link_frame_ids)
+        for k in ("S_m", "b", "_z_index", "lower", "upper", "z_default"):
+            setattr(h, k, getattr(self, k).copy())
+        h._link_joints = {}
+        h.q = h.full_q(h.z_default)
+        return h
 
     def copy(self) -> "Hand":
         """A new Hand on the same (read-only) Pinocchio model: its own data and configuration,
