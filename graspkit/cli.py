@@ -54,12 +54,43 @@ class _Graspkit(typer.Typer):
     def __call__(self, *args, **kwargs):
         words = kwargs.get("args", args[0] if args else None)
         words = sys.argv[1:] if words is None else list(words)
+        program = not args and "args" not in kwargs  # the console script or ``python -m graspkit``
         info = _registered_command(self, words[0]) if words else None
-        if info is None:
-            return super().__call__(*args, **kwargs)
-        one = copy.copy(self)                        # same settings and callback; one command
-        one.registered_commands = [info]
-        return typer.Typer.__call__(one, *args, **kwargs)
+        try:
+            if info is None:
+                return super().__call__(*args, **kwargs)
+            one = copy.copy(self)                    # same settings and callback; one command
+            one.registered_commands = [info]
+            return typer.Typer.__call__(one, *args, **kwargs)
+        except SystemExit as done:                   # click ends a program with sys.exit(status)
+            if program:
+                _exit_program(done.code)
+            raise
+
+
+def _exit_program(code) -> None:
+    """End the program with status ``code`` without the interpreter's module teardown.
+
+    Freeing every module's objects at exit (numpy, Pinocchio's and coal's Boost.Python types,
+    pydantic's schemas) costs ~30 ms, more than a small command's work. The exit functions run as
+    in a normal exit (:mod:`atexit`: the viewer's ``stop``, logging's flush, ``weakref.finalize``
+    clean-ups), the standard streams are flushed, then :func:`os._exit` ends the process. Returns
+    (and the caller's normal ``sys.exit`` follows) when another non-daemon thread is running, which
+    a normal exit would wait for, or when ``code`` is not an exit status."""
+    import atexit
+    import threading
+
+    status = 0 if code is None else code
+    if not isinstance(status, int) or any(
+            t is not threading.main_thread() and not t.daemon and t.is_alive() for t in threading.enumerate()):
+        return
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):            # a closed pipe or stream: nothing more can be said
+            status = status or 120               # Python's own status for a failed flush at exit
+    os._exit(status)
 
 
 def _registered_command(app: typer.Typer, name: str):
