@@ -12,6 +12,8 @@ hits them alike); printed are the median and the minimum wall time of
 * ``python3 -c "import numpy, pinocchio, typer, pydantic, yaml, ..."``  every library ``validate``
   needs, imported as it imports them (typer's pydantic adapters, pydantic's plugin look-up): the
   floor of any typer + pydantic command;
+* the same ended by ``os._exit`` after the exit functions, as graspkit's program ends
+  (``graspkit.cli._exit_program``: no module teardown);
 * with ``--compare DIR``: ``python3 -m graspkit validate CONFIG`` of the checkout in DIR (e.g. the
   main branch) in the same alternation, and the speed-up against it;
 
@@ -41,6 +43,8 @@ LIBRARIES = "import numpy, pinocchio, typer, pydantic, yaml"
 LIBRARIES_CODE = ("import numpy, pinocchio, typer, typer.main, typer._adapters, pydantic.main, yaml, yaml._yaml; "
                   "from pydantic.plugin._loader import get_plugins; list(get_plugins())")
 COMPARED = "python3 -m graspkit validate (--compare)"
+#: the same libraries, the process ended as graspkit's program ends (os._exit after the exit functions)
+LIBRARIES_EXIT = "  the same, ended by os._exit"
 
 
 def wall(cmd: list[str], env: dict, cwd: Path = ROOT) -> float:
@@ -68,6 +72,7 @@ def main() -> None:
     if script.is_file():
         cmds["graspkit validate (console script)"] = [str(script), "validate", args.config]
     cmds[LIBRARIES] = [py, "-c", LIBRARIES_CODE]
+    cmds[LIBRARIES_EXIT] = [py, "-c", LIBRARIES_CODE + "; import atexit, os; atexit._run_exitfuncs(); os._exit(0)"]
     config = str((ROOT / args.config).resolve())
     if args.compare:
         cmds[COMPARED] = [py, "-m", "graspkit", "validate", config]
@@ -97,6 +102,9 @@ def main() -> None:
     libs = statistics.median(times[LIBRARIES])
     print(f"validate above the floor of its libraries (numpy, pinocchio, typer, pydantic, yaml): {cmd - libs:.3f} s "
           f"(median); that floor alone: {libs:.3f} s -> ratio to the target {TARGET / libs:.2f}")
+    libs_exit = statistics.median(times[LIBRARIES_EXIT])
+    print(f"validate above that floor ended as graspkit ends (os._exit, no module teardown): {cmd - libs_exit:.3f} s; "
+          f"that floor: {libs_exit:.3f} s -> ratio to the target {TARGET / libs_exit:.2f}")
     if args.compare:
         other = statistics.median(times[COMPARED])
         lo, lo_other = min(times["python3 -m graspkit validate"]), min(times[COMPARED])
