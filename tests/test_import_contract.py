@@ -231,20 +231,16 @@ def _modules_after(argv: list[str]) -> tuple[int, set[str]]:
     import os
     import subprocess
 
-    code = ("import json, runpy, sys\n"
+    # the modules are reported by an exit function: the program ends with os._exit after them
+    code = ("import atexit, json, runpy, sys\n"
+            "atexit.register(lambda: sys.stderr.write('\\nMODULES ' + json.dumps(sorted(sys.modules)) + '\\n'))\n"
             f"sys.argv = ['graspkit', *{argv!r}]\n"
-            "rc = 0\n"
-            "try:\n"
-            "    runpy.run_module('graspkit', run_name='__main__', alter_sys=True)\n"
-            "except SystemExit as e:\n"
-            "    rc = e.code or 0\n"
-            "sys.stdout.flush()\n"
-            "sys.stderr.write('\\nMODULES ' + json.dumps([rc, sorted(sys.modules)]) + '\\n')\n")
+            "runpy.run_module('graspkit', run_name='__main__', alter_sys=True)\n")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(PKG.parent), os.environ.get("PYTHONPATH", "")]))
     res = subprocess.run([sys.executable, "-c", code], cwd=PKG.parent, env=env, capture_output=True, text=True,
                          timeout=120)
-    rc, mods = json.loads(res.stderr.rsplit("MODULES ", 1)[1])
-    return rc, set(mods)
+    mods = json.loads(res.stderr.rsplit("MODULES ", 1)[1])
+    return res.returncode, set(mods)
 
 
 def _heavy(mods: set[str]) -> list[str]:
