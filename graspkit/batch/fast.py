@@ -717,19 +717,54 @@ def _sigma_basis(Wr: dict, Rr: dict, HW: np.ndarray, HKq: np.ndarray, MTP: np.nd
     return _SigmaBasis(np.vstack(Fs), np.vstack(Ps), rows, n_f, n_u, FF, rig, MTP, Ki)
 
 
-def _inv_lower(L: np.ndarray) -> np.ndarray:
-    """Inverse of each lower-triangular matrix of the stack ``L`` (N x p x p) by forward
-    substitution, one row at a time over the whole stack (LAPACK ``dtrtri``'s recurrence:
-    ``X_ii = 1 / L_ii``, ``X_{i,:i} = -L_{i,:i} X_{:i,:i} / L_ii``)."""
-    N, p, _ = L.shape
-    X = np.zeros_like(L)
+def _cholesky_soa(A: np.ndarray, shift: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """``(L, ok)``: the lower Cholesky factor of each symmetric matrix of the stack ``A`` (N x p x p),
+    of ``A - shift I`` when ``shift`` (N,) is given, over the stack axis at once: ``L`` in the
+    "structure of arrays" layout (p x p x N, ``L[i, j]`` the entries of all candidates; only the
+    lower triangle is the factor), one numpy operation per entry block (faster than LAPACK's
+    ``dpotrf`` per 8 x 8 matrix, and no per-matrix copies). Left-looking:
+    ``l_jj = sqrt(a_jj - Σ_{k<j} l_jk^2)``, ``l_ij = (a_ij - Σ_{k<j} l_ik l_jk) / l_jj``, the sums
+    in the order k = 0, 1, ... for every candidate (a row does not depend on its chunk).
+
+    ``ok``: every pivot positive (``dpotrf`` succeeds): then ``A + E`` is positive definite for a
+    backward error ``|E|_2 <= c p^2 eps max_i A_ii`` (any ordering of the Cholesky recurrences has
+    this bound). Where not ``ok`` the factor holds NaN or inf."""
+    N, p, _ = A.shape
+    W = np.array(np.moveaxis(A, 0, -1), dtype=float, order="C")          # a copy (even for N = 1)
+    if shift is not None:
+        W[np.arange(p), np.arange(p)] -= shift
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore", under="ignore"):
+        for j in range(p):
+            s = W[j:, j]
+            if j:
+                s -= (W[j:, :j] * W[j, :j]).sum(axis=1)
+            d = np.sqrt(s[0])
+            s[0] = d
+            s[1:] *= 1.0 / d
+        ok = np.all(np.einsum("iin->in", W) > 0, axis=0)
+    return W, ok
+
+
+def _inv_lower_soa(L: np.ndarray) -> np.ndarray:
+    """Inverse ``X`` of the lower-triangular matrices held in the lower triangle of ``L`` (p x p x N,
+    :func:`_cholesky_soa`'s layout), in that layout: forward substitution row by row over the whole
+    stack, ``X_ii = 1 / L_ii``, ``X_{i,:i} = -(Σ_k L_ik X_{k,:i}) / L_ii`` (k increasing)."""
+    p = L.shape[0]
+    X = np.zeros(L.shape)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        inv_d = 1.0 / np.einsum("nii->ni", L)
-        X[:, 0, 0] = inv_d[:, 0]
-        for i in range(1, p):
-            X[:, i, :i] = (L[:, i:i + 1, :i] @ X[:, :i, :i])[:, 0, :] * (-inv_d[:, i:i + 1])
-            X[:, i, i] = inv_d[:, i]
+        inv_d = 1.0 / np.einsum("iin->in", L)
+        for i in range(p):
+            row = X[i]
+            row[i] = 1.0
+            for k in range(i):
+                row[:k + 1] -= L[i, k] * X[k, :k + 1]
+            row *= inv_d[i]
     return X
+
+
+def _inv_lower(L: np.ndarray) -> np.ndarray:
+    """Inverse of each lower-triangular matrix of the stack ``L`` (N x p x p) (:func:`_inv_lower_soa`)."""
+    return np.ascontiguousarray(np.moveaxis(_inv_lower_soa(np.moveaxis(L, 0, -1)), -1, 0))
 
 
 #: Squarings of the (inverse) Gram before its Rayleigh quotient (``G^128``): the quotient's error is
@@ -780,10 +815,11 @@ def _rayleigh(G: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 
 def _shifted_posdef(G: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Whether ``G - t I`` is positive definite (:func:`_posdef`), for each matrix of ``G``."""
-    A = np.array(G, order="C")
-    _diag(A)[...] -= t[:, None]
-    return np.isfinite(t) & _posdef(A)
+    """Whether ``G - t I`` is positive definite (:func:`_posdef`'s criterion, by :func:`_cholesky_soa`),
+    for each matrix of ``G``."""
+    if G.shape[0] == 0 or G.shape[1] == 0:
+        return np.isfinite(t)
+    return np.isfinite(t) & _cholesky_soa(G, t)[1]
 
 
 def _certified_lmax(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -814,12 +850,11 @@ def _certified_lmin(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     bound of ``G^{-1}`` puts ``λ_min`` above ``λ (1 - _CERT_EPS)`` (its rounding, from the
     Cholesky factor, is of order ``p eps cond(G)``, below 1e-8 for the Grams decided here: see
     ``_GRAM_TRUST``). Not ``ok`` where ``G`` is not numerically positive definite."""
-    with np.errstate(invalid="ignore", over="ignore", divide="ignore", under="ignore"):
-        L = _cholesky_lo(np.ascontiguousarray(G), signature="d->d")
-    fin = np.isfinite(L).all(axis=(1, 2))
-    L[~fin] = np.eye(G.shape[1])
-    Li = _inv_lower(L)
-    x, log_up = _dominant_vector(np.ascontiguousarray(_transpose(Li)) @ Li)
+    p = G.shape[1]
+    L, fin = _cholesky_soa(G)
+    L[:, :, ~fin] = np.eye(p)[:, :, None]
+    Li = _inv_lower_soa(L)                                       # (p, p, N)
+    x, log_up = _dominant_vector(np.ascontiguousarray(Li.transpose(2, 1, 0)) @ np.ascontiguousarray(Li.transpose(2, 0, 1)))
     lam = _rayleigh(G, x)
     with np.errstate(divide="ignore", invalid="ignore"):
         return lam, fin & (lam > 0) & (-log_up - np.log(lam) > np.log1p(-_CERT_EPS))
@@ -906,12 +941,10 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
         E = np.concatenate(extra, axis=1)
         K += _transpose(E) @ E
     K[:, :nw, nw:] = _transpose(K[:, nw:, :nw])
-    with np.errstate(invalid="ignore", over="ignore", divide="ignore", under="ignore"):
-        Lk = _cholesky_lo(K, signature="d->d")
-    fin = np.isfinite(Lk).all(axis=(1, 2))
+    Lk, fin = _cholesky_soa(K)                                       # (k, k, N) layout
     ok &= fin
-    Lk[~fin] = np.eye(k)
-    R = np.ascontiguousarray(_transpose(_inv_lower(Lk)))             # D M R is orthonormal
+    Lk[:, :, ~fin] = np.eye(k)[:, :, None]
+    R = np.ascontiguousarray(_inv_lower_soa(Lk).transpose(2, 1, 0))  # L_K^{-T}: D M R is orthonormal
     # D M R is orthonormal to ~eps cond(K_s) (K_s = D_K^{-1/2} K D_K^{-1/2}, unit diagonal: Cholesky's
     # error bound): keep that far below the certificates' width. cond_2(K_s) <= tr(K_s) |K_s^{-1}|_2
     # <= k |D_K^{1/2} R|_F^2 = k Σ_j K_jj |row j of R|^2 (K_s^{-1} = (D_K^{1/2} R)(D_K^{1/2} R)^T)
