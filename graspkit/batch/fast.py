@@ -680,7 +680,10 @@ class _SigmaBasis:
         F, P: the rows of every rigid group stacked (the groups of f, then u, then the others);
             row_group: each row's group index; n_f, n_u: rows of f and of u (first).
         FF: per rigid group g, the flattened ``F_g^T F_g`` (``K_ww = Σ_g d_g^2 F_g^T F_g + ...``);
-            rig: those groups' indices.
+            rig: those groups' indices; PF: per rigid group the flattened ``P_g^T F_g`` (nq x nw:
+            ``K_σw = S^T Σ_g d_g^2 P_g^T F_g + ...``); PP, pg: per rigid group and per ``q_r`` group
+            (``P = I`` on its rows) the flattened ``P_g^T P_g`` (nq x nq) and the groups' indices
+            (``K_σσ = S^T (Σ_g d_g^2 P_g^T P_g) S + ...``).
         MTP: ``[(I + R_τ^f H) W_τ^f, R_τ^f H K_q]`` (``S^T MTP`` gives ``T`` and ``J``);
         Ki: ``K_σ^{-1}``.
     """
@@ -694,6 +697,9 @@ class _SigmaBasis:
     rig: np.ndarray
     MTP: np.ndarray
     Ki: np.ndarray
+    PF: np.ndarray
+    PP: np.ndarray
+    pg: np.ndarray
 
 
 def _sigma_basis(Wr: dict, Rr: dict, HW: np.ndarray, HKq: np.ndarray, MTP: np.ndarray, Ks: np.ndarray,
@@ -714,7 +720,14 @@ def _sigma_basis(Wr: dict, Rr: dict, HW: np.ndarray, HKq: np.ndarray, MTP: np.nd
     n_u = sum(len(groups[g][1]) for g in order if groups[g][0] == "u")
     rig = np.array(sorted(order), dtype=int)
     FF = np.array([(F[groups[g][0]][groups[g][1]].T @ F[groups[g][0]][groups[g][1]]).ravel() for g in rig])
-    return _SigmaBasis(np.vstack(Fs), np.vstack(Ps), rows, n_f, n_u, FF, rig, MTP, Ki)
+    PF = np.array([(P[groups[g][0]][groups[g][1]].T @ F[groups[g][0]][groups[g][1]]).ravel() for g in rig])
+    nq = HKq.shape[0]
+    qr = [g for g, (v, _) in enumerate(groups) if v == "q_r"]
+    PP = [(P[groups[g][0]][groups[g][1]].T @ P[groups[g][0]][groups[g][1]]).ravel() for g in rig]
+    for g in qr:                                      # q_r = S sigma: P = the rows idx of I
+        PP.append(np.diag(np.isin(np.arange(nq), groups[g][1]).astype(float)).ravel())
+    return _SigmaBasis(np.vstack(Fs), np.vstack(Ps), rows, n_f, n_u, FF, rig, MTP, Ki, PF, np.array(PP),
+                       np.r_[rig, np.array(qr, dtype=int)])
 
 
 def _cholesky_soa(A: np.ndarray, shift: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -912,12 +925,13 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     d = np.exp(pre.gamma0[None] + logs[:, None] * pre.gamma_b[None])        # (N, groups)
     d2 = d * d
     # --- the Gram K = M^T D^2 M of the scaled solution basis, x = (w, sigma) ---------------------
-    Y = b.P @ S                                                       # P_v S, every rigid row
-    ZT = np.ascontiguousarray(_transpose(Y)) * d2[:, b.row_group][:, None, :]    # (D^2 P S)^T
+    # rigid rows and q_r: K_ww = Σ d_g^2 F_g^T F_g, K_σw = S^T Σ d_g^2 P_g^T F_g, K_σσ = S^T (Σ d_g^2 P_g^T P_g) S
+    ntop = b.n_f + b.n_u
+    Y = b.P[:ntop] @ S                                                # P_v S, the rows of f and u
     K = np.empty((N, k, k))
     K[:, :nw, :nw] = (d2[:, b.rig] @ b.FF).reshape(N, nw, nw)
-    K[:, nw:, :nw] = ZT @ b.F
-    K[:, nw:, nw:] = ZT @ Y
+    K[:, nw:, :nw] = St @ (d2[:, b.rig] @ b.PF).reshape(N, nq, nw)
+    K[:, nw:, nw:] = (St @ (d2[:, b.pg] @ b.PP).reshape(N, nq, nq)) @ S
     U = St @ b.MTP                                                   # S^T [(I + R_tau H) W_tau, R_tau H K_q]
     T = U[:, :, :nw]                                                 # (N, ns, nw)
     J = pre.Sigma[None] - U[:, :, nw:] @ S
@@ -931,9 +945,6 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
             Kd[:, idx] += d2[:, g][:, None]
         elif v == "sigma":
             Kd[:, nw + idx] += d2[:, g][:, None]
-        elif v == "q_r":
-            r = _rows(idx)
-            K[:, nw:, nw:] += d2[:, g][:, None, None] * (St[:, :, r] @ S[:, r])
         elif v in Mx:
             extra.append(Mx[v][:, _rows(idx)] * d[:, g][:, None, None])
             rows_x.append((g, v, len(idx)))
@@ -954,8 +965,7 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     # blocks: "f", "u" (rigid rows [F, P S] R), "x" (eta and sigma_r rows), "w" (rows of R); each
     # row scaled by its group's d_g. Per block: its group norms, then the Gram of its normalised
     # rows on the k side (and on the rows' side for the closures with fewer than k rows).
-    ntop = b.n_f + b.n_u
-    Btop = b.F[:ntop] @ R[:, :nw] + Y[:, :ntop] @ R[:, nw:]
+    Btop = b.F[:ntop] @ R[:, :nw] + Y @ R[:, nw:]
     Btop *= d[:, b.row_group[:ntop]][:, :, None]
     parts = {"f": (Btop[:, :b.n_f], b.row_group[:b.n_f]), "u": (Btop[:, b.n_f:], b.row_group[b.n_f:ntop])}
     if extra:
@@ -1065,7 +1075,7 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     out["near"] = floor < NEAR_FACTOR
     # response to the unit synergy inputs: sigma = (K_sigma + J)^{-1} K_sigma dsigma_r, w = 0
     X = _solve_small(pre.Ks[None] + J, np.broadcast_to(pre.Ks, (N, ns, ns)))
-    resp = Y[:, :ntop] @ X
+    resp = Y @ X
     out["df_norm"] = np.sqrt((resp[:, :b.n_f] ** 2).sum(axis=(1, 2)))
     out["du_norm"] = np.sqrt((resp[:, b.n_f:] ** 2).sum(axis=(1, 2)))
     return out, ok
