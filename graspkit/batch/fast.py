@@ -808,10 +808,12 @@ def _dominant_vector(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
         t = np.einsum("nii->n", W)
         X = W * (1.0 / t)[:, None, None]
+        Y = np.empty_like(X)
         logc = np.log(t)
         for j in range(_SQUARINGS):
-            X = X @ X
-            logc = 2.0 * logc
+            np.matmul(X, X, out=Y)
+            X, Y = Y, X
+            logc *= 2.0
             if j % 2:
                 t = np.einsum("nii->n", X)
                 X *= (1.0 / t)[:, None, None]
@@ -877,7 +879,8 @@ def _lmin(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(λ, pd)``: the smallest eigenvalue of each symmetric matrix of ``G`` where it is
     numerically positive definite (``pd``): :func:`_certified_lmin`, LAPACK's ``dsyevd`` where
     the certificate fails (two smallest eigenvalues within a few per cent), and for ``p < 8``
-    (where ``dsyevd`` is as fast as the certificate)."""
+    (where ``dsyevd`` is as fast as the certificate; a row's value must not depend on its chunk:
+    the choice is by size, never by the number of matrices)."""
     if G.shape[1] < 8:
         lam = np.linalg.eigvalsh(G)[:, 0]
         return lam, lam > 0
@@ -980,18 +983,20 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
         m = B.shape[1]
         if m == 0:
             continue
-        BT = np.ascontiguousarray(_transpose(B))
         bounds = np.flatnonzero(np.r_[True, grp[1:] != grp[:-1], True])
         spans = list(zip(bounds[:-1], bounds[1:]))
         inv = np.empty((N, m))
+        BT = np.ascontiguousarray(_transpose(B))   # (products with contiguous operands: faster)
         if len(spans) == 1 and m > 3:           # one large group: its k x k Gram gives the norm
             Gk = BT @ B
-            c = _inv_norm(_lmax(Gk if m > k else B @ BT), rtol)
-            big[v] = Gk * (c * c)[:, None, None]
+            Gs = B @ BT if m <= k else None
+            c = _inv_norm(_lmax(Gk if m > k else Gs), rtol)
+            c2 = (c * c)[:, None, None]
+            big[v] = Gk * c2
             inv[:] = c[:, None]
             normed[v] = (B, inv)
             if m < k:
-                side[v] = (B @ BT) * (c * c)[:, None, None]
+                side[v] = Gs * c2
             continue
         Gs = B @ BT                             # (N, m, m): the groups' small Grams on its diagonal
         smalls = [(lo, hi) for lo, hi in spans if hi - lo <= 3]
@@ -1008,11 +1013,10 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
                 lam = _lmax(np.ascontiguousarray(Gs[:, lo:hi, lo:hi]) if hi - lo <= k else BT[:, :, lo:hi] @ Bg)
                 inv[:, lo:hi] = _inv_norm(lam, rtol)[:, None]
         normed[v] = (B, inv)
-        B = B * inv[:, :, None]
         BT *= inv[:, None, :]
-        big[v] = BT @ B
-        if m < k:
-            side[v] = B @ BT
+        big[v] = BT @ (B * inv[:, :, None])
+        if m < k:                               # the normalised rows' Gram: D_inv Gs D_inv
+            side[v] = Gs * inv[:, :, None] * inv[:, None, :]
     block_of = {"f": "f", "u": "u", "w": "w", "eta": "x", "sigma_r": "x"}
     rows_of = {v: parts[v][0].shape[1] for v in parts}
 
