@@ -875,13 +875,15 @@ def _certified_lmin(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return lam, fin & (lam > 0) & (-log_up - np.log(lam) > np.log1p(-_CERT_EPS))
 
 
-def _lmin(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _lmin(G: np.ndarray, certify: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """``(λ, pd)``: the smallest eigenvalue of each symmetric matrix of ``G`` where it is
     numerically positive definite (``pd``): :func:`_certified_lmin`, LAPACK's ``dsyevd`` where
-    the certificate fails (two smallest eigenvalues within a few per cent), and for ``p < 8``
-    (where ``dsyevd`` is as fast as the certificate; a row's value must not depend on its chunk:
-    the choice is by size, never by the number of matrices)."""
-    if G.shape[1] < 8:
+    the certificate fails (two smallest eigenvalues within a few per cent), for ``p < 8`` (where
+    ``dsyevd`` is as fast as the certificate) and when not ``certify`` (the caller's choice for
+    stacks that are usually a few matrices: the certificate's fixed cost of ~0.2 ms is more than
+    ``dsyevd``'s ~3 us per 8 x 8 matrix). (A row's value must not depend on its chunk: the choice
+    is never by the number of matrices.)"""
+    if G.shape[1] < 8 or not certify:
         lam = np.linalg.eigvalsh(G)[:, 0]
         return lam, lam > 0
     lam, ok = _certified_lmin(G)
@@ -1056,7 +1058,8 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
                 t = np.maximum(np.maximum(thr, err), (floor * rtol) ** 2)
             todo = np.nonzero(ok & ~_shifted_posdef(Gm, t))[0]
         if todo.size:
-            lam, pd = _lmin(Gm if todo.size == N else Gm[todo])
+            # (f, w) for every candidate: certified; the others only where they may set the margin
+            lam, pd = _lmin(Gm if todo.size == N else Gm[todo], certify=z == ("f", "w"))
             low = lam * (1.0 - _CERT_EPS)
             good = pd & (low > thr) & (low > err[todo])
             marg = np.sqrt(np.maximum(lam, 0.0)) / rtol
