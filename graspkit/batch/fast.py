@@ -803,21 +803,28 @@ def _dominant_vector(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     ``log_up = log tr(W^n) / n`` (``n = 2^_SQUARINGS``), the log of an upper bound of its largest
     eigenvalue (``λ_1^n <= Σ λ_i^n``; tight to ``Σ_{i>1} (λ_i/λ_1)^n / n`` relative).
 
-    The squarings are renormalised by the trace every two (the largest eigenvalue stays above
-    ``p^-4``: nothing overflows, little underflows); the scales are kept in ``log_up``."""
+    ``W`` is scaled to unit trace (eigenvalues in ``[0, 1]``, the largest ``>= 1/p``); after ``m``
+    squarings the largest is ``>= p^-(2^m)``, so the powers are renormalised by their trace only
+    when that bound would fall below ``2^-160`` (on 8 x 8 matrices once, after the sixth): nothing
+    overflows, the dominant part never underflows; the scales are kept in ``log_up``."""
+    p = W.shape[1]
+    lg = np.log2(max(p, 2))
     with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
         t = np.einsum("nii->n", W)
         X = W * (1.0 / t)[:, None, None]
         Y = np.empty_like(X)
         logc = np.log(t)
+        power = 1                                  # of the last unit-trace matrix
         for j in range(_SQUARINGS):
             np.matmul(X, X, out=Y)
             X, Y = Y, X
             logc *= 2.0
-            if j % 2:
+            power *= 2
+            if j < _SQUARINGS - 1 and 2 * power * lg > 160:
                 t = np.einsum("nii->n", X)
                 X *= (1.0 / t)[:, None, None]
                 logc += np.log(t)
+                power = 1
         diag = np.einsum("nii->ni", X)
         i = np.argmax(diag, axis=1)
         log_up = (logc + np.log(diag.sum(axis=1))) / 2.0 ** _SQUARINGS
