@@ -8,10 +8,12 @@ tolerance (a second synergy fading through it: rank S and five subspaces change 
 it). In the same run, one chunk through the certified fast path (graspkit.batch.fast.evaluate_fast)
 and through the former fast path (evaluate_fast_exact, now only its fallback): CPU time, median
 of repeats, and their ratio. ``--profile``: where the certified path's time goes (CPU time per
-line of graspkit.batch.fast._evaluate_certified, top lines). The LAST line is ``speedup: X``
+line of graspkit.batch.fast._evaluate_certified, top lines). ``--against REF``: the same chunk through
+the fast path of a git ref (its graspkit/batch/fast.py), interleaved with this tree's. The LAST line is ``speedup: X``
 (throughput ratio fast / full).
 
     python3 benchmarks/batch.py [--n 100000] [--full 200] [--chunk 1000] [--dask-workers 0] [--profile]
+                                [--against main]
 """
 
 from __future__ import annotations
@@ -41,6 +43,8 @@ def main() -> None:
     ap.add_argument("--dask-workers", type=int, default=0, help="also time the Dask engine (LocalCluster)")
     ap.add_argument("--config", default=str(ROOT / "configs" / "allegro_tripod.yaml"))
     ap.add_argument("--profile", action="store_true", help="CPU time per line of the certified path")
+    ap.add_argument("--against", metavar="REF", help="also time graspkit/batch/fast.py of this git ref (e.g. "
+                    "main) on the same chunk, interleaved with this tree's (old vs new in one process)")
     args = ap.parse_args()
 
     from graspkit.batch.candidates import Candidates
@@ -93,6 +97,8 @@ def main() -> None:
           f"({n1 / t_new:,.0f} candidates/s per core), former fast path {t_old * 1e3:.1f} ms "
           f"({n1 / t_old:,.0f}/s) -> ratio {t_old / t_new:.2f}; certified {ok.mean():.2%} of the chunk "
           f"(the rest by the former path)")
+    if args.against:
+        against(args.against, lin, pre, Sc, evaluate_fast)
     if args.profile:
         profile_certified(fastmod, pre, Sc)
 
@@ -147,6 +153,42 @@ def main() -> None:
           f"smallest margin {b['margin'].min():.4f}): dims identical {fdims}; margin max rel err {ferr:.2e}")
     print(f"target {TARGET:,} candidates/s: fast path {rate_fast:,.0f}/s -> ratio {rate_fast / TARGET:.2f} (>= 1 meets it)")
     print(f"speedup: {rate_fast / rate_full:.0f}")
+
+
+def against(ref: str, lin, pre, S, evaluate_fast, repeats: int = 25) -> None:
+    """CPU time of ``evaluate_fast`` on the chunk ``S``: this tree's vs ``git show REF:graspkit/batch/fast.py``
+    (loaded as a sibling module, so it uses this tree's other modules), interleaved repeats, and
+    whether the two give the same dimensions (margins: the largest relative difference)."""
+    import importlib.util
+    import subprocess
+    import sys
+    import tempfile
+
+    src = subprocess.run(["git", "-C", str(ROOT), "show", f"{ref}:graspkit/batch/fast.py"], check=True,
+                         capture_output=True, text=True).stdout
+    with tempfile.NamedTemporaryFile("w", suffix=".py", delete=False) as fh:
+        fh.write(src)
+    name = "graspkit.batch._fast_" + "".join(c if c.isalnum() else "_" for c in ref)
+    spec = importlib.util.spec_from_file_location(name, fh.name)
+    old = importlib.util.module_from_spec(spec)
+    sys.modules[name] = old
+    spec.loader.exec_module(old)
+    os.unlink(fh.name)
+    pre_old = old.precompute(lin, pre.ns, Ks=pre.Ks, Sigma=pre.Sigma, rtol=pre.rtol)
+    a, b = evaluate_fast(pre, S), old.evaluate_fast(pre_old, S)
+    same = all(np.array_equal(a[c], b[c]) for c in old.DIM_COLUMNS)
+    mdiff = float(np.max(np.abs(a["margin"] / b["margin"] - 1)))
+    cpu = {"new": [], "old": []}
+    for _ in range(repeats):
+        for key, f, p in (("new", evaluate_fast, pre), ("old", old.evaluate_fast, pre_old)):
+            t = time.process_time()
+            f(p, S)
+            cpu[key].append(time.process_time() - t)
+    t_new, t_old = float(np.median(cpu["new"])), float(np.median(cpu["old"]))
+    print(f"against {ref}: one chunk of {len(S)}, CPU time (median of {repeats}): this tree {t_new * 1e3:.2f} ms "
+          f"({len(S) / t_new:,.0f}/s per core), {ref} {t_old * 1e3:.2f} ms ({len(S) / t_old:,.0f}/s) -> ratio "
+          f"{t_old / t_new:.2f} (min {min(cpu['old']) / min(cpu['new']):.2f}); dims identical {same}, margins max "
+          f"rel diff {mdiff:.1e}; load average {os.getloadavg()[0]:.2f}")
 
 
 def profile_certified(fastmod, pre, S, repeats: int = 20, top: int = 15) -> None:
