@@ -988,6 +988,7 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
         parts["w"] = (R[:, _rows(w_rows)] * d[:, w_grp][:, :, None], w_grp)
     big, side = {}, {}                          # Grams of the normalised blocks: k x k, rows x rows
     normed = {}                                 # (block, 1 / its rows' group norms)
+    pending, smalls = [], []                    # blocks of several groups; their groups of <= 3 rows
     for v, (B, grp) in parts.items():
         m = B.shape[1]
         if m == 0:
@@ -1005,17 +1006,19 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
             inv[:] = c[:, None]
             normed[v] = (B, inv)
             if m < k:
-                side[v] = Gs * c2
+                side[v] = (Gs, inv)
             continue
         Gs = B @ BT                             # (N, m, m): the groups' small Grams on its diagonal
-        smalls = [(lo, hi) for lo, hi in spans if hi - lo <= 3]
-        if smalls:
-            P3 = np.zeros((N, len(smalls), 3, 3))
-            for j, (lo, hi) in enumerate(smalls):
-                P3[:, j, :hi - lo, :hi - lo] = Gs[:, lo:hi, lo:hi]
-            lam3 = _gram_lmax(P3.reshape(-1, 3, 3)).reshape(N, len(smalls))
-            for j, (lo, hi) in enumerate(smalls):
-                inv[:, lo:hi] = _inv_norm(lam3[:, j], rtol)[:, None]
+        pending.append((v, B, BT, Gs, inv, spans))
+        smalls += [(len(pending) - 1, lo, hi) for lo, hi in spans if hi - lo <= 3]
+    if smalls:                                  # the 3 x 3 (or smaller) group norms of every block at once
+        P3 = np.zeros((N, len(smalls), 3, 3))
+        for j, (i, lo, hi) in enumerate(smalls):
+            P3[:, j, :hi - lo, :hi - lo] = pending[i][3][:, lo:hi, lo:hi]
+        lam3 = _inv_norm(_gram_lmax(P3.reshape(-1, 3, 3)), rtol).reshape(N, len(smalls))
+        for j, (i, lo, hi) in enumerate(smalls):
+            pending[i][4][:, lo:hi] = lam3[:, j, None]
+    for v, B, BT, Gs, inv, spans in pending:
         for lo, hi in spans:
             if hi - lo > 3:
                 Bg = B[:, lo:hi]
@@ -1024,8 +1027,8 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
         normed[v] = (B, inv)
         BT *= inv[:, None, :]
         big[v] = BT @ (B * inv[:, :, None])
-        if m < k:                               # the normalised rows' Gram: D_inv Gs D_inv
-            side[v] = Gs * inv[:, :, None] * inv[:, None, :]
+        if B.shape[1] < k:
+            side[v] = (Gs, inv)                 # the normalised rows' Gram D_inv Gs D_inv, when needed
     block_of = {"f": "f", "u": "u", "w": "w", "eta": "x", "sigma_r": "x"}
     rows_of = {v: parts[v][0].shape[1] for v in parts}
 
@@ -1045,7 +1048,10 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
             for v in blocks[1:]:
                 Gm = Gm + big[v]
             return m, Gm
-        return (m, side[blocks[0]]) if len(blocks) == 1 else (m, None)
+        if len(blocks) != 1:
+            return m, None
+        Gs, inv = side[blocks[0]]
+        return m, Gs * inv[:, :, None] * inv[:, None, :]
 
     floor = marg_S.copy()
     thr = rtol * rtol * (1.0 + _GRAM_CLEAR)
