@@ -454,6 +454,25 @@ def _svals_tall(S: np.ndarray) -> np.ndarray:
     return np.stack([smax, smin], axis=1)
 
 
+#: :func:`_svals_gram2` reads the smaller singular value of a two-column ``S`` from its Gram only
+#: where ``s_min / s_max`` exceeds this (relative error then below ``~eps / ratio^2 = 2e-8``).
+_GRAM2_RATIO = 1e-4
+
+
+def _svals_gram2(G: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(s_max, s_min, accurate)`` of two-column matrices from their Grams ``G = S^T S`` (N x 2 x 2):
+    ``λ_max = (a + c)/2 + hypot((a - c)/2, b)``, ``λ_min = (a c - b^2) / λ_max``; the absolute error
+    of ``λ_min`` is a few ``eps λ_max``, so ``s_min`` is relatively accurate to ``~eps (s_max /
+    s_min)^2``: ``accurate`` where ``s_min / s_max > _GRAM2_RATIO`` (the others: the SVD's path)."""
+    a, b, c = G[:, 0, 0], G[:, 0, 1], G[:, 1, 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lmax = 0.5 * (a + c) + np.hypot(0.5 * (a - c), b)
+        lmin = (a * c - b * b) / lmax
+        smax, smin = np.sqrt(lmax), np.sqrt(np.maximum(lmin, 0.0))
+        accurate = smin > _GRAM2_RATIO * smax
+    return smax, smin, accurate
+
+
 #: A closure decided from Gram eigenvalues is kept when its smallest eigenvalue clears the threshold
 #: by this relative factor and its estimated rounding error by ``_GRAM_TRUST`` (relative error of
 #: the singular value then below ~1e-7); other candidates are decided by the SVD.
@@ -927,11 +946,14 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     nw, rtol, b = pre.nw, pre.rtol, pre.basis
     k = nw + ns
     St = np.ascontiguousarray(_transpose(S))
-    sS = _svals_tall(S)
-    s0 = sS[:, 0]
+    if ns == 2:                  # from the 2 x 2 Gram where that is accurate (else: the exact path)
+        s0, s1, accurate = _svals_gram2(St @ S)
+    else:
+        sS = _svals_tall(S)
+        s0, s1, accurate = sS[:, 0], sS[:, -1], True
     with np.errstate(divide="ignore", invalid="ignore"):
-        marg_S = sS[:, -1] / (rtol * s0)                              # rank S = ns: the kept side only
-    ok = marg_S > 1.0
+        marg_S = s1 / (rtol * s0)                                     # rank S = ns: the kept side only
+    ok = (marg_S > 1.0) & accurate
     with np.errstate(divide="ignore"):
         logs = np.log(np.where(ok, s0, 1.0))
     d = np.exp(pre.gamma0[None] + logs[:, None] * pre.gamma_b[None])        # (N, groups)
