@@ -222,3 +222,34 @@ def test_certified_path_on_the_tripod(tripod):
     parts = [fast.evaluate_fast(pre, S[:40][i:i + 7]) for i in range(0, 40, 7)] + [fast.evaluate_fast(pre, f[None]) for f in F[:5]]
     for c in fast.RESULT_COLUMNS:
         assert np.array_equal(np.concatenate([p[c] for p in parts]), whole[c][:45]), c
+
+
+def test_stack_cholesky_and_two_column_gram():
+    """_cholesky_soa (over the stack axis) = LAPACK's Cholesky, with and without a shift, fails
+    exactly where the shifted matrix is not positive definite (clear cases), and does not depend on
+    the stack it is in; _svals_gram2 = the SVD where it claims accuracy, refuses near rank one."""
+    rng = np.random.default_rng(5)
+    for p in (1, 2, 4, 8):
+        A = rng.standard_normal((60, p, p + 1))
+        G = A @ np.swapaxes(A, 1, 2)
+        L, ok = fast._cholesky_soa(G)
+        assert ok.all()
+        assert np.allclose(np.tril(np.moveaxis(L, -1, 0)), np.linalg.cholesky(G), rtol=1e-12, atol=1e-12)
+        X = np.moveaxis(fast._inv_lower_soa(L), -1, 0)
+        assert np.allclose(X, np.linalg.inv(np.linalg.cholesky(G)), rtol=1e-10, atol=1e-10)
+        lam = np.linalg.eigvalsh(G)
+        t = lam[:, 0] * rng.choice([0.5, 1.5], len(G))                  # clearly below / above λ_min
+        _, ok = fast._cholesky_soa(G, t)
+        assert np.array_equal(ok, t < lam[:, 0]) and ok.any() and not ok.all()
+        L7, _ = fast._cholesky_soa(G[3:10], t[3:10])
+        L1, _ = fast._cholesky_soa(G[4:5], t[4:5])
+        Ls, _ = fast._cholesky_soa(G, t)
+        assert np.array_equal(L7, Ls[:, :, 3:10], equal_nan=True) and np.array_equal(L1, Ls[:, :, 4:5], equal_nan=True)
+    a, b = rng.standard_normal((2, 16))
+    S = np.concatenate([rng.standard_normal((200, 16, 2)),
+                        np.stack([np.column_stack([a, a + e * b]) for e in (1e-2, 1e-3, 1e-5, 1e-7, 0.0)])])
+    smax, smin, acc = fast._svals_gram2(np.swapaxes(S, 1, 2) @ S)
+    ref = np.linalg.svd(S, compute_uv=False)
+    assert acc[:200].all() and not acc[-3:].any()
+    assert np.allclose(smax, ref[:, 0], rtol=1e-14, atol=0)
+    assert np.allclose(smin[acc], ref[acc, 1], rtol=1e-8, atol=0)
