@@ -54,7 +54,9 @@ Two paths compute the same table:
   - :func:`_evaluate_certified` (the generic candidates, no eigensolver): the solution set is
     parametrised by ``(w, σ)`` (:class:`_SigmaBasis`: every variable is ``F_v w + P_v S σ``, no
     solve per candidate); ``K = Σ_g d_g^2 M_g^T M_g = L L^T`` from precomputed ``F_g^T F_g`` and
-    products with ``P S``; ``R = L^{-T}`` by forward substitution; per block (f, u, w, and η with
+    products with ``P S`` (the rigid and ``q_r`` part as ``S^T (Σ_g d_g^2 P_g^T P_g) S``); ``R = L^{-T}``
+    by forward substitution (Cholesky and inverse over the candidate axis: :func:`_cholesky_soa`,
+    :func:`_inv_lower_soa`); per block (f, u, w, and η with
     σ_r) its rows of ``D M R``, its group norms and the Grams of its normalised rows, which the
     closures sum. Extreme eigenvalues are Rayleigh quotients at the dominant vector of the Gram
     (or of its inverse ``L_G^{-T} L_G^{-1}``) raised to the power 128 by squarings, certified by
