@@ -701,10 +701,10 @@ class _SigmaBasis:
         F, P: the rows of every rigid group stacked (the groups of f, then u, then the others);
             row_group: each row's group index; n_f, n_u: rows of f and of u (first).
         FF: per rigid group g, the flattened ``F_g^T F_g`` (``K_ww = Σ_g d_g^2 F_g^T F_g + ...``);
-            rig: those groups' indices; PF: per rigid group the flattened ``P_g^T F_g`` (nq x nw:
-            ``K_σw = S^T Σ_g d_g^2 P_g^T F_g + ...``); PP, pg: per rigid group and per ``q_r`` group
-            (``P = I`` on its rows) the flattened ``P_g^T P_g`` (nq x nq) and the groups' indices
-            (``K_σσ = S^T (Σ_g d_g^2 P_g^T P_g) S + ...``).
+            rig: those groups' indices; PFP, pg: per rigid group and per ``q_r`` group (``P = I``
+            on its rows, ``F = 0``) the flattened ``[P_g^T F_g, P_g^T P_g]`` (nq x (nw + nq)) and
+            the groups' indices (``K_σw = S^T Σ_g d_g^2 P_g^T F_g + ...``,
+            ``K_σσ = S^T (Σ_g d_g^2 P_g^T P_g) S + ...``).
         MTP: ``[(I + R_τ^f H) W_τ^f, R_τ^f H K_q]`` (``S^T MTP`` gives ``T`` and ``J``);
         Ki: ``K_σ^{-1}``.
     """
@@ -718,8 +718,7 @@ class _SigmaBasis:
     rig: np.ndarray
     MTP: np.ndarray
     Ki: np.ndarray
-    PF: np.ndarray
-    PP: np.ndarray
+    PFP: np.ndarray
     pg: np.ndarray
 
 
@@ -741,13 +740,15 @@ def _sigma_basis(Wr: dict, Rr: dict, HW: np.ndarray, HKq: np.ndarray, MTP: np.nd
     n_u = sum(len(groups[g][1]) for g in order if groups[g][0] == "u")
     rig = np.array(sorted(order), dtype=int)
     FF = np.array([(F[groups[g][0]][groups[g][1]].T @ F[groups[g][0]][groups[g][1]]).ravel() for g in rig])
-    PF = np.array([(P[groups[g][0]][groups[g][1]].T @ F[groups[g][0]][groups[g][1]]).ravel() for g in rig])
-    nq = HKq.shape[0]
+    nq, nw = HKq.shape[0], HW.shape[1]
     qr = [g for g, (v, _) in enumerate(groups) if v == "q_r"]
-    PP = [(P[groups[g][0]][groups[g][1]].T @ P[groups[g][0]][groups[g][1]]).ravel() for g in rig]
-    for g in qr:                                      # q_r = S sigma: P = the rows idx of I
-        PP.append(np.diag(np.isin(np.arange(nq), groups[g][1]).astype(float)).ravel())
-    return _SigmaBasis(np.vstack(Fs), np.vstack(Ps), rows, n_f, n_u, FF, rig, MTP, Ki, PF, np.array(PP),
+    PFP = []
+    for g in rig:
+        Pg, Fg = P[groups[g][0]][groups[g][1]], F[groups[g][0]][groups[g][1]]
+        PFP.append(np.hstack([Pg.T @ Fg, Pg.T @ Pg]).ravel())
+    for g in qr:                                      # q_r = S sigma: P = the rows idx of I, F = 0
+        PFP.append(np.hstack([np.zeros((nq, nw)), np.diag(np.isin(np.arange(nq), groups[g][1]).astype(float))]).ravel())
+    return _SigmaBasis(np.vstack(Fs), np.vstack(Ps), rows, n_f, n_u, FF, rig, MTP, Ki, np.array(PFP),
                        np.r_[rig, np.array(qr, dtype=int)])
 
 
@@ -966,8 +967,9 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     Y = b.P[:ntop] @ S                                                # P_v S, the rows of f and u
     K = np.empty((N, k, k))
     K[:, :nw, :nw] = (d2[:, b.rig] @ b.FF).reshape(N, nw, nw)
-    K[:, nw:, :nw] = St @ (d2[:, b.rig] @ b.PF).reshape(N, nq, nw)
-    K[:, nw:, nw:] = (St @ (d2[:, b.pg] @ b.PP).reshape(N, nq, nq)) @ S
+    SM = St @ (d2[:, b.pg] @ b.PFP).reshape(N, nq, nw + nq)         # S^T [Σ d^2 P^T F, Σ d^2 P^T P]
+    K[:, nw:, :nw] = SM[:, :, :nw]
+    K[:, nw:, nw:] = SM[:, :, nw:] @ S
     U = St @ b.MTP                                                   # S^T [(I + R_tau H) W_tau, R_tau H K_q]
     T = U[:, :, :nw]                                                 # (N, ns, nw)
     J = pre.Sigma[None] - U[:, :, nw:] @ S
@@ -1001,7 +1003,10 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     # blocks: "f", "u" (rigid rows [F, P S] R), "x" (eta and sigma_r rows), "w" (rows of R); each
     # row scaled by its group's d_g. Per block: its group norms, then the Gram of its normalised
     # rows on the k side (and on the rows' side for the closures with fewer than k rows).
-    Btop = b.F[:ntop] @ R[:, :nw] + Y @ R[:, nw:]
+    Btop = np.empty((N, ntop, k))                                     # [F, P S] R for the f and u rows
+    Btop[:, :, :nw] = b.F[:ntop]
+    Btop[:, :, nw:] = Y
+    Btop = Btop @ R
     Btop *= d[:, b.row_group[:ntop]][:, :, None]
     parts = {"f": (Btop[:, :b.n_f], b.row_group[:b.n_f]), "u": (Btop[:, b.n_f:], b.row_group[b.n_f:ntop])}
     if extra:
