@@ -82,6 +82,14 @@ def main() -> None:
     print(f"fast path CPU time of this process (all threads): {c_fast:.2f} s ({args.n / c_fast:,.0f} candidates "
           f"per CPU-second; wall {t_fast:.2f} s on {os.cpu_count()} cores shared with the machine's other load: "
           f"uptime load average {os.getloadavg()[0]:.2f})")
+    # the same run on one thread (the default uses min(cores, 4) threads: on a machine whose other
+    # load already occupies the cores, the threads only contend for the GIL)
+    t = time.perf_counter()
+    c0 = time.process_time()
+    run_batch([("allegro_tripod", lin)], cands, chunk=args.chunk, progress=False, threads=1, keep=False)
+    t_one, c_one = time.perf_counter() - t, time.process_time() - c0
+    print(f"fast path on one thread: {args.n} candidates in {t_one:.2f} s ({args.n / t_one:,.0f} candidates/s wall, "
+          f"{args.n / c_one:,.0f} per CPU-second)")
     # the certified path vs the former fast path (its fallback) on the same chunk, CPU time of this
     # process (other processes on the machine do not count), interleaved repeats
     Sc = np.ascontiguousarray(S[:n1])
