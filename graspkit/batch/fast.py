@@ -54,7 +54,9 @@ Two paths compute the same table:
   - :func:`_evaluate_certified` (the generic candidates, no eigensolver): the solution set is
     parametrised by ``(w, σ)`` (:class:`_SigmaBasis`: every variable is ``F_v w + P_v S σ``, no
     solve per candidate); ``K = Σ_g d_g^2 M_g^T M_g = L L^T`` from precomputed ``F_g^T F_g`` and
-    products with ``P S``; ``R = L^{-T}`` by forward substitution; per block (f, u, w, and η with
+    products with ``P S`` (the rigid and ``q_r`` part as ``S^T (Σ_g d_g^2 P_g^T P_g) S``); ``R = L^{-T}``
+    by forward substitution (Cholesky and inverse over the candidate axis: :func:`_cholesky_soa`,
+    :func:`_inv_lower_soa`); per block (f, u, w, and η with
     σ_r) its rows of ``D M R``, its group norms and the Grams of its normalised rows, which the
     closures sum. Extreme eigenvalues are Rayleigh quotients at the dominant vector of the Gram
     (or of its inverse ``L_G^{-T} L_G^{-1}``) raised to the power 128 by squarings, certified by
@@ -454,6 +456,25 @@ def _svals_tall(S: np.ndarray) -> np.ndarray:
     return np.stack([smax, smin], axis=1)
 
 
+#: :func:`_svals_gram2` reads the smaller singular value of a two-column ``S`` from its Gram only
+#: where ``s_min / s_max`` exceeds this (relative error then below ``~eps / ratio^2 = 2e-8``).
+_GRAM2_RATIO = 1e-4
+
+
+def _svals_gram2(G: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(s_max, s_min, accurate)`` of two-column matrices from their Grams ``G = S^T S`` (N x 2 x 2):
+    ``λ_max = (a + c)/2 + hypot((a - c)/2, b)``, ``λ_min = (a c - b^2) / λ_max``; the absolute error
+    of ``λ_min`` is a few ``eps λ_max``, so ``s_min`` is relatively accurate to ``~eps (s_max /
+    s_min)^2``: ``accurate`` where ``s_min / s_max > _GRAM2_RATIO`` (the others: the SVD's path)."""
+    a, b, c = G[:, 0, 0], G[:, 0, 1], G[:, 1, 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lmax = 0.5 * (a + c) + np.hypot(0.5 * (a - c), b)
+        lmin = (a * c - b * b) / lmax
+        smax, smin = np.sqrt(lmax), np.sqrt(np.maximum(lmin, 0.0))
+        accurate = smin > _GRAM2_RATIO * smax
+    return smax, smin, accurate
+
+
 #: A closure decided from Gram eigenvalues is kept when its smallest eigenvalue clears the threshold
 #: by this relative factor and its estimated rounding error by ``_GRAM_TRUST`` (relative error of
 #: the singular value then below ~1e-7); other candidates are decided by the SVD.
@@ -680,7 +701,10 @@ class _SigmaBasis:
         F, P: the rows of every rigid group stacked (the groups of f, then u, then the others);
             row_group: each row's group index; n_f, n_u: rows of f and of u (first).
         FF: per rigid group g, the flattened ``F_g^T F_g`` (``K_ww = Σ_g d_g^2 F_g^T F_g + ...``);
-            rig: those groups' indices.
+            rig: those groups' indices; PFP, pg: per rigid group and per ``q_r`` group (``P = I``
+            on its rows, ``F = 0``) the flattened ``[P_g^T F_g, P_g^T P_g]`` (nq x (nw + nq)) and
+            the groups' indices (``K_σw = S^T Σ_g d_g^2 P_g^T F_g + ...``,
+            ``K_σσ = S^T (Σ_g d_g^2 P_g^T P_g) S + ...``).
         MTP: ``[(I + R_τ^f H) W_τ^f, R_τ^f H K_q]`` (``S^T MTP`` gives ``T`` and ``J``);
         Ki: ``K_σ^{-1}``.
     """
@@ -694,6 +718,8 @@ class _SigmaBasis:
     rig: np.ndarray
     MTP: np.ndarray
     Ki: np.ndarray
+    PFP: np.ndarray
+    pg: np.ndarray
 
 
 def _sigma_basis(Wr: dict, Rr: dict, HW: np.ndarray, HKq: np.ndarray, MTP: np.ndarray, Ks: np.ndarray,
@@ -714,22 +740,66 @@ def _sigma_basis(Wr: dict, Rr: dict, HW: np.ndarray, HKq: np.ndarray, MTP: np.nd
     n_u = sum(len(groups[g][1]) for g in order if groups[g][0] == "u")
     rig = np.array(sorted(order), dtype=int)
     FF = np.array([(F[groups[g][0]][groups[g][1]].T @ F[groups[g][0]][groups[g][1]]).ravel() for g in rig])
-    return _SigmaBasis(np.vstack(Fs), np.vstack(Ps), rows, n_f, n_u, FF, rig, MTP, Ki)
+    nq, nw = HKq.shape[0], HW.shape[1]
+    qr = [g for g, (v, _) in enumerate(groups) if v == "q_r"]
+    PFP = []
+    for g in rig:
+        Pg, Fg = P[groups[g][0]][groups[g][1]], F[groups[g][0]][groups[g][1]]
+        PFP.append(np.hstack([Pg.T @ Fg, Pg.T @ Pg]).ravel())
+    for g in qr:                                      # q_r = S sigma: P = the rows idx of I, F = 0
+        PFP.append(np.hstack([np.zeros((nq, nw)), np.diag(np.isin(np.arange(nq), groups[g][1]).astype(float))]).ravel())
+    return _SigmaBasis(np.vstack(Fs), np.vstack(Ps), rows, n_f, n_u, FF, rig, MTP, Ki, np.array(PFP),
+                       np.r_[rig, np.array(qr, dtype=int)])
+
+
+def _cholesky_soa(A: np.ndarray, shift: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """``(L, ok)``: the lower Cholesky factor of each symmetric matrix of the stack ``A`` (N x p x p),
+    of ``A - shift I`` when ``shift`` (N,) is given, over the stack axis at once: ``L`` in the
+    "structure of arrays" layout (p x p x N, ``L[i, j]`` the entries of all candidates; only the
+    lower triangle is the factor), one numpy operation per entry block (faster than LAPACK's
+    ``dpotrf`` per 8 x 8 matrix, and no per-matrix copies). Left-looking:
+    ``l_jj = sqrt(a_jj - Σ_{k<j} l_jk^2)``, ``l_ij = (a_ij - Σ_{k<j} l_ik l_jk) / l_jj``, the sums
+    in the order k = 0, 1, ... for every candidate (a row does not depend on its chunk).
+
+    ``ok``: every pivot positive (``dpotrf`` succeeds): then ``A + E`` is positive definite for a
+    backward error ``|E|_2 <= c p^2 eps max_i A_ii`` (any ordering of the Cholesky recurrences has
+    this bound). Where not ``ok`` the factor holds NaN or inf."""
+    N, p, _ = A.shape
+    W = np.array(np.moveaxis(A, 0, -1), dtype=float, order="C")          # a copy (even for N = 1)
+    if shift is not None:
+        W[np.arange(p), np.arange(p)] -= shift
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore", under="ignore"):
+        for j in range(p):
+            s = W[j:, j]
+            if j:
+                s -= (W[j:, :j] * W[j, :j]).sum(axis=1)
+            d = np.sqrt(s[0])
+            s[0] = d
+            s[1:] *= 1.0 / d
+        ok = np.all(np.einsum("iin->in", W) > 0, axis=0)
+    return W, ok
+
+
+def _inv_lower_soa(L: np.ndarray) -> np.ndarray:
+    """Inverse ``X`` of the lower-triangular matrices held in the lower triangle of ``L`` (p x p x N,
+    :func:`_cholesky_soa`'s layout), in that layout: forward substitution row by row over the whole
+    stack, ``X_ii = 1 / L_ii``, ``X_{i,:i} = -(Σ_k L_ik X_{k,:i}) / L_ii`` (k increasing)."""
+    p = L.shape[0]
+    X = np.zeros(L.shape)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        inv_d = 1.0 / np.einsum("iin->in", L)
+        for i in range(p):
+            row = X[i]
+            row[i] = 1.0
+            for k in range(i):
+                row[:k + 1] -= L[i, k] * X[k, :k + 1]
+            row *= inv_d[i]
+    return X
 
 
 def _inv_lower(L: np.ndarray) -> np.ndarray:
-    """Inverse of each lower-triangular matrix of the stack ``L`` (N x p x p) by forward
-    substitution, one row at a time over the whole stack (LAPACK ``dtrtri``'s recurrence:
-    ``X_ii = 1 / L_ii``, ``X_{i,:i} = -L_{i,:i} X_{:i,:i} / L_ii``)."""
-    N, p, _ = L.shape
-    X = np.zeros_like(L)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        inv_d = 1.0 / np.einsum("nii->ni", L)
-        X[:, 0, 0] = inv_d[:, 0]
-        for i in range(1, p):
-            X[:, i, :i] = (L[:, i:i + 1, :i] @ X[:, :i, :i])[:, 0, :] * (-inv_d[:, i:i + 1])
-            X[:, i, i] = inv_d[:, i]
-    return X
+    """Inverse of each lower-triangular matrix of the stack ``L`` (N x p x p) (:func:`_inv_lower_soa`)."""
+    return np.ascontiguousarray(np.moveaxis(_inv_lower_soa(np.moveaxis(L, 0, -1)), -1, 0))
 
 
 #: Squarings of the (inverse) Gram before its Rayleigh quotient (``G^128``): the quotient's error is
@@ -755,19 +825,28 @@ def _dominant_vector(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     ``log_up = log tr(W^n) / n`` (``n = 2^_SQUARINGS``), the log of an upper bound of its largest
     eigenvalue (``λ_1^n <= Σ λ_i^n``; tight to ``Σ_{i>1} (λ_i/λ_1)^n / n`` relative).
 
-    The squarings are renormalised by the trace every two (the largest eigenvalue stays above
-    ``p^-4``: nothing overflows, little underflows); the scales are kept in ``log_up``."""
+    ``W`` is scaled to unit trace (eigenvalues in ``[0, 1]``, the largest ``>= 1/p``); after ``m``
+    squarings the largest is ``>= p^-(2^m)``, so the powers are renormalised by their trace only
+    when that bound would fall below ``2^-160`` (on 8 x 8 matrices once, after the sixth): nothing
+    overflows, the dominant part never underflows; the scales are kept in ``log_up``."""
+    p = W.shape[1]
+    lg = np.log2(max(p, 2))
     with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
         t = np.einsum("nii->n", W)
         X = W * (1.0 / t)[:, None, None]
+        Y = np.empty_like(X)
         logc = np.log(t)
+        power = 1                                  # of the last unit-trace matrix
         for j in range(_SQUARINGS):
-            X = X @ X
-            logc = 2.0 * logc
-            if j % 2:
+            np.matmul(X, X, out=Y)
+            X, Y = Y, X
+            logc *= 2.0
+            power *= 2
+            if j < _SQUARINGS - 1 and 2 * power * lg > 160:
                 t = np.einsum("nii->n", X)
                 X *= (1.0 / t)[:, None, None]
                 logc += np.log(t)
+                power = 1
         diag = np.einsum("nii->ni", X)
         i = np.argmax(diag, axis=1)
         log_up = (logc + np.log(diag.sum(axis=1))) / 2.0 ** _SQUARINGS
@@ -780,10 +859,11 @@ def _rayleigh(G: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 
 def _shifted_posdef(G: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Whether ``G - t I`` is positive definite (:func:`_posdef`), for each matrix of ``G``."""
-    A = np.array(G, order="C")
-    _diag(A)[...] -= t[:, None]
-    return np.isfinite(t) & _posdef(A)
+    """Whether ``G - t I`` is positive definite (:func:`_posdef`'s criterion, by :func:`_cholesky_soa`),
+    for each matrix of ``G``."""
+    if G.shape[0] == 0 or G.shape[1] == 0:
+        return np.isfinite(t)
+    return np.isfinite(t) & _cholesky_soa(G, t)[1]
 
 
 def _certified_lmax(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -814,23 +894,25 @@ def _certified_lmin(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     bound of ``G^{-1}`` puts ``λ_min`` above ``λ (1 - _CERT_EPS)`` (its rounding, from the
     Cholesky factor, is of order ``p eps cond(G)``, below 1e-8 for the Grams decided here: see
     ``_GRAM_TRUST``). Not ``ok`` where ``G`` is not numerically positive definite."""
-    with np.errstate(invalid="ignore", over="ignore", divide="ignore", under="ignore"):
-        L = _cholesky_lo(np.ascontiguousarray(G), signature="d->d")
-    fin = np.isfinite(L).all(axis=(1, 2))
-    L[~fin] = np.eye(G.shape[1])
-    Li = _inv_lower(L)
-    x, log_up = _dominant_vector(np.ascontiguousarray(_transpose(Li)) @ Li)
+    p = G.shape[1]
+    L, fin = _cholesky_soa(G)
+    L[:, :, ~fin] = np.eye(p)[:, :, None]
+    Li = _inv_lower_soa(L)                                       # (p, p, N)
+    x, log_up = _dominant_vector(np.ascontiguousarray(Li.transpose(2, 1, 0)) @ np.ascontiguousarray(Li.transpose(2, 0, 1)))
     lam = _rayleigh(G, x)
     with np.errstate(divide="ignore", invalid="ignore"):
         return lam, fin & (lam > 0) & (-log_up - np.log(lam) > np.log1p(-_CERT_EPS))
 
 
-def _lmin(G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _lmin(G: np.ndarray, certify: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """``(λ, pd)``: the smallest eigenvalue of each symmetric matrix of ``G`` where it is
     numerically positive definite (``pd``): :func:`_certified_lmin`, LAPACK's ``dsyevd`` where
-    the certificate fails (two smallest eigenvalues within a few per cent), and for ``p < 8``
-    (where ``dsyevd`` is as fast as the certificate)."""
-    if G.shape[1] < 8:
+    the certificate fails (two smallest eigenvalues within a few per cent), for ``p < 8`` (where
+    ``dsyevd`` is as fast as the certificate) and when not ``certify`` (the caller's choice for
+    stacks that are usually a few matrices: the certificate's fixed cost of ~0.2 ms is more than
+    ``dsyevd``'s ~3 us per 8 x 8 matrix). (A row's value must not depend on its chunk: the choice
+    is never by the number of matrices.)"""
+    if G.shape[1] < 8 or not certify:
         lam = np.linalg.eigvalsh(G)[:, 0]
         return lam, lam > 0
     lam, ok = _certified_lmin(G)
@@ -867,22 +949,27 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     nw, rtol, b = pre.nw, pre.rtol, pre.basis
     k = nw + ns
     St = np.ascontiguousarray(_transpose(S))
-    sS = _svals_tall(S)
-    s0 = sS[:, 0]
+    if ns == 2:                  # from the 2 x 2 Gram where that is accurate (else: the exact path)
+        s0, s1, accurate = _svals_gram2(St @ S)
+    else:
+        sS = _svals_tall(S)
+        s0, s1, accurate = sS[:, 0], sS[:, -1], True
     with np.errstate(divide="ignore", invalid="ignore"):
-        marg_S = sS[:, -1] / (rtol * s0)                              # rank S = ns: the kept side only
-    ok = marg_S > 1.0
+        marg_S = s1 / (rtol * s0)                                     # rank S = ns: the kept side only
+    ok = (marg_S > 1.0) & accurate
     with np.errstate(divide="ignore"):
         logs = np.log(np.where(ok, s0, 1.0))
     d = np.exp(pre.gamma0[None] + logs[:, None] * pre.gamma_b[None])        # (N, groups)
     d2 = d * d
     # --- the Gram K = M^T D^2 M of the scaled solution basis, x = (w, sigma) ---------------------
-    Y = b.P @ S                                                       # P_v S, every rigid row
-    ZT = np.ascontiguousarray(_transpose(Y)) * d2[:, b.row_group][:, None, :]    # (D^2 P S)^T
+    # rigid rows and q_r: K_ww = Σ d_g^2 F_g^T F_g, K_σw = S^T Σ d_g^2 P_g^T F_g, K_σσ = S^T (Σ d_g^2 P_g^T P_g) S
+    ntop = b.n_f + b.n_u
+    Y = b.P[:ntop] @ S                                                # P_v S, the rows of f and u
     K = np.empty((N, k, k))
     K[:, :nw, :nw] = (d2[:, b.rig] @ b.FF).reshape(N, nw, nw)
-    K[:, nw:, :nw] = ZT @ b.F
-    K[:, nw:, nw:] = ZT @ Y
+    SM = St @ (d2[:, b.pg] @ b.PFP).reshape(N, nq, nw + nq)         # S^T [Σ d^2 P^T F, Σ d^2 P^T P]
+    K[:, nw:, :nw] = SM[:, :, :nw]
+    K[:, nw:, nw:] = SM[:, :, nw:] @ S
     U = St @ b.MTP                                                   # S^T [(I + R_tau H) W_tau, R_tau H K_q]
     T = U[:, :, :nw]                                                 # (N, ns, nw)
     J = pre.Sigma[None] - U[:, :, nw:] @ S
@@ -896,9 +983,6 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
             Kd[:, idx] += d2[:, g][:, None]
         elif v == "sigma":
             Kd[:, nw + idx] += d2[:, g][:, None]
-        elif v == "q_r":
-            r = _rows(idx)
-            K[:, nw:, nw:] += d2[:, g][:, None, None] * (St[:, :, r] @ S[:, r])
         elif v in Mx:
             extra.append(Mx[v][:, _rows(idx)] * d[:, g][:, None, None])
             rows_x.append((g, v, len(idx)))
@@ -906,12 +990,10 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
         E = np.concatenate(extra, axis=1)
         K += _transpose(E) @ E
     K[:, :nw, nw:] = _transpose(K[:, nw:, :nw])
-    with np.errstate(invalid="ignore", over="ignore", divide="ignore", under="ignore"):
-        Lk = _cholesky_lo(K, signature="d->d")
-    fin = np.isfinite(Lk).all(axis=(1, 2))
+    Lk, fin = _cholesky_soa(K)                                       # (k, k, N) layout
     ok &= fin
-    Lk[~fin] = np.eye(k)
-    R = np.ascontiguousarray(_transpose(_inv_lower(Lk)))             # D M R is orthonormal
+    Lk[:, :, ~fin] = np.eye(k)[:, :, None]
+    R = np.ascontiguousarray(_inv_lower_soa(Lk).transpose(2, 1, 0))  # L_K^{-T}: D M R is orthonormal
     # D M R is orthonormal to ~eps cond(K_s) (K_s = D_K^{-1/2} K D_K^{-1/2}, unit diagonal: Cholesky's
     # error bound): keep that far below the certificates' width. cond_2(K_s) <= tr(K_s) |K_s^{-1}|_2
     # <= k |D_K^{1/2} R|_F^2 = k Σ_j K_jj |row j of R|^2 (K_s^{-1} = (D_K^{1/2} R)(D_K^{1/2} R)^T)
@@ -921,8 +1003,10 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     # blocks: "f", "u" (rigid rows [F, P S] R), "x" (eta and sigma_r rows), "w" (rows of R); each
     # row scaled by its group's d_g. Per block: its group norms, then the Gram of its normalised
     # rows on the k side (and on the rows' side for the closures with fewer than k rows).
-    ntop = b.n_f + b.n_u
-    Btop = b.F[:ntop] @ R[:, :nw] + Y[:, :ntop] @ R[:, nw:]
+    Btop = np.empty((N, ntop, k))                                     # [F, P S] R for the f and u rows
+    Btop[:, :, :nw] = b.F[:ntop]
+    Btop[:, :, nw:] = Y
+    Btop = Btop @ R
     Btop *= d[:, b.row_group[:ntop]][:, :, None]
     parts = {"f": (Btop[:, :b.n_f], b.row_group[:b.n_f]), "u": (Btop[:, b.n_f:], b.row_group[b.n_f:ntop])}
     if extra:
@@ -933,43 +1017,47 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
         parts["w"] = (R[:, _rows(w_rows)] * d[:, w_grp][:, :, None], w_grp)
     big, side = {}, {}                          # Grams of the normalised blocks: k x k, rows x rows
     normed = {}                                 # (block, 1 / its rows' group norms)
+    pending, smalls = [], []                    # blocks of several groups; their groups of <= 3 rows
     for v, (B, grp) in parts.items():
         m = B.shape[1]
         if m == 0:
             continue
-        BT = np.ascontiguousarray(_transpose(B))
         bounds = np.flatnonzero(np.r_[True, grp[1:] != grp[:-1], True])
         spans = list(zip(bounds[:-1], bounds[1:]))
         inv = np.empty((N, m))
+        BT = np.ascontiguousarray(_transpose(B))   # (products with contiguous operands: faster)
         if len(spans) == 1 and m > 3:           # one large group: its k x k Gram gives the norm
             Gk = BT @ B
-            c = _inv_norm(_lmax(Gk if m > k else B @ BT), rtol)
-            big[v] = Gk * (c * c)[:, None, None]
+            Gs = B @ BT if m <= k else None
+            c = _inv_norm(_lmax(Gk if m > k else Gs), rtol)
+            c2 = (c * c)[:, None, None]
+            big[v] = Gk * c2
             inv[:] = c[:, None]
             normed[v] = (B, inv)
             if m < k:
-                side[v] = (B @ BT) * (c * c)[:, None, None]
+                side[v] = (Gs, inv)
             continue
         Gs = B @ BT                             # (N, m, m): the groups' small Grams on its diagonal
-        smalls = [(lo, hi) for lo, hi in spans if hi - lo <= 3]
-        if smalls:
-            P3 = np.zeros((N, len(smalls), 3, 3))
-            for j, (lo, hi) in enumerate(smalls):
-                P3[:, j, :hi - lo, :hi - lo] = Gs[:, lo:hi, lo:hi]
-            lam3 = _gram_lmax(P3.reshape(-1, 3, 3)).reshape(N, len(smalls))
-            for j, (lo, hi) in enumerate(smalls):
-                inv[:, lo:hi] = _inv_norm(lam3[:, j], rtol)[:, None]
+        pending.append((v, B, BT, Gs, inv, spans))
+        smalls += [(len(pending) - 1, lo, hi) for lo, hi in spans if hi - lo <= 3]
+    if smalls:                                  # the 3 x 3 (or smaller) group norms of every block at once
+        P3 = np.zeros((N, len(smalls), 3, 3))
+        for j, (i, lo, hi) in enumerate(smalls):
+            P3[:, j, :hi - lo, :hi - lo] = pending[i][3][:, lo:hi, lo:hi]
+        lam3 = _inv_norm(_gram_lmax(P3.reshape(-1, 3, 3)), rtol).reshape(N, len(smalls))
+        for j, (i, lo, hi) in enumerate(smalls):
+            pending[i][4][:, lo:hi] = lam3[:, j, None]
+    for v, B, BT, Gs, inv, spans in pending:
         for lo, hi in spans:
             if hi - lo > 3:
                 Bg = B[:, lo:hi]
                 lam = _lmax(np.ascontiguousarray(Gs[:, lo:hi, lo:hi]) if hi - lo <= k else BT[:, :, lo:hi] @ Bg)
                 inv[:, lo:hi] = _inv_norm(lam, rtol)[:, None]
         normed[v] = (B, inv)
-        B = B * inv[:, :, None]
         BT *= inv[:, None, :]
-        big[v] = BT @ B
-        if m < k:
-            side[v] = B @ BT
+        big[v] = BT @ (B * inv[:, :, None])
+        if B.shape[1] < k:
+            side[v] = (Gs, inv)                 # the normalised rows' Gram D_inv Gs D_inv, when needed
     block_of = {"f": "f", "u": "u", "w": "w", "eta": "x", "sigma_r": "x"}
     rows_of = {v: parts[v][0].shape[1] for v in parts}
 
@@ -989,7 +1077,10 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
             for v in blocks[1:]:
                 Gm = Gm + big[v]
             return m, Gm
-        return (m, side[blocks[0]]) if len(blocks) == 1 else (m, None)
+        if len(blocks) != 1:
+            return m, None
+        Gs, inv = side[blocks[0]]
+        return m, Gs * inv[:, :, None] * inv[:, None, :]
 
     floor = marg_S.copy()
     thr = rtol * rtol * (1.0 + _GRAM_CLEAR)
@@ -1009,7 +1100,8 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
                 t = np.maximum(np.maximum(thr, err), (floor * rtol) ** 2)
             todo = np.nonzero(ok & ~_shifted_posdef(Gm, t))[0]
         if todo.size:
-            lam, pd = _lmin(Gm if todo.size == N else Gm[todo])
+            # (f, w) for every candidate: certified; the others only where they may set the margin
+            lam, pd = _lmin(Gm if todo.size == N else Gm[todo], certify=z == ("f", "w"))
             low = lam * (1.0 - _CERT_EPS)
             good = pd & (low > thr) & (low > err[todo])
             marg = np.sqrt(np.maximum(lam, 0.0)) / rtol
@@ -1032,7 +1124,7 @@ def _evaluate_certified(pre: BatchPrecomputation, S: np.ndarray) -> tuple[dict, 
     out["near"] = floor < NEAR_FACTOR
     # response to the unit synergy inputs: sigma = (K_sigma + J)^{-1} K_sigma dsigma_r, w = 0
     X = _solve_small(pre.Ks[None] + J, np.broadcast_to(pre.Ks, (N, ns, ns)))
-    resp = Y[:, :ntop] @ X
+    resp = Y @ X
     out["df_norm"] = np.sqrt((resp[:, :b.n_f] ** 2).sum(axis=(1, 2)))
     out["du_norm"] = np.sqrt((resp[:, b.n_f:] ** 2).sum(axis=(1, 2)))
     return out, ok
