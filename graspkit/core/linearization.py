@@ -45,12 +45,17 @@ def _as_matrix(name: str, value, shape: tuple[int, int]) -> np.ndarray:
 def _finite_arrays(blocks) -> bool:
     """Whether every block is a 2-D float64 array with only finite entries (a finite sum of the
     blocks' sums: NaN and inf propagate)."""
-    if not all(type(b) is np.ndarray and b.dtype == np.float64 and b.ndim == 2 for b in blocks):
-        return False
     total = 0.0
     for b in blocks:               # each block's sum: NaN and inf propagate (a sum never hides one)
-        total += float(np.add.reduce(b, axis=None)) if b.size else 0.0
-    return total - total == 0.0
+        if type(b) is not np.ndarray or b.dtype is not _F64 or b.ndim != 2:
+            return False
+        if b.size:
+            total += _add_reduce(b, None)
+    return float(total - total) == 0.0
+
+
+_F64 = np.dtype(np.float64)
+_add_reduce = np.add.reduce
 
 
 def check_stiffness(name: str, K: np.ndarray, *, sym_rtol: float = 1e-6, pd_rtol: float = 1e-9) -> None:
@@ -179,6 +184,15 @@ class ReferenceGeometry:
     q_reference: dict
     notes: tuple[str, ...] = ()
 
+    @classmethod
+    def _from_linearize(cls, **values) -> "ReferenceGeometry":
+        """``cls(**values)`` without the dataclass ``__init__`` (one dict update instead of a frozen
+        ``__setattr__`` per field): for :func:`graspkit.kinematics.grasp.linearize`, which passes every
+        field."""
+        obj = object.__new__(cls)
+        obj.__dict__.update(values)
+        return obj
+
     @property
     def contact_positions_world(self) -> np.ndarray:
         """(n_contacts x 3) contact points."""
@@ -280,8 +294,9 @@ class Linearization:
         K_c, K_q and K_sigma are its checked stiffnesses. Anything else (S or Sigma not of shape
         nq x ns, ns x ns) takes ``__init__``, which reports it."""
         G, S = values["G"], values.get("S")
-        keys = ("G", "Gt", "J", "Q", "U") if S is None else ("G", "Gt", "J", "Q", "U", "S", "Sigma")
-        blocks = tuple(values[k] for k in keys)
+        blocks = (G, values["Gt"], values["J"], values["Q"], values["U"])
+        if S is not None:
+            blocks += (S, values["Sigma"])
         if (G.shape[0] not in (3, 6) or not _finite_arrays(blocks)
                 or (S is not None and (S.shape[0] != values["J"].shape[1]
                                        or values["Sigma"].shape != (S.shape[1], S.shape[1])
@@ -289,7 +304,8 @@ class Linearization:
             return cls(**values, built=True)
         obj = object.__new__(cls)
         d = obj.__dict__
-        d.update(_FIELD_DEFAULTS)
+        if len(values) < len(_FIELD_DEFAULTS) + 7:     # not every field given: the defaults first
+            d.update(_FIELD_DEFAULTS)
         d.update(values)
         nq, c = values["J"].shape[1], G.shape[1]
         if d["preload"] is not None:

@@ -37,7 +37,8 @@ import numpy as np
 
 from .contacts import CONTACT_MODELS, Contact, contact_normal_components, contact_rotation_local, contact_rotation_world
 from ..exceptions import ModelError
-from .hand import Hand, frame_placement_world, hessian_wrench_product, joint_world_jacobians, kinematics
+from .hand import (Hand, _contract_hessians, check_hessian_layout, frame_placement_world, hessian_wrench_product,
+                   joint_world_jacobians, kinematics)
 from ..core.linearization import Linearization, ReferenceGeometry, expand_stiffness
 from ..core.scaling import grasp_matrix_scales, scaled_pinv
 from .spatial import adjoint, coadjoint, dual_cross_matrix, homogeneous, inverse, is_rotation
@@ -74,12 +75,15 @@ class ObjectFrame:
     def pose_world(self, contact_poses_world: Sequence[np.ndarray]) -> np.ndarray:
         """``g_ab`` (4x4): ``position`` (default: the centroid of the contact points) and ``rotation``
         (default: identity, {B} parallel to {A}). The one statement of the object-frame default."""
+        return self._pose_from_points(np.asarray(contact_poses_world, dtype=float)[:, :3, 3])
+
+    def _pose_from_points(self, points: np.ndarray) -> np.ndarray:
+        """:meth:`pose_world` from the contact points (p x 3) alone."""
         g = _EYE4.copy()
         if self.rotation is not None:
             g[:3, :3] = np.asarray(self.rotation, dtype=float)
         if self.position is None:
-            poses = np.asarray(contact_poses_world, dtype=float)
-            g[:3, 3] = poses[:, :3, 3].sum(axis=0) / len(poses)        # the mean, as np.mean computes it
+            g[:3, 3] = points.sum(axis=0) / len(points)        # the mean, as np.mean computes it
         else:
             g[:3, 3] = np.asarray(self.position, dtype=float).reshape(3)
         return g
@@ -335,6 +339,7 @@ _HAT = np.zeros((3, 9))
 for _i, _j, _k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
     _HAT[_k, 3 * _i + _j], _HAT[_k, 3 * _j + _i] = -1.0, 1.0
 _HAT_ABS = np.abs(_HAT)
+_HAT_NEG = -_HAT
 _I3 = np.eye(3)
 _I3.setflags(write=False)
 _LAYOUTS: dict = {}
@@ -373,6 +378,8 @@ class _Plan:
         self.hand, self.cts, self.Kq_in, self.Ks_in = hand, tuple(cts), Kq, Ks
         (self.comp, self.owner, self.sizes, self.starts, self.Bs, self.f_labels,
          self.names) = _contact_layout(cts)
+        self.xb_rows = 6 * self.owner + self.comp       # rows of the stacked X_i^T (c): X_i B_i's columns
+        self.hessian_layout = check_hessian_layout()    # (once per process)
         links = [hand.moving_link_joint(ct.link, what=f"contact {ct.name!r}") for ct in cts]
         fids = [fj[0] for fj in links]
         self.fids = list(dict.fromkeys(fids))          # contacts on one link share its placement
@@ -436,7 +443,8 @@ class _Plan:
         if self.fixed is not None:
             return self.fixed[0].copy(), self.pts.copy()
         cts, pts = self.cts, self.pts
-        g_al = np.array([data.oMf[f].homogeneous for f in self.fids])
+        oMf = data.oMf
+        g_al = np.array([oMf[f].homogeneous for f in self.fids])
         if self.fsel is not None:
             g_al = g_al[self.fsel]
         R_al = g_al[:, :3, :3]
@@ -506,7 +514,7 @@ def linearize(grasp: Grasp) -> Linearization:
     obj = grasp.obj
     g_ac = np.zeros((P, 4, 4))
     g_ac[:, :3, :3], g_ac[:, :3, 3], g_ac[:, 3, 3] = R, p, 1.0
-    g_ab = obj.pose_world(g_ac)
+    g_ab = obj._pose_from_points(p)
     R_b, p_b = g_ab[:3, :3], g_ab[:3, 3]
 
     f_bar = np.zeros(c) if grasp.preload is None else np.asarray(grasp.preload, dtype=float).reshape(-1)
@@ -518,37 +526,45 @@ def linearize(grasp: Grasp) -> Linearization:
     pb = np.empty((P + 1, 3))
     pb[:P], pb[P] = p, p_b
     sk = (pb @ _HAT).reshape(P + 1, 3, 3)               # p_i^, p_b^
-    X = np.zeros((P, 6, 6))
-    X[:, :3, :3] = X[:, 3:, 3:] = R
-    X[:, 3:, :3] = sk[:P] @ R
-    XB = X[owner, :, comp]                              # (c, 6): column of X_i B_i per constraint
+    Xt = np.zeros((P, 6, 6))                            # X_i^T: row 6 i + k of Xt is column k of X_i
+    Xt[:, :3, :3] = Xt[:, 3:, 3:] = R.transpose(0, 2, 1)
+    Xt[:, :3, 3:] = (sk[:P] @ R).transpose(0, 2, 1)
+    XB = Xt.reshape(6 * P, 6).take(plan.xb_rows, axis=0)   # (c, 6): column of X_i B_i per constraint
     C_ba = np.zeros((6, 6))                             # Ad_{g_ba}^{-T}, g_ba = g_ab^{-1}
     C_ba[:3, :3] = C_ba[3:, 3:] = R_b.T
     C_ba[3:, :3] = -R_b.T @ sk[P]
     G = C_ba @ XB.T                                     # (6)
-    Jo = object_jacobian(R_b, obj.u_param)
+    if obj.u_param == "body":                           # object_jacobian(R_b, u_param), inline
+        Jo = np.eye(6)
+    else:
+        Jo = np.zeros((6, 6))
+        Jo[:3, :3] = Jo[3:, 3:] = R_b.T
     Gt = G if obj.u_param == "body" else Jo.T @ G       # (14)
     J = (XB[:, None, :] @ Jw[owner])[:, 0]              # (17)
-    XBf = XB * f_bar[:, None]
-    W = np.add.reduceat(XBf, starts, axis=0)            # w_i^a (p x 6)
-    Wabs = np.add.reduceat(np.abs(XBf), starts, axis=0)  # sizes of the terms of w_i^a
-    if sel is None:
-        Wj, Wj_abs = W, Wabs
-    else:                                               # wrenches summed per joint, in contact order
-        Wj = np.add.reduceat(W[plan.by_joint], plan.joint_starts, axis=0)
-        Wj_abs = np.add.reduceat(Wabs[plan.by_joint], plan.joint_starts, axis=0)
-    Q, Q_mag = hessian_wrench_product(model, data, uniq, Wj, magnitudes=Wj_abs)   # (22), (107)
+    XBf = np.empty((2, c, 6))                           # the terms of w_i^a and their sizes, summed at once
+    np.multiply(XB, f_bar[:, None], out=XBf[0])
+    np.abs(XBf[0], out=XBf[1])
+    WW = np.add.reduceat(XBf, starts, axis=1)           # [w_i^a (p x 6), sizes of its terms]
+    WW_c = WW                                           # per contact (WW becomes per joint below)
+    if sel is not None:                                 # wrenches summed per joint, in contact order
+        WW = np.add.reduceat(WW[:, plan.by_joint], plan.joint_starts, axis=1)
+    if plan.hessian_layout == "fortran_fix":            # (22), (107): hessian_wrench_product of the stack
+        Q, Q_mag = _contract_hessians(model, data, uniq, WW)
+    else:
+        Q, Q_mag = hessian_wrench_product(model, data, uniq, WW[0], magnitudes=WW[1])
     Q = _drop(Q, Q_mag)                                 # cancellation round-off is exactly 0 (drop_roundoff)
     # U (120): sum_i ^aJ_i^T D(w_i) xi_o, D(w) = [[0, -f^], [-f^, -m^]] (spatial.dual_cross_matrix):
     # with ^aJ_i = [v_i; w_i], A = [A1 | A2] = -sum_i ^aJ_i^T [[0, f_i^], [f_i^, m_i^]] in one product,
     # A1 = -sum_i w_i^T f_i^, A2 = -sum_i (v_i^T f_i^ + w_i^T m_i^); the same with the terms' sizes
     # (|J|, bounds of |f^|, |m^|) for drop_roundoff
+    # (one product for both: -hat(|v|) has the entries -|v_j| and 0 only, so |-hat(|v|)| = hat_abs(|v|))
     K = np.zeros((2, P, 6, 6))
-    K[0, :, :, 3:] = (W.reshape(2 * P, 3) @ _HAT).reshape(P, 6, 3)            # [f_i^; m_i^]
-    K[1, :, :, 3:] = (Wabs.reshape(2 * P, 3) @ _HAT_ABS).reshape(P, 6, 3)     # |f_i^|, |m_i^| bounds
+    hats = WW_c.reshape(4 * P, 3) @ _HAT_NEG            # -[f_i^; m_i^] (2 p rows), -[|f_i|^; |m_i|^] (2 p)
+    np.abs(hats[2 * P:], out=hats[2 * P:])              # |f_i^|, |m_i^| bounds
+    K[:, :, :, 3:] = hats.reshape(2, P, 6, 3)
     K[:, :, 3:, :3] = K[:, :, :3, 3:]
     JT = Jw.reshape(6 * P, nv).T
-    A = -(JT @ K[0].reshape(6 * P, 6))
+    A = JT @ K[0].reshape(6 * P, 6)                     # (-(x y) = x (-y) exactly, up to the sign of 0: dropped)
     Am = np.abs(JT) @ K[1].reshape(6 * P, 6)
     A[:, 3:] += A[:, :3] @ sk[P]                       # xi_o = Ad_{g_ab} J_o = [[I, p_b^], [0, I]] (world)
     Am[:, 3:] += Am[:, :3] @ np.abs(sk[P])
@@ -591,7 +607,7 @@ def linearize(grasp: Grasp) -> Linearization:
     if S is not None:
         Ks = plan.synergy_stiffness(S.shape[1])
 
-    reference = ReferenceGeometry(
+    reference = ReferenceGeometry._from_linearize(
         hand=hand.name, grasp=grasp.name, contact_poses=tuple(g_ac),
         contact_links=plan.contact_links, contact_models=plan.contact_models,
         object_pose=g_ab, object_shape=obj.shape, u_param=obj.u_param, J_o=Jo, B=plan.Bs_tuple,

@@ -425,16 +425,27 @@ def hessian_wrench_product(model: pin.Model, data: pin.Data, joint_ids, wrenches
     """
     layout = check_hessian_layout()
     nv = model.nv
-    W = np.asarray(wrenches, dtype=float).reshape(len(joint_ids), 6)
-    raw = [pin.getJointKinematicHessian(model, data, j, pin.WORLD) for j in joint_ids]
+    W = np.ascontiguousarray(wrenches, dtype=float).reshape(len(joint_ids), 6)
     if layout == "native":
+        raw = [pin.getJointKinematicHessian(model, data, j, pin.WORLD) for j in joint_ids]
         H = np.array(raw).reshape(6 * len(raw), nv * nv)
         Q = (W.reshape(-1) @ H).reshape(nv, nv)
         if magnitudes is None:
             return Q
         return Q, (np.asarray(magnitudes, dtype=float).reshape(-1) @ np.abs(H)).reshape(nv, nv)
+    if magnitudes is None:
+        return _contract_hessians(model, data, joint_ids, W[None])[0]
+    wm = np.empty((2, len(joint_ids), 6))
+    wm[0], wm[1] = W, np.asarray(magnitudes, dtype=float).reshape(len(joint_ids), 6)
+    return _contract_hessians(model, data, joint_ids, wm)
+
+
+def _contract_hessians(model: pin.Model, data: pin.Data, joint_ids, wm: np.ndarray) -> tuple:
+    """:func:`hessian_wrench_product` (Fortran-order layout) of the stacked wrenches ``wm``
+    (m x n x 6, float64, C order; m = 1: ``W``, m = 2: ``W`` and the magnitudes): the m matrices."""
+    nv, n = model.nv, len(joint_ids)
+    raw = [pin.getJointKinematicHessian(model, data, j, pin.WORLD) for j in joint_ids]
     # buffer of each tensor read in Fortran order (_fix_layout): element [a, i, k] at a + 6 i + 6 nv k
-    n = len(raw)
     if all(h.flags.c_contiguous for h in raw):        # the buffer in index order: one copy for all
         buf = np.array(raw).reshape(n, nv * nv, 6)
     else:
@@ -442,22 +453,40 @@ def hessian_wrench_product(model: pin.Model, data: pin.Data, joint_ids, wrenches
     # only the entries (i, k) with both joints in joint j's support can be non-zero: gather those
     # rows of every tensor (padded to one length with a zero row) and sum each product into Q
     rows, target = _support_rows(model, joint_ids, buf)
+    m = wm.shape[0]
+    if m == 1:
+        return (_scatter(buf.reshape(n * nv * nv, 6)[rows] @ wm[0, :, :, None], target, nv),)
     both = np.empty((2, n, rows.shape[1], 6))
     both[0] = buf.reshape(n * nv * nv, 6)[rows]
-    wm = np.empty((2, n, 6, 1))
-    wm[0, :, :, 0] = W
-    if magnitudes is None:
-        return _scatter(both[0] @ wm[0], target, nv)
     np.abs(both[0], out=both[1])
-    wm[1, :, :, 0] = np.asarray(magnitudes, dtype=float).reshape(n, 6)
-    QM = both @ wm
-    return _scatter(QM[0], target, nv), _scatter(QM[1], target, nv)
+    QM = both @ wm[:, :, :, None]
+    # Q and M in one bincount: M's products go to the bins after Q's (padding bin nv^2 between)
+    QM = np.bincount(_pair_targets(target, nv), QM.ravel(), 2 * (nv * nv + 1))
+    return QM[:nv * nv].reshape(nv, nv).T, QM[nv * nv + 1:-1].reshape(nv, nv).T
 
 
 def _scatter(products: np.ndarray, target: np.ndarray, nv: int) -> np.ndarray:
     """``Q`` (nv x nv) from the products of :func:`hessian_wrench_product` (n x rows x 1), each
     added to its entry ``target`` = ``k nv + i`` in joint order (``nv^2``: padding, dropped)."""
     return np.bincount(target.ravel(), products.ravel(), nv * nv + 1)[:-1].reshape(nv, nv).T
+
+
+_PAIR_TARGETS: dict = {}
+
+
+def _pair_targets(target: np.ndarray, nv: int) -> np.ndarray:
+    """``target`` (of :func:`_support_rows`) flattened and followed by itself shifted by
+    ``nv^2 + 1``: the bins of Q and then of M in one ``np.bincount`` (each bin sums the same
+    products in the same order as a bincount of its own). Memoised per ``target`` array."""
+    hit = _PAIR_TARGETS.get(id(target))
+    if hit is None or hit[0] is not target:
+        t = target.ravel()
+        pair = np.concatenate([t, t + (nv * nv + 1)])
+        pair.setflags(write=False)
+        if len(_PAIR_TARGETS) > 256:
+            _PAIR_TARGETS.clear()
+        hit = _PAIR_TARGETS[id(target)] = (target, pair)
+    return hit[1]
 
 
 _SUPPORT_ROWS: dict = {}
