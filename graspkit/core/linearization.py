@@ -287,17 +287,23 @@ class Linearization:
             set_("f_labels", tuple(f"f{k + 1}" for k in range(c)))
 
     @classmethod
-    def _from_linearize(cls, **values) -> "Linearization":
+    def _from_linearize(cls, finite_sum=None, **values) -> "Linearization":
         """The record :func:`graspkit.kinematics.grasp.linearize` returns: ``cls(**values, built=True)``
         without the dataclass ``__init__``. G, Gt, J, Q, U (and S, Sigma with synergies) are float64
-        arrays it built with the right shapes, and only their finiteness is checked (one sum each);
+        arrays it built with the right shapes, and only their finiteness is checked (one sum each;
+        or, given ``finite_sum``, the sum of every entry of G, Gt, J, Q, U that the caller took in one
+        reduction over the one array they are views of: NaN and inf propagate into it);
         K_c, K_q and K_sigma are its checked stiffnesses. Anything else (S or Sigma not of shape
         nq x ns, ns x ns) takes ``__init__``, which reports it."""
         G, S = values["G"], values.get("S")
-        blocks = (G, values["Gt"], values["J"], values["Q"], values["U"])
+        if finite_sum is None:
+            blocks = (G, values["Gt"], values["J"], values["Q"], values["U"])
+            finite = True
+        else:
+            blocks, finite = (), float(finite_sum - finite_sum) == 0.0
         if S is not None:
             blocks += (S, values["Sigma"])
-        if (G.shape[0] not in (3, 6) or not _finite_arrays(blocks)
+        if (G.shape[0] not in (3, 6) or not finite or not _finite_arrays(blocks)
                 or (S is not None and (S.shape[0] != values["J"].shape[1]
                                        or values["Sigma"].shape != (S.shape[1], S.shape[1])
                                        or values["Ks"].shape != (S.shape[1], S.shape[1])))):

@@ -83,7 +83,7 @@ class ObjectFrame:
         if self.rotation is not None:
             g[:3, :3] = np.asarray(self.rotation, dtype=float)
         if self.position is None:
-            g[:3, 3] = points.sum(axis=0) / len(points)        # the mean, as np.mean computes it
+            g[:3, 3] = np.add.reduce(points, 0) / len(points)   # the mean, as np.mean computes it
         else:
             g[:3, 3] = np.asarray(self.position, dtype=float).reshape(3)
         return g
@@ -392,6 +392,9 @@ class _Plan:
             self.joint_starts = np.searchsorted(np.asarray(self.sel)[self.by_joint], np.arange(len(self.uniq)))
         Ls = [contact_rotation_local(ct) for ct in cts]
         self.pts = np.array([ct.point for ct in cts])
+        self.pts_col = self.pts[:, :, None]
+        self.g_template = np.zeros((len(cts), 4, 4))   # bottom rows [0 0 0 1] of the poses g_{a c_i}
+        self.g_template[:, 3, 3] = 1.0
         world = [ct.frame == "world" for ct in cts]
         self.world = [i for i, w in enumerate(world) if w]
         self.fixed = None                              # (R, p) when every contact is given in the world
@@ -437,11 +440,14 @@ class _Plan:
             self.Ks_by_size[ns] = K
         return K
 
-    def poses(self, data) -> tuple[np.ndarray, np.ndarray]:
-        """World rotations (p x 3 x 3) and origins (p x 3) of the contact frames at the
-        configuration of the last kinematics pass on ``data``."""
+    def poses(self, data) -> np.ndarray:
+        """``g_{a c_i}`` (p x 4 x 4, a new array) of the contact frames at the configuration of the
+        last kinematics pass on ``data``: world rotations and origins written into it."""
+        g_ac = self.g_template.copy()
+        R, p = g_ac[:, :3, :3], g_ac[:, :3, 3]
         if self.fixed is not None:
-            return self.fixed[0].copy(), self.pts.copy()
+            R[...], p[...] = self.fixed
+            return g_ac
         cts, pts = self.cts, self.pts
         oMf = data.oMf
         g_al = np.array([oMf[f].homogeneous for f in self.fids])
@@ -449,14 +455,14 @@ class _Plan:
             g_al = g_al[self.fsel]
         R_al = g_al[:, :3, :3]
         if self.L is None:
-            R = np.array([contact_rotation_world(ct, _I3 if w else Ra) for ct, w, Ra in zip(cts, self.world_flags, R_al)])
+            R[...] = np.array([contact_rotation_world(ct, _I3 if w else Ra) for ct, w, Ra in zip(cts, self.world_flags, R_al)])
         else:
-            R = R_al @ self.L
-        p = (R_al @ pts[:, :, None])[:, :, 0] + g_al[:, :3, 3]
+            np.matmul(R_al, self.L, out=R)
+        np.add((R_al @ self.pts_col)[:, :, 0], g_al[:, :3, 3], out=p)
         for i in self.world:
             R[i] = contact_rotation_world(cts[i], _I3) if self.Ls[i] is None else self.Ls[i]
             p[i] = pts[i]
-        return R, p
+        return g_ac
 
 
 def _plan(grasp: Grasp) -> _Plan:
@@ -471,11 +477,16 @@ def _plan(grasp: Grasp) -> _Plan:
 _EPS = float(np.finfo(float).eps)
 
 
-def _drop(M: np.ndarray, magnitude: np.ndarray) -> np.ndarray:
-    """:func:`drop_roundoff` of a float64 ``M`` (one ``where``)."""
-    if not magnitude.size:
-        return drop_roundoff(M, magnitude)
-    return np.where(np.abs(M) <= ROUNDOFF_FACTOR * _EPS * float(magnitude.max()), 0.0, M)
+def _drop_into(dest: np.ndarray, M: np.ndarray, magnitude: np.ndarray) -> np.ndarray:
+    """:func:`drop_roundoff` of a float64 ``M`` written into ``dest`` (may be ``M``); returns ``dest``."""
+    if dest is not M:
+        np.copyto(dest, M)
+    if magnitude.size:
+        np.copyto(dest, 0.0, where=np.abs(M) <= ROUNDOFF_FACTOR * _EPS * float(magnitude.max()))
+    return dest
+
+
+_add_reduce = np.add.reduce
 
 
 def linearize(grasp: Grasp) -> Linearization:
@@ -505,15 +516,14 @@ def linearize(grasp: Grasp) -> Linearization:
     P, nv = len(cts), model.nv
     comp, owner, starts, uniq, sel = plan.comp, plan.owner, plan.starts, plan.uniq, plan.sel
     c = comp.size
-    R, p = plan.poses(data)
+    g_ac = plan.poses(data)                             # (p x 4 x 4)
+    R, p = g_ac[:, :3, :3], g_ac[:, :3, 3]
     Jw = joint_world_jacobians(model, data, uniq)
     if sel is not None:
         Jw = Jw[sel]
 
     # object frame {B}
     obj = grasp.obj
-    g_ac = np.zeros((P, 4, 4))
-    g_ac[:, :3, :3], g_ac[:, :3, 3], g_ac[:, 3, 3] = R, p, 1.0
     g_ab = obj._pose_from_points(p)
     R_b, p_b = g_ab[:3, :3], g_ab[:3, 3]
 
@@ -532,15 +542,21 @@ def linearize(grasp: Grasp) -> Linearization:
     XB = Xt.reshape(6 * P, 6).take(plan.xb_rows, axis=0)   # (c, 6): column of X_i B_i per constraint
     C_ba = np.zeros((6, 6))                             # Ad_{g_ba}^{-T}, g_ba = g_ab^{-1}
     C_ba[:3, :3] = C_ba[3:, 3:] = R_b.T
-    C_ba[3:, :3] = -R_b.T @ sk[P]
-    G = C_ba @ XB.T                                     # (6)
-    if obj.u_param == "body":                           # object_jacobian(R_b, u_param), inline
-        Jo = np.eye(6)
+    np.matmul(-R_b.T, sk[P], out=C_ba[3:, :3])
+    # G, Gt, J, Q (Fortran order), U are written into views of one array: one sum checks them finite
+    body = obj.u_param == "body"
+    nG, nGt, nJ = 6 * c, 0 if body else 6 * c, c * nv
+    out = np.empty(nG + nGt + nJ + nv * nv + nv * 6)
+    G = np.matmul(C_ba, XB.T, out=out[:nG].reshape(6, c))                               # (6)
+    if body:                                            # object_jacobian(R_b, u_param), inline
+        Jo, Gt = np.eye(6), G
     else:
         Jo = np.zeros((6, 6))
         Jo[:3, :3] = Jo[3:, 3:] = R_b.T
-    Gt = G if obj.u_param == "body" else Jo.T @ G       # (14)
-    J = (XB[:, None, :] @ Jw[owner])[:, 0]              # (17)
+        Gt = np.matmul(Jo.T, G, out=out[nG:nG + nGt].reshape(6, c))                     # (14)
+    o = nG + nGt
+    J = np.matmul(XB[:, None, :], Jw[owner], out=out[o:o + nJ].reshape(c, 1, nv))[:, 0]   # (17)
+    o += nJ
     XBf = np.empty((2, c, 6))                           # the terms of w_i^a and their sizes, summed at once
     np.multiply(XB, f_bar[:, None], out=XBf[0])
     np.abs(XBf[0], out=XBf[1])
@@ -552,7 +568,8 @@ def linearize(grasp: Grasp) -> Linearization:
         Q, Q_mag = _contract_hessians(model, data, uniq, WW)
     else:
         Q, Q_mag = hessian_wrench_product(model, data, uniq, WW[0], magnitudes=WW[1])
-    Q = _drop(Q, Q_mag)                                 # cancellation round-off is exactly 0 (drop_roundoff)
+    Q = _drop_into(out[o:o + nv * nv].reshape(nv, nv).T, Q, Q_mag)   # round-off exactly 0 (drop_roundoff)
+    U = out[o + nv * nv:].reshape(nv, 6)
     # U (120): sum_i ^aJ_i^T D(w_i) xi_o, D(w) = [[0, -f^], [-f^, -m^]] (spatial.dual_cross_matrix):
     # with ^aJ_i = [v_i; w_i], A = [A1 | A2] = -sum_i ^aJ_i^T [[0, f_i^], [f_i^, m_i^]] in one product,
     # A1 = -sum_i w_i^T f_i^, A2 = -sum_i (v_i^T f_i^ + w_i^T m_i^); the same with the terms' sizes
@@ -564,18 +581,19 @@ def linearize(grasp: Grasp) -> Linearization:
     K[:, :, :, 3:] = hats.reshape(2, P, 6, 3)
     K[:, :, 3:, :3] = K[:, :, :3, 3:]
     JT = Jw.reshape(6 * P, nv).T
-    A = JT @ K[0].reshape(6 * P, 6)                     # (-(x y) = x (-y) exactly, up to the sign of 0: dropped)
+    A = np.matmul(JT, K[0].reshape(6 * P, 6), out=None if body else U)   # (-(x y) = x (-y), up to the sign of 0: dropped)
     Am = np.abs(JT) @ K[1].reshape(6 * P, 6)
     A[:, 3:] += A[:, :3] @ sk[P]                       # xi_o = Ad_{g_ab} J_o = [[I, p_b^], [0, I]] (world)
     Am[:, 3:] += Am[:, :3] @ np.abs(sk[P])
-    if obj.u_param == "body":                           # xi_o = Ad_{g_ab} = that times blkdiag(R_b, R_b)
+    if body:                                            # xi_o = Ad_{g_ab} = that times blkdiag(R_b, R_b)
         aR = np.abs(R_b)
-        U, U_mag = np.empty((nv, 6)), np.empty((nv, 6))
+        U_mag = np.empty((nv, 6))
         U[:, :3], U[:, 3:] = A[:, :3] @ R_b, A[:, 3:] @ R_b
         U_mag[:, :3], U_mag[:, 3:] = Am[:, :3] @ aR, Am[:, 3:] @ aR
     else:
-        U, U_mag = A, Am
-    U = _drop(U, U_mag)
+        U_mag = Am
+    _drop_into(U, U, U_mag)
+    finite_sum = None if hand.mimics or grasp.planar else _add_reduce(out, None)
 
     # mimic coupling q = S_m z + b
     if hand.mimics:
@@ -614,6 +632,7 @@ def linearize(grasp: Grasp) -> Linearization:
         preload_wrench_body=G @ f_bar, tau_reference=tau_bar, q_reference=plan.configuration(hand),
         notes=plan.notes)
     return Linearization._from_linearize(
+        finite_sum=finite_sum,
         G=G, Gt=Gt, J=J, Q=Q, U=U, Kc=Kc, Kq=Kq, S=S, Ks=Ks, Sigma=Sigma, planar=grasp.planar,
         joint_names=plan.joint_names, contact_names=plan.names,
         f_labels=plan.f_labels, preload=f_bar, reference=reference,
