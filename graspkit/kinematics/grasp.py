@@ -83,7 +83,7 @@ class ObjectFrame:
         if self.rotation is not None:
             g[:3, :3] = np.asarray(self.rotation, dtype=float)
         if self.position is None:
-            g[:3, 3] = np.add.reduce(points, 0) / len(points)   # the mean, as np.mean computes it
+            g[:3, 3] = points.sum(axis=0) / len(points)        # the mean, as np.mean computes it
         else:
             g[:3, 3] = np.asarray(self.position, dtype=float).reshape(3)
         return g
@@ -386,7 +386,7 @@ class _Plan:
         self.fsel = None if len(self.fids) == len(cts) else np.array([self.fids.index(f) for f in fids])
         jids = [fj[1] for fj in links]
         self.uniq = list(dict.fromkeys(jids))          # contacts on one link share J and H
-        self.sel = None if len(self.uniq) == len(cts) else [self.uniq.index(j) for j in jids]
+        self.sel = None if len(self.uniq) == len(cts) else np.array([self.uniq.index(j) for j in jids])
         if self.sel is not None:                       # contacts grouped by joint (stable), for sums per joint
             self.by_joint = np.argsort(self.sel, kind="stable")
             self.joint_starts = np.searchsorted(np.asarray(self.sel)[self.by_joint], np.arange(len(self.uniq)))
@@ -417,6 +417,14 @@ class _Plan:
         self.Bs_tuple = tuple(self.Bs)
         self.joint_names = tuple(hand.joint_names)
         self._q_key, self._q_ref = None, None
+        self._oMf = None
+
+    def __getstate__(self) -> dict:
+        """Copies and pickles do not keep the references into ``data.oMf`` (a deep copy of them
+        would be a snapshot, not the new data's frames)."""
+        state = dict(self.__dict__)
+        state["_oMf"] = None
+        return state
 
     def matches(self, hand: Hand, cts: Sequence[Contact], Kq, Ks) -> bool:
         mine = self.cts
@@ -449,10 +457,13 @@ class _Plan:
             R[...], p[...] = self.fixed
             return g_ac
         cts, pts = self.cts, self.pts
-        oMf = data.oMf
-        g_al = np.array([oMf[f].homogeneous for f in self.fids])
+        refs = self._oMf
+        if refs is None or refs[0] is not data:         # Pinocchio's SE3 of each frame, by reference
+            oMf = data.oMf                              # into data.oMf (they follow every kinematics pass)
+            refs = self._oMf = (data, [oMf[f] for f in self.fids])
+        g_al = np.array([M.homogeneous for M in refs[1]])
         if self.fsel is not None:
-            g_al = g_al[self.fsel]
+            g_al = g_al.take(self.fsel, 0)
         R_al = g_al[:, :3, :3]
         if self.L is None:
             R[...] = np.array([contact_rotation_world(ct, _I3 if w else Ra) for ct, w, Ra in zip(cts, self.world_flags, R_al)])
@@ -520,7 +531,7 @@ def linearize(grasp: Grasp) -> Linearization:
     R, p = g_ac[:, :3, :3], g_ac[:, :3, 3]
     Jw = joint_world_jacobians(model, data, uniq)
     if sel is not None:
-        Jw = Jw[sel]
+        Jw = Jw.take(sel, 0)
 
     # object frame {B}
     obj = grasp.obj
@@ -555,7 +566,7 @@ def linearize(grasp: Grasp) -> Linearization:
         Jo[:3, :3] = Jo[3:, 3:] = R_b.T
         Gt = np.matmul(Jo.T, G, out=out[nG:nG + nGt].reshape(6, c))                     # (14)
     o = nG + nGt
-    J = np.matmul(XB[:, None, :], Jw[owner], out=out[o:o + nJ].reshape(c, 1, nv))[:, 0]   # (17)
+    J = np.matmul(XB[:, None, :], Jw.take(owner, 0), out=out[o:o + nJ].reshape(c, 1, nv))[:, 0]   # (17)
     o += nJ
     XBf = np.empty((2, c, 6))                           # the terms of w_i^a and their sizes, summed at once
     np.multiply(XB, f_bar[:, None], out=XBf[0])
@@ -563,7 +574,7 @@ def linearize(grasp: Grasp) -> Linearization:
     WW = np.add.reduceat(XBf, starts, axis=1)           # [w_i^a (p x 6), sizes of its terms]
     WW_c = WW                                           # per contact (WW becomes per joint below)
     if sel is not None:                                 # wrenches summed per joint, in contact order
-        WW = np.add.reduceat(WW[:, plan.by_joint], plan.joint_starts, axis=1)
+        WW = np.add.reduceat(WW.take(plan.by_joint, 1), plan.joint_starts, axis=1)
     if plan.hessian_layout == "fortran_fix":            # (22), (107): hessian_wrench_product of the stack
         Q, Q_mag = _contract_hessians(model, data, uniq, WW)
     else:

@@ -455,9 +455,9 @@ def _contract_hessians(model: pin.Model, data: pin.Data, joint_ids, wm: np.ndarr
     rows, target = _support_rows(model, joint_ids, buf)
     m = wm.shape[0]
     if m == 1:
-        return (_scatter(buf.reshape(n * nv * nv, 6)[rows] @ wm[0, :, :, None], target, nv),)
+        return (_scatter(buf.reshape(n * nv * nv, 6).take(rows, 0) @ wm[0, :, :, None], target, nv),)
     both = np.empty((2, n, rows.shape[1], 6))
-    both[0] = buf.reshape(n * nv * nv, 6)[rows]
+    buf.reshape(n * nv * nv, 6).take(rows, 0, out=both[0])
     np.abs(both[0], out=both[1])
     QM = both @ wm[:, :, :, None]
     # Q and M in one bincount: M's products go to the bins after Q's (padding bin nv^2 between)
