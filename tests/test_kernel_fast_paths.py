@@ -3,7 +3,8 @@ numbers of the computations they replace, bit for bit:
 
 * ``linearize`` called again on a grasp (its plan kept, the Jacobians read from ``data.J``, the
   Hessian contraction over the support rows) equals the first call and a new Grasp's; a changed
-  contact list or joint stiffness rebuilds the plan;
+  contact list or joint stiffness rebuilds the plan; the plan's frame placements (references into
+  ``data.oMf``) follow a new configuration and a deep copy; a NaN reaches the one finiteness sum;
 * the equilibration's block norms gathered from the equations' blocks equal ``block_entries`` of
   the assembled FGM (the non-zero pass over ``A``), on every model of every bundled config;
 * ``core.lapack`` equals ``numpy.linalg``.
@@ -17,6 +18,7 @@ import pytest
 
 from graspkit.core import lapack
 from graspkit.core.fgm import MODELS, build_fgm
+from graspkit.exceptions import NonFiniteError
 from graspkit.core.scaling import _block_list, _layout, block_entries, scaling_groups
 from graspkit.kinematics.grasp import Grasp, linearize
 
@@ -63,6 +65,25 @@ def test_plan_follows_the_contacts_and_the_stiffness():
     assert same(two, linearize(replace(grasp)))
     with pytest.raises(ValueError):                 # the plan's stiffness blocks are shared, read-only
         two.Kc[0, 0] = 1.0
+
+
+def test_plan_follows_the_configuration_and_copies():
+    """The plan's references into ``data.oMf`` follow a new configuration; a deep copy of the grasp
+    (its hand and data copied) gets the copy's frames, not a snapshot of the original's."""
+    import copy
+
+    grasp = grasp_of(ROOT / "configs" / "allegro_tripod.yaml")
+    hand = grasp.hand
+    first = linearize(grasp)
+    moved = copy.deepcopy(grasp)
+    moved.hand.set_configuration(dict(zip(hand.joint_names, 0.5 * (hand.lower + hand.upper))))
+    lin = linearize(moved)
+    assert not np.array_equal(lin.J, first.J)
+    assert same(lin, linearize(replace(moved)))              # a new Grasp on the moved hand
+    assert same(first, linearize(grasp))                     # the original is where it was
+    bad = replace(grasp, preload=np.full(grasp.c, np.nan))  # the one finiteness sum sees a NaN
+    with pytest.raises(NonFiniteError):
+        linearize(bad)
 
 
 @pytest.mark.parametrize("cfg", CONFIGS, ids=[c.stem for c in CONFIGS])
