@@ -18,8 +18,8 @@ import pytest
 
 from graspkit.core import lapack
 from graspkit.core.fgm import MODELS, build_fgm
-from graspkit.exceptions import NonFiniteError
 from graspkit.core.scaling import _block_list, _layout, block_entries, scaling_groups
+from graspkit.exceptions import NonFiniteError
 from graspkit.kinematics.grasp import Grasp, linearize
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -46,6 +46,8 @@ from .spatial import adjoint, coadjoint, dual_cross_matrix, homogeneous, inverse
 PLANAR_INDICES = [0, 1, 5]   # (vx, vy, wz) / (fx, fy, mz)
 _EYE4 = np.eye(4)
 _EYE4.setflags(write=False)
+_EYE6 = np.eye(6)
+_EYE6.setflags(write=False)
 U_PARAMS = ("world", "body")
 
 
@@ -560,10 +562,13 @@ def linearize(grasp: Grasp) -> Linearization:
     out = np.empty(nG + nGt + nJ + nv * nv + nv * 6)
     G = np.matmul(C_ba, XB.T, out=out[:nG].reshape(6, c))                               # (6)
     if body:                                            # object_jacobian(R_b, u_param), inline
-        Jo, Gt = np.eye(6), G
+        Jo, Gt = _EYE6.copy(), G
     else:
-        Jo = np.zeros((6, 6))
-        Jo[:3, :3] = Jo[3:, 3:] = R_b.T
+        if obj.rotation is None:                        # R_b = I exactly (ObjectFrame.pose_world)
+            Jo = _EYE6.copy()
+        else:
+            Jo = np.zeros((6, 6))
+            Jo[:3, :3] = Jo[3:, 3:] = R_b.T
         Gt = np.matmul(Jo.T, G, out=out[nG:nG + nGt].reshape(6, c))                     # (14)
     o = nG + nGt
     J = np.matmul(XB[:, None, :], Jw.take(owner, 0), out=out[o:o + nJ].reshape(c, 1, nv))[:, 0]   # (17)
