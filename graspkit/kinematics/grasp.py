@@ -380,7 +380,22 @@ class _Plan:
         self.hand, self.cts, self.Kq_in, self.Ks_in = hand, tuple(cts), Kq, Ks
         (self.comp, self.owner, self.sizes, self.starts, self.Bs, self.f_labels,
          self.names) = _contact_layout(cts)
-        self.xb_rows = 6 * self.owner + self.comp       # rows of the stacked X_i^T (c): X_i B_i's columns
+        # X_i B_i's entries (c x 6) in one array of the poses g_{a c_i} (16 p), the p_i^ R_i (9 p), a 0:
+        # X_i = [[R_i, 0], [p_i^ R_i, R_i]], column comp of contact owner per constraint
+        P = len(cts)
+        xb = np.full((self.comp.size, 6), 25 * P)
+        for r, (i, k) in enumerate(zip(self.owner, self.comp)):
+            for a in range(6):
+                if k < 3:
+                    xb[r, a] = 16 * i + 4 * a + k if a < 3 else 16 * P + 9 * i + 3 * (a - 3) + k
+                elif a >= 3:
+                    xb[r, a] = 16 * i + 4 * (a - 3) + k - 3
+        self.xb_index = xb
+        # K (2 x p x 6 x 6) of linearize from its hats (4 p x 9) and a 0: [[0, h_f], [h_f, h_m]] per contact
+        Kidx = np.full((2, P, 6, 6), 36 * P)
+        Kidx[:, :, :, 3:] = np.arange(36 * P).reshape(2, P, 6, 3)
+        Kidx[:, :, 3:, :3] = Kidx[:, :, :3, 3:]
+        self.k_index = Kidx
         self.hessian_layout = check_hessian_layout()    # (once per process)
         links = [hand.moving_link_joint(ct.link, what=f"contact {ct.name!r}") for ct in cts]
         fids = [fj[0] for fj in links]
@@ -395,8 +410,9 @@ class _Plan:
         Ls = [contact_rotation_local(ct) for ct in cts]
         self.pts = np.array([ct.point for ct in cts])
         self.pts_col = self.pts[:, :, None]
-        self.g_template = np.zeros((len(cts), 4, 4))   # bottom rows [0 0 0 1] of the poses g_{a c_i}
-        self.g_template[:, 3, 3] = 1.0
+        # the poses g_{a c_i} (16 p; bottom rows [0 0 0 1]), then room for p_i^ R_i (9 p) and a 0
+        self.g_template = np.zeros(25 * len(cts) + 1)
+        self.g_template[:16 * len(cts)].reshape(-1, 4, 4)[:, 3, 3] = 1.0
         world = [ct.frame == "world" for ct in cts]
         self.world = [i for i, w in enumerate(world) if w]
         self.fixed = None                              # (R, p) when every contact is given in the world
@@ -451,13 +467,15 @@ class _Plan:
         return K
 
     def poses(self, data) -> np.ndarray:
-        """``g_{a c_i}`` (p x 4 x 4, a new array) of the contact frames at the configuration of the
-        last kinematics pass on ``data``: world rotations and origins written into it."""
-        g_ac = self.g_template.copy()
+        """A new array (25 p + 1) that begins with ``g_{a c_i}`` (p x 4 x 4) of the contact frames at
+        the configuration of the last kinematics pass on ``data`` (world rotations and origins written
+        into it); the rest, zero, for :func:`linearize` (``p_i^ R_i``, then a 0)."""
+        buf = self.g_template.copy()
+        g_ac = buf[:16 * len(self.cts)].reshape(-1, 4, 4)
         R, p = g_ac[:, :3, :3], g_ac[:, :3, 3]
         if self.fixed is not None:
             R[...], p[...] = self.fixed
-            return g_ac
+            return buf
         cts, pts = self.cts, self.pts
         refs = self._oMf
         if refs is None or refs[0] is not data:         # Pinocchio's SE3 of each frame, by reference
@@ -475,7 +493,7 @@ class _Plan:
         for i in self.world:
             R[i] = contact_rotation_world(cts[i], _I3) if self.Ls[i] is None else self.Ls[i]
             p[i] = pts[i]
-        return g_ac
+        return buf
 
 
 def _plan(grasp: Grasp) -> _Plan:
@@ -529,7 +547,8 @@ def linearize(grasp: Grasp) -> Linearization:
     P, nv = len(cts), model.nv
     comp, owner, starts, uniq, sel = plan.comp, plan.owner, plan.starts, plan.uniq, plan.sel
     c = comp.size
-    g_ac = plan.poses(data)                             # (p x 4 x 4)
+    pose_buf = plan.poses(data)                         # [g_ac (16 p), room for p_i^ R_i (9 p), 0]
+    g_ac = pose_buf[:16 * P].reshape(P, 4, 4)
     R, p = g_ac[:, :3, :3], g_ac[:, :3, 3]
     Jw = joint_world_jacobians(model, data, uniq)
     if sel is not None:
@@ -549,10 +568,8 @@ def linearize(grasp: Grasp) -> Linearization:
     pb = np.empty((P + 1, 3))
     pb[:P], pb[P] = p, p_b
     sk = (pb @ _HAT).reshape(P + 1, 3, 3)               # p_i^, p_b^
-    Xt = np.zeros((P, 6, 6))                            # X_i^T: row 6 i + k of Xt is column k of X_i
-    Xt[:, :3, :3] = Xt[:, 3:, 3:] = R.transpose(0, 2, 1)
-    Xt[:, :3, 3:] = (sk[:P] @ R).transpose(0, 2, 1)
-    XB = Xt.reshape(6 * P, 6).take(plan.xb_rows, axis=0)   # (c, 6): column of X_i B_i per constraint
+    np.matmul(sk[:P], R, out=pose_buf[16 * P:25 * P].reshape(P, 3, 3))
+    XB = pose_buf.take(plan.xb_index)                   # (c, 6): column of X_i B_i per constraint
     C_ba = np.zeros((6, 6))                             # Ad_{g_ba}^{-T}, g_ba = g_ab^{-1}
     C_ba[:3, :3] = C_ba[3:, 3:] = R_b.T
     np.matmul(-R_b.T, sk[P], out=C_ba[3:, :3])
@@ -591,11 +608,11 @@ def linearize(grasp: Grasp) -> Linearization:
     # A1 = -sum_i w_i^T f_i^, A2 = -sum_i (v_i^T f_i^ + w_i^T m_i^); the same with the terms' sizes
     # (|J|, bounds of |f^|, |m^|) for drop_roundoff
     # (one product for both: -hat(|v|) has the entries -|v_j| and 0 only, so |-hat(|v|)| = hat_abs(|v|))
-    K = np.zeros((2, P, 6, 6))
-    hats = WW_c.reshape(4 * P, 3) @ _HAT_NEG            # -[f_i^; m_i^] (2 p rows), -[|f_i|^; |m_i|^] (2 p)
-    np.abs(hats[2 * P:], out=hats[2 * P:])              # |f_i^|, |m_i^| bounds
-    K[:, :, :, 3:] = hats.reshape(2, P, 6, 3)
-    K[:, :, 3:, :3] = K[:, :, :3, 3:]
+    hats = np.empty(36 * P + 1)                         # -[f_i^; m_i^] (2 p x 9), -[|f_i|^; |m_i|^] (2 p x 9), 0
+    np.matmul(WW_c.reshape(4 * P, 3), _HAT_NEG, out=hats[:36 * P].reshape(4 * P, 9))
+    np.abs(hats[18 * P:36 * P], out=hats[18 * P:36 * P])   # |f_i^|, |m_i^| bounds
+    hats[36 * P] = 0.0
+    K = hats.take(plan.k_index)                         # [[0, h_f], [h_f, h_m]] per contact (2 x p x 6 x 6)
     JT = Jw.reshape(6 * P, nv).T
     A = np.matmul(JT, K[0].reshape(6 * P, 6), out=None if body else U)   # (-(x y) = x (-y), up to the sign of 0: dropped)
     Am = np.abs(JT) @ K[1].reshape(6 * P, 6)
