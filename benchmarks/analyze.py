@@ -6,8 +6,11 @@ Times ``graspkit.load(path).analyze()`` itself, by the stages it records in
 ``GraspProblem.timings``: load (YAML + schema + hand URDF + contacts + preload check), linearize
 (G, J, Q, U with Pinocchio Hessians), fgm (assembly + equilibrated rank decision), properties (§4,
 including the canonical form A_d^-1 A_i of eq. 46: internal forces, compliance, stiffness),
-subspaces (decomposition (56), SVD and RREF); total is the wall time of the whole call, ranks of
-G and J and the report included. Prints a plain table (milliseconds).
+subspaces (decomposition (56) by SVD: dims, margins, warnings); total is the wall time of the
+whole call, ranks of G and J included. Prints a plain table (milliseconds). The report dictionary
+(``to_dict()``: JSON-ready, with the SVD / RREF cross-check of the subspaces) is built on first
+use; its time is printed after the targets, with analyze + to_dict (what ``graspkit analyze``
+computes before rendering).
 
 The column ``analyze`` is ``total - load``. Then the SynGrasp comparison (issue #9): SynGrasp 2.2's recorded Octave timings for its example
 grasp on the paradigmatic hand (benchmarks/data/syngrasp_timings.json) beside graspkit's median on
@@ -18,7 +21,8 @@ controllable internal forces, and the rigid-body motions = kinematic + redundant
 
 Last, the issue #14 targets on that grasp with their ratios (target / measured: >= 1 meets it):
 the SynGrasp-equivalent analysis (<= 0.5 ms, i.e. >= 4x SynGrasp's 1.96 ms), the full analyze
-(<= 2 ms) and the config load (<= 3 ms).
+(<= 2 ms) and the config load (<= 3 ms); beside the load, the same load with the per-process caches
+emptied and the full YAML reader (what every load cost before them).
 
 BLAS threads are limited to one (the matrices are small: threads only add overhead on 2 cores).
 """
@@ -47,15 +51,22 @@ STAGES = ["load", "linearize", "fgm", "properties", "subspaces", "analyze", "tot
 TARGETS = {"syngrasp": 0.5, "analyze": 2.0, "load": 3.0}
 
 
-def one(path: Path) -> dict:
+def one(path: Path, report: bool = False) -> dict:
+    """Stage timings of ``load(path).analyze()`` (seconds); with ``report`` also ``report``: the
+    first ``to_dict()`` of the result (the JSON-ready report, built on first use)."""
     from graspkit.api import load
 
     t0 = time.perf_counter()
     g = load(path)
     g.linearization
-    g.analyze()
+    a = g.analyze()
     total = time.perf_counter() - t0
-    return {**{s: g.timings[s] for s in STAGES[:-2]}, "analyze": total - g.timings["load"], "total": total}
+    out = {**{s: g.timings[s] for s in STAGES[:-2]}, "analyze": total - g.timings["load"], "total": total}
+    if report:
+        t1 = time.perf_counter()
+        a.to_dict()
+        out["report"] = time.perf_counter() - t1
+    return out
 
 
 def main() -> None:
@@ -75,13 +86,17 @@ def main() -> None:
         runs = [one(ROOT / "configs" / f"{case}.yaml") for _ in range(args.repeat)]
         meds[case] = med = {s: statistics.median(r[s] for r in runs) * 1e3 for s in STAGES}
         print(f"{case:26s}" + "".join(f"{med[s]:11.2f}" for s in STAGES))
-    print("(analyze = total - load: linearize + FGM + properties + subspaces + ranks of G, J + the report)")
+    print("(analyze = total - load: linearize + FGM + properties + subspaces + ranks of G, J; the report dict is "
+          "built on first use, timed below)")
     same, rich = syngrasp_comparison(args.repeat)
     # the issue #14 targets on SynGrasp's grasp, in this run
     case = ROOT / "configs" / "human_syngrasp_example.yaml"
-    runs = [one(case) for _ in range(max(args.repeat, 25))]
+    runs = [one(case, report=True) for _ in range(max(args.repeat, 25))]
     analyze = statistics.median(r["analyze"] for r in runs) * 1e3
     load = statistics.median(r["load"] for r in runs) * 1e3
+    report = statistics.median(r["report"] for r in runs) * 1e3
+    with_report = statistics.median(r["analyze"] + r["report"] for r in runs) * 1e3
+    stages = {s: statistics.median(r[s] for r in runs) * 1e3 for s in STAGES[1:5]}
     ref = json.loads((ROOT / "benchmarks" / "data" / "syngrasp_timings.json").read_text())["timings"]
     print()
     print("targets (issue #14), human_syngrasp_example, medians of this run:")
@@ -91,8 +106,38 @@ def main() -> None:
     print(f"  with the decomposition (56)   {rich:8.3f} ms")
     print(f"  full analyze (analyze column) {analyze:8.3f} ms  target {TARGETS['analyze']:.2f} ms "
           f"(ratio {TARGETS['analyze'] / analyze:.2f})")
+    other = statistics.median(r["analyze"] - sum(r[s] for s in STAGES[1:5]) for r in runs) * 1e3
+    fast = sorted(r["analyze"] for r in runs)[len(runs) // 10] * 1e3
+    print("  where the full analyze goes:  " + ", ".join(f"{k} {v:.3f}" for k, v in stages.items())
+          + f", other (ranks of G and J, orchestration) {other:.3f} ms (medians per stage); the fastest "
+          f"tenth of the runs {fast:.3f} ms (the rest: this machine's noise)")
+    print(f"  the report dict (first to_dict(): JSON-ready conversion + SVD/RREF cross-check of the "
+          f"subspaces) {report:8.3f} ms; analyze + to_dict {with_report:8.3f} ms")
     print(f"  config load                   {load:8.3f} ms  target {TARGETS['load']:.2f} ms "
           f"(ratio {TARGETS['load'] / load:.2f})")
+    cold = statistics.median(cold_load(case) for _ in range(max(args.repeat, 25))) * 1e3
+    print(f"  config load without the caches{cold:8.3f} ms  (URDF, synergy CSV parsed and collision geometry built again, the full "
+          f"YAML reader; the first load of a file in a process): the caches and the one-pass reader give "
+          f"{cold / load:.2f}x")
+
+
+def cold_load(path: Path) -> float:
+    """Seconds of ``graspkit.load(path)`` with the per-process caches emptied (parsed URDFs, URDF
+    collision geometry, synergy CSV files) and the full YAML reader instead of the one-pass one: the load as before
+    issue #14's caching, in this run."""
+    from graspkit.config import files
+    from graspkit.io import yaml_reader
+    from graspkit.kinematics import geometry, hand
+    from graspkit.api import load
+
+    hand._URDF_CACHE.clear()
+    geometry._URDF_GEOMETRY.clear()
+    files._READ.clear()
+    fast, yaml_reader.loads_yaml = yaml_reader.loads_yaml, yaml_reader.loads_yaml_full
+    try:
+        return load(path).timings["load"]
+    finally:
+        yaml_reader.loads_yaml = fast
 
 
 def syngrasp_analysis(problem, *, subspaces: bool, stages: dict | None = None) -> float:
