@@ -368,6 +368,24 @@ def _contact_layout(cts: Sequence[Contact]) -> tuple:
     return lay
 
 
+_K_INDEX: dict = {}
+
+
+def _k_index(P: int) -> np.ndarray:
+    """For :func:`linearize`: the entries of K (2 x p x 6 x 6, ``[[0, h_f], [h_f, h_m]]`` per contact)
+    in its hat matrices laid end to end (4 p x 9) followed by a 0 (index ``36 p``). Memoised per p."""
+    Kidx = _K_INDEX.get(P)
+    if Kidx is None:
+        Kidx = np.full((2, P, 6, 6), 36 * P)
+        Kidx[:, :, :, 3:] = np.arange(36 * P).reshape(2, P, 6, 3)
+        Kidx[:, :, 3:, :3] = Kidx[:, :, :3, 3:]
+        Kidx.setflags(write=False)
+        if len(_K_INDEX) > 256:
+            _K_INDEX.clear()
+        _K_INDEX[P] = Kidx
+    return Kidx
+
+
 class _Plan:
     """What :func:`linearize` needs of a grasp that does not depend on the configuration or the
     preload: the contact layout (:func:`_contact_layout`), the Pinocchio frame and joint of every
@@ -383,19 +401,10 @@ class _Plan:
         # X_i B_i's entries (c x 6) in one array of the poses g_{a c_i} (16 p), the p_i^ R_i (9 p), a 0:
         # X_i = [[R_i, 0], [p_i^ R_i, R_i]], column comp of contact owner per constraint
         P = len(cts)
-        xb = np.full((self.comp.size, 6), 25 * P)
-        for r, (i, k) in enumerate(zip(self.owner, self.comp)):
-            for a in range(6):
-                if k < 3:
-                    xb[r, a] = 16 * i + 4 * a + k if a < 3 else 16 * P + 9 * i + 3 * (a - 3) + k
-                elif a >= 3:
-                    xb[r, a] = 16 * i + 4 * (a - 3) + k - 3
-        self.xb_index = xb
-        # K (2 x p x 6 x 6) of linearize from its hats (4 p x 9) and a 0: [[0, h_f], [h_f, h_m]] per contact
-        Kidx = np.full((2, P, 6, 6), 36 * P)
-        Kidx[:, :, :, 3:] = np.arange(36 * P).reshape(2, P, 6, 3)
-        Kidx[:, :, 3:, :3] = Kidx[:, :, :3, 3:]
-        self.k_index = Kidx
+        i, k, a = self.owner[:, None], self.comp[:, None], np.arange(6)[None, :]
+        self.xb_index = np.where(k < 3, np.where(a < 3, 16 * i + 4 * a + k, 16 * P + 9 * i + 3 * (a - 3) + k),
+                                 np.where(a < 3, 25 * P, 16 * i + 4 * (a - 3) + k - 3))
+        self.k_index = _k_index(P)
         self.hessian_layout = check_hessian_layout()    # (once per process)
         links = [hand.moving_link_joint(ct.link, what=f"contact {ct.name!r}") for ct in cts]
         fids = [fj[0] for fj in links]
