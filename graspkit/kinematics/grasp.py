@@ -37,7 +37,8 @@ import numpy as np
 
 from .contacts import CONTACT_MODELS, Contact, contact_normal_components, contact_rotation_local, contact_rotation_world
 from ..exceptions import ModelError
-from .hand import Hand, frame_placement_world, hessian_wrench_product, joint_world_jacobians, kinematics
+from .hand import (Hand, _contract_hessians, check_hessian_layout, frame_placement_world, hessian_wrench_product,
+                   joint_world_jacobians, kinematics)
 from ..core.linearization import Linearization, ReferenceGeometry, expand_stiffness
 from ..core.scaling import grasp_matrix_scales, scaled_pinv
 from .spatial import adjoint, coadjoint, dual_cross_matrix, homogeneous, inverse, is_rotation
@@ -45,6 +46,8 @@ from .spatial import adjoint, coadjoint, dual_cross_matrix, homogeneous, inverse
 PLANAR_INDICES = [0, 1, 5]   # (vx, vy, wz) / (fx, fy, mz)
 _EYE4 = np.eye(4)
 _EYE4.setflags(write=False)
+_EYE6 = np.eye(6)
+_EYE6.setflags(write=False)
 U_PARAMS = ("world", "body")
 
 
@@ -74,12 +77,15 @@ class ObjectFrame:
     def pose_world(self, contact_poses_world: Sequence[np.ndarray]) -> np.ndarray:
         """``g_ab`` (4x4): ``position`` (default: the centroid of the contact points) and ``rotation``
         (default: identity, {B} parallel to {A}). The one statement of the object-frame default."""
+        return self._pose_from_points(np.asarray(contact_poses_world, dtype=float)[:, :3, 3])
+
+    def _pose_from_points(self, points: np.ndarray) -> np.ndarray:
+        """:meth:`pose_world` from the contact points (p x 3) alone."""
         g = _EYE4.copy()
         if self.rotation is not None:
             g[:3, :3] = np.asarray(self.rotation, dtype=float)
         if self.position is None:
-            poses = np.asarray(contact_poses_world, dtype=float)
-            g[:3, 3] = poses[:, :3, 3].sum(axis=0) / len(poses)        # the mean, as np.mean computes it
+            g[:3, 3] = points.sum(axis=0) / len(points)        # the mean, as np.mean computes it
         else:
             g[:3, 3] = np.asarray(self.position, dtype=float).reshape(3)
         return g
@@ -335,6 +341,7 @@ _HAT = np.zeros((3, 9))
 for _i, _j, _k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
     _HAT[_k, 3 * _i + _j], _HAT[_k, 3 * _j + _i] = -1.0, 1.0
 _HAT_ABS = np.abs(_HAT)
+_HAT_NEG = -_HAT
 _I3 = np.eye(3)
 _I3.setflags(write=False)
 _LAYOUTS: dict = {}
@@ -361,6 +368,24 @@ def _contact_layout(cts: Sequence[Contact]) -> tuple:
     return lay
 
 
+_K_INDEX: dict = {}
+
+
+def _k_index(P: int) -> np.ndarray:
+    """For :func:`linearize`: the entries of K (2 x p x 6 x 6, ``[[0, h_f], [h_f, h_m]]`` per contact)
+    in its hat matrices laid end to end (4 p x 9) followed by a 0 (index ``36 p``). Memoised per p."""
+    Kidx = _K_INDEX.get(P)
+    if Kidx is None:
+        Kidx = np.full((2, P, 6, 6), 36 * P)
+        Kidx[:, :, :, 3:] = np.arange(36 * P).reshape(2, P, 6, 3)
+        Kidx[:, :, 3:, :3] = Kidx[:, :, :3, 3:]
+        Kidx.setflags(write=False)
+        if len(_K_INDEX) > 256:
+            _K_INDEX.clear()
+        _K_INDEX[P] = Kidx
+    return Kidx
+
+
 class _Plan:
     """What :func:`linearize` needs of a grasp that does not depend on the configuration or the
     preload: the contact layout (:func:`_contact_layout`), the Pinocchio frame and joint of every
@@ -373,18 +398,30 @@ class _Plan:
         self.hand, self.cts, self.Kq_in, self.Ks_in = hand, tuple(cts), Kq, Ks
         (self.comp, self.owner, self.sizes, self.starts, self.Bs, self.f_labels,
          self.names) = _contact_layout(cts)
+        # X_i B_i's entries (c x 6) in one array of the poses g_{a c_i} (16 p), the p_i^ R_i (9 p), a 0:
+        # X_i = [[R_i, 0], [p_i^ R_i, R_i]], column comp of contact owner per constraint
+        P = len(cts)
+        i, k, a = self.owner[:, None], self.comp[:, None], np.arange(6)[None, :]
+        self.xb_index = np.where(k < 3, np.where(a < 3, 16 * i + 4 * a + k, 16 * P + 9 * i + 3 * (a - 3) + k),
+                                 np.where(a < 3, 25 * P, 16 * i + 4 * (a - 3) + k - 3))
+        self.k_index = _k_index(P)
+        self.hessian_layout = check_hessian_layout()    # (once per process)
         links = [hand.moving_link_joint(ct.link, what=f"contact {ct.name!r}") for ct in cts]
         fids = [fj[0] for fj in links]
         self.fids = list(dict.fromkeys(fids))          # contacts on one link share its placement
         self.fsel = None if len(self.fids) == len(cts) else np.array([self.fids.index(f) for f in fids])
         jids = [fj[1] for fj in links]
         self.uniq = list(dict.fromkeys(jids))          # contacts on one link share J and H
-        self.sel = None if len(self.uniq) == len(cts) else [self.uniq.index(j) for j in jids]
+        self.sel = None if len(self.uniq) == len(cts) else np.array([self.uniq.index(j) for j in jids])
         if self.sel is not None:                       # contacts grouped by joint (stable), for sums per joint
             self.by_joint = np.argsort(self.sel, kind="stable")
             self.joint_starts = np.searchsorted(np.asarray(self.sel)[self.by_joint], np.arange(len(self.uniq)))
         Ls = [contact_rotation_local(ct) for ct in cts]
         self.pts = np.array([ct.point for ct in cts])
+        self.pts_col = self.pts[:, :, None]
+        # the poses g_{a c_i} (16 p; bottom rows [0 0 0 1]), then room for p_i^ R_i (9 p) and a 0
+        self.g_template = np.zeros(25 * len(cts) + 1)
+        self.g_template[:16 * len(cts)].reshape(-1, 4, 4)[:, 3, 3] = 1.0
         world = [ct.frame == "world" for ct in cts]
         self.world = [i for i, w in enumerate(world) if w]
         self.fixed = None                              # (R, p) when every contact is given in the world
@@ -407,6 +444,14 @@ class _Plan:
         self.Bs_tuple = tuple(self.Bs)
         self.joint_names = tuple(hand.joint_names)
         self._q_key, self._q_ref = None, None
+        self._oMf = None
+
+    def __getstate__(self) -> dict:
+        """Copies and pickles do not keep the references into ``data.oMf`` (a deep copy of them
+        would be a snapshot, not the new data's frames)."""
+        state = dict(self.__dict__)
+        state["_oMf"] = None
+        return state
 
     def matches(self, hand: Hand, cts: Sequence[Contact], Kq, Ks) -> bool:
         mine = self.cts
@@ -430,25 +475,34 @@ class _Plan:
             self.Ks_by_size[ns] = K
         return K
 
-    def poses(self, data) -> tuple[np.ndarray, np.ndarray]:
-        """World rotations (p x 3 x 3) and origins (p x 3) of the contact frames at the
-        configuration of the last kinematics pass on ``data``."""
+    def poses(self, data) -> np.ndarray:
+        """A new array (25 p + 1) that begins with ``g_{a c_i}`` (p x 4 x 4) of the contact frames at
+        the configuration of the last kinematics pass on ``data`` (world rotations and origins written
+        into it); the rest, zero, for :func:`linearize` (``p_i^ R_i``, then a 0)."""
+        buf = self.g_template.copy()
+        g_ac = buf[:16 * len(self.cts)].reshape(-1, 4, 4)
+        R, p = g_ac[:, :3, :3], g_ac[:, :3, 3]
         if self.fixed is not None:
-            return self.fixed[0].copy(), self.pts.copy()
+            R[...], p[...] = self.fixed
+            return buf
         cts, pts = self.cts, self.pts
-        g_al = np.array([data.oMf[f].homogeneous for f in self.fids])
+        refs = self._oMf
+        if refs is None or refs[0] is not data:         # Pinocchio's SE3 of each frame, by reference
+            oMf = data.oMf                              # into data.oMf (they follow every kinematics pass)
+            refs = self._oMf = (data, [oMf[f] for f in self.fids])
+        g_al = np.array([M.homogeneous for M in refs[1]])
         if self.fsel is not None:
-            g_al = g_al[self.fsel]
+            g_al = g_al.take(self.fsel, 0)
         R_al = g_al[:, :3, :3]
         if self.L is None:
-            R = np.array([contact_rotation_world(ct, _I3 if w else Ra) for ct, w, Ra in zip(cts, self.world_flags, R_al)])
+            R[...] = np.array([contact_rotation_world(ct, _I3 if w else Ra) for ct, w, Ra in zip(cts, self.world_flags, R_al)])
         else:
-            R = R_al @ self.L
-        p = (R_al @ pts[:, :, None])[:, :, 0] + g_al[:, :3, 3]
+            np.matmul(R_al, self.L, out=R)
+        np.add((R_al @ self.pts_col)[:, :, 0], g_al[:, :3, 3], out=p)
         for i in self.world:
             R[i] = contact_rotation_world(cts[i], _I3) if self.Ls[i] is None else self.Ls[i]
             p[i] = pts[i]
-        return R, p
+        return buf
 
 
 def _plan(grasp: Grasp) -> _Plan:
@@ -463,11 +517,16 @@ def _plan(grasp: Grasp) -> _Plan:
 _EPS = float(np.finfo(float).eps)
 
 
-def _drop(M: np.ndarray, magnitude: np.ndarray) -> np.ndarray:
-    """:func:`drop_roundoff` of a float64 ``M`` (one ``where``)."""
-    if not magnitude.size:
-        return drop_roundoff(M, magnitude)
-    return np.where(np.abs(M) <= ROUNDOFF_FACTOR * _EPS * float(magnitude.max()), 0.0, M)
+def _drop_into(dest: np.ndarray, M: np.ndarray, magnitude: np.ndarray) -> np.ndarray:
+    """:func:`drop_roundoff` of a float64 ``M`` written into ``dest`` (may be ``M``); returns ``dest``."""
+    if dest is not M:
+        np.copyto(dest, M)
+    if magnitude.size:
+        np.copyto(dest, 0.0, where=np.abs(M) <= ROUNDOFF_FACTOR * _EPS * float(magnitude.max()))
+    return dest
+
+
+_add_reduce = np.add.reduce
 
 
 def linearize(grasp: Grasp) -> Linearization:
@@ -497,16 +556,16 @@ def linearize(grasp: Grasp) -> Linearization:
     P, nv = len(cts), model.nv
     comp, owner, starts, uniq, sel = plan.comp, plan.owner, plan.starts, plan.uniq, plan.sel
     c = comp.size
-    R, p = plan.poses(data)
+    pose_buf = plan.poses(data)                         # [g_ac (16 p), room for p_i^ R_i (9 p), 0]
+    g_ac = pose_buf[:16 * P].reshape(P, 4, 4)
+    R, p = g_ac[:, :3, :3], g_ac[:, :3, 3]
     Jw = joint_world_jacobians(model, data, uniq)
     if sel is not None:
-        Jw = Jw[sel]
+        Jw = Jw.take(sel, 0)
 
     # object frame {B}
     obj = grasp.obj
-    g_ac = np.zeros((P, 4, 4))
-    g_ac[:, :3, :3], g_ac[:, :3, 3], g_ac[:, 3, 3] = R, p, 1.0
-    g_ab = obj.pose_world(g_ac)
+    g_ab = obj._pose_from_points(p)
     R_b, p_b = g_ab[:3, :3], g_ab[:3, 3]
 
     f_bar = np.zeros(c) if grasp.preload is None else np.asarray(grasp.preload, dtype=float).reshape(-1)
@@ -518,48 +577,65 @@ def linearize(grasp: Grasp) -> Linearization:
     pb = np.empty((P + 1, 3))
     pb[:P], pb[P] = p, p_b
     sk = (pb @ _HAT).reshape(P + 1, 3, 3)               # p_i^, p_b^
-    X = np.zeros((P, 6, 6))
-    X[:, :3, :3] = X[:, 3:, 3:] = R
-    X[:, 3:, :3] = sk[:P] @ R
-    XB = X[owner, :, comp]                              # (c, 6): column of X_i B_i per constraint
+    np.matmul(sk[:P], R, out=pose_buf[16 * P:25 * P].reshape(P, 3, 3))
+    XB = pose_buf.take(plan.xb_index)                   # (c, 6): column of X_i B_i per constraint
     C_ba = np.zeros((6, 6))                             # Ad_{g_ba}^{-T}, g_ba = g_ab^{-1}
     C_ba[:3, :3] = C_ba[3:, 3:] = R_b.T
-    C_ba[3:, :3] = -R_b.T @ sk[P]
-    G = C_ba @ XB.T                                     # (6)
-    Jo = object_jacobian(R_b, obj.u_param)
-    Gt = G if obj.u_param == "body" else Jo.T @ G       # (14)
-    J = (XB[:, None, :] @ Jw[owner])[:, 0]              # (17)
-    XBf = XB * f_bar[:, None]
-    W = np.add.reduceat(XBf, starts, axis=0)            # w_i^a (p x 6)
-    Wabs = np.add.reduceat(np.abs(XBf), starts, axis=0)  # sizes of the terms of w_i^a
-    if sel is None:
-        Wj, Wj_abs = W, Wabs
-    else:                                               # wrenches summed per joint, in contact order
-        Wj = np.add.reduceat(W[plan.by_joint], plan.joint_starts, axis=0)
-        Wj_abs = np.add.reduceat(Wabs[plan.by_joint], plan.joint_starts, axis=0)
-    Q, Q_mag = hessian_wrench_product(model, data, uniq, Wj, magnitudes=Wj_abs)   # (22), (107)
-    Q = _drop(Q, Q_mag)                                 # cancellation round-off is exactly 0 (drop_roundoff)
+    np.matmul(-R_b.T, sk[P], out=C_ba[3:, :3])
+    # G, Gt, J, Q (Fortran order), U are written into views of one array: one sum checks them finite
+    body = obj.u_param == "body"
+    nG, nGt, nJ = 6 * c, 0 if body else 6 * c, c * nv
+    out = np.empty(nG + nGt + nJ + nv * nv + nv * 6)
+    G = np.matmul(C_ba, XB.T, out=out[:nG].reshape(6, c))                               # (6)
+    if body:                                            # object_jacobian(R_b, u_param), inline
+        Jo, Gt = _EYE6.copy(), G
+    else:
+        if obj.rotation is None:                        # R_b = I exactly (ObjectFrame.pose_world)
+            Jo = _EYE6.copy()
+        else:
+            Jo = np.zeros((6, 6))
+            Jo[:3, :3] = Jo[3:, 3:] = R_b.T
+        Gt = np.matmul(Jo.T, G, out=out[nG:nG + nGt].reshape(6, c))                     # (14)
+    o = nG + nGt
+    J = np.matmul(XB[:, None, :], Jw.take(owner, 0), out=out[o:o + nJ].reshape(c, 1, nv))[:, 0]   # (17)
+    o += nJ
+    XBf = np.empty((2, c, 6))                           # the terms of w_i^a and their sizes, summed at once
+    np.multiply(XB, f_bar[:, None], out=XBf[0])
+    np.abs(XBf[0], out=XBf[1])
+    WW = np.add.reduceat(XBf, starts, axis=1)           # [w_i^a (p x 6), sizes of its terms]
+    WW_c = WW                                           # per contact (WW becomes per joint below)
+    if sel is not None:                                 # wrenches summed per joint, in contact order
+        WW = np.add.reduceat(WW.take(plan.by_joint, 1), plan.joint_starts, axis=1)
+    if plan.hessian_layout == "fortran_fix":            # (22), (107): hessian_wrench_product of the stack
+        Q, Q_mag = _contract_hessians(model, data, uniq, WW)
+    else:
+        Q, Q_mag = hessian_wrench_product(model, data, uniq, WW[0], magnitudes=WW[1])
+    Q = _drop_into(out[o:o + nv * nv].reshape(nv, nv).T, Q, Q_mag)   # round-off exactly 0 (drop_roundoff)
+    U = out[o + nv * nv:].reshape(nv, 6)
     # U (120): sum_i ^aJ_i^T D(w_i) xi_o, D(w) = [[0, -f^], [-f^, -m^]] (spatial.dual_cross_matrix):
     # with ^aJ_i = [v_i; w_i], A = [A1 | A2] = -sum_i ^aJ_i^T [[0, f_i^], [f_i^, m_i^]] in one product,
     # A1 = -sum_i w_i^T f_i^, A2 = -sum_i (v_i^T f_i^ + w_i^T m_i^); the same with the terms' sizes
     # (|J|, bounds of |f^|, |m^|) for drop_roundoff
-    K = np.zeros((2, P, 6, 6))
-    K[0, :, :, 3:] = (W.reshape(2 * P, 3) @ _HAT).reshape(P, 6, 3)            # [f_i^; m_i^]
-    K[1, :, :, 3:] = (Wabs.reshape(2 * P, 3) @ _HAT_ABS).reshape(P, 6, 3)     # |f_i^|, |m_i^| bounds
-    K[:, :, 3:, :3] = K[:, :, :3, 3:]
+    # (one product for both: -hat(|v|) has the entries -|v_j| and 0 only, so |-hat(|v|)| = hat_abs(|v|))
+    hats = np.empty(36 * P + 1)                         # -[f_i^; m_i^] (2 p x 9), -[|f_i|^; |m_i|^] (2 p x 9), 0
+    np.matmul(WW_c.reshape(4 * P, 3), _HAT_NEG, out=hats[:36 * P].reshape(4 * P, 9))
+    np.abs(hats[18 * P:36 * P], out=hats[18 * P:36 * P])   # |f_i^|, |m_i^| bounds
+    hats[36 * P] = 0.0
+    K = hats.take(plan.k_index)                         # [[0, h_f], [h_f, h_m]] per contact (2 x p x 6 x 6)
     JT = Jw.reshape(6 * P, nv).T
-    A = -(JT @ K[0].reshape(6 * P, 6))
+    A = np.matmul(JT, K[0].reshape(6 * P, 6), out=None if body else U)   # (-(x y) = x (-y), up to the sign of 0: dropped)
     Am = np.abs(JT) @ K[1].reshape(6 * P, 6)
     A[:, 3:] += A[:, :3] @ sk[P]                       # xi_o = Ad_{g_ab} J_o = [[I, p_b^], [0, I]] (world)
     Am[:, 3:] += Am[:, :3] @ np.abs(sk[P])
-    if obj.u_param == "body":                           # xi_o = Ad_{g_ab} = that times blkdiag(R_b, R_b)
+    if body:                                            # xi_o = Ad_{g_ab} = that times blkdiag(R_b, R_b)
         aR = np.abs(R_b)
-        U, U_mag = np.empty((nv, 6)), np.empty((nv, 6))
+        U_mag = np.empty((nv, 6))
         U[:, :3], U[:, 3:] = A[:, :3] @ R_b, A[:, 3:] @ R_b
         U_mag[:, :3], U_mag[:, 3:] = Am[:, :3] @ aR, Am[:, 3:] @ aR
     else:
-        U, U_mag = A, Am
-    U = _drop(U, U_mag)
+        U_mag = Am
+    _drop_into(U, U, U_mag)
+    finite_sum = None if hand.mimics or grasp.planar else _add_reduce(out, None)
 
     # mimic coupling q = S_m z + b
     if hand.mimics:
@@ -591,13 +667,14 @@ def linearize(grasp: Grasp) -> Linearization:
     if S is not None:
         Ks = plan.synergy_stiffness(S.shape[1])
 
-    reference = ReferenceGeometry(
+    reference = ReferenceGeometry._from_linearize(
         hand=hand.name, grasp=grasp.name, contact_poses=tuple(g_ac),
         contact_links=plan.contact_links, contact_models=plan.contact_models,
         object_pose=g_ab, object_shape=obj.shape, u_param=obj.u_param, J_o=Jo, B=plan.Bs_tuple,
         preload_wrench_body=G @ f_bar, tau_reference=tau_bar, q_reference=plan.configuration(hand),
         notes=plan.notes)
     return Linearization._from_linearize(
+        finite_sum=finite_sum,
         G=G, Gt=Gt, J=J, Q=Q, U=U, Kc=Kc, Kq=Kq, S=S, Ks=Ks, Sigma=Sigma, planar=grasp.planar,
         joint_names=plan.joint_names, contact_names=plan.names,
         f_labels=plan.f_labels, preload=f_bar, reference=reference,
