@@ -470,35 +470,6 @@ def test_human_tripod_no_false_near(human_tripod):
     _same_margins(dec, decompose(build_fgm(replace(human_tripod, G=E @ human_tripod.G), "soft_synergy")))
 
 
-def _rref_split_rowwise(M, tol):
-    """rref_split as it was before its elimination step was vectorised (issue #14): row by row."""
-    L, k = M.T.copy(), M.shape[1]
-    Pi = np.eye(k)
-    rank, pivots, smallest = 0, [], np.inf
-    for col in range(M.shape[0]):
-        if rank == k:
-            break
-        rows = np.arange(rank, k)
-        rel = np.abs(L[rows, col]) / np.linalg.norm(Pi[rows], axis=1)
-        j = int(np.argmax(rel))
-        if rel[j] <= tol:
-            continue
-        p = rows[j]
-        L[[rank, p]], Pi[[rank, p]] = L[[p, rank]], Pi[[p, rank]]
-        smallest = min(smallest, float(rel[j]))
-        piv = L[rank, col]
-        L[rank] /= piv
-        Pi[rank] /= piv
-        for i in range(k):
-            if i != rank and L[i, col] != 0.0:
-                fct = L[i, col]
-                L[i] -= fct * L[rank]
-                Pi[i] -= fct * Pi[rank]
-        pivots.append(col)
-        rank += 1
-    return rank, Pi, tuple(pivots), smallest
-
-
 def test_rref_split_equals_rowwise_elimination():
     """The vectorised elimination of rref_split gives bit-for-bit the row-by-row one (sparse, rank-
     deficient, repeated columns)."""
@@ -511,7 +482,7 @@ def test_rref_split_equals_rowwise_elimination():
         if rng.random() < 0.3:
             M[:, 0] = M[:, -1]
         got = rref_split(M, 1e-5)
-        rank, Pi, pivots, smallest = _rref_split_rowwise(M, 1e-5)
+        rank, pivots, Pi, smallest = _rref_reference(M, 1e-5)   # the row-by-row elimination
         assert got.rank == rank and got.pivots == pivots and np.array_equal(got.Pi, Pi)
         assert got.smallest_pivot == smallest or (rank == 0 and np.isinf(smallest))
 
