@@ -31,6 +31,7 @@ from typing import Sequence
 
 import numpy as np
 
+from . import lapack
 from .fgm import BlockSystem
 
 #: Unit-homogeneous component groups of the spatial (6) and planar (3) object twists / wrenches.
@@ -292,8 +293,8 @@ class _GroupedLayout:
                     users[0].append(len(out))
             out.append([h, g, top])              # diagonal blocks: the largest |entry|, exactly
         for items in by_size.values():
-            lam = np.linalg.eigvalsh(np.array([Gm for _, Gm in items.values()]))[:, -1]
-            for (users, _), val in zip(items.values(), lam.tolist()):
+            for users, Gm in items.values():      # one dsyevd per Gram (numpy's stacked call costs more)
+                val = float(lapack.eigvalsh(Gm)[-1])
                 for i in users:
                     out[i][2] = max(val, 0.0) ** 0.5
         return [tuple(e) for e in out]
@@ -355,7 +356,7 @@ def group_scales(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
     :func:`equilibration` for the cached value.
     """
     rows, cols, blocks, _, _, index, pinvs = _layout(system)
-    norms = blocks.norms(np.concatenate([np.asarray(b, dtype=float).ravel() for b in _block_list(system)]))
+    norms = blocks.norms(np.concatenate(_block_list(system), axis=None, dtype=float))
     n = len(rows) + len(cols)
     x = np.zeros(n + 1)                           # (rho; gamma; 0)
     if norms:
