@@ -23,6 +23,7 @@ matrices in {B} on both sides: ``C_B = J_o C_g`` (``J_o``, eq. 13, maps ``du`` t
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -190,7 +191,9 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
     dec_c = decide_rank(lapack.singular_values(cf.scaled_coef("u", "w")), rtol, label="rank C_g (grasp compliance)")
     if dec_c.rank == len(Cg):
         Kg = grasp_stiffness(system, rank_decided=True)
-        check = float(np.abs(Kg @ Cg - np.eye(len(Cg))).max())
+        E = Kg @ Cg
+        E.flat[::len(Cg) + 1] -= 1.0                            # K_g C_g - I
+        check = float(np.abs(E).max())
         if check > 1e-6:
             warnings.append(f"K_g C_g differs from I by {check:.2g}")
     else:
@@ -200,8 +203,9 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
         warnings.append(f"{dec_c.label} is decided within a factor {dec_c.margin:.3g} of the tolerance")
     Jo = object_jacobian_of(system)
     Cb = Cg if Jo is None else Jo @ Cg                            # one frame ({B}) on both sides
-    norm = np.linalg.norm(Cb)
-    asym = float(np.linalg.norm(Cb - Cb.T) / norm) if norm > 0 else 0.0
+    v, a = Cb.ravel(), (Cb - Cb.T).ravel()                       # Frobenius norms, as numpy.linalg.norm
+    norm = math.sqrt(v.dot(v))
+    asym = math.sqrt(a.dot(a)) / norm if norm > 0 else 0.0
     return GraspProperties(cf, internal, dec_f, -Wf, disp, dec_u, Cg, Kg, check, asym, cf.condition, tuple(warnings),
                            Jo)
 
