@@ -26,6 +26,7 @@ from .config.reader import config_path
 from .config.schema import GraspConfig, load_config
 from .exceptions import ArgumentError, ConfigError, GraspkitError, RankError, UnknownName
 from .core.fgm import MODELS, BlockSystem, build_fgm, with_default_inputs
+from .core.lapack import singular_values
 from .core.linearization import Linearization
 from .core.rank import RankDecision, decide_rank, null_space, svd_rank
 from .core.scaling import equilibration, grasp_matrix_scales, jacobian_scales
@@ -501,7 +502,7 @@ def _scaled_rank(M: np.ndarray, dr: np.ndarray, dc: np.ndarray, rtol: float, lab
     Ms = dr[:, None] * M * dc[None, :]
     if Ms.size == 0:
         return svd_rank(Ms, rtol, label=label)[3]
-    return decide_rank(np.linalg.svd(Ms, compute_uv=False), rtol, label=label)
+    return decide_rank(singular_values(Ms), rtol, label=label)      # dgesdd, as numpy's svd
 
 
 def _rank_dict(dec: RankDecision, label: str) -> dict:

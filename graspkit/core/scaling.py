@@ -397,12 +397,43 @@ def contact_groups(labels: Sequence[str], n: int) -> tuple[np.ndarray, ...]:
     return _contact_groups(labels, n)
 
 
+def _small_block_entries(M: np.ndarray, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]) -> list:
+    """:func:`block_entries` of a small matrix with few groups (G, J: 2 x 2 blocks at most), block
+    by block: the same numbers (the largest ``|entry|`` of a (rectangular-)diagonal block, else the
+    largest eigenvalue of the same smaller Gram, gathered the same way) without the scatter over the
+    non-zeros of ``M``, whose set-up costs more than these blocks' arithmetic. Groups must be
+    disjoint (every row / column in at most one group), as :func:`block_entries` requires."""
+    from .lapack import eigvalsh
+
+    out = []
+    cols = [np.asarray(c, dtype=int) for c in cols]
+    for h, r in enumerate(rows):
+        if not len(r):
+            continue
+        r = np.asarray(r, dtype=int)[:, None]
+        for g, c in enumerate(cols):
+            if not len(c):
+                continue
+            B = M[r, c]                                  # M[np.ix_(rows_h, cols_g)]
+            nz = np.count_nonzero(B)
+            if not nz:
+                continue
+            d = B.diagonal()
+            if nz == np.count_nonzero(d):               # (rectangular-)diagonal: the largest |entry|
+                top = float(np.abs(d).max())
+            else:
+                Gm = B @ B.T if B.shape[0] <= B.shape[1] else B.T @ B
+                top = max(float(eigvalsh(Gm)[-1]), 0.0) ** 0.5
+            out.append((h, g, float(np.log(top))))
+    return out
+
+
 def block_scales(M: np.ndarray, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """``(d_r, d_c)`` with ``diag(d_r) M diag(d_c)`` of unit typical block size: :func:`curtis_reid`
-    on the spectral norms of the blocks ``M[rows_h, cols_g]``: :func:`group_scales` of the FGM,
-    and of G and J."""
+    on the spectral norms of the blocks ``M[rows_h, cols_g]`` (:func:`block_entries`' numbers, block by
+    block: meant for the few blocks of G and J; the FGM's go through :func:`group_scales`)."""
     M = np.asarray(M, dtype=float)
-    rho, gamma = curtis_reid(block_entries(M, rows, cols), len(rows), len(cols))
+    rho, gamma = curtis_reid(_small_block_entries(M, rows, cols), len(rows), len(cols))
     dr, dc = np.ones(M.shape[0]), np.ones(M.shape[1])
     for h, r in enumerate(rows):
         dr[r] = np.exp(-rho[h])
