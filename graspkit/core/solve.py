@@ -123,6 +123,16 @@ def _extreme_singular_values(S) -> tuple[float, float] | None:
     return vals[0], vals[1]
 
 
+def _lu_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    """``a^{-1} b`` by LAPACK ``dgesv`` (LU with partial pivoting, as ``numpy.linalg.solve``) called
+    through SciPy, without numpy's argument handling (on the FGM's 119 x 119 ``A_d``: 0.09 ms against
+    0.16 ms); None when ``a`` is exactly singular (a zero pivot)."""
+    from scipy.linalg import lapack
+
+    _, _, x, info = lapack.dgesv(a, b)
+    return x if info == 0 else None
+
+
 def _null_space_from_inputs(system: BlockSystem, As: np.ndarray, rtol: float, method: str = "auto"):
     """The decision and an orthonormal basis of ``N(As)`` without the SVD of ``As`` (r x n), or None.
 
@@ -184,9 +194,8 @@ def _null_space_from_inputs(system: BlockSystem, As: np.ndarray, rtol: float, me
         dec = decide_rank(s, rtol, label=_RANK_A)
         if dec.rank < r or dec.margin < 1.01:
             return None
-        try:
-            Ct = np.linalg.solve(As[:, dep], As[:, ind])
-        except np.linalg.LinAlgError:
+        Ct = _lu_solve(As[:, dep], As[:, ind])
+        if Ct is None:
             return None
         s_top = s[0]
         residual = lambda Q: np.abs(As @ Q).max()       # noqa: E731
