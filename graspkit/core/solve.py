@@ -123,6 +123,32 @@ def _extreme_singular_values(S) -> tuple[float, float] | None:
     return vals[0], vals[1]
 
 
+def _extreme_gram_eigenvalues(S: np.ndarray) -> tuple[float, float] | None:
+    """``(λ_min, λ_max)`` of ``S S^T`` (S dense r x n, r <= n), or None if LAPACK fails.
+
+    The Gram's lower triangle by ``dsyrk``, its tridiagonal form by ``dsytrd`` (Householder, the
+    reduction ``numpy.linalg.eigvalsh`` makes too, here with a block size of 8: stable timings, no
+    threaded rank-64 updates on a busy machine), then only the two extreme eigenvalues of the
+    tridiagonal by bisection (``dstebz``, to ``eps |T|``): 0.26 ms on the 119-row FGM against
+    0.39 ms for the full ``eigvalsh``, whose extreme eigenvalues it matches to about 1e-12
+    relative (both backward stable; ``λ_min`` carries ``eps * cond^2`` either way).
+    """
+    from scipy.linalg import blas, lapack
+
+    r = S.shape[0]
+    gram = blas.dsyrk(1.0, S.T, trans=1, lower=1)           # S S^T, lower triangle (S.T: no copy)
+    _, d, e, _, info = lapack.dsytrd(gram, lower=1, lwork=8 * r, overwrite_a=1)
+    if info != 0:
+        return None
+    out = []
+    for k in (1, r):                                        # range "I": the k-th smallest only
+        m, w, _, _, info = lapack.dstebz(d, e, 3, 0.0, 0.0, k, k, 0.0, "E")
+        if info != 0 or m != 1:
+            return None
+        out.append(float(w[0]))
+    return out[0], out[1]
+
+
 def _lu_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
     """``a^{-1} b`` by LAPACK ``dgesv`` (LU with partial pivoting, as ``numpy.linalg.solve``) called
     through SciPy, without numpy's argument handling (on the FGM's 119 x 119 ``A_d``: 0.09 ms against
@@ -187,17 +213,20 @@ def _null_space_from_inputs(system: BlockSystem, As: np.ndarray, rtol: float, me
         residual = lambda Q: np.abs(S @ Q).max()        # noqa: E731
     elif method == "dense":
         As = As if dense_in else As.toarray()
-        lam = np.linalg.eigvalsh(As @ As.T)
-        if not lam[0] > 1e-6 * lam[-1]:
+        ext = _extreme_gram_eigenvalues(As)
+        if ext is None or not ext[0] > 1e-6 * ext[1]:
             return None
-        s = np.sqrt(lam[::-1])
-        dec = decide_rank(s, rtol, label=_RANK_A)
-        if dec.rank < r or dec.margin < 1.01:
+        s_min, s_max = ext[0] ** 0.5, ext[1] ** 0.5
+        thr = rtol * s_max
+        if not s_min > thr:
+            return None
+        dec = RankDecision(r, r, rtol, thr, s_min, 0.0, s_min / thr, _RANK_A)   # decide_rank's rule
+        if dec.margin < 1.01:
             return None
         Ct = _lu_solve(As[:, dep], As[:, ind])
         if Ct is None:
             return None
-        s_top = s[0]
+        s_top = s_max
         residual = lambda Q: np.abs(As @ Q).max()       # noqa: E731
     else:
         raise ValueError(f"unknown method {method!r}: choose auto, dense or sparse")
