@@ -124,7 +124,7 @@ def _extreme_singular_values(S) -> tuple[float, float] | None:
 
 
 def _extreme_gram_eigenvalues(S: np.ndarray) -> tuple[float, float] | None:
-    """``(λ_min, λ_max)`` of ``S S^T`` (S dense r x n, r <= n), or None if LAPACK fails.
+    """``(λ_min, λ_max)`` of ``S S^T`` (S dense r x n, 2 <= r <= n), or None (LAPACK fails, r < 2).
 
     The Gram's lower triangle by ``dsyrk``, its tridiagonal form by ``dsytrd`` (Householder, the
     reduction ``numpy.linalg.eigvalsh`` makes too, here with a block size of 8: stable timings, no
@@ -136,10 +136,12 @@ def _extreme_gram_eigenvalues(S: np.ndarray) -> tuple[float, float] | None:
     from scipy.linalg import blas, lapack
 
     r = S.shape[0]
+    if r < 2:                                               # (no tridiagonal to bisect: the SVD decides)
+        return None
     gram = blas.dsyrk(1.0, S.T, trans=1, lower=1)           # S S^T, lower triangle (S.T: no copy)
     _, d, e, _, info = lapack.dsytrd(gram, lower=1, lwork=8 * r, overwrite_a=1)
-    if info != 0:
-        return None
+    if info != 0 or not (np.all(np.isfinite(d)) and np.all(np.isfinite(e))):
+        return None                                         # (the caller's SVD then decides)
     out = []
     for k in (1, r):                                        # range "I": the k-th smallest only
         m, w, _, _, info = lapack.dstebz(d, e, 3, 0.0, 0.0, k, k, 0.0, "E")
@@ -166,7 +168,8 @@ def _null_space_from_inputs(system: BlockSystem, As: np.ndarray, rtol: float, me
     needs only ``s_max`` (threshold ``rtol s_max``) and ``s_min`` (the smallest kept value: margin
     ``s_min / threshold``, nothing dropped). Two ways to get them:
 
-    * ``"dense"``: square roots of the eigenvalues of ``As As^T`` (one dense ``eigvalsh``, r^3);
+    * ``"dense"``: square roots of the extreme eigenvalues of ``As As^T``
+      (:func:`_extreme_gram_eigenvalues`: one tridiagonal reduction, r^3, and two bisections);
       the decision is taken when its margin is at least 1.01.
     * ``"sparse"``: :func:`_extreme_singular_values` on the sparse ``As`` (about 8 non-zeros per
       row on the FGM; linear in the contacts), taken only when its margin is at least :data:`~graspkit.core.rank.NEAR_FACTOR`
