@@ -402,9 +402,9 @@ def _small_block_entries(M: np.ndarray, rows: Sequence[np.ndarray], cols: Sequen
     by block: the same numbers (the largest ``|entry|`` of a (rectangular-)diagonal block, else the
     largest eigenvalue of the same smaller Gram, gathered the same way) without the scatter over the
     non-zeros of ``M``, whose set-up costs more than these blocks' arithmetic. Groups must be
-    disjoint (every row / column in at most one group), as :func:`block_entries` requires."""
-    from .lapack import eigvalsh
-
+    disjoint (every row / column in at most one group), as :func:`block_entries` requires.
+    numpy's ``eigvalsh``, not :mod:`graspkit.core.lapack`'s: ``validate``'s preload check scales G
+    and must not import SciPy (tests/test_import_contract.py)."""
     out = []
     cols = [np.asarray(c, dtype=int) for c in cols]
     for h, r in enumerate(rows):
@@ -423,7 +423,7 @@ def _small_block_entries(M: np.ndarray, rows: Sequence[np.ndarray], cols: Sequen
                 top = float(np.abs(d).max())
             else:
                 Gm = B @ B.T if B.shape[0] <= B.shape[1] else B.T @ B
-                top = max(float(eigvalsh(Gm)[-1]), 0.0) ** 0.5
+                top = max(float(np.linalg.eigvalsh(Gm)[-1]), 0.0) ** 0.5
             out.append((h, g, float(np.log(top))))
     return out
 
