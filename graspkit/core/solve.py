@@ -128,10 +128,10 @@ def _extreme_gram_eigenvalues(S: np.ndarray) -> tuple[float, float] | None:
 
     The Gram's lower triangle by ``dsyrk``, its tridiagonal form by ``dsytrd`` (Householder, the
     reduction ``numpy.linalg.eigvalsh`` makes too, here with a block size of 8: stable timings, no
-    threaded rank-64 updates on a busy machine), then the tridiagonal's eigenvalues by dqds
-    (``dstemr`` without vectors, to high relative accuracy of ``T``): about 0.25 ms on the 119-row
-    FGM against 0.39 ms for ``numpy.linalg.eigvalsh``, whose extreme eigenvalues it matches to
-    about 1e-12 relative (both backward stable; ``λ_min`` carries ``eps * cond^2`` either way).
+    threaded rank-64 updates on a busy machine), then only the two extreme eigenvalues of the
+    tridiagonal by bisection (``dstebz``, to ``eps |T|``): 0.26 ms on the 119-row FGM against
+    0.39 ms for the full ``eigvalsh``, whose extreme eigenvalues it matches to about 1e-12
+    relative (both backward stable; ``λ_min`` carries ``eps * cond^2`` either way).
     """
     from scipy.linalg import blas, lapack
 
@@ -142,11 +142,13 @@ def _extreme_gram_eigenvalues(S: np.ndarray) -> tuple[float, float] | None:
     _, d, e, _, info = lapack.dsytrd(gram, lower=1, lwork=8 * r, overwrite_a=1)
     if info != 0 or not (np.all(np.isfinite(d)) and np.all(np.isfinite(e))):
         return None                                         # (the caller's SVD then decides)
-    # every eigenvalue of the tridiagonal by dqds (dstemr, range "A", no vectors: O(r^2), 0.05 ms)
-    m, w, _, info = lapack.dstemr(d, np.append(e, 0.0), 0, 0.0, 0.0, 1, r, compute_v=0)
-    if info != 0 or m != r:
-        return None
-    return float(w[0]), float(w[r - 1])
+    out = []
+    for k in (1, r):                                        # range "I": the k-th smallest only
+        m, w, _, _, info = lapack.dstebz(d, e, 3, 0.0, 0.0, k, k, 0.0, "E")
+        if info != 0 or m != 1:
+            return None
+        out.append(float(w[0]))
+    return out[0], out[1]
 
 
 def _lu_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
