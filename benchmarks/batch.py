@@ -90,6 +90,16 @@ def main() -> None:
     t_one, c_one = time.perf_counter() - t, time.process_time() - c0
     print(f"fast path on one thread: {args.n} candidates in {t_one:.2f} s ({args.n / t_one:,.0f} candidates/s wall, "
           f"{args.n / c_one:,.0f} per CPU-second)")
+    # the same run on worker processes (run_batch(processes=...), `graspkit batch --processes N`):
+    # a chunk's small numpy calls hold the GIL, processes use every core; same table
+    nproc = os.cpu_count() or 1
+    t = time.perf_counter()
+    res_p = run_batch([("allegro_tripod", lin)], cands, chunk=args.chunk, progress=False, processes=nproc)
+    t_proc = time.perf_counter() - t
+    same = all(np.array_equal(res_p.columns[k], res.columns[k]) for k in res.columns)
+    rate_proc = args.n / t_proc
+    print(f"fast path on {nproc} processes: {args.n} candidates in {t_proc:.2f} s ({rate_proc:,.0f} candidates/s wall, "
+          f"pool start included); table identical to the threads' run: {same}")
     # the certified path vs the former fast path (its fallback) on the same chunk, CPU time of this
     # process (other processes on the machine do not count), interleaved repeats
     Sc = np.ascontiguousarray(S[:n1])
@@ -160,6 +170,8 @@ def main() -> None:
     print(f"agreement on {len(Sf)} candidates crossing the tolerance ({changed} dimension columns change, "
           f"smallest margin {b['margin'].min():.4f}): dims identical {fdims}; margin max rel err {ferr:.2e}")
     print(f"target {TARGET:,} candidates/s: fast path {rate_fast:,.0f}/s -> ratio {rate_fast / TARGET:.2f} (>= 1 meets it)")
+    print(f"target {TARGET:,} candidates/s on this machine's {nproc} cores: fast path on {nproc} processes "
+          f"{rate_proc:,.0f}/s -> ratio {rate_proc / TARGET:.2f} (>= 1 meets it)")
     print(f"speedup: {rate_fast / rate_full:.0f}")
 
 

@@ -620,11 +620,14 @@ def _batch_entry(g, path, mu: float | None = None) -> tuple:
 
 def cli_batch(configs: Sequence[str], synergies: str, out: str | None = None, require: str | None = None,
               workers: int | None = None, scheduler: str | None = None, *, chunk: int | None = None,
-              console=None, progress: bool | None = None, mu: float | None = None) -> int:
+              console=None, progress: bool | None = None, mu: float | None = None,
+              processes: int | None = None) -> int:
     """``graspkit batch CONFIG [CONFIG ...] --synergies FILE [--out F] [--require EXPR] [--workers N]
-    [--scheduler ADDRESS]``: evaluate all candidates on all grasps, write the table, print a summary.
+    [--scheduler ADDRESS] [--processes N]``: evaluate all candidates on all grasps, write the table,
+    print a summary.
 
-    Uses the Dask engine when ``workers`` or ``scheduler`` is given. ``mu`` adds the columns
+    Uses the Dask engine when ``workers`` or ``scheduler`` is given; ``processes`` runs the local
+    engine's chunks on that many worker processes. ``mu`` adds the columns
     ``mu_star`` and ``friction_margin`` (cone programs per candidate: much slower than the rest). Returns the exit status (0);
     user errors raise :class:`~graspkit.exceptions.GraspkitError` (the CLI prints them, status 2).
     """
@@ -674,7 +677,7 @@ def cli_batch(configs: Sequence[str], synergies: str, out: str | None = None, re
         if workers is not None or scheduler is not None:
             res = run_batch_dask(grasps, cands, workers=workers, scheduler=scheduler, out=locked, require=req, **opts)
         else:
-            res = run_batch(grasps, cands, out=locked, require=req, **opts)
+            res = run_batch(grasps, cands, out=locked, require=req, processes=processes, **opts)
     finally:
         if locked is not None:
             locked.close(discard=True)
@@ -736,6 +739,8 @@ def batch(
     require: Optional[str] = typer.Option(None, "--require", help="Keep candidates satisfying EXPR "
                                                                   "(e.g. 'pure_squeeze >= 1 and spurious_squeeze == 0')."),
     workers: Optional[int] = typer.Option(None, "--workers", help="Number of local workers."),
+    processes: Optional[int] = typer.Option(None, "--processes", help="Local engine: evaluate the chunks on N worker "
+                                                                      "processes (default: threads; processes use every core)."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler ADDRESS."),
     mu: Optional[float] = typer.Option(None, "--mu", help="Friction coefficient: adds the columns mu_star and "
                                                           "friction_margin (one cone program per candidate)."),
@@ -743,12 +748,17 @@ def batch(
     """Evaluate many candidate synergy matrices on one or more grasps (vectorised; Dask)."""
     if workers is not None and workers < 1:
         raise ConfigError(f"must be at least 1, got {workers}", field="--workers")
+    if processes is not None and processes < 1:
+        raise ConfigError(f"must be at least 1, got {processes}", field="--processes")
+    if processes is not None and (workers is not None or scheduler is not None):
+        raise ConfigError("is for the local engine; --workers and --scheduler choose the Dask engine",
+                          field="--processes")
     _positive_option(mu, "--mu")
     if out is not None:
         _check_out(out, configs)
         _check_out(out, [synergies], what="the candidates file")
     _exit(cli_batch(configs=configs, synergies=synergies, out=out, require=require,
-                                               workers=workers, scheduler=scheduler, mu=mu))
+                                               workers=workers, scheduler=scheduler, mu=mu, processes=processes))
 
 
 def _floats(text: Optional[str], option: str) -> Optional[list[float]]:

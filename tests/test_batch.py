@@ -286,6 +286,55 @@ def test_parquet_needs_pyarrow(tmp_path):
         run_batch(_grasps(), Candidates(np.ones((2, 4, 1))), out=tmp_path / "r.parquet")
 
 
+def test_worker_processes_same_table(tmp_path):
+    """run_batch(processes=2): chunks evaluated in worker processes (forked on Linux) give the same
+    table and the same CSV bytes as one thread, with a requirement, two grasps and mixed numbers of
+    synergies (candidates grouped by n_sigma within a chunk)."""
+    rng = np.random.default_rng(12)
+    mats = [rng.standard_normal((4, 1 + k % 2)) for k in range(95)]
+    mats[7] = PRECISION_S
+    kw = dict(require="internal_forces >= 1 and kinematic == 0", chunk=20)
+    one = run_batch(_grasps(), Candidates(tuple(mats)), out=tmp_path / "a.csv", threads=1, **kw)
+    many = run_batch(_grasps(), Candidates(tuple(mats)), out=tmp_path / "b.csv", processes=2, **kw)
+    assert many.engine == one.engine == "local" and many.n_rows == one.n_rows == 2 * 95
+    for c in one.columns:
+        np.testing.assert_array_equal(one.columns[c], many.columns[c])
+    assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
+    assert one.columns["pass"].any() and not one.columns["pass"].all()       # the requirement decides
+
+
+def test_worker_process_error_reaches_the_caller(monkeypatch):
+    """An error in a worker process is raised by run_batch (the pool is shut down)."""
+    def broken(pre, S):
+        raise FloatingPointError("broken chunk")
+
+    monkeypatch.setattr(batch_engine, "evaluate_fast", broken)     # inherited by the forked workers
+    if batch_engine.os.name != "posix":
+        pytest.skip("the patch reaches forked workers only")
+    with pytest.raises(FloatingPointError, match="broken chunk"):
+        run_batch(_grasps(), Candidates(np.ones((60, 4, 1))), chunk=10, processes=2)
+
+
+def test_cli_processes_option(tmp_path):
+    from typer.testing import CliRunner
+    from graspkit.cli import app
+
+    S = np.random.default_rng(2).standard_normal((30, 16, 2))
+    np.save(tmp_path / "c.npy", S)
+    cfg = str(ROOT / "configs" / "allegro_tripod.yaml")
+    runs = {}
+    for extra in ([], ["--processes", "2"]):
+        out = tmp_path / f"r{len(extra)}.csv"
+        res = CliRunner().invoke(app, ["batch", cfg, "--synergies", str(tmp_path / "c.npy"), "--out", str(out), *extra])
+        assert res.exit_code == 0, res.output
+        runs[len(extra)] = out.read_text()
+    assert runs[0] == runs[2] and len(runs[0].splitlines()) == 31
+    for bad, msg in ((["--processes", "0"], "--processes: must be at least 1, got 0"),
+                     (["--processes", "2", "--workers", "2"], "--processes: is for the local engine")):
+        res = CliRunner().invoke(app, ["batch", cfg, "--synergies", str(tmp_path / "c.npy"), *bad])
+        assert res.exit_code == 2 and msg in res.output
+
+
 def test_dask_local_cluster_same_table(tmp_path):
     pytest.importorskip("distributed")
     rng = np.random.default_rng(9)

@@ -233,9 +233,43 @@ def _prepare(grasps, cands: Candidates, rtol: float | None):
     return pres, S_list
 
 
+#: the precomputation and requirement of a worker process of :func:`_worker_pool`
+_WORKER_STATE: tuple | None = None
+
+
+def _worker_init(pres, requirement) -> None:
+    global _WORKER_STATE
+    _WORKER_STATE = (pres, requirement)
+
+
+def _worker_chunk(data, start: int, n: int, names) -> dict:
+    """:func:`_chunk_table` in a worker process, on the precomputation it was started with."""
+    pres, requirement = _WORKER_STATE
+    return _chunk_table(pres, data, start, n, names, requirement)
+
+
+def _worker_pool(n: int, pres, requirement):
+    """A pool of ``n`` worker processes holding ``pres`` and ``requirement``, started now.
+
+    Forked where the platform has ``fork`` (Linux): the workers inherit the precomputation instead
+    of receiving it pickled, and start in milliseconds; elsewhere spawned (each imports graspkit and
+    receives the precomputation once). Started before the caller's progress-bar thread exists, so
+    no other thread of this process is forked mid-operation."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
+    pool = ProcessPoolExecutor(n, mp_context=mp.get_context(method), initializer=_worker_init,
+                               initargs=(pres, requirement))
+    for f in [pool.submit(os.getpid) for _ in range(n)]:   # launch the workers (fork: all at once)
+        f.result()
+    return pool
+
+
 def run_batch(grasps, cands: Candidates | np.ndarray, *, out=None, require: str | Requirement | None = None,
               chunk: int = DEFAULT_CHUNK, rtol: float | None = None, progress: bool | None = None,
-              client=None, keep: bool = True, threads: int | None = None) -> BatchResult:
+              client=None, keep: bool = True, threads: int | None = None,
+              processes: int | None = None) -> BatchResult:
     """Evaluate every candidate on every grasp with the fast path; write chunks as they finish.
 
     Args:
@@ -251,6 +285,10 @@ def run_batch(grasps, cands: Candidates | np.ndarray, *, out=None, require: str 
         keep: keep the whole table in memory (``BatchResult.columns``).
         threads: local engine only: chunks evaluated by this many threads (default: CPU count, at
             most 4; the batched LAPACK calls release the GIL). Rows are written in order either way.
+        processes: local engine only: chunks evaluated by this many worker processes instead of
+            threads (:func:`_worker_pool`: forked where the platform allows, so the precomputation is
+            inherited, not sent). A chunk's many small numpy calls hold the GIL, so threads add
+            little; processes scale with the cores. Same rows (a row does not depend on its chunk).
     """
     t0 = time.perf_counter()
     if not isinstance(cands, Candidates):
@@ -270,24 +308,37 @@ def run_batch(grasps, cands: Candidates | np.ndarray, *, out=None, require: str 
             done.append(cols)
         bar.advance(task, len(cols["candidate"]) // max(1, len(pres)))
 
+    def piece(s):
+        """The arguments of chunk ``s`` after the precomputation: data, start, size, names."""
+        e = min(N, s + chunk)
+        return _chunk_data(S_list, s, e), s, e - s, None if names is None else names[s:e]
+
+    pool = None
     try:
+        nproc = 1 if client is not None or len(starts) < 2 else max(1, int(processes or 1))
+        if nproc > 1:
+            pool = _worker_pool(nproc, pres, req)   # before the progress bar's thread exists
         with _progress(N, progress) as bar:
             task = bar.add_task("batch", total=N)
             if client is None:
-                job = lambda s: _chunk_table(pres, _chunk_data(S_list, s, min(N, s + chunk)), s,  # noqa: E731
-                                             min(N, s + chunk) - s, None if names is None else names[s:s + chunk],
-                                             req)
+                job = lambda s: _chunk_table(pres, *piece(s), req)  # noqa: E731
                 nthreads = max(1, int(threads if threads is not None else min(os.cpu_count() or 1, 4)))
-                if nthreads == 1 or len(starts) == 1:
+                if pool is not None:
+                    submit = lambda ex, s: ex.submit(_worker_chunk, *piece(s))  # noqa: E731
+                    width = nproc
+                elif nthreads > 1 and len(starts) > 1:     # numpy's LAPACK loops release the GIL
+                    from concurrent.futures import ThreadPoolExecutor
+                    pool, width = ThreadPoolExecutor(nthreads), nthreads
+                    submit = lambda ex, s: ex.submit(job, s)  # noqa: E731
+                if pool is None:
                     for s in starts:
                         emit(job(s), bar, task)
-                else:                                       # numpy's LAPACK loops release the GIL
-                    from concurrent.futures import ThreadPoolExecutor
-                    with ThreadPoolExecutor(nthreads) as ex:
+                else:
+                    with pool:
                         window = []
                         for s in starts:                    # bounded look-ahead, written in order
-                            window.append(ex.submit(job, s))
-                            if len(window) > 2 * nthreads:
+                            window.append(submit(pool, s))
+                            if len(window) > 2 * width:
                                 emit(window.pop(0).result(), bar, task)
                         for f in window:
                             emit(f.result(), bar, task)
@@ -296,9 +347,8 @@ def run_batch(grasps, cands: Candidates | np.ndarray, *, out=None, require: str 
                 pres_f = client.scatter(pres, broadcast=True)
                 futs = {}
                 for i, s in enumerate(starts):
-                    e = min(N, s + chunk)
-                    f = client.submit(_chunk_table, pres_f, _chunk_data(S_list, s, e), s, e - s,
-                                      None if names is None else names[s:e], req, pure=False)
+                    data, start, n, chunk_names = piece(s)
+                    f = client.submit(_chunk_table, pres_f, data, start, n, chunk_names, req, pure=False)
                     futs[f] = i
                 pending, nxt = {}, 0
                 for f in as_completed(list(futs)):
@@ -308,6 +358,8 @@ def run_batch(grasps, cands: Candidates | np.ndarray, *, out=None, require: str 
                         emit(pending.pop(nxt), bar, task)
                         nxt += 1
     finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
         writer.close()
     engine = "local" if client is None else "dask"
     return BatchResult(_concat(done), tuple(next(iter(p.values())).name for p in pres), N,
