@@ -50,6 +50,7 @@ import numpy as np
 
 from ..exceptions import ArgumentError, BlockShapeError, NonFiniteError, UnknownName
 from .linearization import Linearization
+from .memo import remember
 
 #: Canonical order of the FGM variables (eq. 33).
 VARIABLE_ORDER: tuple[str, ...] = ("f", "tau", "eta", "u", "C_h", "C_o", "q", "q_r", "sigma", "w", "sigma_r")
@@ -360,9 +361,7 @@ def build_fgm(lin: Linearization, model: str = "soft_synergy", inputs: Sequence[
         for n, k in size.items():                      # identity blocks, shared read-only
             eyes[n] = np.eye(k)
             eyes[n].setflags(write=False)
-        if len(_STRUCTURES) > 256:
-            _STRUCTURES.clear()
-        hit = _STRUCTURES[key] = (variables, eyes)
+        hit = remember(_STRUCTURES, key, (variables, eyes))
     variables, eyes = hit
     blocks = {k: getattr(lin, k) for k in ("G", "Gt", "J", "Q", "U", "Kc", "Kq", "Ks", "S", "Sigma")}
     eqs = tuple(Equation(n, b, ref) for n, b, ref in model_equations(model, blocks, eyes.__getitem__))

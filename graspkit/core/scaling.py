@@ -33,6 +33,7 @@ import numpy as np
 
 from . import lapack
 from .fgm import BlockSystem
+from .memo import remember
 
 #: Unit-homogeneous component groups of the spatial (6) and planar (3) object twists / wrenches.
 _OBJECT_GROUPS = {6: (slice(0, 3), slice(3, 6)), 3: (slice(0, 2), slice(2, 3))}
@@ -77,9 +78,7 @@ def unit_groups(system: BlockSystem) -> dict:
                 out[v.name] = (np.arange(n),)
             for g in out[v.name]:
                 g.setflags(write=False)
-        if len(_UNIT_MEMO) > 256:
-            _UNIT_MEMO.clear()
-        _UNIT_MEMO[key] = out
+        remember(_UNIT_MEMO, key, out)
     return dict(out)
 
 
@@ -118,9 +117,7 @@ def _design_pinv(pattern: tuple, n_rows: int, n_cols: int) -> np.ndarray:
     if P is None:
         P = curtis_reid_operator(list(pattern), n_rows, n_cols)
         P.setflags(write=False)
-        if len(_PINV_MEMO) > 256:
-            _PINV_MEMO.clear()
-        _PINV_MEMO[key] = P
+        remember(_PINV_MEMO, key, P)
     return P
 
 
@@ -341,9 +338,7 @@ def _layout(system: BlockSystem) -> tuple:
         n = len(rows) + len(cols)
         index = np.concatenate([np.where(rg >= 0, rg, n), np.where(cg >= 0, len(rows) + cg, n)])
         hit = (rows, cols, _GroupedLayout(rows, cols, (r, c), source), rg, cg, index, {})
-        if len(_LAYOUT_MEMO) > 256:
-            _LAYOUT_MEMO.clear()
-        _LAYOUT_MEMO[key] = hit
+        remember(_LAYOUT_MEMO, key, hit)
     derived["core.scaling.layout"] = hit
     return hit
 

@@ -34,6 +34,7 @@ from .closed_form import closed_form_coefficients
 from .fgm import MODELS, BlockSystem, match_pivots
 from .scaling import equilibration
 from .rank import DEFAULT_RTOL, NEAR_FACTOR, RankDecision, decide_rank, null_space, svd_rank
+from .memo import remember
 
 # ----------------------------------------------------------------------------------------------
 # Find-X (§3.1)
@@ -435,9 +436,7 @@ def _dep_ind_columns(system: BlockSystem):
         hit = tuple(np.concatenate([cols[system.slice(n)] for n in names]) for names in (system.dependent, system.inputs))
         for a in hit:
             a.setflags(write=False)
-        if len(_COLUMNS) > 256:
-            _COLUMNS.clear()
-        cache[key] = hit
+        remember(cache, key, hit)
     return hit
 
 

@@ -37,6 +37,7 @@ import numpy as np
 
 from .contacts import CONTACT_MODELS, Contact, contact_normal_components, contact_rotation_local, contact_rotation_world
 from ..exceptions import ModelError
+from ..core.memo import remember
 from .hand import (Hand, _contract_hessians, check_hessian_layout, frame_placement_world, hessian_wrench_product,
                    joint_world_jacobians, kinematics)
 from ..core.linearization import Linearization, ReferenceGeometry, expand_stiffness
@@ -361,10 +362,8 @@ def _contact_layout(cts: Sequence[Contact]) -> tuple:
         Bs = [ct.B for ct in cts]
         for B in Bs:
             B.setflags(write=False)
-        if len(_LAYOUTS) > 256:
-            _LAYOUTS.clear()
-        lay = _LAYOUTS[key] = (comp, owner, tuple(sizes), starts, Bs,
-                               tuple(lab for ct in cts for lab in ct.labels), tuple(ct.name for ct in cts))
+        lay = remember(_LAYOUTS, key, (comp, owner, tuple(sizes), starts, Bs,
+                                       tuple(lab for ct in cts for lab in ct.labels), tuple(ct.name for ct in cts)))
     return lay
 
 
@@ -380,9 +379,7 @@ def _k_index(P: int) -> np.ndarray:
         Kidx[:, :, :, 3:] = np.arange(36 * P).reshape(2, P, 6, 3)
         Kidx[:, :, 3:, :3] = Kidx[:, :, :3, 3:]
         Kidx.setflags(write=False)
-        if len(_K_INDEX) > 256:
-            _K_INDEX.clear()
-        _K_INDEX[P] = Kidx
+        remember(_K_INDEX, P, Kidx)
     return Kidx
 
 

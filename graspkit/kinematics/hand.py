@@ -32,6 +32,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import HessianLayoutError, ModelError, UnknownName
+from ..core.memo import remember
 from ..io.file_state import file_state
 from ..models import bundled_models
 from .spatial import se3
@@ -510,9 +511,7 @@ def joint_world_jacobians(model: pin.Model, data: pin.Data, joint_ids) -> np.nda
         for p, j in enumerate(joint_ids):
             mask[p, 0, support_velocities(model, j)] = True
         same = np.array_equal(np.where(mask, np.ascontiguousarray(data.J), 0.0), ref)
-        if len(_SUPPORT_MASKS) > 256:
-            _SUPPORT_MASKS.clear()
-        _SUPPORT_MASKS[key] = (model, mask if same else None)
+        remember(_SUPPORT_MASKS, key, (model, mask if same else None))
         return ref
     if hit[1] is None:                                 # not that pattern: Pinocchio's per joint
         return np.array([pin.getJointJacobian(model, data, j, pin.WORLD) for j in joint_ids])
@@ -594,9 +593,7 @@ def _pair_targets(target: np.ndarray, nv: int) -> np.ndarray:
         t = target.ravel()
         pair = np.concatenate([t, t + (nv * nv + 1)])
         pair.setflags(write=False)
-        if len(_PAIR_TARGETS) > 256:
-            _PAIR_TARGETS.clear()
-        hit = _PAIR_TARGETS[id(target)] = (target, pair)
+        hit = remember(_PAIR_TARGETS, id(target), (target, pair))
     return hit[1]
 
 
@@ -634,9 +631,7 @@ def _support_rows(model: pin.Model, joint_ids, buf: np.ndarray) -> tuple[np.ndar
         target = np.tile(np.arange(nv * nv), (n, 1))
     for a in (rows, target):
         a.setflags(write=False)
-    if len(_SUPPORT_ROWS) > 256:
-        _SUPPORT_ROWS.clear()
-    _SUPPORT_ROWS[key] = (model, (rows, target))
+    remember(_SUPPORT_ROWS, key, (model, (rows, target)))
     return rows, target
 
 
