@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..exceptions import ArgumentError
-from ..core.closed_form import closed_form_stiffness
+from ..core.closed_form import CLOSED_FORM_PRODUCTS, closed_form_stiffness
 from ..core.fgm import MODELS, BlockSystem
 from ..core import lapack
 from ..core.rank import DEFAULT_RTOL, COND_WARN, RankDecision, decide_rank, range_basis
@@ -146,7 +146,7 @@ def grasp_stiffness(system: BlockSystem, *, rank_decided: bool = False) -> np.nd
         raise ArgumentError(f"grasp stiffness needs w as the first input, got {system.inputs}")
     if rank_decided and system.lin is not None and system.inputs == MODELS.get(system.model):
         try:                                         # a paper model with its default inputs
-            return closed_form_stiffness(system.lin, system.model)
+            return closed_form_stiffness(system.lin, system.model, system.derived.get(CLOSED_FORM_PRODUCTS))
         except np.linalg.LinAlgError:
             pass
     swapped = system.with_inputs(("u", *hand_in))

@@ -14,7 +14,10 @@ Sign convention as in (44): ``dν + W_ν dw + R_ν dx = 0``. Formulas: (123)–(
 (127)–(128) elastic joints, (130)–(132) soft synergies with the errata of (131) (``W_u`` has
 ``+ K_q S L T``; ``W_η = S^T W_τ + Σ W_σ``, i.e. ``- Σ L T``), eigengrasps from (121) + (62).
 Every inverse is a solve. :func:`graspkit.core.solve.canonical_form` uses this for a model with its
-default inputs and checks it against ``A_d^{-1} A_i`` in the tests.
+default inputs and checks it against ``A_d^{-1} A_i`` in the tests. :func:`closed_form` writes each
+block straight into its place in ``C`` (the coefficients are views of it) with the operands of the
+formulas as written, so the bits are those of separate products; the grasp stiffness
+(:func:`closed_form_stiffness`) reuses the products it shares with (123)–(124).
 """
 
 from __future__ import annotations
@@ -25,11 +28,17 @@ import numpy as np
 
 from ..exceptions import RankError, UnknownName
 from . import lapack
-from .fgm import FULLY_ACTUATED, MODELS
+from .fgm import FULLY_ACTUATED, MODEL_VARIABLES, MODELS
 from .linearization import Linearization
+from .memo import remember
 
 #: Condition number above which an inverted block is reported as (numerically) singular.
 SINGULAR_COND = 1e12
+
+#: Key of ``BlockSystem.derived`` under which :func:`graspkit.core.solve.canonical_form` keeps the
+#: products of :func:`fully_actuated_blocks` that :func:`closed_form_stiffness` reuses (they depend on
+#: ``A`` only).
+CLOSED_FORM_PRODUCTS = "core.closed_form.products"
 
 
 @dataclass(frozen=True)
@@ -58,61 +67,141 @@ def _hstack(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
-def fully_actuated_blocks(lin: Linearization, log: list | None = None) -> tuple[dict, dict]:
-    """``(W^f, R^f)``: the fully actuated canonical form (123)–(124), variables f, tau, u, C_h, C_o."""
+def fully_actuated_blocks(lin: Linearization, log: list | None = None,
+                          products: dict | None = None) -> tuple[dict, dict]:
+    """``(W^f, R^f)``: the fully actuated canonical form (123)–(124), variables f, tau, u, C_h, C_o.
+
+    ``products``: a dict that receives the products :func:`closed_form_stiffness` needs too
+    (``K_c G_t^T``, ``G K_c G_t^T``, ``G K_c``, ``J^T K_c``, ``J^T K_c J``), computed here with
+    the same operands, so that both get the same bits."""
     log = [] if log is None else log
     G, Gt, J, Q, U, Kc = lin.G, lin.Gt, lin.J, lin.Q, lin.U, lin.Kc
+    nw = lin.nw
     KcGtT = Kc @ Gt.T                                         # c x nw
     M = G @ KcGtT                                             # G K_c G_t^T
-    Minv_G_Kc = _solve("G K_c G_t^T", "(123)", M, _hstack(np.eye(lin.nw), G @ Kc), log)
-    Minv, N = Minv_G_Kc[:, :lin.nw], Minv_G_Kc[:, lin.nw:] @ J  # M^-1, M^-1 G K_c J
+    GKc = G @ Kc
+    Minv_G_Kc = _solve("G K_c G_t^T", "(123)", M, _hstack(_eye(nw), GKc), log)
+    Minv, N = Minv_G_Kc[:, :nw], Minv_G_Kc[:, nw:] @ J        # M^-1, M^-1 G K_c J
     JtKcGtT_U = J.T @ KcGtT - U
     GtN = Gt.T @ N
+    JtKc = J.T @ Kc
+    JtKcJ = JtKc @ J
+    if products is not None:
+        products.update(KcGtT=KcGtT, M=M, GKc=GKc, JtKc=JtKc, JtKcJ=JtKcJ)
     W = {"f": KcGtT @ Minv, "tau": JtKcGtT_U @ Minv, "u": -Minv,
-         "C_h": np.zeros((lin.c, lin.nw)), "C_o": -Gt.T @ Minv}                      # (123)
-    R = {"f": Kc @ (GtN - J), "tau": -Q - J.T @ Kc @ J + JtKcGtT_U @ N,
+         "C_h": np.zeros((lin.c, nw)), "C_o": -Gt.T @ Minv}                          # (123)
+    R = {"f": Kc @ (GtN - J), "tau": -Q - JtKcJ + JtKcGtT_U @ N,
          "u": -N, "C_h": -J, "C_o": -GtN}                                             # (124)
     return W, R
 
 
-def closed_form_coefficients(lin: Linearization, model: str) -> tuple[dict, list]:
-    """``coef[var][input]`` of ``model`` with its default inputs, and the log of inverted blocks."""
-    log: list = []
-    Wf, Rf = fully_actuated_blocks(lin, log)
-    if model == "rigid":
-        return {v: {"w": Wf[v], "q": Rf[v]} for v in FULLY_ACTUATED}, log
-    if model == "eigengrasp":                                # q = S sigma (62), eta = S^T tau + Sigma sigma (31)
-        S, Sg = lin.S, lin.Sigma
-        coef = {v: {"w": Wf[v], "sigma": Rf[v] @ S} for v in FULLY_ACTUATED}
-        coef["eta"] = {"w": S.T @ Wf["tau"], "sigma": S.T @ Rf["tau"] @ S - Sg}
-        coef["q"] = {"w": np.zeros((lin.nq, lin.nw)), "sigma": -S}
-        return coef, log
-    Kq = lin.Kq
-    HX = _solve("K_q - R_tau^f", "(127), (130) H", Kq - Rf["tau"], _hstack(Wf["tau"], Kq), log)
-    X, Y = HX[:, :lin.nw], HX[:, lin.nw:]                    # H W_tau^f, H K_q
-    if model == "elastic":                                   # (127)-(128)
-        coef = {v: {"w": Wf[v] + Rf[v] @ X, "q_r": Rf[v] @ Y} for v in FULLY_ACTUATED}
-        coef["q"] = {"w": -X, "q_r": -Y}
-        return coef, log
-    if model != "soft_synergy":
+def _eye(n: int) -> np.ndarray:
+    """``np.eye(n)``, read-only and shared."""
+    out = _EYES.get(n)
+    if out is None:
+        out = np.eye(n)
+        out.setflags(write=False)
+        remember(_EYES, n, out)
+    return out
+
+
+_EYES: dict = {}
+
+
+def _layout(model: str, sizes: dict) -> tuple[dict, int, int]:
+    """``(rows, n_rows, first)``: the rows of each dependent variable of ``model`` in ``C`` (in the
+    order of :data:`~graspkit.core.fgm.MODEL_VARIABLES`, as ``BlockSystem.dependent``), their
+    number, and the columns of the first input (``w``; the hand input's follow)."""
+    key = (model, tuple(sorted(sizes.items())))
+    hit = _LAYOUTS.get(key)
+    if hit is None:
+        rows, r = {}, 0
+        for v in MODEL_VARIABLES[model]:
+            if v not in MODELS[model]:
+                rows[v] = slice(r, r + sizes[v])
+                r += sizes[v]
+        hit = remember(_LAYOUTS, key, (rows, r, sizes[MODELS[model][0]]))
+    return hit
+
+
+_LAYOUTS: dict = {}
+
+
+def closed_form(lin: Linearization, model: str, products: dict | None = None) -> tuple[np.ndarray, dict, list]:
+    """``(C, coef, log)``: the canonical form's ``C`` (dependent variables of ``model`` in the order
+    of ``BlockSystem.dependent``, its default inputs' columns), ``coef[var][input]`` as views of
+    ``C``, and the log of inverted blocks. Each block is computed with the operations (and
+    operands) of the formulas above, written straight into its place in ``C``; ``products`` as in
+    :func:`fully_actuated_blocks`."""
+    if model not in MODELS:
         raise UnknownName("actuation model", model, MODELS)
-    S, Ks, Sg = lin.S, lin.Ks, lin.Sigma
-    T = S.T @ (Wf["tau"] + Rf["tau"] @ X)                    # (130)
-    LT_LKs = _solve("K_sigma + Sigma - S^T R_tau^f H K_q S", "(130) L^-1", Ks + Sg - S.T @ Rf["tau"] @ Y @ S,
-                    _hstack(T, Ks), log)
-    LT, LKs = LT_LKs[:, :lin.nw], LT_LKs[:, lin.nw:]
-    YS = Y @ S
-    HZ = X + YS @ LT                                         # H (W_tau^f + K_q S L T)
-    V = YS @ LKs                                             # H K_q S L K_sigma
-    coef = {v: {"w": Wf[v] + Rf[v] @ HZ, "sigma_r": Rf[v] @ V} for v in FULLY_ACTUATED}       # (131), (132)
-    coef["q"] = {"w": -HZ, "sigma_r": -V}
-    coef["q_r"] = {"w": -S @ LT, "sigma_r": -S @ LKs}
-    coef["sigma"] = {"w": -LT, "sigma_r": -LKs}
-    coef["eta"] = {k: S.T @ coef["tau"][k] + Sg @ coef["sigma"][k] for k in ("w", "sigma_r")}  # (31)
+    log: list = []
+    Wf, Rf = fully_actuated_blocks(lin, log, products)
+    c, nq, nw = lin.c, lin.nq, lin.nw
+    ns = lin.ns if model in ("soft_synergy", "eigengrasp") else 0
+    sizes = {"f": c, "tau": nq, "eta": ns, "u": nw, "C_h": c, "C_o": c, "q": nq, "q_r": nq,
+             "sigma": ns, "w": nw, "sigma_r": ns}
+    rows, r, k = _layout(model, sizes)
+    x = MODELS[model][1]
+    C = np.empty((r, k + sizes[x]))
+    w_of = {v: C[s, :k] for v, s in rows.items()}             # coef[v][w], coef[v][x]: views of C
+    x_of = {v: C[s, k:] for v, s in rows.items()}
+    if model == "rigid":
+        for v in FULLY_ACTUATED:
+            w_of[v][...], x_of[v][...] = Wf[v], Rf[v]
+    elif model == "eigengrasp":                               # q = S sigma (62), eta = S^T tau + Sigma sigma (31)
+        S, Sg = lin.S, lin.Sigma
+        for v in FULLY_ACTUATED:
+            w_of[v][...] = Wf[v]
+            np.matmul(Rf[v], S, out=x_of[v])
+        np.matmul(S.T, Wf["tau"], out=w_of["eta"])
+        np.subtract(S.T @ Rf["tau"] @ S, Sg, out=x_of["eta"])
+        w_of["q"][...] = 0.0
+        np.negative(S, out=x_of["q"])
+    else:
+        Kq = lin.Kq
+        HX = _solve("K_q - R_tau^f", "(127), (130) H", Kq - Rf["tau"], _hstack(Wf["tau"], Kq), log)
+        X, Y = HX[:, :nw], HX[:, nw:]                         # H W_tau^f, H K_q
+        if model == "elastic":                                # (127)-(128)
+            for v in FULLY_ACTUATED:
+                np.add(Wf[v], Rf[v] @ X, out=w_of[v])
+                np.matmul(Rf[v], Y, out=x_of[v])
+            np.negative(HX, out=C[rows["q"]])                 # [-X, -Y]
+        else:                                                 # soft_synergy (130)-(132)
+            S, Ks, Sg = lin.S, lin.Ks, lin.Sigma
+            T = S.T @ (Wf["tau"] + Rf["tau"] @ X)             # (130)
+            LT_LKs = _solve("K_sigma + Sigma - S^T R_tau^f H K_q S", "(130) L^-1", Ks + Sg - S.T @ Rf["tau"] @ Y @ S,
+                            _hstack(T, Ks), log)
+            LT, LKs = LT_LKs[:, :nw], LT_LKs[:, nw:]
+            YS = Y @ S
+            HZ = X + YS @ LT                                  # H (W_tau^f + K_q S L T)
+            V = YS @ LKs                                      # H K_q S L K_sigma
+            for v in FULLY_ACTUATED:                          # (131), (132)
+                if v != "tau":
+                    np.add(Wf[v], Rf[v] @ HZ, out=w_of[v])
+                    np.matmul(Rf[v], V, out=x_of[v])
+            # eta (31) from tau and sigma: products of contiguous operands (a view of C as the
+            # operand of a product can change its last bits)
+            tau_w, tau_x, sigma_w, sigma_x = Wf["tau"] + Rf["tau"] @ HZ, Rf["tau"] @ V, -LT, -LKs
+            w_of["tau"][...], x_of["tau"][...], w_of["sigma"][...], x_of["sigma"][...] = tau_w, tau_x, sigma_w, sigma_x
+            np.add(S.T @ tau_w, Sg @ sigma_w, out=w_of["eta"])
+            np.add(S.T @ tau_x, Sg @ sigma_x, out=x_of["eta"])
+            np.negative(HZ, out=w_of["q"])
+            np.negative(V, out=x_of["q"])
+            mS = -S
+            np.matmul(mS, LT, out=w_of["q_r"])
+            np.matmul(mS, LKs, out=x_of["q_r"])
+    return C, {v: {"w": w_of[v], x: x_of[v]} for v in rows}, log
+
+
+def closed_form_coefficients(lin: Linearization, model: str) -> tuple[dict, list]:
+    """``coef[var][input]`` of ``model`` with its default inputs, and the log of inverted blocks
+    (:func:`closed_form`'s, whose ``C`` holds them)."""
+    _, coef, log = closed_form(lin, model)
     return coef, log
 
 
-def closed_form_stiffness(lin: Linearization, model: str) -> np.ndarray:
+def closed_form_stiffness(lin: Linearization, model: str, products: dict | None = None) -> np.ndarray:
     """``K_g = dw/du`` with the hand input of ``model`` held (its default: ``q``, ``q_r``, ``σ_r``,
     ``σ``), from the equations directly (§4.4), without the swapped FGM.
 
@@ -122,15 +211,17 @@ def closed_form_stiffness(lin: Linearization, model: str) -> np.ndarray:
     ``H_e = K_q + Q + J^T K_c J``; soft synergies add ``q_r = S σ`` (29) and
     ``(K_σ + Σ + S^T K_q S) σ = S^T K_q q`` (31, 32, ``σ_r = 0``), one solve of size ``nq + ns``.
     Then ``K_g = G K_c G_t^T - G K_c J (dq/du)``. Raises ``numpy.linalg.LinAlgError`` when that
-    solve is singular (the caller falls back to the swapped FGM).
+    solve is singular (the caller falls back to the swapped FGM). ``products``: those
+    :func:`fully_actuated_blocks` recorded for ``lin`` (the same bits as computing them here).
     """
     G, Gt, J, Kc = lin.G, lin.Gt, lin.J, lin.Kc
-    KcGtT = Kc @ Gt.T
-    M = G @ KcGtT                                            # G K_c G_t^T
+    p = products if products else {}
+    KcGtT = p["KcGtT"] if p else Kc @ Gt.T
+    M = p["M"] if p else G @ KcGtT                           # G K_c G_t^T
     if model in ("rigid", "eigengrasp"):
         return M
-    JtKc = J.T @ Kc
-    He = lin.Kq + lin.Q + JtKc @ J
+    JtKc = p["JtKc"] if p else J.T @ Kc
+    He = lin.Kq + lin.Q + (p["JtKcJ"] if p else JtKc @ J)
     rhs = JtKc @ Gt.T - lin.U                                # nq x nw
     if model == "elastic":
         dq = np.linalg.solve(He, rhs)
@@ -149,4 +240,4 @@ def closed_form_stiffness(lin: Linearization, model: str) -> np.ndarray:
     total = float(np.add.reduce(dq, axis=None))       # NaN and inf propagate into the sum
     if total - total != 0.0:
         raise np.linalg.LinAlgError("singular")
-    return M - (G @ Kc @ J) @ dq
+    return M - ((p["GKc"] if p else G @ Kc) @ J) @ dq

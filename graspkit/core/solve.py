@@ -30,8 +30,8 @@ from typing import Mapping
 import numpy as np
 
 from ..exceptions import ArgumentError, RankError, SingularPivotError
-from .closed_form import closed_form_coefficients
-from .fgm import MODELS, BlockSystem, match_pivots
+from .closed_form import CLOSED_FORM_PRODUCTS, closed_form
+from .fgm import MODEL_VARIABLES, MODELS, BlockSystem, match_pivots
 from .scaling import equilibration
 from .rank import DEFAULT_RTOL, NEAR_FACTOR, RankDecision, decide_rank, null_space, svd_rank
 from .memo import remember
@@ -457,23 +457,14 @@ def canonical_form(system: BlockSystem, method: str = "auto", *, check_rank: boo
     ``check_rank=False`` skips the SVD rank decision of ``A_d`` in the ``lu`` method, for callers
     that have already decided it another way (``condition`` is then NaN).
     """
-    applies = system.lin is not None and system.model in MODELS and system.inputs == MODELS[system.model]
+    applies = (system.lin is not None and system.model in MODELS and system.inputs == MODELS[system.model]
+               and system.names == MODEL_VARIABLES[system.model])    # C's rows in closed_form's order
     if method == "closed_form" and not applies:
         raise ArgumentError(f"no closed form for model {system.model!r} with inputs {system.inputs}")
     if method in ("auto", "closed_form") and applies:
-        coef, log = closed_form_coefficients(system.lin, system.model)
-        sizes = system.sizes
-        r, n = system.shape
-        C = np.empty((r, n - r))                     # A_d is square (the inputs' sizes were checked)
-        r = 0
-        for v in system.dependent:                   # [coef[v][inputs]] row after row
-            c, n = 0, sizes[v]
-            for i in system.inputs:
-                C[r:r + n, c:c + sizes[i]] = coef[v][i]
-                c += sizes[i]
-            r += n
+        C, coef, log = closed_form(system.lin, system.model, system.derived.setdefault(CLOSED_FORM_PRODUCTS, {}))
         cond = max(b.condition for b in log)
-        return CanonicalForm(system, C, {v: coef[v] for v in system.dependent}, "closed form (App. D)", cond)
+        return CanonicalForm(system, C, coef, "closed form (App. D)", cond)
     if method not in ("auto", "lu", "closed_form"):
         raise ValueError(f"unknown method {method!r}: choose auto, lu or closed_form")
     A = system.A
