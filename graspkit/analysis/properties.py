@@ -33,6 +33,7 @@ from ..core.closed_form import CLOSED_FORM_PRODUCTS, closed_form_stiffness
 from ..core.fgm import MODELS, BlockSystem
 from ..core import lapack
 from ..core.rank import DEFAULT_RTOL, COND_WARN, RankDecision, decide_rank, range_basis
+from ..core.memo import remember
 from ..core.solve import CanonicalForm, _dep_ind_columns, canonical_form
 
 
@@ -153,13 +154,31 @@ def grasp_stiffness(system: BlockSystem, *, rank_decided: bool = False) -> np.nd
     return -canonical_form(swapped, "lu", check_rank=not rank_decided).coef["w"]["u"]
 
 
-def _range_in_user_units(cf: CanonicalForm, var: str, inp: str, rtol: float, scale: float, label: str):
-    """Orthonormal basis of ``range(coef[var][inp])`` (user units), decided in equilibrated units."""
-    B, dec = range_basis(cf.scaled_coef(var, inp), rtol, label=label, scale=scale)
+def _range_in_user_units(scaled: np.ndarray, col_scale: np.ndarray, rtol: float, scale: float, label: str):
+    """Orthonormal basis of ``range(coef[var][inp])`` (user units) from its equilibrated block
+    ``scaled`` (the rank decided there) and the column scales ``col_scale`` of ``var``."""
+    B, dec = range_basis(scaled, rtol, label=label, scale=scale)
     if dec.rank == 0:
         return B, dec
-    Q = lapack.qr_q(cf.col_scale[cf.system.slice(var)][:, None] * B)   # ỹ = dy / D_c -> dy
+    Q = lapack.qr_q(col_scale[:, None] * B)                  # ỹ = dy / D_c -> dy
     return Q, dec
+
+
+def _dependent_rows(system: BlockSystem) -> dict:
+    """Rows of each dependent variable in the canonical form's ``C`` (memoised per structure)."""
+    key = (system.derived.get("core.fgm.structure"), system.inputs)
+    hit = _ROWS.get(key) if key[0] is not None else None
+    if hit is None:
+        hit, r = {}, 0
+        for v in system.dependent:
+            hit[v] = slice(r, r + system.sizes[v])
+            r += system.sizes[v]
+        if key[0] is not None:
+            remember(_ROWS, key, hit)
+    return hit
+
+
+_ROWS: dict = {}
 
 
 def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspProperties:
@@ -178,8 +197,11 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
     Cx = cf.C[:, system.sizes[system.inputs[0]]:] * (d[system.slice(x)][None, :] / d_dep[:, None])
     # |C̃_x|_2 from its (ns x ns) Gram: the largest eigenvalue is exact to a few ulps
     scale = float(np.sqrt(max(lapack.eigvalsh(Cx.T @ Cx)[-1], 0.0))) if Cx.size else 0.0
-    internal, dec_f = _range_in_user_units(cf, "f", x, rtol, scale, "rank R_f (controllable internal forces)")
-    disp, dec_u = _range_in_user_units(cf, "u", x, rtol, scale, "rank R_u (controllable object displacements)")
+    rows = _dependent_rows(system)              # R̃_f, R̃_u: rows of C̃_x (cf.scaled_coef's numbers)
+    internal, dec_f = _range_in_user_units(Cx[rows["f"]], d[system.slice("f")], rtol, scale,
+                                           "rank R_f (controllable internal forces)")
+    disp, dec_u = _range_in_user_units(Cx[rows["u"]], d[system.slice("u")], rtol, scale,
+                                       "rank R_u (controllable object displacements)")
     Cg = -Wu                                                    # §4.4
     warnings = []
     if cf.condition > COND_WARN:

@@ -260,41 +260,39 @@ class _GroupedLayout:
         for a in (self.take, self.zero, self.off, self.starts):
             a.setflags(write=False)
 
-    def norms(self, values: np.ndarray) -> list:
-        """``[(h, g, |A_hg|_2)]`` of the non-zero blocks, in row-major block order, from ``values``
-        (the equations' blocks laid end to end): the numbers of :meth:`_Blocks.norms` (the same
-        block entries in the same order go into every Gram)."""
+    def block_norms(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(nonzero, norms)``: which of :attr:`blocks` are non-zero (a bool array) and their
+        ``|A_hg|_2`` (in block order), from ``values`` (the equations' blocks laid end to end): the
+        numbers of :meth:`_Blocks.norms` (the same block entries in the same order go into every
+        Gram). The largest ``|entry|`` of a (rectangular-)diagonal block, exactly; else the square
+        root of the largest eigenvalue of its smaller Gram (``B B^T`` or ``B^T B``)."""
         if not self.blocks:
-            return []
+            return np.zeros(0, dtype=bool), np.zeros(0)
         v = values.take(self.take)
         if self.partial:
             v[self.zero] = 0.0
         a = np.abs(v)
-        absmax = np.maximum.reduceat(a, self.starts).tolist()
+        top = np.maximum.reduceat(a, self.starts)
         a *= self.off
-        offmax = np.maximum.reduceat(a, self.starts).tolist()
-        out, by_size = [], {}
-        for (h, g, k, nr, nc), top, o in zip(self.blocks, absmax, offmax):
-            if top == 0.0:
-                continue
-            if o > 0.0:                          # not (rectangular-)diagonal: |B|_2 from its Gram
-                B = v[k:k + nr * nc].reshape(nr, nc)
-                Gm = B @ B.T if nr <= nc else B.T @ B
-                # the FGM repeats blocks (J and -J^T, S and -S^T, G and G_t^T): a Gram equal to
-                # one already seen (the same bytes) has the same eigenvalues
-                same = by_size.setdefault(Gm.shape[0], {})
-                users = same.get(key := Gm.tobytes())
-                if users is None:
-                    same[key] = ([len(out)], Gm)
-                else:
-                    users[0].append(len(out))
-            out.append([h, g, top])              # diagonal blocks: the largest |entry|, exactly
-        for items in by_size.values():
-            for users, Gm in items.values():      # one dsyevd per Gram (numpy's stacked call costs more)
-                val = float(lapack.eigvalsh(Gm)[-1])
-                for i in users:
-                    out[i][2] = max(val, 0.0) ** 0.5
-        return [tuple(e) for e in out]
+        nonzero = top > 0.0
+        # not (rectangular-)diagonal: |B|_2 from its Gram; the FGM repeats blocks (J and -J^T, S and
+        # -S^T, G and G_t^T): a Gram equal to one already seen (the same bytes) has the same eigenvalues
+        seen: dict = {}
+        for i in np.flatnonzero(np.maximum.reduceat(a, self.starts) > 0.0).tolist():
+            _, _, k, nr, nc = self.blocks[i]
+            B = v[k:k + nr * nc].reshape(nr, nc)
+            Gm = B @ B.T if nr <= nc else B.T @ B
+            val = seen.get(key := Gm.tobytes())
+            if val is None:                      # one dsyevd per Gram (numpy's stacked call costs more)
+                val = seen[key] = max(float(lapack.eigvalsh(Gm)[-1]), 0.0) ** 0.5
+            top[i] = val
+        return nonzero, top[nonzero]
+
+    def norms(self, values: np.ndarray) -> list:
+        """``[(h, g, |A_hg|_2)]`` of the non-zero blocks, in row-major block order (:meth:`block_norms`)."""
+        nonzero, vals = self.block_norms(values)
+        blocks = [b for b, nz in zip(self.blocks, nonzero.tolist()) if nz]
+        return [(h, g, val) for (h, g, *_), val in zip(blocks, vals.tolist())]
 
 
 def _block_list(system: BlockSystem) -> list:
@@ -351,15 +349,15 @@ def group_scales(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
     :func:`equilibration` for the cached value.
     """
     rows, cols, blocks, _, _, index, pinvs = _layout(system)
-    norms = blocks.norms(np.concatenate(_block_list(system), axis=None, dtype=float))
+    nonzero, vals = blocks.block_norms(np.concatenate(_block_list(system), axis=None, dtype=float))
     n = len(rows) + len(cols)
     x = np.zeros(n + 1)                           # (rho; gamma; 0)
-    if norms:
-        pattern = tuple((h, g) for h, g, _ in norms)
-        P = pinvs.get(pattern)                    # curtis_reid's operator, per pattern of this layout
+    if vals.size:
+        P = pinvs.get(key := nonzero.tobytes())   # curtis_reid's operator, per pattern of this layout
         if P is None:
-            P = pinvs[pattern] = _design_pinv(pattern, len(rows), len(cols))
-        x[:n] = P @ np.log(np.array([v for _, _, v in norms]))
+            pattern = tuple((h, g) for (h, g, *_), nz in zip(blocks.blocks, nonzero.tolist()) if nz)
+            P = pinvs[key] = _design_pinv(pattern, len(rows), len(cols))
+        x[:n] = P @ np.log(vals)
     d = np.exp(-x)[index]
     r = system.shape[0]
     return d[:r], d[r:]

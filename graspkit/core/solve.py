@@ -457,8 +457,10 @@ def canonical_form(system: BlockSystem, method: str = "auto", *, check_rank: boo
     ``check_rank=False`` skips the SVD rank decision of ``A_d`` in the ``lu`` method, for callers
     that have already decided it another way (``condition`` is then NaN).
     """
+    structure = system.derived.get("core.fgm.structure")      # build_fgm's (model, sizes, ...): its variables
     applies = (system.lin is not None and system.model in MODELS and system.inputs == MODELS[system.model]
-               and system.names == MODEL_VARIABLES[system.model])    # C's rows in closed_form's order
+               and ((structure is not None and structure[1] == system.model)
+                    or system.names == MODEL_VARIABLES[system.model]))    # C's rows in closed_form's order
     if method == "closed_form" and not applies:
         raise ArgumentError(f"no closed form for model {system.model!r} with inputs {system.inputs}")
     if method in ("auto", "closed_form") and applies:
