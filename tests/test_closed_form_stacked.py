@@ -147,3 +147,52 @@ def test_closed_form_singular_block_raises_rank_error():
             closed_form(bad, model)
         with pytest.raises(RankError, match=r"G K_c G_t\^T \(123\) is singular"):
             canonical_form(build_fgm(bad, model))
+
+
+# --- condition numbers: bounded by the solve, the SVD only when read or needed -------------------
+def test_condition_bound_settles_the_same_decisions():
+    """``K_q - R_tau^f`` is bounded by ``2 |H|_F |H^-1|_F`` from the solve; its exact condition
+    number (read lazily) is the SVD's, and every threshold decision equals ``cond > limit``."""
+    from graspkit.core.closed_form import BlockInverse
+
+    for p in LINS:
+        lin = p.values[0]
+        if lin.S is None:
+            continue
+        _, _, log = closed_form(lin, "soft_synergy")
+        H = [b for b in log if b.name == "K_q - R_tau^f"][0]
+        assert H.bound is not None and H._condition is None          # no SVD made yet
+        exact = _coefficients_ref(lin, "soft_synergy")[1][1]
+        for limit in (exact / 2, exact * (1 - 1e-12), exact * (1 + 1e-12), H.bound, 1e10, 1e12):
+            fresh = closed_form(lin, "soft_synergy")[2][1]
+            assert fresh.exceeds(limit) == (exact > limit)
+        assert exact <= H.bound and H.condition == exact
+        cf = canonical_form(build_fgm(lin, "soft_synergy"))
+        assert cf.condition_exceeds(1e10) == (cf.condition > 1e10)
+        assert BlockInverse("K", "(0)", 3.0).exceeds(2.0) and not BlockInverse("K", "(0)", 3.0).exceeds(3.0)
+
+
+def test_bounded_solve_of_a_singular_block_raises_without_warnings():
+    import warnings
+
+    from graspkit.core.closed_form import _solve
+
+    rng = np.random.default_rng(3)
+    U, _, Vt = np.linalg.svd(rng.normal(size=(5, 5)))
+    for s_min in (0.0, 1e-13, 1e-11):                  # exactly singular, cond 1e13 (singular), cond 1e11
+        K = U @ np.diag([1.0, 0.5, 0.3, 0.2, s_min]) @ Vt
+        if s_min == 0.0:
+            K = np.ones((5, 5))                        # an exactly zero LU pivot
+        B = np.hstack([rng.normal(size=(5, 2)), np.eye(5)])
+        s = np.linalg.svd(K, compute_uv=False)
+        cond = s[0] / s[-1] if s[-1] > 0 else np.inf
+        log = []
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            if cond > SINGULAR_COND:
+                with pytest.raises(RankError, match=r"K \(0\) is singular"):
+                    _solve("K", "(0)", K, B, log, lambda X: X[:, 2:])
+            else:
+                X = _solve("K", "(0)", K, B, log, lambda X: X[:, 2:])
+                assert np.array_equal(X, np.linalg.solve(K, B))
+        assert log[0].condition == cond

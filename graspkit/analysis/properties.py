@@ -84,10 +84,14 @@ class GraspProperties:
     stiffness: np.ndarray | None
     stiffness_check: float
     asymmetry: float
-    condition: float
     warnings: tuple[str, ...]
 
     object_jacobian: np.ndarray | None = None
+
+    @property
+    def condition(self) -> float:
+        """Condition number of ``A_d`` (inputs w, x): :attr:`CanonicalForm.condition`."""
+        return self.canonical.condition
 
     def _Jo(self) -> np.ndarray:
         return np.eye(len(self.compliance)) if self.object_jacobian is None else self.object_jacobian
@@ -204,7 +208,7 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
                                        "rank R_u (controllable object displacements)")
     Cg = -Wu                                                    # §4.4
     warnings = []
-    if cf.condition > COND_WARN:
+    if cf.condition_exceeds(COND_WARN):
         warnings.append(f"A_d is ill-conditioned (cond {cf.condition:.2g}): results may be unreliable")
     for d in (dec_f, dec_u):
         if d.near:
@@ -228,7 +232,7 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
     v, a = Cb.ravel(), (Cb - Cb.T).ravel()                       # Frobenius norms, as numpy.linalg.norm
     norm = math.sqrt(v.dot(v))
     asym = math.sqrt(a.dot(a)) / norm if norm > 0 else 0.0
-    return GraspProperties(cf, internal, dec_f, -Wf, disp, dec_u, Cg, Kg, check, asym, cf.condition, tuple(warnings),
+    return GraspProperties(cf, internal, dec_f, -Wf, disp, dec_u, Cg, Kg, check, asym, tuple(warnings),
                            Jo)
 
 

@@ -22,7 +22,7 @@ formulas as written, so the bits are those of separate products; the grasp stiff
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
 
 import numpy as np
 
@@ -41,23 +41,78 @@ SINGULAR_COND = 1e12
 CLOSED_FORM_PRODUCTS = "core.closed_form.products"
 
 
-@dataclass(frozen=True)
 class BlockInverse:
-    """One small matrix inverted by the closed form, with its condition number."""
+    """One small matrix ``K`` inverted by the closed form, with its condition number
+    ``condition = s_max / s_min`` (2-norm, from the SVD of ``K``).
 
-    name: str
-    equation: str
-    condition: float
+    ``bound``: an upper bound of the condition number, ``2 |K|_F |K^{-1}|_F`` from the inverse the
+    solve gave (``cond_2 <= |K|_F |K^{-1}|_F``; the factor 2 covers the rounding of the computed
+    inverse), or None. When a bound is known, the SVD is made only when the condition number is
+    read, or when the bound does not settle a threshold (:meth:`exceeds`)."""
+
+    __slots__ = ("name", "equation", "bound", "_matrix", "_condition")
+
+    def __init__(self, name: str, equation: str, condition: float | None = None, *,
+                 matrix: np.ndarray | None = None, bound: float | None = None):
+        self.name, self.equation, self.bound = name, equation, bound
+        self._matrix, self._condition = matrix, condition
+
+    @property
+    def condition(self) -> float:
+        if self._condition is None:
+            self._condition, self._matrix = _condition_number(self._matrix), None
+        return self._condition
+
+    def exceeds(self, limit: float) -> bool:
+        """``condition > limit``, without the SVD when the bound is at most ``limit``."""
+        if self._condition is None and self.bound is not None and self.bound <= limit:
+            return False
+        return self.condition > limit
+
+    def __repr__(self) -> str:
+        return f"BlockInverse(name={self.name!r}, equation={self.equation!r}, condition={self.condition!r})"
 
 
-def _solve(name: str, equation: str, K: np.ndarray, B: np.ndarray, log: list) -> np.ndarray:
-    """``K^{-1} B`` by LU, after checking that ``K`` (a named block) is not singular."""
+def _condition_number(K: np.ndarray) -> float:
     s = lapack.singular_values(K)
-    cond = float(s[0] / s[-1]) if s[-1] > 0 else np.inf
-    log.append(BlockInverse(name, equation, cond))
+    return float(s[0] / s[-1]) if s[-1] > 0 else np.inf
+
+
+def _frobenius(a: np.ndarray) -> float:
+    v = a.ravel()
+    return math.sqrt(v.dot(v))
+
+
+def _solve(name: str, equation: str, K: np.ndarray, B: np.ndarray, log: list, inverse=None) -> np.ndarray:
+    """``K^{-1} B`` by LU, after checking that ``K`` (a named block) is not singular
+    (condition number at most :data:`SINGULAR_COND`, else :class:`RankError`).
+
+    ``inverse``: a function of the solution giving ``K^{-1}`` (when ``B`` holds an invertible
+    matrix), or None. With it the LU solve comes first and bounds the condition number
+    (:class:`BlockInverse`); the SVD decides only when the bound exceeds :data:`SINGULAR_COND`.
+    Both ways give the same decision, the same solution (numpy's LU) and the same condition number."""
+    if inverse is None:
+        cond = _condition_number(K)
+        block = BlockInverse(name, equation, cond)
+    else:
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):   # exactly singular: NaN, no warning
+            X = lapack.solve_unchecked(K, B)
+            bound = 2.0 * _frobenius(K) * _frobenius(inverse(X))              # NaN if X is not finite
+        block = BlockInverse(name, equation, matrix=K, bound=bound)
+        if bound <= SINGULAR_COND:
+            log.append(block)
+            return X
+        cond = block.condition
+    log.append(block)
     if not np.isfinite(cond) or cond > SINGULAR_COND:
         raise RankError(f"{name} {equation} is singular (condition number {cond:.3g}): the inputs do not determine the system")
     return lapack.solve_nonsingular(K, B)
+
+
+def _diagonal(K: np.ndarray) -> np.ndarray | None:
+    """The diagonal of ``K`` if ``K`` is diagonal with no zero on it, else None."""
+    d = K.diagonal()
+    return d if np.count_nonzero(K) == np.count_nonzero(d) == d.size else None
 
 
 def _hstack(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -160,7 +215,9 @@ def closed_form(lin: Linearization, model: str, products: dict | None = None) ->
         np.negative(S, out=x_of["q"])
     else:
         Kq = lin.Kq
-        HX = _solve("K_q - R_tau^f", "(127), (130) H", Kq - Rf["tau"], _hstack(Wf["tau"], Kq), log)
+        kq = _diagonal(Kq)                                    # H^-1 = (H^-1 K_q) K_q^-1 for a diagonal K_q
+        HX = _solve("K_q - R_tau^f", "(127), (130) H", Kq - Rf["tau"], _hstack(Wf["tau"], Kq), log,
+                    None if kq is None else (lambda HX: HX[:, nw:] / kq[None, :]))
         X, Y = HX[:, :nw], HX[:, nw:]                         # H W_tau^f, H K_q
         if model == "elastic":                                # (127)-(128)
             for v in FULLY_ACTUATED:

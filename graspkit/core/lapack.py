@@ -70,6 +70,18 @@ def qr_q(a: np.ndarray) -> np.ndarray:
     return q if info == 0 else np.linalg.qr(a)[0]
 
 
+def solve_unchecked(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """numpy's LU solve kernel on 2-D float64 ``a``, ``b`` without any check: the bits of
+    ``numpy.linalg.solve``; an exactly singular ``a`` gives NaN (and numpy's floating-point
+    warning, unless the caller runs it under ``numpy.errstate``)."""
+    if _UMATH is None or a.dtype != np.float64 or b.dtype != np.float64:    # pragma: no cover
+        try:
+            return np.linalg.solve(a, b)
+        except np.linalg.LinAlgError:
+            return np.full(np.shape(b), np.nan)
+    return _UMATH.solve(a, b, signature="dd->d")
+
+
 def solve_nonsingular(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``numpy.linalg.solve(a, b)`` (2-D float64 ``a``, ``b``) for an ``a`` whose condition number the
     caller has checked: numpy's LU kernel without its argument checks; a non-finite result (an

@@ -368,8 +368,20 @@ class CanonicalForm:
     C: np.ndarray
     coef: dict
     method: str
-    condition: float
+    _condition: float | tuple = field(repr=False)      # a number, or the closed form's BlockInverse log
     _col_scale: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def condition(self) -> float:
+        """cond(equilibrated ``A_d``) (``lu``), the largest condition number of the blocks the closed
+        form inverted (computed on first use), or NaN."""
+        c = self._condition
+        return max(b.condition for b in c) if isinstance(c, tuple) else c
+
+    def condition_exceeds(self, limit: float) -> bool:
+        """``condition > limit`` (the closed form's bounds settle it without an SVD where they can)."""
+        c = self._condition
+        return any(b.exceeds(limit) for b in c) if isinstance(c, tuple) else c > limit
 
     @property
     def col_scale(self) -> np.ndarray:
@@ -465,8 +477,7 @@ def canonical_form(system: BlockSystem, method: str = "auto", *, check_rank: boo
         raise ArgumentError(f"no closed form for model {system.model!r} with inputs {system.inputs}")
     if method in ("auto", "closed_form") and applies:
         C, coef, log = closed_form(system.lin, system.model, system.derived.setdefault(CLOSED_FORM_PRODUCTS, {}))
-        cond = max(b.condition for b in log)
-        return CanonicalForm(system, C, coef, "closed form (App. D)", cond)
+        return CanonicalForm(system, C, coef, "closed form (App. D)", tuple(log))
     if method not in ("auto", "lu", "closed_form"):
         raise ValueError(f"unknown method {method!r}: choose auto, lu or closed_form")
     A = system.A
