@@ -44,6 +44,7 @@ from __future__ import annotations
 
 from dataclasses import InitVar, dataclass, field
 from functools import cached_property
+from types import MappingProxyType
 from typing import Iterable, Mapping, Sequence
 
 import numpy as np
@@ -158,6 +159,13 @@ class Equation:
     def rows(self) -> int:
         return next(iter(self.blocks.values())).shape[0]
 
+    @classmethod
+    def _of(cls, name: str, blocks: Mapping[str, np.ndarray], ref: str) -> "Equation":
+        """``cls(name, blocks, ref)`` without the frozen dataclass ``__init__`` (build_fgm's rows)."""
+        eq = object.__new__(cls)
+        eq.__dict__.update(name=name, blocks=blocks, ref=ref)
+        return eq
+
 
 @dataclass(frozen=True)
 class BlockSystem:
@@ -184,6 +192,14 @@ class BlockSystem:
     checked: InitVar[bool] = False
 
     def __post_init__(self, checked: bool = False):
+        # build_fgm's systems: the structure (variables, equation rows, inputs) was checked once; the
+        # structure-only properties are shared read-only between the systems of one structure
+        memo_key = (self.derived.get("core.fgm.structure"), self.inputs) if checked else (None,)
+        if memo_key[0] is not None:
+            hit = _CHECKED.get(memo_key)
+            if hit is not None:
+                self.__dict__.update(hit)
+                return
         names = [v.name for v in self.variables]
         if len(set(names)) != len(names):
             raise BlockShapeError(f"duplicate variable names in {names}")
@@ -215,6 +231,10 @@ class BlockSystem:
             raise ArgumentError(
                 f"inputs {', '.join(self.inputs)} have {n_in} components but the system has "
                 f"{c} unknowns and {r} equations: it needs exactly {c - r} input components")
+        if memo_key[0] is not None:
+            remember(_CHECKED, memo_key, {"names": self.names, "sizes": MappingProxyType(self.sizes),
+                                          "dependent": self.dependent, "shape": self.shape,
+                                          "_slices": MappingProxyType(self._slices)})
 
     # structure ----------------------------------------------------------------------------------
     @cached_property
@@ -364,7 +384,7 @@ def build_fgm(lin: Linearization, model: str = "soft_synergy", inputs: Sequence[
         hit = remember(_STRUCTURES, key, (variables, eyes))
     variables, eyes = hit
     blocks = {k: getattr(lin, k) for k in ("G", "Gt", "J", "Q", "U", "Kc", "Kq", "Ks", "S", "Sigma")}
-    eqs = tuple(Equation(n, b, ref) for n, b, ref in model_equations(model, blocks, eyes.__getitem__))
+    eqs = tuple(Equation._of(n, b, ref) for n, b, ref in model_equations(model, blocks, eyes.__getitem__))
     chosen = tuple(MODELS[model] if inputs is None else inputs)
     # the Linearization checked every block (shape, finiteness): the blocks here are those,
     # their negatives and identities
@@ -373,6 +393,9 @@ def build_fgm(lin: Linearization, model: str = "soft_synergy", inputs: Sequence[
 
 #: build_fgm's structures: (model, sizes, labels) -> (variables, identity blocks)
 _STRUCTURES: dict = {}
+
+#: (build_fgm's structure key, inputs) -> the structure-only properties of a checked BlockSystem
+_CHECKED: dict = {}
 
 
 def with_default_inputs(system: BlockSystem) -> BlockSystem:

@@ -1,0 +1,38 @@
+"""build_fgm's systems share their structure-only properties (issue #14): the checks of a
+structure and inputs run once; another system of the same structure has the same names, sizes,
+shape, dependent variables and slices as a system checked in full, and wrong inputs still raise."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from graspkit.core.fgm import BlockSystem, build_fgm
+from graspkit.exceptions import ArgumentError, UnknownName
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_memoised_structure_equals_a_full_check():
+    import warnings
+
+    from graspkit.api import load
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        lin = load(ROOT / "configs" / "human_syngrasp_example.yaml").linearization
+    for inputs in (None, ("u", "sigma_r"), ("w", "eta")):
+        a, b = build_fgm(lin, inputs=inputs), build_fgm(lin, inputs=inputs)     # the second from the memo
+        full = BlockSystem(a.variables, a.equations, a.inputs, a.model, lin)   # no structure key: checked in full
+        for s in (a, b):
+            assert (s.names, dict(s.sizes), s.shape, s.dependent) == (full.names, full.sizes, full.shape, full.dependent)
+            assert [s.slice(n) for n in s.names] == [full.slice(n) for n in full.names]
+            assert np.array_equal(s.A, full.A)
+        assert np.array_equal(a.with_inputs(("u", "sigma_r")).A, full.A)
+    with pytest.raises(TypeError):
+        b.sizes["f"] = 1                                              # shared: read-only
+    for _ in range(2):                                                # not memoised: raises every time
+        with pytest.raises(ArgumentError):
+            build_fgm(lin, inputs=("w",))
+        with pytest.raises(UnknownName):
+            build_fgm(lin, inputs=("w", "nope"))
