@@ -5,8 +5,9 @@ numbers of the computations they replace, bit for bit:
   Hessian contraction over the support rows) equals the first call and a new Grasp's; a changed
   contact list or joint stiffness rebuilds the plan; the plan's frame placements (references into
   ``data.oMf``) follow a new configuration and a deep copy; a NaN reaches the one finiteness sum;
-* the equilibration's block norms gathered from the equations' blocks equal ``block_entries`` of
-  the assembled FGM (the non-zero pass over ``A``), on every model of every bundled config;
+* the equilibration's block norms gathered from the Linearization's matrices (build_fgm's FGM) and
+  from the equations' blocks (any other system) equal ``block_entries`` of the assembled FGM (the
+  non-zero pass over ``A``), on every model of every bundled config;
 * ``core.lapack`` equals ``numpy.linalg``.
 """
 
@@ -17,8 +18,8 @@ import numpy as np
 import pytest
 
 from graspkit.core import lapack
-from graspkit.core.fgm import MODELS, build_fgm
-from graspkit.core.scaling import _block_list, _layout, block_entries, scaling_groups
+from graspkit.core.fgm import MODELS, BlockSystem, build_fgm
+from graspkit.core.scaling import _block_list, _layout, _layout_values, block_entries, scaling_groups
 from graspkit.exceptions import NonFiniteError
 from graspkit.kinematics.grasp import Grasp, linearize
 
@@ -94,11 +95,18 @@ def test_block_norms_from_the_blocks_equal_those_of_A(cfg):
             continue
         system = build_fgm(lin, model)
         rows, cols = scaling_groups(system)
-        values = np.concatenate([np.asarray(b, dtype=float).ravel() for b in _block_list(system)])
-        new = _layout(system)[2].norms(values)
+        layout = _layout(system)
         ref = block_entries(system.A, rows, cols)
-        assert [e[:2] for e in new] == [e[:2] for e in ref]
-        assert [np.log(e[2]) for e in new] == [e[2] for e in ref]
+        assert layout[7] is not None                    # build_fgm's: from the Linearization's matrices
+        for values in (_layout_values(system, layout[7]), None):
+            if values is None:                          # the same layout from the blocks laid end to end
+                bare = BlockSystem(system.variables, system.equations, system.inputs, system.model, system.lin)
+                layout = _layout(bare)
+                assert layout[7] is None
+                values = np.concatenate([np.asarray(b, dtype=float).ravel() for b in _block_list(bare)])
+            new = layout[2].norms(values)
+            assert [e[:2] for e in new] == [e[:2] for e in ref]
+            assert [np.log(e[2]) for e in new] == [e[2] for e in ref]
 
 
 def test_lapack_wrappers_equal_numpy():

@@ -381,17 +381,47 @@ def build_fgm(lin: Linearization, model: str = "soft_synergy", inputs: Sequence[
         for n, k in size.items():                      # identity blocks, shared read-only
             eyes[n] = np.eye(k)
             eyes[n].setflags(write=False)
-        hit = remember(_STRUCTURES, key, (variables, eyes))
-    variables, eyes = hit
-    blocks = {k: getattr(lin, k) for k in ("G", "Gt", "J", "Q", "U", "Kc", "Kq", "Ks", "S", "Sigma")}
+        tags = {k: _Source(k) for k in _LIN_BLOCKS}    # the same rows with the blocks' sources
+        sources = tuple((b.name, b.transposed) for _, row, _ in model_equations(model, tags, lambda v: _Source(None))
+                        for b in row.values())
+        hit = remember(_STRUCTURES, key, (variables, eyes, sources))
+    variables, eyes, sources = hit
+    blocks = {k: getattr(lin, k) for k in _LIN_BLOCKS}
     eqs = tuple(Equation._of(n, b, ref) for n, b, ref in model_equations(model, blocks, eyes.__getitem__))
     chosen = tuple(MODELS[model] if inputs is None else inputs)
     # the Linearization checked every block (shape, finiteness): the blocks here are those,
     # their negatives and identities
-    return BlockSystem(variables, eqs, chosen, model, lin, {"core.fgm.structure": key}, checked=True)
+    return BlockSystem(variables, eqs, chosen, model, lin, {"core.fgm.structure": key, BLOCK_SOURCES: sources},
+                       checked=True)
 
 
-#: build_fgm's structures: (model, sizes, labels) -> (variables, identity blocks)
+#: Key of ``BlockSystem.derived`` under which :func:`build_fgm` records where each block comes from:
+#: per block of :func:`graspkit.core.scaling._block_list`'s order, ``(name, transposed)`` with the
+#: :class:`Linearization` attribute the block is (up to its sign) that matrix or its transpose, or
+#: ``(None, False)`` for an identity block.
+BLOCK_SOURCES = "core.fgm.sources"
+
+_LIN_BLOCKS = ("G", "Gt", "J", "Q", "U", "Kc", "Kq", "Ks", "S", "Sigma")
+
+
+class _Source:
+    """A block of :func:`model_equations` by its source: the Linearization matrix and whether it is
+    transposed (the sign is dropped)."""
+
+    __slots__ = ("name", "transposed")
+
+    def __init__(self, name: str | None, transposed: bool = False):
+        self.name, self.transposed = name, transposed
+
+    def __neg__(self) -> "_Source":
+        return self
+
+    @property
+    def T(self) -> "_Source":
+        return _Source(self.name, not self.transposed)
+
+
+#: build_fgm's structures: (model, sizes, labels) -> (variables, identity blocks, block sources)
 _STRUCTURES: dict = {}
 
 #: (build_fgm's structure key, inputs) -> the structure-only properties of a checked BlockSystem

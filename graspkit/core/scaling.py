@@ -32,7 +32,7 @@ from typing import Sequence
 import numpy as np
 
 from . import lapack
-from .fgm import BlockSystem
+from .fgm import BLOCK_SOURCES, BlockSystem
 from .memo import remember
 
 #: Unit-homogeneous component groups of the spatial (6) and planar (3) object twists / wrenches.
@@ -221,23 +221,32 @@ def block_entries(A: np.ndarray, rows: Sequence[np.ndarray], cols: Sequence[np.n
 
 
 _LAYOUT_MEMO: dict = {}
+_ONE_ZERO = np.array([1.0, 0.0])
+_ONE_ZERO.setflags(write=False)
 
 
 class _GroupedLayout:
     """The blocks ``A[rows_h, cols_g]`` of :func:`scaling_groups` that the equations can fill (a
     block of no equation's variable is zero in every matrix of the structure), gathered in one
     ``take`` from the equations' blocks laid end to end (row-major, in the order of
-    :func:`_block_list`; so ``A`` itself is not needed): block after block, each row-major (a
+    :func:`_block_list`; so ``A`` itself is not needed) — for an FGM of
+    :func:`~graspkit.core.fgm.build_fgm`, from the Linearization's matrices its blocks are made of
+    (:data:`~graspkit.core.fgm.BLOCK_SOURCES`; the sign of a block changes no norm) and its
+    identity blocks' norms fixed once: block after block, each row-major (a
     block's segment, reshaped, is ``A[np.ix_(rows_h, cols_g)]`` entry for entry), with a 0/1 mask of
     the entries off each block's diagonal. The largest ``|entry|`` of every block, and of its
     off-diagonal part, are then one ``maximum.reduceat`` each over that vector, instead of a pass
     over the non-zeros of ``A`` and one gather per block."""
 
     def __init__(self, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray], shape: tuple[int, int],
-                 source: np.ndarray):
+                 source: np.ndarray, constants: tuple[int, np.ndarray] | None = None):
+        """``source``: the place of each entry of ``A`` in the values (-1: none); with
+        ``constants = (base, c)``, the values from ``base`` on are always ``c``: a block of constants
+        alone that is (rectangular-)diagonal (an identity) has its norm fixed here."""
         rows = [np.asarray(r, dtype=int) for r in rows]
         cols = [np.asarray(c, dtype=int) for c in cols]
-        take, off, starts, self.blocks = [], [], [], []
+        take, off, starts, self.blocks, fixed, live = [], [], [], [], [], []
+        base, constants = (None, None) if constants is None else constants
         k = 0
         for h, r in enumerate(rows):
             for g, c in enumerate(cols):
@@ -246,9 +255,18 @@ class _GroupedLayout:
                 src = source[np.ix_(r, c)].ravel()
                 if not np.any(src >= 0):
                     continue
+                o = (np.arange(len(r))[:, None] != np.arange(len(c))[None, :]).ravel()
+                if base is not None and np.all(src >= base):
+                    vals = np.abs(constants[src - base])
+                    if not np.any(vals[o]):              # an identity (or zero): |B|_2 = max |entry|
+                        self.blocks.append((h, g, -1, len(r), len(c)))
+                        fixed.append(float(vals.max()))
+                        continue
                 take.append(src)
-                off.append((np.arange(len(r))[:, None] != np.arange(len(c))[None, :]).ravel())
+                off.append(o)
+                live.append(len(self.blocks))
                 self.blocks.append((h, g, k, len(r), len(c)))
+                fixed.append(0.0)
                 starts.append(k)
                 k += len(r) * len(c)
         take = np.concatenate(take) if take else np.zeros(0, dtype=int)
@@ -257,7 +275,9 @@ class _GroupedLayout:
         self.zero = take < 0
         self.off = np.concatenate(off).astype(float) if off else np.zeros(0)
         self.starts = np.asarray(starts, dtype=int)
-        for a in (self.take, self.zero, self.off, self.starts):
+        self.fixed = np.asarray(fixed, dtype=float)     # the norm of each fixed block (0: computed)
+        self.live = np.asarray(live, dtype=int)         # the blocks computed, in block order
+        for a in (self.take, self.zero, self.off, self.starts, self.fixed, self.live):
             a.setflags(write=False)
 
     def block_norms(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -268,17 +288,22 @@ class _GroupedLayout:
         root of the largest eigenvalue of its smaller Gram (``B B^T`` or ``B^T B``)."""
         if not self.blocks:
             return np.zeros(0, dtype=bool), np.zeros(0)
-        v = values.take(self.take)
-        if self.partial:
-            v[self.zero] = 0.0
-        a = np.abs(v)
-        top = np.maximum.reduceat(a, self.starts)
-        a *= self.off
+        top = self.fixed.copy()
+        if self.live.size:
+            v = values.take(self.take)
+            if self.partial:
+                v[self.zero] = 0.0
+            a = np.abs(v)
+            top[self.live] = np.maximum.reduceat(a, self.starts)
+            a *= self.off
+            grams = self.live[np.maximum.reduceat(a, self.starts) > 0.0].tolist()
+        else:
+            grams = []
         nonzero = top > 0.0
         # not (rectangular-)diagonal: |B|_2 from its Gram; the FGM repeats blocks (J and -J^T, S and
         # -S^T, G and G_t^T): a Gram equal to one already seen (the same bytes) has the same eigenvalues
         seen: dict = {}
-        for i in np.flatnonzero(np.maximum.reduceat(a, self.starts) > 0.0).tolist():
+        for i in grams:
             _, _, k, nr, nc = self.blocks[i]
             B = v[k:k + nr * nc].reshape(nr, nc)
             Gm = B @ B.T if nr <= nc else B.T @ B
@@ -324,21 +349,51 @@ def _layout(system: BlockSystem) -> tuple:
             rg[idx] = h
         for g, idx in enumerate(cols):
             cg[idx] = g
-        source = np.full((r, c), -1)                   # entry of A -> its place in the blocks laid end to end
-        k = 0
+        source = np.full((r, c), -1)                   # entry of A -> its place in the values
+        tags = derived.get(BLOCK_SOURCES) if system.lin is not None else None
+        if tags is not None and len(tags) != sum(len(eq.blocks) for eq in system.equations):
+            tags = None                                # (not build_fgm's equations)
+        k, names, where = 0, [], {}
+        if tags is not None:                           # the values: the Linearization's matrices laid end to end, then 1, 0
+            for name, _ in tags:
+                if name is not None and name not in where:
+                    where[name] = k
+                    names.append(name)
+                    k += np.size(getattr(system.lin, name))
+            one = k
+        i = 0
         for rs, eq in zip(system.row_slices(), system.equations):
             for name in eq.blocks:
                 cs = system.slice(name)
-                n = (rs.stop - rs.start) * (cs.stop - cs.start)
-                source[rs, cs] = np.arange(k, k + n).reshape(rs.stop - rs.start, cs.stop - cs.start)
-                k += n
+                nr, nc = rs.stop - rs.start, cs.stop - cs.start
+                if tags is None:                       # the blocks laid end to end
+                    source[rs, cs] = np.arange(k, k + nr * nc).reshape(nr, nc)
+                    k += nr * nc
+                elif tags[i][0] is None:               # an identity: 1 on the diagonal, 0 off it
+                    source[rs, cs] = np.where(np.eye(nr, nc, dtype=bool), one, one + 1)
+                else:                                  # (minus) the matrix or its transpose
+                    tr = tags[i][1]
+                    pos = where[tags[i][0]] + np.arange(nr * nc).reshape((nc, nr) if tr else (nr, nc))
+                    source[rs, cs] = pos.T if tr else pos
+                i += 1
         # (rho; gamma; 0)[index] gives the log scale of each row, then of each column (0: no group)
         n = len(rows) + len(cols)
         index = np.concatenate([np.where(rg >= 0, rg, n), np.where(cg >= 0, len(rows) + cg, n)])
-        hit = (rows, cols, _GroupedLayout(rows, cols, (r, c), source), rg, cg, index, {})
+        hit = (rows, cols, _GroupedLayout(rows, cols, (r, c), source, None if tags is None else (one, _ONE_ZERO)),
+               rg, cg, index, {}, None if tags is None else tuple(names))
         remember(_LAYOUT_MEMO, key, hit)
     derived["core.scaling.layout"] = hit
     return hit
+
+
+def _layout_values(system: BlockSystem, names: tuple | None) -> np.ndarray:
+    """The values the :class:`_GroupedLayout` of ``system`` gathers from: the equations' blocks laid
+    end to end, or for an FGM of :func:`~graspkit.core.fgm.build_fgm` (``names``: the
+    Linearization's matrices its blocks are made of) those matrices, then 1 and 0 (identity blocks)."""
+    if names is None:
+        return np.concatenate(_block_list(system), axis=None, dtype=float)
+    lin = system.lin
+    return np.concatenate([getattr(lin, n) for n in names] + [_ONE_ZERO], axis=None, dtype=float)
 
 
 def group_scales(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
@@ -348,8 +403,8 @@ def group_scales(system: BlockSystem) -> tuple[np.ndarray, np.ndarray]:
     on :func:`scaling_groups`): ``D_r = exp(-ρ)``, ``D_c = exp(-γ)``. Computed every call; use
     :func:`equilibration` for the cached value.
     """
-    rows, cols, blocks, _, _, index, pinvs = _layout(system)
-    nonzero, vals = blocks.block_norms(np.concatenate(_block_list(system), axis=None, dtype=float))
+    rows, cols, blocks, _, _, index, pinvs, names = _layout(system)
+    nonzero, vals = blocks.block_norms(_layout_values(system, names))
     n = len(rows) + len(cols)
     x = np.zeros(n + 1)                           # (rho; gamma; 0)
     if vals.size:
