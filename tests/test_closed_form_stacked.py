@@ -81,6 +81,30 @@ def _coefficients_ref(lin, model):
     return coef, conds
 
 
+def _stiffness_ref(lin, model):
+    G, Gt, J, Kc = lin.G, lin.Gt, lin.J, lin.Kc
+    KcGtT = Kc @ Gt.T
+    M = G @ KcGtT
+    if model in ("rigid", "eigengrasp"):
+        return M
+    JtKc = J.T @ Kc
+    He = lin.Kq + lin.Q + JtKc @ J
+    rhs = JtKc @ Gt.T - lin.U
+    if model == "elastic":
+        dq = np.linalg.solve(He, rhs)
+    else:
+        S, Kq = lin.S, lin.Kq
+        KqS = Kq @ S
+        nq, ns = S.shape
+        big = np.empty((nq + ns, nq + ns))
+        big[:nq, :nq], big[:nq, nq:] = He, -KqS
+        big[nq:, :nq], big[nq:, nq:] = -KqS.T, lin.Ks + lin.Sigma + S.T @ KqS
+        b = np.zeros((nq + ns, rhs.shape[1]))
+        b[:nq] = rhs
+        dq = np.linalg.solve(big, b)[:nq]
+    return M - (G @ Kc @ J) @ dq
+
+
 def _lins():
     import warnings
 
@@ -128,7 +152,7 @@ def test_closed_form_bits_equal_former_computation(lin):
         # the stiffness with the closed form's products = computed alone
         alone = closed_form_stiffness(lin, model)
         shared = closed_form_stiffness(lin, model, system.derived[CLOSED_FORM_PRODUCTS])
-        assert np.array_equal(alone, shared), model
+        assert np.array_equal(alone, shared) and np.array_equal(alone, _stiffness_ref(lin, model)), model
         legacy, _ = closed_form_coefficients(lin, model)
         assert all(np.array_equal(legacy[v][i], ref[v][i]) for v in ref for i in ref[v])
 

@@ -163,19 +163,21 @@ def _eye(n: int) -> np.ndarray:
 _EYES: dict = {}
 
 
-def _layout(model: str, sizes: dict) -> tuple[dict, int, int]:
-    """``(rows, n_rows, first)``: the rows of each dependent variable of ``model`` in ``C`` (in the
-    order of :data:`~graspkit.core.fgm.MODEL_VARIABLES`, as ``BlockSystem.dependent``), their
-    number, and the columns of the first input (``w``; the hand input's follow)."""
-    key = (model, tuple(sorted(sizes.items())))
+def _layout(model: str, c: int, nq: int, nw: int, ns: int) -> tuple[dict, int, int, int]:
+    """``(rows, n_rows, first, second)``: the rows of each dependent variable of ``model`` in ``C``
+    (in the order of :data:`~graspkit.core.fgm.MODEL_VARIABLES`, as ``BlockSystem.dependent``),
+    their number, and the columns of the first input (``w``) and of the hand input."""
+    key = (model, c, nq, nw, ns)
     hit = _LAYOUTS.get(key)
     if hit is None:
+        sizes = {"f": c, "tau": nq, "eta": ns, "u": nw, "C_h": c, "C_o": c, "q": nq, "q_r": nq,
+                 "sigma": ns, "w": nw, "sigma_r": ns}
         rows, r = {}, 0
         for v in MODEL_VARIABLES[model]:
             if v not in MODELS[model]:
                 rows[v] = slice(r, r + sizes[v])
                 r += sizes[v]
-        hit = remember(_LAYOUTS, key, (rows, r, sizes[MODELS[model][0]]))
+        hit = remember(_LAYOUTS, key, (rows, r, sizes[MODELS[model][0]], sizes[MODELS[model][1]]))
     return hit
 
 
@@ -192,13 +194,10 @@ def closed_form(lin: Linearization, model: str, products: dict | None = None) ->
         raise UnknownName("actuation model", model, MODELS)
     log: list = []
     Wf, Rf = fully_actuated_blocks(lin, log, products)
-    c, nq, nw = lin.c, lin.nq, lin.nw
-    ns = lin.ns if model in ("soft_synergy", "eigengrasp") else 0
-    sizes = {"f": c, "tau": nq, "eta": ns, "u": nw, "C_h": c, "C_o": c, "q": nq, "q_r": nq,
-             "sigma": ns, "w": nw, "sigma_r": ns}
-    rows, r, k = _layout(model, sizes)
+    nw = lin.nw
+    rows, r, k, kx = _layout(model, lin.c, lin.nq, nw, lin.ns if model in ("soft_synergy", "eigengrasp") else 0)
     x = MODELS[model][1]
-    C = np.empty((r, k + sizes[x]))
+    C = np.empty((r, k + kx))
     w_of = {v: C[s, :k] for v, s in rows.items()}             # coef[v][w], coef[v][x]: views of C
     x_of = {v: C[s, k:] for v, s in rows.items()}
     if model == "rigid":
@@ -278,19 +277,26 @@ def closed_form_stiffness(lin: Linearization, model: str, products: dict | None 
     if model in ("rigid", "eigengrasp"):
         return M
     JtKc = p["JtKc"] if p else J.T @ Kc
-    He = lin.Kq + lin.Q + (p["JtKcJ"] if p else JtKc @ J)
-    rhs = JtKc @ Gt.T - lin.U                                # nq x nw
+    JtKcJ = p["JtKcJ"] if p else JtKc @ J
+    nq, nw = J.shape[1], G.shape[0]
     if model == "elastic":
-        dq = np.linalg.solve(He, rhs)
+        He = lin.Kq + lin.Q + JtKcJ                          # H_e, then the right-hand side (nq x nw)
+        dq = np.linalg.solve(He, JtKc @ Gt.T - lin.U)
     elif model == "soft_synergy":
         S, Kq = lin.S, lin.Kq
+        ns = S.shape[1]
         KqS = Kq @ S
-        nq, ns = S.shape
-        big = np.empty((nq + ns, nq + ns))
-        big[:nq, :nq], big[:nq, nq:] = He, -KqS
-        big[nq:, :nq], big[nq:, nq:] = -KqS.T, lin.Ks + lin.Sigma + S.T @ KqS
-        b = np.zeros((nq + ns, rhs.shape[1]))
-        b[:nq] = rhs
+        big = np.empty((nq + ns, nq + ns))                   # [[H_e, -K_q S], [-S^T K_q, K_s + Sigma + S^T K_q S]]
+        He = np.add(lin.Kq, lin.Q, out=big[:nq, :nq])
+        He += JtKcJ
+        np.negative(KqS, out=big[:nq, nq:])
+        big[nq:, :nq] = big[:nq, nq:].T
+        Ls = np.add(lin.Ks, lin.Sigma, out=big[nq:, nq:])
+        Ls += S.T @ KqS
+        b = np.empty((nq + ns, nw))                          # [J^T K_c G_t^T - U; 0]
+        np.matmul(JtKc, Gt.T, out=b[:nq])
+        b[:nq] -= lin.U
+        b[nq:] = 0.0
         dq = np.linalg.solve(big, b)[:nq]
     else:
         raise UnknownName("actuation model", model, MODELS)
