@@ -129,3 +129,26 @@ def test_lapack_wrappers_equal_numpy():
             assert np.array_equal(lapack.solve_nonsingular(a, b), np.linalg.solve(a, b))
     with pytest.raises(np.linalg.LinAlgError):
         lapack.solve_nonsingular(np.ones((3, 3)), np.ones((3, 1)))
+
+
+@pytest.mark.parametrize("cfg", CONFIGS, ids=[c.stem for c in CONFIGS])
+def test_hessian_rows_from_each_tensor_equal_the_stacked_copy(cfg):
+    """The contraction of the kinematic Hessians takes the support rows from each joint's tensor
+    once the support pattern is known (memoised): the same Q and magnitudes as from the stacked copy."""
+    from graspkit.kinematics import hand as H
+    from graspkit.kinematics.grasp import _plan
+
+    grasp = grasp_of(cfg)
+    linearize(grasp)
+    plan = _plan(grasp)
+    if plan.hessian_layout != "fortran_fix":
+        pytest.skip("Pinocchio's native Hessian layout: hessian_wrench_product")
+    model, data = grasp.hand.model, grasp.hand.data
+    rng = np.random.default_rng(7)
+    wm = np.ascontiguousarray(rng.normal(size=(2, len(plan.uniq), 6)))
+    key = (id(model), tuple(plan.uniq))
+    H._SUPPORT_ROWS.pop(key, None)
+    stacked = H._contract_hessians(model, data, plan.uniq, wm)      # the stacked copy (and the memo)
+    assert key in H._SUPPORT_ROWS
+    again = H._contract_hessians(model, data, plan.uniq, wm)        # from each tensor
+    assert all(np.array_equal(a, b) for a, b in zip(stacked, again))

@@ -555,6 +555,16 @@ def _contract_hessians(model: pin.Model, data: pin.Data, joint_ids, wm: np.ndarr
     (m x n x 6, float64, C order; m = 1: ``W``, m = 2: ``W`` and the magnitudes): the m matrices."""
     nv, n = model.nv, len(joint_ids)
     raw = [pin.getJointKinematicHessian(model, data, j, pin.WORLD) for j in joint_ids]
+    m = wm.shape[0]
+    hit = _SUPPORT_ROWS.get((id(model), tuple(joint_ids)))
+    if m == 2 and hit is not None and hit[0] is model and all(h.flags.c_contiguous for h in raw):
+        # the support rows taken from each tensor's own buffer (read as nv^2 rows of 6, as below):
+        # the gathered rows of the stacked copy, without the copy
+        rows, target, local = hit[1]
+        both = np.empty((2, n, rows.shape[1], 6))
+        for p, h in enumerate(raw):
+            h.reshape(nv * nv, 6).take(local[p], 0, out=both[0, p])
+        return _contract_rows(both, wm, target, nv)
     # buffer of each tensor read in Fortran order (_fix_layout): element [a, i, k] at a + 6 i + 6 nv k
     if all(h.flags.c_contiguous for h in raw):        # the buffer in index order: one copy for all
         buf = np.array(raw).reshape(n, nv * nv, 6)
@@ -562,12 +572,17 @@ def _contract_hessians(model: pin.Model, data: pin.Data, joint_ids, wm: np.ndarr
         buf = np.array([np.ravel(h, order="K") for h in raw]).reshape(n, nv * nv, 6)
     # only the entries (i, k) with both joints in joint j's support can be non-zero: gather those
     # rows of every tensor (padded to one length with a zero row) and sum each product into Q
-    rows, target = _support_rows(model, joint_ids, buf)
-    m = wm.shape[0]
+    rows, target, _ = _support_rows(model, joint_ids, buf)
     if m == 1:
         return (_scatter(buf.reshape(n * nv * nv, 6).take(rows, 0) @ wm[0, :, :, None], target, nv),)
     both = np.empty((2, n, rows.shape[1], 6))
     buf.reshape(n * nv * nv, 6).take(rows, 0, out=both[0])
+    return _contract_rows(both, wm, target, nv)
+
+
+def _contract_rows(both: np.ndarray, wm: np.ndarray, target: np.ndarray, nv: int) -> tuple:
+    """Q and its magnitudes from the gathered Hessian rows ``both[0]`` (``both[1]`` receives their
+    absolute values) and the stacked wrenches ``wm`` (2 x n x 6)."""
     np.abs(both[0], out=both[1])
     QM = both @ wm[:, :, :, None]
     # Q and M in one bincount: M's products go to the bins after Q's (padding bin nv^2 between)
@@ -600,13 +615,14 @@ def _pair_targets(target: np.ndarray, nv: int) -> np.ndarray:
 _SUPPORT_ROWS: dict = {}
 
 
-def _support_rows(model: pin.Model, joint_ids, buf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _support_rows(model: pin.Model, joint_ids, buf: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """For :func:`hessian_wrench_product`: per joint ``joint_ids[j]``, the rows ``j nv^2 + k nv + i``
     of the stacked Hessians ``buf`` (n x nv^2 x 6, row ``k nv + i`` = ``H_j[:, i, k]``) with ``i``
     and ``k`` in its support (the velocity indices of the joints from the root to it), padded to
     one length with the index of a row outside every support (zero), and their entries
-    ``k nv + i`` of ``Q`` (padding: ``nv^2``). Memoised per model and joints; the first call for
-    them checks that every row outside the supports is zero (else every row is used)."""
+    ``k nv + i`` of ``Q`` (padding: ``nv^2``), and the same rows per joint inside its own tensor
+    (``rows[j] - j nv^2``, the padding a zero row of its own). Memoised per model and joints; the
+    first call for them checks that every row outside the supports is zero (else every row is used)."""
     key = (id(model), tuple(joint_ids))
     hit = _SUPPORT_ROWS.get(key)
     if hit is not None and hit[0] is model:
@@ -626,13 +642,18 @@ def _support_rows(model: pin.Model, joint_ids, buf: np.ndarray) -> tuple[np.ndar
     for p, t in enumerate(ts):
         rows[p, :t.size] = p * nv * nv + t
         target[p, :t.size] = t
+    local = rows - (np.arange(n) * nv * nv)[:, None]
+    for p, t in enumerate(ts):                                      # the padding: a zero row of its own
+        free = rest[p * nv * nv:(p + 1) * nv * nv]
+        local[p, t.size:] = int(np.argmax(free)) if free.any() else 0
     if np.any(buf.reshape(n * nv * nv, 6)[rest]):                  # not the support pattern: every row
         rows = np.arange(n * nv * nv).reshape(n, nv * nv)
         target = np.tile(np.arange(nv * nv), (n, 1))
-    for a in (rows, target):
+        local = np.tile(np.arange(nv * nv), (n, 1))
+    for a in (rows, target, local):
         a.setflags(write=False)
-    remember(_SUPPORT_ROWS, key, (model, (rows, target)))
-    return rows, target
+    remember(_SUPPORT_ROWS, key, (model, (rows, target, local)))
+    return rows, target, local
 
 
 # --------------------------------------------------------------------------------------------
