@@ -193,7 +193,29 @@ def syngrasp_comparison(repeat: int) -> tuple[float, float]:
     print("  graspkit same analysis by stage (medians): " + ", ".join(
         f"{k} {statistics.median(v) * 1e3:.3f} ms" for k, v in stages.items())
         + " (grasp_properties: canonical form App. D, equilibration, ranks of R_f, R_u, C_g, K_g)")
+    warm = warm_stages(problem)
+    print("  graspkit same analysis, each stage repeated alone (warm caches, min of 5 x 300 calls; a new FGM for each "
+          "grasp_properties, whose equilibration is kept per FGM): " + ", ".join(
+        f"{k} {v * 1e3:.3f} ms" for k, v in warm.items()) + f"; sum {sum(warm.values()) * 1e3:.3f} ms (the analysis in "
+        f"sequence also pays refilling the caches each stage's code and data need)")
     return same * 1e3, rich * 1e3
+
+
+def warm_stages(problem, number: int = 300) -> dict:
+    """Seconds per call of each stage of :func:`syngrasp_analysis` repeated alone (min of 5 x ``number``)."""
+    import timeit
+
+    from graspkit.analysis.properties import grasp_properties
+    from graspkit.core.fgm import build_fgm
+    from graspkit.kinematics.grasp import linearize
+
+    lin = linearize(problem.grasp)
+    rtol = problem.rtol
+    calls = {"linearize": lambda: linearize(problem.grasp), "build_fgm": lambda: build_fgm(lin, "soft_synergy"),
+             "build_fgm + grasp_properties": lambda: grasp_properties(build_fgm(lin, "soft_synergy"), rtol=rtol)}
+    out = {k: min(timeit.repeat(f, number=number, repeat=5)) / number for k, f in calls.items()}
+    out["grasp_properties"] = out.pop("build_fgm + grasp_properties") - out["build_fgm"]
+    return out
 
 
 if __name__ == "__main__":
