@@ -175,8 +175,9 @@ def test_closed_form_singular_block_raises_rank_error():
 
 # --- condition numbers: bounded by the solve, the SVD only when read or needed -------------------
 def test_condition_bound_settles_the_same_decisions():
-    """``K_q - R_tau^f`` is bounded by ``2 |H|_F |H^-1|_F`` from the solve; its exact condition
-    number (read lazily) is the SVD's, and every threshold decision equals ``cond > limit``."""
+    """Each inverted block (``G K_c G_t^T``, ``K_q - R_tau^f``, ``L^-1``) is bounded by
+    ``2 |K|_F |K^-1|_F`` from its solve; its exact condition number (read lazily) is the SVD's, and
+    every threshold decision equals ``cond > limit``."""
     from graspkit.core.closed_form import BlockInverse
 
     for p in LINS:
@@ -184,13 +185,13 @@ def test_condition_bound_settles_the_same_decisions():
         if lin.S is None:
             continue
         _, _, log = closed_form(lin, "soft_synergy")
-        H = [b for b in log if b.name == "K_q - R_tau^f"][0]
-        assert H.bound is not None and H._condition is None          # no SVD made yet
-        exact = _coefficients_ref(lin, "soft_synergy")[1][1]
-        for limit in (exact / 2, exact * (1 - 1e-12), exact * (1 + 1e-12), H.bound, 1e10, 1e12):
-            fresh = closed_form(lin, "soft_synergy")[2][1]
-            assert fresh.exceeds(limit) == (exact > limit)
-        assert exact <= H.bound and H.condition == exact
+        conds = _coefficients_ref(lin, "soft_synergy")[1]                  # M, H, L^-1 by the SVD
+        for i, (block, exact) in enumerate(zip(log, conds)):
+            assert block.bound is not None and block._condition is None    # no SVD made yet
+            for limit in (exact / 2, exact * (1 - 1e-12), exact * (1 + 1e-12), block.bound, 1e10, 1e12):
+                fresh = closed_form(lin, "soft_synergy")[2][i]
+                assert fresh.exceeds(limit) == (exact > limit)
+            assert exact <= block.bound and block.condition == exact
         cf = canonical_form(build_fgm(lin, "soft_synergy"))
         assert cf.condition_exceeds(1e10) == (cf.condition > 1e10)
         assert BlockInverse("K", "(0)", 3.0).exceeds(2.0) and not BlockInverse("K", "(0)", 3.0).exceeds(3.0)

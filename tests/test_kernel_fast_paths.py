@@ -129,6 +129,16 @@ def test_lapack_wrappers_equal_numpy():
             assert np.array_equal(lapack.solve_nonsingular(a, b), np.linalg.solve(a, b))
     with pytest.raises(np.linalg.LinAlgError):
         lapack.solve_nonsingular(np.ones((3, 3)), np.ones((3, 1)))
+    import warnings
+
+    for n in (3, 6, 24):                               # solve_quiet: numpy's bits; singular: NaN, silently
+        a, b = rng.normal(size=(n, n)), rng.normal(size=(n, 4))
+        assert np.array_equal(lapack.solve_quiet(a, b), np.linalg.solve(a, b))
+    before = np.geterr()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert np.all(np.isnan(lapack.solve_quiet(np.ones((3, 3)), np.ones((3, 1)))))
+    assert np.geterr() == before                       # the error state is restored
 
 
 @pytest.mark.parametrize("cfg", CONFIGS, ids=[c.stem for c in CONFIGS])

@@ -95,9 +95,8 @@ def _solve(name: str, equation: str, K: np.ndarray, B: np.ndarray, log: list, in
         cond = _condition_number(K)
         block = BlockInverse(name, equation, cond)
     else:
-        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):   # exactly singular: NaN, no warning
-            X = lapack.solve_unchecked(K, B)
-            bound = 2.0 * _frobenius(K) * _frobenius(inverse(X))              # NaN if X is not finite
+        X = lapack.solve_quiet(K, B)                          # exactly singular: NaN, no warning
+        bound = 2.0 * _frobenius(K) * _frobenius(inverse(X))  # NaN if X is not finite
         block = BlockInverse(name, equation, matrix=K, bound=bound)
         if bound <= SINGULAR_COND:
             log.append(block)
@@ -135,7 +134,7 @@ def fully_actuated_blocks(lin: Linearization, log: list | None = None,
     KcGtT = Kc @ Gt.T                                         # c x nw
     M = G @ KcGtT                                             # G K_c G_t^T
     GKc = G @ Kc
-    Minv_G_Kc = _solve("G K_c G_t^T", "(123)", M, _hstack(_eye(nw), GKc), log)
+    Minv_G_Kc = _solve("G K_c G_t^T", "(123)", M, _hstack(_eye(nw), GKc), log, lambda X: X[:, :nw])
     Minv, N = Minv_G_Kc[:, :nw], Minv_G_Kc[:, nw:] @ J        # M^-1, M^-1 G K_c J
     JtKcGtT_U = J.T @ KcGtT - U
     GtN = Gt.T @ N
@@ -226,8 +225,9 @@ def closed_form(lin: Linearization, model: str, products: dict | None = None) ->
         else:                                                 # soft_synergy (130)-(132)
             S, Ks, Sg = lin.S, lin.Ks, lin.Sigma
             T = S.T @ (Wf["tau"] + Rf["tau"] @ X)             # (130)
+            ks = _diagonal(Ks)                                # L = (L K_sigma) K_sigma^-1 for a diagonal K_sigma
             LT_LKs = _solve("K_sigma + Sigma - S^T R_tau^f H K_q S", "(130) L^-1", Ks + Sg - S.T @ Rf["tau"] @ Y @ S,
-                            _hstack(T, Ks), log)
+                            _hstack(T, Ks), log, None if ks is None else (lambda X: X[:, nw:] / ks[None, :]))
             LT, LKs = LT_LKs[:, :nw], LT_LKs[:, nw:]
             YS = Y @ S
             HZ = X + YS @ LT                                  # H (W_tau^f + K_q S L T)
@@ -281,7 +281,7 @@ def closed_form_stiffness(lin: Linearization, model: str, products: dict | None 
     nq, nw = J.shape[1], G.shape[0]
     if model == "elastic":
         He = lin.Kq + lin.Q + JtKcJ                          # H_e, then the right-hand side (nq x nw)
-        dq = np.linalg.solve(He, JtKc @ Gt.T - lin.U)
+        dq = lapack.solve_quiet(He, JtKc @ Gt.T - lin.U)
     elif model == "soft_synergy":
         S, Kq = lin.S, lin.Kq
         ns = S.shape[1]
@@ -297,10 +297,10 @@ def closed_form_stiffness(lin: Linearization, model: str, products: dict | None 
         np.matmul(JtKc, Gt.T, out=b[:nq])
         b[:nq] -= lin.U
         b[nq:] = 0.0
-        dq = np.linalg.solve(big, b)[:nq]
+        dq = lapack.solve_quiet(big, b)[:nq]
     else:
         raise UnknownName("actuation model", model, MODELS)
-    total = float(np.add.reduce(dq, axis=None))       # NaN and inf propagate into the sum
+    total = float(np.add.reduce(dq, axis=None))       # NaN (singular) and inf propagate into the sum
     if total - total != 0.0:
         raise np.linalg.LinAlgError("singular")
     return M - ((p["GKc"] if p else G @ Kc) @ J) @ dq

@@ -21,6 +21,12 @@ try:                                      # numpy.linalg.solve's kernel (the sam
     _UMATH.solve
 except (ImportError, AttributeError):     # pragma: no cover - another numpy layout: the public solve
     _UMATH = None
+try:                                      # numpy.errstate(all="ignore") for one call, without the context manager
+    from numpy._core._multiarray_umath import _make_extobj
+    from numpy._core._ufunc_config import _extobj_contextvar as _EXTOBJ
+    _QUIET = _make_extobj(all="ignore")
+except (ImportError, AttributeError, TypeError):     # pragma: no cover - another numpy layout: numpy.errstate
+    _EXTOBJ = _QUIET = None
 
 
 def _lapack():
@@ -70,16 +76,22 @@ def qr_q(a: np.ndarray) -> np.ndarray:
     return q if info == 0 else np.linalg.qr(a)[0]
 
 
-def solve_unchecked(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """numpy's LU solve kernel on 2-D float64 ``a``, ``b`` without any check: the bits of
-    ``numpy.linalg.solve``; an exactly singular ``a`` gives NaN (and numpy's floating-point
-    warning, unless the caller runs it under ``numpy.errstate``)."""
-    if _UMATH is None or a.dtype != np.float64 or b.dtype != np.float64:    # pragma: no cover
-        try:
-            return np.linalg.solve(a, b)
-        except np.linalg.LinAlgError:
-            return np.full(np.shape(b), np.nan)
-    return _UMATH.solve(a, b, signature="dd->d")
+def solve_quiet(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``numpy.linalg.solve(a, b)`` (2-D float64 ``a``, ``b``: numpy's LU kernel, the same bits) with
+    floating-point errors ignored and no checks: an exactly singular ``a`` gives NaN, without a
+    warning or an exception (the caller tests the result). The error state is set for the one call
+    (numpy's own context variable; ``numpy.errstate`` where numpy has another layout)."""
+    if _UMATH is None or _EXTOBJ is None or a.dtype != np.float64 or b.dtype != np.float64:
+        with np.errstate(all="ignore"):
+            try:
+                return np.linalg.solve(a, b)
+            except np.linalg.LinAlgError:
+                return np.full(np.shape(b), np.nan)
+    token = _EXTOBJ.set(_QUIET)
+    try:
+        return _UMATH.solve(a, b, signature="dd->d")
+    finally:
+        _EXTOBJ.reset(token)
 
 
 def solve_nonsingular(a: np.ndarray, b: np.ndarray) -> np.ndarray:
