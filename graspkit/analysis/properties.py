@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..exceptions import ArgumentError
-from ..core.closed_form import CLOSED_FORM_PRODUCTS, closed_form_stiffness
+from ..core.closed_form import CLOSED_FORM_PRODUCTS, _eye, closed_form_stiffness
 from ..core.fgm import MODELS, BlockSystem
 from ..core import lapack
 from ..core.rank import DEFAULT_RTOL, COND_WARN, RankDecision, decide_rank, range_basis
@@ -210,16 +210,18 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
     warnings = []
     if cf.condition_exceeds(COND_WARN):
         warnings.append(f"A_d is ill-conditioned (cond {cf.condition:.2g}): results may be unreliable")
-    for d in (dec_f, dec_u):
-        if d.near:
-            warnings.append(f"{d.label} is decided within a factor {d.margin:.3g} of the tolerance")
+    for dec in (dec_f, dec_u):
+        if dec.near:
+            warnings.append(f"{dec.label} is decided within a factor {dec.margin:.3g} of the tolerance")
     # K_g exists iff C_g is invertible (decided in equilibrated units)
-    dec_c = decide_rank(lapack.singular_values(cf.scaled_coef("u", "w")), rtol, label="rank C_g (grasp compliance)")
+    w_cols = system.slice(system.inputs[0])                     # C̃_g: cf.scaled_coef("u", "w")
+    Cgs = Wu * (d[w_cols][None, :] / d[system.slice("u")][:, None])
+    dec_c = decide_rank(lapack.singular_values(Cgs), rtol, label="rank C_g (grasp compliance)")
     if dec_c.rank == len(Cg):
         Kg = grasp_stiffness(system, rank_decided=True)
         E = Kg @ Cg
-        E.flat[::len(Cg) + 1] -= 1.0                            # K_g C_g - I
-        check = float(np.abs(E).max())
+        E -= _eye(len(Cg))                                      # K_g C_g - I
+        check = float(np.abs(E, out=E).max())
         if check > 1e-6:
             warnings.append(f"K_g C_g differs from I by {check:.2g}")
     else:
