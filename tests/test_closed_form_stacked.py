@@ -166,11 +166,15 @@ def test_closed_form_singular_block_raises_rank_error():
     G, Gt = lin.G.copy(), lin.Gt.copy()
     G[5], Gt[5] = 0.0, 0.0                     # no contact resists rotation about z: G K_c G_t^T singular
     bad = replace(lin, G=G, Gt=Gt)
-    for model in MODELS:
-        with pytest.raises(RankError, match=r"G K_c G_t\^T \(123\) is singular"):
-            closed_form(bad, model)
-        with pytest.raises(RankError, match=r"G K_c G_t\^T \(123\) is singular"):
-            canonical_form(build_fgm(bad, model))
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")                 # the clean error only: no floating-point warning
+        for model in MODELS:
+            with pytest.raises(RankError, match=r"G K_c G_t\^T \(123\) is singular \(condition number inf\)"):
+                closed_form(bad, model)
+            with pytest.raises(RankError, match=r"G K_c G_t\^T \(123\) is singular"):
+                canonical_form(build_fgm(bad, model))
 
 
 # --- condition numbers: bounded by the solve, the SVD only when read or needed -------------------

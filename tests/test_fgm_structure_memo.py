@@ -1,6 +1,7 @@
 """build_fgm's systems share their structure-only properties (issue #14): the checks of a
 structure and inputs run once; another system of the same structure has the same names, sizes,
-shape, dependent variables and slices as a system checked in full, and wrong inputs still raise."""
+shape, dependent variables and slices as a system checked in full (its own dicts), systems pickle,
+and wrong inputs still raise."""
 
 from pathlib import Path
 
@@ -29,8 +30,12 @@ def test_memoised_structure_equals_a_full_check():
             assert [s.slice(n) for n in s.names] == [full.slice(n) for n in full.names]
             assert np.array_equal(s.A, full.A)
         assert np.array_equal(a.with_inputs(("u", "sigma_r")).A, full.A)
-    with pytest.raises(TypeError):
-        b.sizes["f"] = 1                                              # shared: read-only
+    b.sizes["f"] = 1                                                  # each system's own dicts
+    assert build_fgm(lin, inputs=inputs).sizes["f"] == a.sizes["f"] == full.sizes["f"] != 1
+    import pickle
+
+    c = pickle.loads(pickle.dumps(a))                                 # systems (and what holds them) pickle
+    assert (c.names, c.sizes, c.shape) == (a.names, a.sizes, a.shape) and np.array_equal(c.A, a.A)
     for _ in range(2):                                                # not memoised: raises every time
         with pytest.raises(ArgumentError):
             build_fgm(lin, inputs=("w",))

@@ -44,7 +44,6 @@ from __future__ import annotations
 
 from dataclasses import InitVar, dataclass, field
 from functools import cached_property
-from types import MappingProxyType
 from typing import Iterable, Mapping, Sequence
 
 import numpy as np
@@ -192,13 +191,14 @@ class BlockSystem:
     checked: InitVar[bool] = False
 
     def __post_init__(self, checked: bool = False):
-        # build_fgm's systems: the structure (variables, equation rows, inputs) was checked once; the
-        # structure-only properties are shared read-only between the systems of one structure
+        # build_fgm's systems: the structure (variables, equation rows, inputs) was checked once; its
+        # structure-only properties are kept and given to every system of that structure
         memo_key = (self.derived.get("core.fgm.structure"), self.inputs) if checked else (None,)
         if memo_key[0] is not None:
             hit = _CHECKED.get(memo_key)
-            if hit is not None:
-                self.__dict__.update(hit)
+            if hit is not None:                # (the dicts copied: each system's own, as computed)
+                self.__dict__.update(names=hit[0], dependent=hit[1], shape=hit[2], sizes=dict(hit[3]),
+                                     _slices=dict(hit[4]))
                 return
         names = [v.name for v in self.variables]
         if len(set(names)) != len(names):
@@ -232,9 +232,7 @@ class BlockSystem:
                 f"inputs {', '.join(self.inputs)} have {n_in} components but the system has "
                 f"{c} unknowns and {r} equations: it needs exactly {c - r} input components")
         if memo_key[0] is not None:
-            remember(_CHECKED, memo_key, {"names": self.names, "sizes": MappingProxyType(self.sizes),
-                                          "dependent": self.dependent, "shape": self.shape,
-                                          "_slices": MappingProxyType(self._slices)})
+            remember(_CHECKED, memo_key, (self.names, self.dependent, self.shape, dict(self.sizes), dict(self._slices)))
 
     # structure ----------------------------------------------------------------------------------
     @cached_property
