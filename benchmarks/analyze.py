@@ -194,7 +194,7 @@ def syngrasp_comparison(repeat: int) -> tuple[float, float]:
         f"{k} {statistics.median(v) * 1e3:.3f} ms" for k, v in stages.items())
         + " (grasp_properties: canonical form App. D, equilibration, ranks of R_f, R_u, C_g, K_g)")
     warm = warm_stages(problem)
-    print("  graspkit same analysis, each stage repeated alone (warm caches, min of 5 x 300 calls; a new FGM for each "
+    print("  graspkit same analysis, each stage repeated alone (warm caches; medians of 300 calls, a new FGM for each "
           "grasp_properties, whose equilibration is kept per FGM): " + ", ".join(
         f"{k} {v * 1e3:.3f} ms" for k, v in warm.items()) + f"; sum {sum(warm.values()) * 1e3:.3f} ms (the analysis in "
         f"sequence also pays refilling the caches each stage's code and data need)")
@@ -202,19 +202,26 @@ def syngrasp_comparison(repeat: int) -> tuple[float, float]:
 
 
 def warm_stages(problem, number: int = 300) -> dict:
-    """Seconds per call of each stage of :func:`syngrasp_analysis` repeated alone (min of 5 x ``number``)."""
-    import timeit
-
+    """Seconds per call of each stage of :func:`syngrasp_analysis` repeated alone: the median of
+    ``number`` single calls after 20 unmeasured ones (as the medians in sequence; a new FGM for each
+    ``grasp_properties``, whose equilibration is kept per FGM)."""
     from graspkit.analysis.properties import grasp_properties
     from graspkit.core.fgm import build_fgm
     from graspkit.kinematics.grasp import linearize
 
     lin = linearize(problem.grasp)
     rtol = problem.rtol
-    calls = {"linearize": lambda: linearize(problem.grasp), "build_fgm": lambda: build_fgm(lin, "soft_synergy"),
-             "build_fgm + grasp_properties": lambda: grasp_properties(build_fgm(lin, "soft_synergy"), rtol=rtol)}
-    out = {k: min(timeit.repeat(f, number=number, repeat=5)) / number for k, f in calls.items()}
-    out["grasp_properties"] = out.pop("build_fgm + grasp_properties") - out["build_fgm"]
+    systems = [build_fgm(lin, "soft_synergy") for _ in range(number + 20)]
+    calls = {"linearize": lambda i: linearize(problem.grasp), "build_fgm": lambda i: build_fgm(lin, "soft_synergy"),
+             "grasp_properties": lambda i: grasp_properties(systems[i], rtol=rtol)}
+    out = {}
+    for name, f in calls.items():
+        times = []
+        for i in range(number + 20):
+            t0 = time.perf_counter()
+            f(i)
+            times.append(time.perf_counter() - t0)
+        out[name] = statistics.median(times[20:])
     return out
 
 
