@@ -547,28 +547,33 @@ class Analysis:
         system = problem.system(model, inputs)
         default = with_default_inputs(system)
         A = system.A
-        warnings_: list[str] = list(problem.notes)
+        t_build = time.perf_counter() - t0
+        # the §4 properties first: their canonical form C = A_d^-1 A_i (App. D) then gives the
+        # FGM's null space without another LU solve (solution_space(canonical=...))
+        t0 = time.perf_counter()
+        props, prop_warnings = None, []
         try:
-            space = solution_space(system, rtol)          # rank decision on the equilibrated FGM
+            props = grasp_properties(default, rtol=rtol)
+            prop_warnings += list(props.warnings)
+        except GraspkitError as err:
+            prop_warnings.append(f"grasp properties unavailable: {err}")
+        stability, load_stiff = _stability(problem, props)
+        if stability is not None and stability.warning():
+            prop_warnings.append(stability.warning())
+        t["properties"] = time.perf_counter() - t0
+
+        t0 = time.perf_counter()
+        warnings_: list[str] = list(problem.notes)
+        try:                                              # rank decision on the equilibrated FGM
+            space = solution_space(system, rtol, canonical=None if props is None else props.canonical)
             nullity, dec_a = space.dim, space.decision
         except RankError as err:                          # rank deficient: report the same decision
             warnings_.append(str(err))
             dr, dc = equilibration(system)
             _, dec_a = null_space(A * dr[:, None] * dc[None, :], rtol, label="rank A (FGM, equilibrated)")
             nullity = A.shape[1] - dec_a.rank
-        t["fgm"] = time.perf_counter() - t0
-
-        t0 = time.perf_counter()
-        props = None
-        try:
-            props = grasp_properties(default, rtol=rtol)
-            warnings_ += list(props.warnings)
-        except GraspkitError as err:
-            warnings_.append(f"grasp properties unavailable: {err}")
-        stability, load_stiff = _stability(problem, props)
-        if stability is not None and stability.warning():
-            warnings_.append(stability.warning())
-        t["properties"] = time.perf_counter() - t0
+        warnings_ += prop_warnings                        # in the report's order: FGM, then §4
+        t["fgm"] = t_build + time.perf_counter() - t0
 
         t0 = time.perf_counter()
         sub_obj, sub_space = None, None

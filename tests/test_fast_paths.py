@@ -19,6 +19,7 @@ from graspkit.core.fgm import MODELS, build_fgm
 from graspkit.core.rank import null_space
 from graspkit.core.scaling import block_entries, equilibration, scaling_groups
 from graspkit.core.solve import _null_space_from_inputs, canonical_form, solution_space
+from graspkit.exceptions import RankError
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
@@ -147,3 +148,88 @@ def test_decide_rank_equals_decide_ranks():
                 r, m, k, dr = decide_ranks(s[None, :] if len(s) else np.zeros((1, 0)), thr)
                 assert (d.rank, d.threshold) == (int(r[0]), thr)
                 assert np.array_equal([d.margin, d.sigma_kept, d.sigma_dropped], [m[0], k[0], dr[0]], equal_nan=True)
+
+
+def _null_space_both_ways(system):
+    """(null space from the canonical form, from the LU solve) of ``_null_space_from_inputs``."""
+    dr, dc = equilibration(system)
+    As = system.A * dr[:, None] * dc[None, :]
+    return (_null_space_from_inputs(system, As, 1e-5, canonical=canonical_form(system)),
+            _null_space_from_inputs(system, As, 1e-5), As)
+
+
+def _assert_same_null_space(a, b, As):
+    (Q, dec), (Q_lu, dec_lu) = a, b
+    assert dec == dec_lu                            # the decision is taken before either solve
+    assert Q.shape == Q_lu.shape
+    assert np.abs(As @ Q).max() < 1e-12 * np.abs(As).max()
+    # the same QR of (nearly) the same [-C~; I]: equal columns, up to the sign a Householder
+    # reflection takes from an entry that is round-off in both
+    sign = np.where(np.einsum("ij,ij->j", Q, Q_lu) < 0, -1.0, 1.0)
+    assert np.abs(Q * sign - Q_lu).max() < 1e-10
+
+
+@pytest.mark.parametrize("lin,model", SYSTEMS)
+def test_null_space_from_the_canonical_form_equals_the_lu_solve(lin, model):
+    """solution_space(canonical=C) (the closed form of App. D, as analyze passes it) gives the basis
+    of the LU solve As_d^-1 As_i on every bundled config and model."""
+    system = build_fgm(lin, model)
+    a, b, As = _null_space_both_ways(system)
+    _assert_same_null_space(a, b, As)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_null_space_from_the_canonical_form_on_random_grasps(seed):
+    from paper_cases import random_linearization
+
+    rng = np.random.default_rng(seed)
+    nw = 3 if seed % 2 else 6
+    c = nw + int(rng.integers(0, 4))                # G of full row rank: every model has a closed form
+    lin = random_linearization(rng, c=c, nq=int(rng.integers(3, 8)), ns=int(rng.integers(1, 3)), nw=nw,
+                               planar=nw == 3)
+    compared = 0
+    for model in MODELS:
+        system = build_fgm(lin, model)
+        try:
+            a, b, As = _null_space_both_ways(system)
+        except RankError:                           # a random grasp whose A_d is singular for this model
+            continue
+        if b is None:                               # ill conditioned: both take the SVD path
+            assert a is None
+            continue
+        _assert_same_null_space(a, b, As)
+        compared += 1
+    assert compared >= 2
+
+
+def test_canonical_form_of_another_matrix_or_inputs_is_not_used():
+    """A canonical form of other inputs, or a wrong one, falls back to the LU solve (the residual
+    check rejects a C that does not solve the FGM); the decision of a rank-deficient or
+    ill-conditioned FGM is the SVD's, canonical form or not."""
+    from dataclasses import replace
+
+    from paper_cases import precision_linearization
+
+    lin = precision_linearization()
+    system = build_fgm(lin, "elastic")
+    dr, dc = equilibration(system)
+    As = system.A * dr[:, None] * dc[None, :]
+    Q_lu, dec_lu = _null_space_from_inputs(system, As, 1e-5)
+    cf = canonical_form(system)
+    wrong = replace(cf, C=cf.C * (1 + 1e-6))        # off by 1e-6: residual ~1e-6 >> 1e-10 s_max
+    Q, dec = _null_space_from_inputs(system, As, 1e-5, canonical=wrong)
+    assert np.abs(Q - Q_lu).max() < 1e-12 and dec == dec_lu
+    other = canonical_form(system.with_inputs(("u",) + system.inputs[1:]), "lu")
+    Q, dec = _null_space_from_inputs(system, As, 1e-5, canonical=other)
+    assert np.abs(Q - Q_lu).max() < 1e-12
+    # ill conditioned: no fast path, with or without C
+    bad, As_bad = ill_conditioned_precision_fgm()
+    assert _null_space_from_inputs(bad, As_bad, 1e-5, canonical=canonical_form(bad, "lu")) is None
+    # rank deficient (one row of D_r A D_c repeated): no fast path, C given or not (the decision
+    # comes first; the caller's SVD then reports the deficiency)
+    As_def = As.copy()
+    As_def[1] = As_def[0]
+    assert _null_space_from_inputs(system, As_def, 1e-5, canonical=cf) is None
+    # near the tolerance (rtol just below s_min / s_max: margin < 1.01): the SVD decides, C or not
+    rtol = dec_lu.sigma_kept / (dec_lu.threshold / 1e-5) / 1.005
+    assert _null_space_from_inputs(system, As, rtol, canonical=cf) is None

@@ -162,7 +162,21 @@ def _lu_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
     return x if info == 0 else None
 
 
-def _null_space_from_inputs(system: BlockSystem, As: np.ndarray, rtol: float, method: str = "auto"):
+def _scaled_canonical(system: BlockSystem, canonical: "CanonicalForm | None", dep, ind) -> np.ndarray | None:
+    """``As_d^{-1} As_i = D_c,d^{-1} C D_c,i`` (the equilibrated FGM's ``D_r`` cancels) from a
+    canonical form ``C = A_d^{-1} A_i`` of the same matrix and inputs, or None (none given, or one
+    of another matrix or other inputs)."""
+    if canonical is None or canonical.system.derived is not system.derived or canonical.system.inputs != system.inputs:
+        return None
+    C = canonical.C
+    if C.shape != (len(dep), len(ind)):
+        return None
+    dc = equilibration(system)[1]
+    return C * (dc[ind][None, :] / dc[dep][:, None])
+
+
+def _null_space_from_inputs(system: BlockSystem, As: np.ndarray, rtol: float, method: str = "auto",
+                            canonical: "CanonicalForm | None" = None):
     """The decision and an orthonormal basis of ``N(As)`` without the SVD of ``As`` (r x n), or None.
 
     For a well-conditioned ``As`` (``s_min / s_max > 1e-3``) of full row rank, the rank decision
@@ -180,7 +194,10 @@ def _null_space_from_inputs(system: BlockSystem, As: np.ndarray, rtol: float, me
     ``As`` is a dense array or a SciPy sparse matrix (densified only for the dense path).
 
     The basis: with the system's inputs, ``ỹ_d = -As_d^{-1} As_i ỹ_i`` (a dense or sparse LU
-    solve), orthonormalised by a thin QR of the n x (n - r) matrix ``[-As_d^{-1} As_i; I]``
+    solve; on the dense path ``D_c,d^{-1} C D_c,i`` when a ``canonical`` form ``C = A_d^{-1} A_i``
+    of the same matrix and inputs is given, e.g. the closed form of App. D that
+    :func:`graspkit.analysis.properties.grasp_properties` computes, with the LU solve as the
+    fallback when its basis fails the residual check), orthonormalised by a thin QR of the n x (n - r) matrix ``[-As_d^{-1} As_i; I]``
     (linear in r); None if ``As_d`` is singular or the basis leaves a residual above
     ``1e-10 s_max`` (the caller takes the full SVD). It spans the same space as the SVD's (a
     rotation of it, which changes no singular value of any of its blocks).
@@ -227,6 +244,11 @@ def _null_space_from_inputs(system: BlockSystem, As: np.ndarray, rtol: float, me
         dec = RankDecision(r, r, rtol, thr, s_min, 0.0, s_min / thr, _RANK_A)   # decide_rank's rule
         if dec.margin < 1.01:
             return None
+        Ct = _scaled_canonical(system, canonical, dep, ind)
+        if Ct is not None:
+            Q = _basis_from_inputs(Ct, dep, ind, n, r)
+            if Q is not None and np.abs(As @ Q).max() <= 1e-10 * s_max:
+                return Q, dec
         Ct = _lu_solve(As[:, dep], As[:, ind])
         if Ct is None:
             return None
@@ -234,18 +256,25 @@ def _null_space_from_inputs(system: BlockSystem, As: np.ndarray, rtol: float, me
         residual = lambda Q: np.abs(As @ Q).max()       # noqa: E731
     else:
         raise ValueError(f"unknown method {method!r}: choose auto, dense or sparse")
+    Q = _basis_from_inputs(Ct, dep, ind, n, r)
+    if Q is None or not residual(Q) <= 1e-10 * s_top:
+        return None
+    return Q, dec
+
+
+def _basis_from_inputs(Ct: np.ndarray, dep: np.ndarray, ind: np.ndarray, n: int, r: int) -> np.ndarray | None:
+    """Orthonormal basis (thin QR) of the columns of ``[-Ct; I]`` (rows ``dep``, then ``ind``, put in
+    place), or None if ``Ct`` is not finite."""
     if not np.all(np.isfinite(Ct)):
         return None
     N = np.empty((n, n - r))
     N[dep] = -Ct
     N[ind] = np.eye(n - r)
-    Q = np.linalg.qr(N)[0]
-    if not residual(Q) <= 1e-10 * s_top:
-        return None
-    return Q, dec
+    return np.linalg.qr(N)[0]
 
 
-def solution_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> NullSpace:
+def solution_space(system: BlockSystem, rtol: float = DEFAULT_RTOL, *,
+                   canonical: "CanonicalForm | None" = None) -> NullSpace:
     """Γ, a basis of ``N(A)`` (eq. 36). Raises :class:`RankError` if ``A`` is rank deficient.
 
     Computed once per FGM and tolerance (``N(A)`` does not depend on the choice of inputs: systems
@@ -253,6 +282,9 @@ def solution_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> NullSpace
     equilibrated ``D_r A D_c``; a well-conditioned one is decided from the eigenvalues of its Gram
     (the extreme ones by Lanczos on the sparse matrix for ``SPARSE_MIN_ROWS`` rows or more) and its
     null space solved from the inputs' columns (:func:`_null_space_from_inputs`), else by SVD.
+    ``canonical``: a canonical form ``C = A_d^{-1} A_i`` of ``system`` (same matrix and inputs)
+    already at hand, which gives that null space without a new LU solve (results may differ from
+    the LU's in the last bits; the same residual check applies).
     """
     cache = system.derived.setdefault("core.solve.solution_space", {})     # per rtol
     if rtol in cache:
@@ -265,7 +297,7 @@ def solution_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> NullSpace
         As = sp.diags(dr) @ sp.csr_matrix(A) @ sp.diags(dc)
     else:
         As = A * dr[:, None] * dc[None, :]
-    found = _null_space_from_inputs(system, As, rtol)
+    found = _null_space_from_inputs(system, As, rtol, canonical=canonical)
     if found is None and not isinstance(As, np.ndarray):
         As = As.toarray()
     scaled, dec = found if found is not None else null_space(As, rtol, label=_RANK_A)
