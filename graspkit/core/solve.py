@@ -32,6 +32,7 @@ import numpy as np
 from ..exceptions import ArgumentError, RankError, SingularPivotError
 from .closed_form import closed_form_coefficients
 from .fgm import MODELS, BlockSystem, match_pivots
+from .lapack import qr_q
 from .scaling import equilibration
 from .rank import DEFAULT_RTOL, NEAR_FACTOR, RankDecision, decide_rank, null_space, svd_rank
 from .memo import remember
@@ -198,7 +199,7 @@ def _null_space_from_inputs(system: BlockSystem, As: np.ndarray, rtol: float, me
     of the same matrix and inputs is given, e.g. the closed form of App. D that
     :func:`graspkit.analysis.properties.grasp_properties` computes, with the LU solve as the
     fallback when its basis fails the residual check), orthonormalised by a thin QR of the n x (n - r) matrix ``[-As_d^{-1} As_i; I]``
-    (linear in r); None if ``As_d`` is singular or the basis leaves a residual above
+    (linear in r; :func:`graspkit.core.lapack.qr_q`); None if ``As_d`` is singular or the basis leaves a residual above
     ``1e-10 s_max`` (the caller takes the full SVD). It spans the same space as the SVD's (a
     rotation of it, which changes no singular value of any of its blocks).
     """
@@ -267,10 +268,10 @@ def _basis_from_inputs(Ct: np.ndarray, dep: np.ndarray, ind: np.ndarray, n: int,
     place), or None if ``Ct`` is not finite."""
     if not np.all(np.isfinite(Ct)):
         return None
-    N = np.empty((n, n - r))
+    N = np.zeros((n, n - r))
     N[dep] = -Ct
-    N[ind] = np.eye(n - r)
-    return np.linalg.qr(N)[0]
+    N[ind, np.arange(n - r)] = 1.0
+    return qr_q(N)                                      # dgeqrf + dorgqr, as numpy.linalg.qr
 
 
 def solution_space(system: BlockSystem, rtol: float = DEFAULT_RTOL, *,
