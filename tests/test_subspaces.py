@@ -509,3 +509,45 @@ def test_rref_dims_only_equals_the_rref_decomposition(config):
             act = actuation_variables(system, None)
             want = decompose(system, "rref", rtol_space.rtol, space=rtol_space).dims
             assert _rref_dims(rtol_space, act) == want, (config, model)
+
+
+def test_external_directions_from_the_closure_svd_equal_the_direct_ones():
+    """decompose takes the external directions (the top of block(w) on the whole null space) from the
+    SVD that decided N(w) (issue #14): the same singular values and directions (up to sign) as
+    _top_directions of block(w) on X = I, on every bundled config and on random grasps; and
+    lapack.eigvalsh_stack (the group norms) gives numpy's eigvalsh bit for bit."""
+    import warnings
+    from pathlib import Path
+
+    from graspkit.analysis.subspaces import _top_directions, _top_directions_of_svd
+    from graspkit.api import load
+    from graspkit.core.fgm import with_default_inputs
+
+    systems = []
+    for cfg in sorted((Path(__file__).resolve().parents[1] / "configs").glob("*.yaml")):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            systems.append(with_default_inputs(load(cfg).system()))
+    rng = np.random.default_rng(7)
+    systems += [build_fgm(random_linearization(rng), m) for m in ("elastic", "soft_synergy")]
+    for system in systems:
+        space = scaled_null_space(system)
+        k, cw = space.dim, space.closure(("w",))
+        m = k - cw.dim
+        X0, s0 = _top_directions(space.block("w"), np.eye(k), m)
+        X, s = _top_directions_of_svd(*cw.svd, k, m)
+        assert X.shape == X0.shape
+        if m:
+            np.testing.assert_allclose(s, s0, rtol=1e-13, atol=1e-15)
+            sign = np.where(np.einsum("ij,ij->j", X, X0) < 0, -1.0, 1.0)
+            np.testing.assert_allclose(X * sign, X0, atol=1e-10)
+        dec = decompose(system, space=space)
+        np.testing.assert_allclose(np.abs(dec["external"].coords.T @ X), np.eye(m), atol=1e-10)
+    G = rng.standard_normal((5, 4, 4))
+    G = G @ np.swapaxes(G, 1, 2)
+    assert np.array_equal(lapack.eigvalsh_stack(G), np.linalg.eigvalsh(G))
+    G[1, 0, 0] = np.nan                                 # numpy's answer for a non-finite input
+    with pytest.raises(np.linalg.LinAlgError):
+        np.linalg.eigvalsh(G)
+    with pytest.raises(np.linalg.LinAlgError):
+        lapack.eigvalsh_stack(G)

@@ -207,12 +207,13 @@ class ScaledNullSpace:
         if key not in self._closures:
             names = [n for n in self.system.names if n in key]
             M = self.stacked(names)
+            svd = None
             if M.shape[0] == 0:
                 X = np.eye(self.dim)
                 dec = RankDecision(0, 0, self.rtol, self.rtol, np.inf, 0.0, np.inf, "no constraint")
             else:
-                X, dec = _null_space(M, self.rtol, f"rank Γ[{','.join(names)}]")
-            self._closures[key] = Closure(tuple(names), X.shape[1], X, dec)
+                X, dec, svd = _null_space_svd(M, self.rtol, f"rank Γ[{','.join(names)}]")
+            self._closures[key] = Closure(tuple(names), X.shape[1], X, dec, svd)
         return self._closures[key]
 
     def dim_of(self, zero: Iterable[str]) -> int:
@@ -227,6 +228,8 @@ class Closure:
     dim: int
     X: np.ndarray               # basis in null-space coordinates (k x dim), orthonormal
     decision: RankDecision
+    #: ``(s, Vt)`` of the SVD of the stacked normalised blocks that decided it (None: no constraint)
+    svd: tuple | None = field(default=None, repr=False, compare=False)
 
     @property
     def margin(self) -> float:
@@ -257,7 +260,7 @@ def scaled_null_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> Scaled
             Gm = B @ B.T if B.shape[0] <= B.shape[1] else B.T @ B
             by_size.setdefault(Gm.shape[0], []).append((i, Gm))
     for items in by_size.values():
-        lam = np.linalg.eigvalsh(np.array([Gm for _, Gm in items]))[:, -1]
+        lam = lapack.eigvalsh_stack(np.array([Gm for _, Gm in items]))[:, -1]
         for (i, _), val in zip(items, lam.tolist()):
             norm_of[i] = max(val, 0.0) ** 0.5
     block_norm: dict = {v.name: () for v in system.variables}
@@ -270,11 +273,16 @@ def _null_space(M: np.ndarray, rtol: float, label: str) -> tuple[np.ndarray, Ran
     """:func:`graspkit.core.rank.null_space` of the stacked normalised blocks ``M`` (scale 1: the
     blocks have unit spectral norm), through :func:`graspkit.core.lapack.svd`: the full ``V`` when ``M`` has fewer rows
     than columns, the thin SVD otherwise."""
+    return _null_space_svd(M, rtol, label)[:2]
+
+
+def _null_space_svd(M: np.ndarray, rtol: float, label: str) -> tuple[np.ndarray, RankDecision, tuple | None]:
+    """:func:`_null_space` and the SVD ``(s, Vt)`` it came from (None for an empty ``M``)."""
     if M.size == 0:
-        return null_space(M, rtol, scale=1.0, label=label)
+        return (*null_space(M, rtol, scale=1.0, label=label), None)
     _, s, Vt = lapack.svd(M, full_matrices=M.shape[0] < M.shape[1])
     dec = decide_rank(s, rtol, scale=1.0, label=label)
-    return Vt[dec.rank:].T.copy(), dec
+    return Vt[dec.rank:].T.copy(), dec, (s, Vt)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -487,6 +495,14 @@ def _top_directions(M: np.ndarray, X: np.ndarray, m: int) -> tuple[np.ndarray, n
     return (X @ Vt[:m].T if m > 0 else np.zeros((X.shape[0], 0))), s
 
 
+def _top_directions_of_svd(s: np.ndarray, Vt: np.ndarray, k: int, m: int) -> tuple[np.ndarray, np.ndarray | None]:
+    """:func:`_top_directions` of ``M`` on the whole null space (``X = I``, k columns) from the SVD
+    ``(s, Vt)`` of ``M`` already computed (a closure's): the same directions and singular values."""
+    if m == 0:
+        return np.zeros((k, 0)), None
+    return Vt[:m].T.copy(), np.concatenate([s, np.zeros(k - len(s))])
+
+
 def _complement_of_sum(X: np.ndarray, parts: Sequence[np.ndarray], m: int) -> np.ndarray:
     """``m`` directions of span(X) orthogonal to span(parts) (X orthonormal)."""
     if m <= 0:
@@ -550,7 +566,10 @@ def _decompose_svd(space: ScaledNullSpace, act: tuple) -> Decomposition:
                                     ("redundant", "q", Cwuf, Cwufq), ("external", "w", C0, Cw),
                                     ("external_structural", "w", Ca, Caw)):
         m = outer.dim - inner.dim
-        X, s = _top_directions(space.block(var), outer.X, m)
+        if not outer.zero and inner.zero == (var,) and inner.svd is not None:
+            X, s = _top_directions_of_svd(*inner.svd, k, m)    # M X = M (X = I): N(var)'s own SVD
+        else:
+            X, s = _top_directions(space.block(var), outer.X, m)
         if m and (s[m - 1] <= space.rtol or (outer.dim > m and s[m] > space.rtol)):
             warnings.append(f"{name}: nested and stacked rank decisions disagree near the tolerance")
         tops[name] = (X, [inner.decision] if name == "external" else [outer.decision, inner.decision])

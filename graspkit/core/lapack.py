@@ -48,6 +48,19 @@ def eigvalsh(a: np.ndarray) -> np.ndarray:
     return w if info == 0 else np.linalg.eigvalsh(a)
 
 
+def eigvalsh_stack(a: np.ndarray) -> np.ndarray:
+    """``numpy.linalg.eigvalsh(a)`` of a float64 stack of symmetric matrices (``(..., n, n)``, lower
+    triangle), ascending: numpy's own kernel (the same bits) without its argument checks; a
+    non-finite result (no convergence, non-finite input) is redone by ``numpy.linalg.eigvalsh``,
+    which raises or returns what it returns."""
+    if _UMATH is None or a.dtype != np.float64 or a.ndim < 2 or not a.size:
+        return np.linalg.eigvalsh(a)
+    with np.errstate(invalid="ignore"):
+        w = _UMATH.eigvalsh_lo(a, signature="d->d")
+    total = float(np.add.reduce(w, axis=None))
+    return w if total - total == 0.0 else np.linalg.eigvalsh(a)
+
+
 def svd(a: np.ndarray, full_matrices: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``numpy.linalg.svd(a, full_matrices)`` of a 2-D ``a`` (``dgesdd``): ``(U, s, Vt)``."""
     if a.ndim != 2 or not a.size:
