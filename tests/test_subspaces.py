@@ -551,3 +551,33 @@ def test_external_directions_from_the_closure_svd_equal_the_direct_ones():
         np.linalg.eigvalsh(G)
     with pytest.raises(np.linalg.LinAlgError):
         lapack.eigvalsh_stack(G)
+
+
+def test_group_norms_and_normalised_rows_of_scaled_null_space():
+    """scaled_null_space's group norms (one gather, product and eigvalsh per Gram size, issue #14) are
+    the spectral norms of the groups of Γ̃ (SVD), and the normalised rows it sets are those of the
+    ScaledNullSpace.normalised property, bit for bit; on every bundled config and model."""
+    import warnings
+    from pathlib import Path
+
+    from graspkit.analysis.subspaces import ScaledNullSpace
+    from graspkit.api import load
+    from graspkit.core.fgm import MODELS
+
+    for cfg in sorted((Path(__file__).resolve().parents[1] / "configs").glob("*.yaml")):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            lin = load(cfg).linearization
+        for model in MODELS:
+            if model in ("soft_synergy", "eigengrasp") and lin.S is None:
+                continue
+            space = scaled_null_space(build_fgm(lin, model))
+            system = space.system
+            for v in system.variables:
+                B = space.Gamma_scaled[system.slice(v.name)]
+                for g, nrm in zip(space.groups[v.name], space.block_norm[v.name]):
+                    ref = np.linalg.norm(B[g], 2) if B[g].size else 0.0
+                    assert nrm == (pytest.approx(ref, rel=1e-13) if ref > DEFAULT_RTOL else 0.0), (cfg.stem, model, v.name)
+            fresh = ScaledNullSpace(system, space.Gamma_scaled, space.col_scale, space.block_norm, space.decision,
+                                    space.rtol, space.groups)
+            assert np.array_equal(fresh.normalised, space.normalised)

@@ -87,6 +87,7 @@ from ..core import lapack
 from ..core.fgm import BlockSystem
 from ..core.scaling import unit_groups
 from ..core.rank import DEFAULT_RTOL, NEAR_FACTOR, RankDecision, decide_rank, null_space, svd_rank
+from ..core.memo import remember
 from ..core.solve import solution_space
 
 #: Subspaces of the decomposition (56), in the order of its columns, then the external ones.
@@ -246,27 +247,75 @@ def scaled_null_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> Scaled
     Gs = space.scaled                                   # N(D_r A D_c), orthonormal, ỹ = dy / D_c
     d = 1.0 / space.col_scale
     groups = unit_groups(system)
-    col_scale, parts = {}, []
-    for v in system.variables:
-        s = system.slice(v.name)
-        col_scale[v.name] = d[s].copy()
-        b = Gs[s]
-        parts += [(v.name, b[g]) for g in groups[v.name]]
-    # |Γ̃_g|_2 of every group: the largest eigenvalue of the smaller Gram, one eigvalsh per size
-    norm_of = [0.0] * len(parts)
-    by_size: dict = {}
-    for i, (_, B) in enumerate(parts):
-        if B.size:
-            Gm = B @ B.T if B.shape[0] <= B.shape[1] else B.T @ B
-            by_size.setdefault(Gm.shape[0], []).append((i, Gm))
-    for items in by_size.values():
-        lam = lapack.eigvalsh_stack(np.array([Gm for _, Gm in items]))[:, -1]
-        for (i, _), val in zip(items, lam.tolist()):
+    col_scale = {v.name: d[system.slice(v.name)] for v in system.variables}     # views of d (fresh)
+    names, stacks, row_group = _group_layout(system, groups, Gs.shape[1])
+    # |Γ̃_g|_2 of every group: the largest eigenvalue of the smaller Gram (B B^T, or B^T B for a
+    # group of more rows than columns), one gather, one stacked product and one eigvalsh per size
+    norm_of = [0.0] * len(names)
+    padded = np.concatenate([Gs, np.zeros((1, Gs.shape[1]))])      # row -1: zeros (padding)
+    for which, index, wide in stacks:
+        P = padded[index]                               # (groups, rows, k)
+        Gm = P @ P.transpose(0, 2, 1) if wide else P.transpose(0, 2, 1) @ P
+        lam = lapack.eigvalsh_stack(Gm)[:, -1]
+        for i, val in zip(which, lam.tolist()):
             norm_of[i] = max(val, 0.0) ** 0.5
     block_norm: dict = {v.name: () for v in system.variables}
-    for (name, _), nrm in zip(parts, norm_of):
-        block_norm[name] += (nrm if nrm > rtol else 0.0,)
-    return ScaledNullSpace(system, Gs, col_scale, block_norm, space.decision, rtol, groups)
+    kept = [nrm if nrm > rtol else 0.0 for nrm in norm_of]
+    for name, nrm in zip(names, kept):
+        block_norm[name] += (nrm,)
+    out = ScaledNullSpace(system, Gs, col_scale, block_norm, space.decision, rtol, groups)
+    # its normalised rows (the property's numbers): each row over its group's norm, 1 for a
+    # vanishing group or a row of no group
+    scale = np.array([nrm if nrm > 0 else 1.0 for nrm in kept] + [1.0])[row_group]
+    b = Gs / scale[:, None]
+    b.setflags(write=False)
+    out.__dict__["normalised"] = b
+    return out
+
+
+def _group_layout(system: BlockSystem, groups: dict, k: int) -> tuple[list, list]:
+    """The unit groups of Γ̃'s rows (k columns) for :func:`scaled_null_space`, memoised by the
+    variables' sizes, the groups and ``k``: ``(names, stacks, row_group)``, the variable of each group
+    in order, the group of each row (-1: none) and, per Gram size, ``(group numbers, row index (groups x rows), wide)`` — rows of Γ̃ with ``-1``
+    (a row of zeros) padding the taller-than-wide groups to a common height (zero rows leave
+    ``B^T B`` as it is); ``wide``: the Gram is ``B B^T`` (a group of at most ``k`` rows)."""
+    structure = system.derived.get("core.fgm.structure")     # build_fgm's key (sizes, labels)
+    if structure is not None:
+        key = (structure, k)
+    else:
+        key = (tuple((v.name, v.size) for v in system.variables),
+               tuple((n, tuple(tuple(g.tolist()) for g in gs)) for n, gs in groups.items()), k)
+    hit = _GROUP_LAYOUT.get(key)
+    if hit is None:
+        names, rows = [], []
+        for v in system.variables:
+            base = np.arange(system.slice(v.name).start, system.slice(v.name).stop)
+            for g in groups[v.name]:
+                names.append(v.name)
+                rows.append(base[g])
+        by_size: dict = {}
+        for i, r in enumerate(rows):
+            if len(r) and k:
+                by_size.setdefault(min(len(r), k) if len(r) <= k else ("tall", k), []).append(i)
+        stacks = []
+        for size, which in by_size.items():
+            wide = size != ("tall", k)
+            height = max(len(rows[i]) for i in which)
+            index = np.full((len(which), height), -1)
+            for j, i in enumerate(which):
+                index[j, :len(rows[i])] = rows[i]
+            index.setflags(write=False)
+            stacks.append((tuple(which), index, wide))
+        row_group = np.full(system.shape[1], -1)         # each row's group (-1: none)
+        for i, r in enumerate(rows):
+            row_group[r] = i
+        row_group.setflags(write=False)
+        hit = (names, stacks, row_group)
+        remember(_GROUP_LAYOUT, key, hit)
+    return hit
+
+
+_GROUP_LAYOUT: dict = {}
 
 
 def _null_space(M: np.ndarray, rtol: float, label: str) -> tuple[np.ndarray, RankDecision]:
