@@ -265,7 +265,7 @@ class GraspProblem:
 
     @property
     def rtol(self) -> float:
-        return self.config.rtol
+        return self._config.rtol                  # a float (the read-only view would return it as is)
 
     @property
     def notes(self) -> list[str]:
@@ -299,10 +299,11 @@ class GraspProblem:
         Errors keep their type (:class:`~graspkit.exceptions.ArgumentError`, ``UnknownName``,
         ``RankError``) for arguments given here; when the inputs come from the config file, an
         unusable choice is a :class:`~graspkit.exceptions.ConfigError` of field ``inputs``."""
-        model = model or self.config.actuation
-        from_config = inputs is None and model == self.config.actuation and self.config.inputs is not None
-        if inputs is None and model == self.config.actuation:
-            inputs = self.config.inputs
+        cfg = self._config                         # read only here (strings and a list of names)
+        model = model or cfg.actuation
+        from_config = inputs is None and model == cfg.actuation and cfg.inputs is not None
+        if inputs is None and model == cfg.actuation:
+            inputs = cfg.inputs
         lin = self.linearization
         if model in ("soft_synergy", "eigengrasp") and lin.S is None:
             raise ConfigError(f"the {model} model needs synergies (add a synergies section)", file=self.path,
