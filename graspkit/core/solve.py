@@ -297,7 +297,8 @@ def solution_space(system: BlockSystem, rtol: float = DEFAULT_RTOL, *,
 
         As = sp.diags(dr) @ sp.csr_matrix(A) @ sp.diags(dc)
     else:
-        As = A * dr[:, None] * dc[None, :]
+        As = np.multiply(A, dr[:, None])              # (A * dr[:, None]) * dc[None, :], one temporary
+        As *= dc
     found = _null_space_from_inputs(system, As, rtol, canonical=canonical)
     if found is None and not isinstance(As, np.ndarray):
         As = As.toarray()
