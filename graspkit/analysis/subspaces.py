@@ -273,12 +273,13 @@ def scaled_null_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> Scaled
     return out
 
 
-def _group_layout(system: BlockSystem, groups: dict, k: int) -> tuple[list, list]:
-    """The unit groups of Γ̃'s rows (k columns) for :func:`scaled_null_space`, memoised by the
-    variables' sizes, the groups and ``k``: ``(names, stacks, row_group)``, the variable of each group
-    in order, the group of each row (-1: none) and, per Gram size, ``(group numbers, row index (groups x rows), wide)`` — rows of Γ̃ with ``-1``
-    (a row of zeros) padding the taller-than-wide groups to a common height (zero rows leave
-    ``B^T B`` as it is); ``wide``: the Gram is ``B B^T`` (a group of at most ``k`` rows)."""
+def _group_layout(system: BlockSystem, groups: dict, k: int) -> tuple[list, list, np.ndarray]:
+    """The unit groups of Γ̃'s rows (k columns) for :func:`scaled_null_space`, memoised per FGM
+    structure (else by the variables' sizes and the groups) and ``k``: ``(names, stacks,
+    row_group)`` — the variable of each group in order; per Gram size ``(group numbers, row index
+    (groups x rows), wide)``, ``wide`` when the Gram is ``B B^T`` (a group of at most ``k`` rows),
+    the taller groups padded to one height by ``-1`` (a row of zeros, which leaves ``B^T B`` as it
+    is); and the group of each row of Γ̃ (-1: none)."""
     structure = system.derived.get("core.fgm.structure")     # build_fgm's key (sizes, labels)
     if structure is not None:
         key = (structure, k)

@@ -167,7 +167,8 @@ def _scaled_canonical(system: BlockSystem, canonical: "CanonicalForm | None", de
     """``As_d^{-1} As_i = D_c,d^{-1} C D_c,i`` (the equilibrated FGM's ``D_r`` cancels) from a
     canonical form ``C = A_d^{-1} A_i`` of the same matrix and inputs, or None (none given, or one
     of another matrix or other inputs)."""
-    if canonical is None or canonical.system.derived is not system.derived or canonical.system.inputs != system.inputs:
+    if (canonical is None or canonical.system.derived is not system.derived      # another matrix A
+            or canonical.system.inputs != system.inputs):
         return None
     C = canonical.C
     if C.shape != (len(dep), len(ind)):
@@ -198,9 +199,10 @@ def _null_space_from_inputs(system: BlockSystem, As: np.ndarray, rtol: float, me
     solve; on the dense path ``D_c,d^{-1} C D_c,i`` when a ``canonical`` form ``C = A_d^{-1} A_i``
     of the same matrix and inputs is given, e.g. the closed form of App. D that
     :func:`graspkit.analysis.properties.grasp_properties` computes, with the LU solve as the
-    fallback when its basis fails the residual check), orthonormalised by a thin QR of the n x (n - r) matrix ``[-As_d^{-1} As_i; I]``
-    (linear in r; :func:`graspkit.core.lapack.qr_q`); None if ``As_d`` is singular or the basis leaves a residual above
-    ``1e-10 s_max`` (the caller takes the full SVD). It spans the same space as the SVD's (a
+    fallback when its basis fails the residual check), orthonormalised by a thin QR of the
+    n x (n - r) matrix ``[-As_d^{-1} As_i; I]`` (linear in r; :func:`graspkit.core.lapack.qr_q`);
+    None if ``As_d`` is singular or the basis leaves a residual above ``1e-10 s_max`` (the caller
+    takes the full SVD). It spans the same space as the SVD's (a
     rotation of it, which changes no singular value of any of its blocks).
     """
     r, n = As.shape
