@@ -21,7 +21,8 @@ controllable internal forces, and the rigid-body motions = kinematic + redundant
 
 Last, the issue #14 targets on that grasp with their ratios (target / measured: >= 1 meets it):
 the SynGrasp-equivalent analysis (<= 0.5 ms, i.e. >= 4x SynGrasp's 1.96 ms), the full analyze
-(<= 2 ms) and the config load (<= 3 ms); beside the load, the same load with the per-process caches
+(<= 2 ms) and the config load (<= 3 ms), with the largest single items inside the full analyze
+(the FGM's rank decision, the null basis, the SVDs; timed in separate runs); beside the load, the same load with the per-process caches
 emptied and the full YAML reader (what every load cost before them).
 
 BLAS threads are limited to one (the matrices are small: threads only add overhead on 2 cores).
@@ -111,6 +112,9 @@ def main() -> None:
     print("  where the full analyze goes:  " + ", ".join(f"{k} {v:.3f}" for k, v in stages.items())
           + f", other (ranks of G and J, orchestration) {other:.3f} ms (medians per stage); the fastest "
           f"tenth of the runs {fast:.3f} ms (the rest: this machine's noise)")
+    inner = fgm_split(case, max(args.repeat, 25))
+    print("  inside those stages (medians, separate runs): " + ", ".join(f"{k} {v:.3f}" for k, v in inner.items())
+          + " ms")
     print(f"  the report dict (first to_dict(): JSON-ready conversion + SVD/RREF cross-check of the "
           f"subspaces) {report:8.3f} ms; analyze + to_dict {with_report:8.3f} ms")
     print(f"  config load                   {load:8.3f} ms  target {TARGETS['load']:.2f} ms "
@@ -119,6 +123,45 @@ def main() -> None:
     print(f"  config load without the caches{cold:8.3f} ms  (URDF, synergy CSV parsed and collision geometry built again, the full "
           f"YAML reader; the first load of a file in a process): the caches and the one-pass reader give "
           f"{cold / load:.2f}x")
+
+
+def fgm_split(path: Path, n: int) -> dict:
+    """Medians (ms) of the largest single items inside the fgm and subspaces stages of ``one(path)``,
+    timed by wrapping them: the rank decision of the equilibrated FGM (extreme eigenvalues of its
+    Gram: dsyrk, dsytrd, two dstebz), the null basis from the canonical form (thin QR of
+    [-C~; I]), the SVDs of the subspace closures and directions (all of core.lapack.svd's calls,
+    the §4 ranges included)."""
+    from graspkit.core import lapack, solve
+
+    names = {"rank decision of A (Gram eigenvalues)": (solve, "_extreme_gram_eigenvalues"),
+             "null basis (QR)": (solve, "_basis_from_inputs"),
+             "lapack.svd calls": (lapack, "svd")}
+    acc: dict = {}
+    saved = []
+
+    def timed(key, f):
+        def w(*a, **k):
+            t0 = time.perf_counter()
+            try:
+                return f(*a, **k)
+            finally:
+                acc[key] = acc.get(key, 0.0) + time.perf_counter() - t0
+        return w
+
+    for key, (mod, name) in names.items():
+        saved.append((mod, name, getattr(mod, name)))
+        setattr(mod, name, timed(key, getattr(mod, name)))
+    per = {k: [] for k in names}
+    try:
+        for _ in range(n):
+            acc.clear()
+            one(path)
+            for k in names:
+                per[k].append(acc.get(k, 0.0))
+    finally:
+        for mod, name, f in saved:
+            setattr(mod, name, f)
+    return {k: statistics.median(v) * 1e3 for k, v in per.items()}
 
 
 def cold_load(path: Path) -> float:
