@@ -29,7 +29,8 @@ from .core.fgm import MODELS, BlockSystem, build_fgm, with_default_inputs
 from .core.lapack import singular_values
 from .core.linearization import Linearization
 from .core.rank import RankDecision, decide_rank, null_space, svd_rank
-from .core.scaling import equilibration, grasp_matrix_scales, jacobian_scales
+from .core.memo import remember
+from .core.scaling import block_scales, contact_groups, equilibration, object_groups
 from .core.solve import find_x, solution_space
 from .report.analysis import json_ready
 from .report.labelled import UNITS, LabelledArray, variable_labels
@@ -287,10 +288,12 @@ class GraspProblem:
     def _kinematic_ranks(self) -> tuple[RankDecision, RankDecision]:
         """Rank decisions of the grasp matrix G and of the hand Jacobian J (report key ``ranks``),
         each taken on its unit-group scaling (:func:`graspkit.core.scaling.grasp_matrix_scales`,
-        ``jacobian_scales``), so that margins do not change with the units; computed once per grasp."""
+        ``jacobian_scales``; their groups memoised by :func:`_kinematic_groups`), so that margins do
+        not change with the units; computed once per grasp."""
         lin = self.linearization
-        return (_scaled_rank(lin.G, *grasp_matrix_scales(lin.G, lin.f_labels), self.rtol, "rank G"),
-                _scaled_rank(lin.J, *jacobian_scales(lin.J, lin.f_labels), self.rtol, "rank J"))
+        g_groups, j_groups = _kinematic_groups(lin)
+        return (_scaled_rank(lin.G, *block_scales(lin.G, *g_groups), self.rtol, "rank G"),
+                _scaled_rank(lin.J, *block_scales(lin.J, *j_groups), self.rtol, "rank J"))
 
     def system(self, model: str | None = None, inputs: Sequence[str] | None = None) -> BlockSystem:
         """The FGM of ``model`` (default: the config's actuation) with ``inputs`` (default: the
@@ -496,6 +499,29 @@ def _subspace_entries(dec, space) -> tuple[dict, dict]:
     info["methods_agree"], warning = methods_cross_check(dec, space)
     info["warnings"] = list(summary.get("warnings", [])) + ([warning] if warning else [])
     return summary["subspaces"], info
+
+
+def _kinematic_groups(lin: Linearization) -> tuple:
+    """The unit groups ``(rows, cols)`` of G and of J that
+    :func:`~graspkit.core.scaling.grasp_matrix_scales` and
+    :func:`~graspkit.core.scaling.jacobian_scales` build (object force / moment components, the
+    contacts' from their labels, one group of joints), memoised by the shapes and the labels (the
+    label parsing costs as much as scaling these small matrices)."""
+    key = (lin.G.shape, lin.J.shape, tuple(lin.f_labels))
+    hit = _KINEMATIC_GROUPS.get(key)
+    if hit is None:
+        (nw, c), nq = lin.G.shape, lin.J.shape[1]
+        rows_g, f = object_groups(nw), contact_groups(lin.f_labels, c)
+        hit = ((rows_g, f), (contact_groups(lin.f_labels, lin.J.shape[0]), (np.arange(nq),)))
+        for groups in hit:
+            for part in groups:
+                for g in part:
+                    g.setflags(write=False)
+        remember(_KINEMATIC_GROUPS, key, hit)
+    return hit
+
+
+_KINEMATIC_GROUPS: dict = {}
 
 
 def _scaled_rank(M: np.ndarray, dr: np.ndarray, dc: np.ndarray, rtol: float, label: str) -> RankDecision:

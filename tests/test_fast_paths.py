@@ -233,3 +233,25 @@ def test_canonical_form_of_another_matrix_or_inputs_is_not_used():
     # near the tolerance (rtol just below s_min / s_max: margin < 1.01): the SVD decides, C or not
     rtol = dec_lu.sigma_kept / (dec_lu.threshold / 1e-5) / 1.005
     assert _null_space_from_inputs(system, As, rtol, canonical=cf) is None
+
+
+def test_kinematic_groups_give_the_scales_of_grasp_matrix_scales_and_jacobian_scales():
+    """analyze's ranks of G and J (GraspProblem._kinematic_ranks) scale with groups memoised by
+    shapes and labels (api._kinematic_groups): the scales of grasp_matrix_scales / jacobian_scales
+    bit for bit, on every bundled config; the memoised index arrays are read-only."""
+    import warnings
+
+    from graspkit.api import _kinematic_groups, load
+    from graspkit.core.scaling import block_scales, grasp_matrix_scales, jacobian_scales
+
+    for cfg in CONFIGS:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            lin = load(cfg).linearization
+        g_groups, j_groups = _kinematic_groups(lin)
+        assert _kinematic_groups(lin) is _kinematic_groups(lin)
+        for M, groups, ref in ((lin.G, g_groups, grasp_matrix_scales(lin.G, lin.f_labels)),
+                               (lin.J, j_groups, jacobian_scales(lin.J, lin.f_labels))):
+            for a, b in zip(block_scales(M, *groups), ref):
+                assert np.array_equal(a, b), cfg.stem
+            assert not any(g.flags.writeable for part in groups for g in part)
