@@ -581,3 +581,28 @@ def test_group_norms_and_normalised_rows_of_scaled_null_space():
             fresh = ScaledNullSpace(system, space.Gamma_scaled, space.col_scale, space.block_norm, space.decision,
                                     space.rtol, space.groups)
             assert np.array_equal(fresh.normalised, space.normalised)
+
+
+def test_full_column_rank_closures_decided_from_singular_values():
+    """A closure matrix with at least as many rows as columns is decided from its singular values
+    alone (issue #14) and needs no vectors when of full column rank: the decision of the SVD with
+    vectors (rank, kept, margin to 1e-13), an empty null space; a rank-deficient one still gets
+    the SVD's null space and its (s, Vt)."""
+    from graspkit.analysis.subspaces import _null_space_svd
+    from graspkit.core.rank import null_space
+
+    rng = np.random.default_rng(3)
+    for m, k, deficient in ((12, 10, False), (47, 10, False), (10, 10, False), (27, 10, True), (6, 10, True)):
+        M = rng.standard_normal((m, k))
+        if deficient and m >= k:
+            M[:, -2:] = M[:, :2] @ rng.standard_normal((2, 2))         # rank k - 2
+        X, dec, svd = _null_space_svd(M, 1e-5, "t")
+        X0, dec0 = null_space(M, 1e-5, scale=1.0, label="t")
+        assert dec.rank == dec0.rank and X.shape == X0.shape
+        assert dec.sigma_kept == pytest.approx(dec0.sigma_kept, rel=1e-13)
+        assert dec.margin == pytest.approx(dec0.margin, rel=1e-13) or min(dec.margin, dec0.margin) > 1e8
+        if dec.rank == k:
+            assert svd is None and X.shape == (k, 0)
+        else:
+            assert svd is not None
+            np.testing.assert_allclose(X @ X.T, X0 @ X0.T, atol=1e-10)

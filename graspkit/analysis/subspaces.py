@@ -327,9 +327,16 @@ def _null_space(M: np.ndarray, rtol: float, label: str) -> tuple[np.ndarray, Ran
 
 
 def _null_space_svd(M: np.ndarray, rtol: float, label: str) -> tuple[np.ndarray, RankDecision, tuple | None]:
-    """:func:`_null_space` and the SVD ``(s, Vt)`` it came from (None for an empty ``M``)."""
+    """:func:`_null_space` and the SVD ``(s, Vt)`` it came from (None for an empty ``M``, or one of
+    full column rank: at least as many rows as columns are first decided from the singular values
+    alone, ``dgesdd`` without vectors at about half the cost, and a full column rank leaves an empty
+    null space: no vectors needed)."""
     if M.size == 0:
         return (*null_space(M, rtol, scale=1.0, label=label), None)
+    if M.shape[0] >= M.shape[1]:
+        dec = decide_rank(lapack.singular_values(M), rtol, scale=1.0, label=label)
+        if dec.rank == M.shape[1]:
+            return np.zeros((M.shape[1], 0)), dec, None
     _, s, Vt = lapack.svd(M, full_matrices=M.shape[0] < M.shape[1])
     dec = decide_rank(s, rtol, scale=1.0, label=label)
     return Vt[dec.rank:].T.copy(), dec, (s, Vt)
