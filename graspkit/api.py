@@ -29,7 +29,8 @@ from .core.fgm import MODELS, BlockSystem, build_fgm, with_default_inputs
 from .core.lapack import singular_values
 from .core.linearization import Linearization
 from .core.rank import RankDecision, decide_rank, null_space, svd_rank
-from .core.scaling import equilibration, grasp_matrix_scales, jacobian_scales
+from .core.memo import remember
+from .core.scaling import block_scales, contact_groups, equilibration, object_groups
 from .core.solve import find_x, solution_space
 from .report.analysis import json_ready
 from .report.labelled import UNITS, LabelledArray, variable_labels
@@ -265,7 +266,7 @@ class GraspProblem:
 
     @property
     def rtol(self) -> float:
-        return self.config.rtol
+        return self._config.rtol                  # a float (the read-only view would return it as is)
 
     @property
     def notes(self) -> list[str]:
@@ -287,10 +288,12 @@ class GraspProblem:
     def _kinematic_ranks(self) -> tuple[RankDecision, RankDecision]:
         """Rank decisions of the grasp matrix G and of the hand Jacobian J (report key ``ranks``),
         each taken on its unit-group scaling (:func:`graspkit.core.scaling.grasp_matrix_scales`,
-        ``jacobian_scales``), so that margins do not change with the units; computed once per grasp."""
+        ``jacobian_scales``; their groups memoised by :func:`_kinematic_groups`), so that margins do
+        not change with the units; computed once per grasp."""
         lin = self.linearization
-        return (_scaled_rank(lin.G, *grasp_matrix_scales(lin.G, lin.f_labels), self.rtol, "rank G"),
-                _scaled_rank(lin.J, *jacobian_scales(lin.J, lin.f_labels), self.rtol, "rank J"))
+        g_groups, j_groups = _kinematic_groups(lin)
+        return (_scaled_rank(lin.G, *block_scales(lin.G, *g_groups), self.rtol, "rank G"),
+                _scaled_rank(lin.J, *block_scales(lin.J, *j_groups), self.rtol, "rank J"))
 
     def system(self, model: str | None = None, inputs: Sequence[str] | None = None) -> BlockSystem:
         """The FGM of ``model`` (default: the config's actuation) with ``inputs`` (default: the
@@ -299,10 +302,11 @@ class GraspProblem:
         Errors keep their type (:class:`~graspkit.exceptions.ArgumentError`, ``UnknownName``,
         ``RankError``) for arguments given here; when the inputs come from the config file, an
         unusable choice is a :class:`~graspkit.exceptions.ConfigError` of field ``inputs``."""
-        model = model or self.config.actuation
-        from_config = inputs is None and model == self.config.actuation and self.config.inputs is not None
-        if inputs is None and model == self.config.actuation:
-            inputs = self.config.inputs
+        cfg = self._config                         # read only here (strings and a list of names)
+        model = model or cfg.actuation
+        from_config = inputs is None and model == cfg.actuation and cfg.inputs is not None
+        if inputs is None and model == cfg.actuation:
+            inputs = cfg.inputs
         lin = self.linearization
         if model in ("soft_synergy", "eigengrasp") and lin.S is None:
             raise ConfigError(f"the {model} model needs synergies (add a synergies section)", file=self.path,
@@ -497,6 +501,29 @@ def _subspace_entries(dec, space) -> tuple[dict, dict]:
     return summary["subspaces"], info
 
 
+def _kinematic_groups(lin: Linearization) -> tuple:
+    """The unit groups ``(rows, cols)`` of G and of J that
+    :func:`~graspkit.core.scaling.grasp_matrix_scales` and
+    :func:`~graspkit.core.scaling.jacobian_scales` build (object force / moment components, the
+    contacts' from their labels, one group of joints), memoised by the shapes and the labels (the
+    label parsing costs as much as scaling these small matrices)."""
+    key = (lin.G.shape, lin.J.shape, tuple(lin.f_labels))
+    hit = _KINEMATIC_GROUPS.get(key)
+    if hit is None:
+        (nw, c), nq = lin.G.shape, lin.J.shape[1]
+        rows_g, f = object_groups(nw), contact_groups(lin.f_labels, c)
+        hit = ((rows_g, f), (contact_groups(lin.f_labels, lin.J.shape[0]), (np.arange(nq),)))
+        for groups in hit:
+            for part in groups:
+                for g in part:
+                    g.setflags(write=False)
+        remember(_KINEMATIC_GROUPS, key, hit)
+    return hit
+
+
+_KINEMATIC_GROUPS: dict = {}
+
+
 def _scaled_rank(M: np.ndarray, dr: np.ndarray, dc: np.ndarray, rtol: float, label: str) -> RankDecision:
     """Rank decision of ``diag(dr) M diag(dc)`` from its singular values alone (no vectors)."""
     Ms = dr[:, None] * M * dc[None, :]
@@ -547,28 +574,33 @@ class Analysis:
         system = problem.system(model, inputs)
         default = with_default_inputs(system)
         A = system.A
-        warnings_: list[str] = list(problem.notes)
+        t_build = time.perf_counter() - t0
+        # the §4 properties first: their canonical form C = A_d^-1 A_i (App. D) then gives the
+        # FGM's null space without another LU solve (solution_space(canonical=...))
+        t0 = time.perf_counter()
+        props, prop_warnings = None, []
         try:
-            space = solution_space(system, rtol)          # rank decision on the equilibrated FGM
+            props = grasp_properties(default, rtol=rtol)
+            prop_warnings += list(props.warnings)
+        except GraspkitError as err:
+            prop_warnings.append(f"grasp properties unavailable: {err}")
+        stability, load_stiff = _stability(problem, props)
+        if stability is not None and stability.warning():
+            prop_warnings.append(stability.warning())
+        t["properties"] = time.perf_counter() - t0
+
+        t0 = time.perf_counter()
+        warnings_: list[str] = list(problem.notes)
+        try:                                              # rank decision on the equilibrated FGM
+            space = solution_space(system, rtol, canonical=None if props is None else props.canonical)
             nullity, dec_a = space.dim, space.decision
         except RankError as err:                          # rank deficient: report the same decision
             warnings_.append(str(err))
             dr, dc = equilibration(system)
             _, dec_a = null_space(A * dr[:, None] * dc[None, :], rtol, label="rank A (FGM, equilibrated)")
             nullity = A.shape[1] - dec_a.rank
-        t["fgm"] = time.perf_counter() - t0
-
-        t0 = time.perf_counter()
-        props = None
-        try:
-            props = grasp_properties(default, rtol=rtol)
-            warnings_ += list(props.warnings)
-        except GraspkitError as err:
-            warnings_.append(f"grasp properties unavailable: {err}")
-        stability, load_stiff = _stability(problem, props)
-        if stability is not None and stability.warning():
-            warnings_.append(stability.warning())
-        t["properties"] = time.perf_counter() - t0
+        warnings_ += prop_warnings                        # in the report's order: FGM, then §4
+        t["fgm"] = t_build + time.perf_counter() - t0
 
         t0 = time.perf_counter()
         sub_obj, sub_space = None, None

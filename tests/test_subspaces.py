@@ -509,3 +509,100 @@ def test_rref_dims_only_equals_the_rref_decomposition(config):
             act = actuation_variables(system, None)
             want = decompose(system, "rref", rtol_space.rtol, space=rtol_space).dims
             assert _rref_dims(rtol_space, act) == want, (config, model)
+
+
+def test_external_directions_from_the_closure_svd_equal_the_direct_ones():
+    """decompose takes the external directions (the top of block(w) on the whole null space) from the
+    SVD that decided N(w) (issue #14): the same singular values and directions (up to sign) as
+    _top_directions of block(w) on X = I, on every bundled config and on random grasps; and
+    lapack.eigvalsh_stack (the group norms) gives numpy's eigvalsh bit for bit."""
+    import warnings
+    from pathlib import Path
+
+    from graspkit.analysis.subspaces import _top_directions, _top_directions_of_svd
+    from graspkit.api import load
+    from graspkit.core.fgm import with_default_inputs
+
+    systems = []
+    for cfg in sorted((Path(__file__).resolve().parents[1] / "configs").glob("*.yaml")):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            systems.append(with_default_inputs(load(cfg).system()))
+    rng = np.random.default_rng(7)
+    systems += [build_fgm(random_linearization(rng), m) for m in ("elastic", "soft_synergy")]
+    for system in systems:
+        space = scaled_null_space(system)
+        k, cw = space.dim, space.closure(("w",))
+        m = k - cw.dim
+        X0, s0 = _top_directions(space.block("w"), np.eye(k), m)
+        X, s = _top_directions_of_svd(*cw.svd, k, m)
+        assert X.shape == X0.shape
+        if m:
+            np.testing.assert_allclose(s, s0, rtol=1e-13, atol=1e-15)
+            sign = np.where(np.einsum("ij,ij->j", X, X0) < 0, -1.0, 1.0)
+            np.testing.assert_allclose(X * sign, X0, atol=1e-10)
+        dec = decompose(system, space=space)
+        np.testing.assert_allclose(np.abs(dec["external"].coords.T @ X), np.eye(m), atol=1e-10)
+    G = rng.standard_normal((5, 4, 4))
+    G = G @ np.swapaxes(G, 1, 2)
+    assert np.array_equal(lapack.eigvalsh_stack(G), np.linalg.eigvalsh(G))
+    G[1, 0, 0] = np.nan                                 # numpy's answer for a non-finite input
+    with pytest.raises(np.linalg.LinAlgError):
+        np.linalg.eigvalsh(G)
+    with pytest.raises(np.linalg.LinAlgError):
+        lapack.eigvalsh_stack(G)
+
+
+def test_group_norms_and_normalised_rows_of_scaled_null_space():
+    """scaled_null_space's group norms (one gather, product and eigvalsh per Gram size, issue #14) are
+    the spectral norms of the groups of Γ̃ (SVD), and the normalised rows it sets are those of the
+    ScaledNullSpace.normalised property, bit for bit; on every bundled config and model."""
+    import warnings
+    from pathlib import Path
+
+    from graspkit.analysis.subspaces import ScaledNullSpace
+    from graspkit.api import load
+    from graspkit.core.fgm import MODELS
+
+    for cfg in sorted((Path(__file__).resolve().parents[1] / "configs").glob("*.yaml")):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            lin = load(cfg).linearization
+        for model in MODELS:
+            if model in ("soft_synergy", "eigengrasp") and lin.S is None:
+                continue
+            space = scaled_null_space(build_fgm(lin, model))
+            system = space.system
+            for v in system.variables:
+                B = space.Gamma_scaled[system.slice(v.name)]
+                for g, nrm in zip(space.groups[v.name], space.block_norm[v.name]):
+                    ref = np.linalg.norm(B[g], 2) if B[g].size else 0.0
+                    assert nrm == (pytest.approx(ref, rel=1e-13) if ref > DEFAULT_RTOL else 0.0), (cfg.stem, model, v.name)
+            fresh = ScaledNullSpace(system, space.Gamma_scaled, space.col_scale, space.block_norm, space.decision,
+                                    space.rtol, space.groups)
+            assert np.array_equal(fresh.normalised, space.normalised)
+
+
+def test_full_column_rank_closures_decided_from_singular_values():
+    """A closure matrix with at least as many rows as columns is decided from its singular values
+    alone (issue #14) and needs no vectors when of full column rank: the decision of the SVD with
+    vectors (rank, kept, margin to 1e-13), an empty null space; a rank-deficient one still gets
+    the SVD's null space and its (s, Vt)."""
+    from graspkit.analysis.subspaces import _null_space_svd
+    from graspkit.core.rank import null_space
+
+    rng = np.random.default_rng(3)
+    for m, k, deficient in ((12, 10, False), (47, 10, False), (10, 10, False), (27, 10, True), (6, 10, True)):
+        M = rng.standard_normal((m, k))
+        if deficient and m >= k:
+            M[:, -2:] = M[:, :2] @ rng.standard_normal((2, 2))         # rank k - 2
+        X, dec, svd = _null_space_svd(M, 1e-5, "t")
+        X0, dec0 = null_space(M, 1e-5, scale=1.0, label="t")
+        assert dec.rank == dec0.rank and X.shape == X0.shape
+        assert dec.sigma_kept == pytest.approx(dec0.sigma_kept, rel=1e-13)
+        assert dec.margin == pytest.approx(dec0.margin, rel=1e-13) or min(dec.margin, dec0.margin) > 1e8
+        if dec.rank == k:
+            assert svd is None and X.shape == (k, 0)
+        else:
+            assert svd is not None
+            np.testing.assert_allclose(X @ X.T, X0 @ X0.T, atol=1e-10)

@@ -87,6 +87,7 @@ from ..core import lapack
 from ..core.fgm import BlockSystem
 from ..core.scaling import unit_groups
 from ..core.rank import DEFAULT_RTOL, NEAR_FACTOR, RankDecision, decide_rank, null_space, svd_rank
+from ..core.memo import remember
 from ..core.solve import solution_space
 
 #: Subspaces of the decomposition (56), in the order of its columns, then the external ones.
@@ -207,12 +208,13 @@ class ScaledNullSpace:
         if key not in self._closures:
             names = [n for n in self.system.names if n in key]
             M = self.stacked(names)
+            svd = None
             if M.shape[0] == 0:
                 X = np.eye(self.dim)
                 dec = RankDecision(0, 0, self.rtol, self.rtol, np.inf, 0.0, np.inf, "no constraint")
             else:
-                X, dec = _null_space(M, self.rtol, f"rank Γ[{','.join(names)}]")
-            self._closures[key] = Closure(tuple(names), X.shape[1], X, dec)
+                X, dec, svd = _null_space_svd(M, self.rtol, f"rank Γ[{','.join(names)}]")
+            self._closures[key] = Closure(tuple(names), X.shape[1], X, dec, svd)
         return self._closures[key]
 
     def dim_of(self, zero: Iterable[str]) -> int:
@@ -227,6 +229,8 @@ class Closure:
     dim: int
     X: np.ndarray               # basis in null-space coordinates (k x dim), orthonormal
     decision: RankDecision
+    #: ``(s, Vt)`` of the SVD of the stacked normalised blocks that decided it (None: no constraint)
+    svd: tuple | None = field(default=None, repr=False, compare=False)
 
     @property
     def margin(self) -> float:
@@ -243,38 +247,99 @@ def scaled_null_space(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> Scaled
     Gs = space.scaled                                   # N(D_r A D_c), orthonormal, ỹ = dy / D_c
     d = 1.0 / space.col_scale
     groups = unit_groups(system)
-    col_scale, parts = {}, []
-    for v in system.variables:
-        s = system.slice(v.name)
-        col_scale[v.name] = d[s].copy()
-        b = Gs[s]
-        parts += [(v.name, b[g]) for g in groups[v.name]]
-    # |Γ̃_g|_2 of every group: the largest eigenvalue of the smaller Gram, one eigvalsh per size
-    norm_of = [0.0] * len(parts)
-    by_size: dict = {}
-    for i, (_, B) in enumerate(parts):
-        if B.size:
-            Gm = B @ B.T if B.shape[0] <= B.shape[1] else B.T @ B
-            by_size.setdefault(Gm.shape[0], []).append((i, Gm))
-    for items in by_size.values():
-        lam = np.linalg.eigvalsh(np.array([Gm for _, Gm in items]))[:, -1]
-        for (i, _), val in zip(items, lam.tolist()):
+    col_scale = {v.name: d[system.slice(v.name)] for v in system.variables}     # views of d (fresh)
+    names, stacks, row_group = _group_layout(system, groups, Gs.shape[1])
+    # |Γ̃_g|_2 of every group: the largest eigenvalue of the smaller Gram (B B^T, or B^T B for a
+    # group of more rows than columns), one gather, one stacked product and one eigvalsh per size
+    norm_of = [0.0] * len(names)
+    padded = np.concatenate([Gs, np.zeros((1, Gs.shape[1]))])      # row -1: zeros (padding)
+    for which, index, wide in stacks:
+        P = padded[index]                               # (groups, rows, k)
+        Gm = P @ P.transpose(0, 2, 1) if wide else P.transpose(0, 2, 1) @ P
+        lam = lapack.eigvalsh_stack(Gm)[:, -1]
+        for i, val in zip(which, lam.tolist()):
             norm_of[i] = max(val, 0.0) ** 0.5
     block_norm: dict = {v.name: () for v in system.variables}
-    for (name, _), nrm in zip(parts, norm_of):
-        block_norm[name] += (nrm if nrm > rtol else 0.0,)
-    return ScaledNullSpace(system, Gs, col_scale, block_norm, space.decision, rtol, groups)
+    kept = [nrm if nrm > rtol else 0.0 for nrm in norm_of]
+    for name, nrm in zip(names, kept):
+        block_norm[name] += (nrm,)
+    out = ScaledNullSpace(system, Gs, col_scale, block_norm, space.decision, rtol, groups)
+    # its normalised rows (the property's numbers): each row over its group's norm, 1 for a
+    # vanishing group or a row of no group
+    scale = np.array([nrm if nrm > 0 else 1.0 for nrm in kept] + [1.0])[row_group]
+    b = Gs / scale[:, None]
+    b.setflags(write=False)
+    out.__dict__["normalised"] = b
+    return out
+
+
+def _group_layout(system: BlockSystem, groups: dict, k: int) -> tuple[list, list, np.ndarray]:
+    """The unit groups of Γ̃'s rows (k columns) for :func:`scaled_null_space`, memoised per FGM
+    structure (else by the variables' sizes and the groups) and ``k``: ``(names, stacks,
+    row_group)`` — the variable of each group in order; per Gram size ``(group numbers, row index
+    (groups x rows), wide)``, ``wide`` when the Gram is ``B B^T`` (a group of at most ``k`` rows),
+    the taller groups padded to one height by ``-1`` (a row of zeros, which leaves ``B^T B`` as it
+    is); and the group of each row of Γ̃ (-1: none)."""
+    structure = system.derived.get("core.fgm.structure")     # build_fgm's key (sizes, labels)
+    if structure is not None:
+        key = (structure, k)
+    else:
+        key = (tuple((v.name, v.size) for v in system.variables),
+               tuple((n, tuple(tuple(g.tolist()) for g in gs)) for n, gs in groups.items()), k)
+    hit = _GROUP_LAYOUT.get(key)
+    if hit is None:
+        names, rows = [], []
+        for v in system.variables:
+            base = np.arange(system.slice(v.name).start, system.slice(v.name).stop)
+            for g in groups[v.name]:
+                names.append(v.name)
+                rows.append(base[g])
+        by_size: dict = {}
+        for i, r in enumerate(rows):
+            if len(r) and k:
+                by_size.setdefault(min(len(r), k) if len(r) <= k else ("tall", k), []).append(i)
+        stacks = []
+        for size, which in by_size.items():
+            wide = size != ("tall", k)
+            height = max(len(rows[i]) for i in which)
+            index = np.full((len(which), height), -1)
+            for j, i in enumerate(which):
+                index[j, :len(rows[i])] = rows[i]
+            index.setflags(write=False)
+            stacks.append((tuple(which), index, wide))
+        row_group = np.full(system.shape[1], -1)         # each row's group (-1: none)
+        for i, r in enumerate(rows):
+            row_group[r] = i
+        row_group.setflags(write=False)
+        hit = (names, stacks, row_group)
+        remember(_GROUP_LAYOUT, key, hit)
+    return hit
+
+
+_GROUP_LAYOUT: dict = {}
 
 
 def _null_space(M: np.ndarray, rtol: float, label: str) -> tuple[np.ndarray, RankDecision]:
     """:func:`graspkit.core.rank.null_space` of the stacked normalised blocks ``M`` (scale 1: the
     blocks have unit spectral norm), through :func:`graspkit.core.lapack.svd`: the full ``V`` when ``M`` has fewer rows
     than columns, the thin SVD otherwise."""
+    return _null_space_svd(M, rtol, label)[:2]
+
+
+def _null_space_svd(M: np.ndarray, rtol: float, label: str) -> tuple[np.ndarray, RankDecision, tuple | None]:
+    """:func:`_null_space` and the SVD ``(s, Vt)`` it came from (None for an empty ``M``, or one of
+    full column rank: at least as many rows as columns are first decided from the singular values
+    alone, ``dgesdd`` without vectors at about half the cost, and a full column rank leaves an empty
+    null space: no vectors needed)."""
     if M.size == 0:
-        return null_space(M, rtol, scale=1.0, label=label)
+        return (*null_space(M, rtol, scale=1.0, label=label), None)
+    if M.shape[0] >= M.shape[1]:
+        dec = decide_rank(lapack.singular_values(M), rtol, scale=1.0, label=label)
+        if dec.rank == M.shape[1]:
+            return np.zeros((M.shape[1], 0)), dec, None
     _, s, Vt = lapack.svd(M, full_matrices=M.shape[0] < M.shape[1])
     dec = decide_rank(s, rtol, scale=1.0, label=label)
-    return Vt[dec.rank:].T.copy(), dec
+    return Vt[dec.rank:].T.copy(), dec, (s, Vt)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -487,6 +552,14 @@ def _top_directions(M: np.ndarray, X: np.ndarray, m: int) -> tuple[np.ndarray, n
     return (X @ Vt[:m].T if m > 0 else np.zeros((X.shape[0], 0))), s
 
 
+def _top_directions_of_svd(s: np.ndarray, Vt: np.ndarray, k: int, m: int) -> tuple[np.ndarray, np.ndarray | None]:
+    """:func:`_top_directions` of ``M`` on the whole null space (``X = I``, k columns) from the SVD
+    ``(s, Vt)`` of ``M`` already computed (a closure's): the same directions and singular values."""
+    if m == 0:
+        return np.zeros((k, 0)), None
+    return Vt[:m].T.copy(), np.concatenate([s, np.zeros(k - len(s))])
+
+
 def _complement_of_sum(X: np.ndarray, parts: Sequence[np.ndarray], m: int) -> np.ndarray:
     """``m`` directions of span(X) orthogonal to span(parts) (X orthonormal)."""
     if m <= 0:
@@ -550,7 +623,10 @@ def _decompose_svd(space: ScaledNullSpace, act: tuple) -> Decomposition:
                                     ("redundant", "q", Cwuf, Cwufq), ("external", "w", C0, Cw),
                                     ("external_structural", "w", Ca, Caw)):
         m = outer.dim - inner.dim
-        X, s = _top_directions(space.block(var), outer.X, m)
+        if not outer.zero and inner.zero == (var,) and inner.svd is not None:
+            X, s = _top_directions_of_svd(*inner.svd, k, m)    # M X = M (X = I): N(var)'s own SVD
+        else:
+            X, s = _top_directions(space.block(var), outer.X, m)
         if m and (s[m - 1] <= space.rtol or (outer.dim > m and s[m] > space.rtol)):
             warnings.append(f"{name}: nested and stacked rank decisions disagree near the tolerance")
         tops[name] = (X, [inner.decision] if name == "external" else [outer.decision, inner.decision])
