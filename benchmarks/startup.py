@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -47,10 +48,18 @@ COMPARED = "python3 -m graspkit validate (--compare)"
 LIBRARIES_EXIT = "  the same, ended by os._exit"
 
 
+#: CPU time (user + system) of each command's last run, beside its wall time: on a shared machine the
+#: wall time also holds the waits for a core, the CPU time much less so
+CPU: dict[tuple, float] = {}
+
+
 def wall(cmd: list[str], env: dict, cwd: Path = ROOT) -> float:
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     res = subprocess.run(cmd, env=env, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     dt = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    CPU[tuple(cmd)] = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
     if res.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed ({res.returncode}): {res.stderr.decode()[-500:]}")
     return dt
@@ -88,9 +97,11 @@ def main() -> None:
         for k, cmd in cmds.items():                    # warm the byte-code cache and the file cache
             wall(cmd, envs[k], cwds[k])
         times: dict[str, list[float]] = {k: [] for k in cmds}
+        cpu: dict[str, list[float]] = {k: [] for k in cmds}
         for _ in range(args.repeat):
             for k, cmd in cmds.items():
                 times[k].append(wall(cmd, envs[k], cwds[k]))
+                cpu[k].append(CPU[tuple(cmd)])
     print(f"wall time of {args.repeat} fresh starts each (median / min), config {args.config}")
     for k, ts in times.items():
         print(f"  {k:36s} {statistics.median(ts):6.3f} s  / {min(ts):6.3f} s")
@@ -110,6 +121,21 @@ def main() -> None:
         lo, lo_other = min(times["python3 -m graspkit validate"]), min(times[COMPARED])
         print(f"speed-up against {args.compare}: {other:.3f} s -> {cmd:.3f} s = {other / cmd:.2f}x (medians, same run; "
               f"minimums {lo_other:.3f} s -> {lo:.3f} s = {lo_other / lo:.2f}x)")
+    # the same runs' CPU time (user + system of the child): less sensitive than the wall time to the
+    # other processes of a shared machine (it still counts the interpreter's own threads, e.g. BLAS)
+    print(f"CPU time (user + system) of the same {args.repeat} starts each (median / min):")
+    for k, ts in cpu.items():
+        print(f"  {k:36s} {statistics.median(ts):6.3f} s  / {min(ts):6.3f} s")
+    spread = {k: (statistics.quantiles(ts, n=4)[2] - statistics.quantiles(ts, n=4)[0]) if len(ts) > 1 else 0.0
+              for k, ts in times.items()}
+    print("noise: interquartile range of the wall times: "
+          + ", ".join(f"{k.strip()} {v * 1e3:.0f} ms" for k, v in spread.items() if k in
+                      ("python3 -m graspkit validate", COMPARED, LIBRARIES_EXIT)))
+    c_cmd, c_libs_exit = statistics.median(cpu["python3 -m graspkit validate"]), statistics.median(cpu[LIBRARIES_EXIT])
+    print(f"validate CPU: {c_cmd:.3f} s median, above the libraries' os._exit floor {c_cmd - c_libs_exit:+.3f} s")
+    if args.compare:
+        c_other = statistics.median(cpu[COMPARED])
+        print(f"CPU speed-up against {args.compare}: {c_other:.3f} s -> {c_cmd:.3f} s = {c_other / c_cmd:.2f}x (medians)")
 
 
 if __name__ == "__main__":

@@ -30,7 +30,6 @@ from .core.lapack import singular_values
 from .core.linearization import Linearization
 from .core.rank import RankDecision, decide_rank, null_space, svd_rank
 from .core.scaling import equilibration, grasp_matrix_scales, jacobian_scales
-from .core.solve import find_x, solution_space
 from .report.analysis import json_ready
 from .report.labelled import UNITS, LabelledArray, variable_labels
 
@@ -382,6 +381,8 @@ class GraspProblem:
             n = np.size(v)
             if n != sizes[k]:
                 raise ArgumentError(f"input {k} takes {sizes[k]} values, got {n}")
+        from .core.solve import find_x                    # not at import: a command that solves nothing skips it
+
         resp = find_x(system, values, rtol=self.rtol)     # RankError when the inputs do not determine it
         return ResponseResult(resp, self)
 
@@ -548,6 +549,8 @@ class Analysis:
         default = with_default_inputs(system)
         A = system.A
         warnings_: list[str] = list(problem.notes)
+        from .core.solve import solution_space
+
         try:
             space = solution_space(system, rtol)          # rank decision on the equilibrated FGM
             nullity, dec_a = space.dim, space.decision

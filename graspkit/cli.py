@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import copy
 import functools
-import json
 import os
 import sys
 from enum import Enum
@@ -56,6 +55,8 @@ class _Graspkit(typer.Typer):
         words = sys.argv[1:] if words is None else list(words)
         program = not args and "args" not in kwargs  # the console script or ``python -m graspkit``
         info = _registered_command(self, words[0]) if words else None
+        if program:
+            _program_environment()
         try:
             if info is None:
                 return super().__call__(*args, **kwargs)
@@ -66,6 +67,19 @@ class _Graspkit(typer.Typer):
             if program:
                 _exit_program(done.code)
             raise
+
+
+def _program_environment() -> None:
+    """Settings of the graspkit program's own process (the console script, ``python -m graspkit``;
+    not of ``import graspkit``, nor of :class:`typer.testing.CliRunner`).
+
+    ``PYDANTIC_DISABLE_PLUGINS=1`` unless the caller set it: the first pydantic validator of a
+    process (the config schema) otherwise looks for pydantic plugins in the metadata of every
+    installed distribution (~5 ms here with 172 of them); the program uses none, and typer builds
+    its own adapters with plugins disabled likewise. Processes the program starts (``batch
+    --processes``, Dask workers) inherit it. To have pydantic load its plugins in the program, set
+    the variable to an empty value (``PYDANTIC_DISABLE_PLUGINS= graspkit ...``)."""
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "1")
 
 
 def _exit_program(code) -> None:
@@ -411,6 +425,8 @@ def validate(config: Path = typer.Argument(..., help="Grasp configuration (YAML)
 def schema(out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the JSON Schema to FILE.")):
     """Print the JSON Schema of the configuration files (for editor completion)."""
     from .config.schema import json_schema
+
+    import json
 
     _write(json.dumps(json_schema(), indent=2), out)
 

@@ -7,7 +7,6 @@ wrong with it.
 
 from __future__ import annotations
 
-import difflib
 import re
 from typing import Iterable
 
@@ -56,6 +55,8 @@ class UnknownName(GraspkitError, KeyError):
                  cutoff: float = 0.5, note: str | None = None, list_max: int = 20):
         self.kind, self.name = kind, name
         self.choices = tuple(choices)
+        import difflib                   # on the error path only (``import graspkit`` stays light)
+
         self.suggestions = tuple(difflib.get_close_matches(str(name), [str(c) for c in self.choices], n=n,
                                                            cutoff=cutoff))
         if note is None and 0 < len(self.choices) <= list_max:

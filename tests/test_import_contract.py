@@ -222,7 +222,12 @@ def test_numerics_do_not_print():
 #: what ``graspkit validate`` never imports (issue #14: a CLI that starts at once); rich only for
 #: help and usage errors, numpy.random not at all
 NOT_FOR_VALIDATE = ("scipy", "sympy", "meshcat", "dask", "distributed", "matplotlib", "trimesh", "rich",
-                    "numpy.random")
+                    "numpy.random",
+                    # graspkit's own modules that validate does not run (the solvers: graspkit.api imports
+                    # them where it solves), nor the analysis, report renderers, batch, viz and symbolic layers
+                    "graspkit.core.solve", "graspkit.core.closed_form", "graspkit.analysis", "graspkit.batch",
+                    "graspkit.viz", "graspkit.symbolic", "graspkit.grasp_forces", "graspkit.report.modes",
+                    "graspkit.report.forces", "graspkit.report.taxonomy", "graspkit.report.symbolic")
 
 
 def _modules_after(argv: list[str]) -> tuple[int, set[str]]:

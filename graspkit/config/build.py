@@ -15,7 +15,7 @@ import numpy as np
 from ..core.linearization import expand_stiffness
 from ..exceptions import ConfigError, GraspkitError, StiffnessError, UnknownName
 from .files import read_matrix_file
-from .schema import GraspConfig
+from .schema import GraspConfig, shape_fields
 
 if TYPE_CHECKING:  # the kinematics types are imported where the grasp is built (Pinocchio on first use)
     from ..kinematics.contacts import Contact
@@ -316,7 +316,7 @@ def build_grasp(cfg: GraspConfig, path: str | os.PathLike | None = None, *, hand
     pose = cfg.object.pose
     shape = None
     if cfg.object.shape is not None and cfg.object.shape.type != "none":
-        shape = {k: v for k, v in cfg.object.shape.model_dump().items() if v is not None}
+        shape = shape_fields(cfg.object.shape)
         if "file" in shape:                  # a mesh: the file as found from this config's folder
             shape["file"] = str(_rel(base, shape["file"]))
     obj = ObjectFrame(position=None if pose.position is None else tuple(pose.position),

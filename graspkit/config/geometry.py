@@ -19,6 +19,7 @@ import numpy as np
 
 from ..exceptions import ConfigError, GraspkitError, UnknownName
 from ..kinematics.geometry import HandGeometry, NearestPair, ObjectGeometry, hand_geometry, object_geometry, point_distances
+from .schema import shape_fields
 
 __all__ = ["Scene", "build_scene", "distal_links", "found_contact_link_frame", "check_gap", "check_given_point"]
 
@@ -31,11 +32,6 @@ class Scene:
     obj: ObjectGeometry | None
 
 
-def _spec(model) -> dict:
-    d = {k: v for k, v in model.model_dump().items() if v is not None}
-    return d
-
-
 def build_scene(cfg, hand, base: Path, file: str | None, *, need_object: bool = False) -> Scene:
     """The collision scene of ``cfg`` with ``hand`` at its reference configuration.
 
@@ -46,7 +42,7 @@ def build_scene(cfg, hand, base: Path, file: str | None, *, need_object: bool = 
         if link not in hand.link_names:
             raise ConfigError(str(UnknownName("link", link, hand.link_names, where=f"of hand {hand.name!r}",
                                               list_max=0)), file=file, field=f"link_geometry.{link}")
-        shapes[link] = [_spec(s) for s in spec] if isinstance(spec, list) else _spec(spec)
+        shapes[link] = [shape_fields(s) for s in spec] if isinstance(spec, list) else shape_fields(spec)
     try:
         hg = hand_geometry(hand, shapes, base_dir=base)
     except GraspkitError as err:
@@ -70,7 +66,7 @@ def build_scene(cfg, hand, base: Path, file: str | None, *, need_object: bool = 
         g[:3, :3] = R
     g[:3, 3] = pose.position
     try:
-        obj = object_geometry(_spec(shape), g, base_dir=base)
+        obj = object_geometry(shape_fields(shape), g, base_dir=base)
     except GraspkitError as err:
         field = "object.shape.file" if shape.type == "mesh" else "object.shape"
         raise ConfigError(str(err), file=file, field=field) from None

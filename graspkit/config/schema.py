@@ -12,9 +12,14 @@ line ``<file>: <field path>: <problem>``, e.g. ``grasp.yaml: contacts[2].normal:
 zero``. YAML is read with a safe loader (no Python tags) that also rejects duplicate keys.
 
 Units: SI throughout (m, rad, N, N*m, N/m, N*m/rad).
-"""
 
-from __future__ import annotations
+Start-up cost (every command that reads a config builds this schema once per process): the field
+annotations are real types, not strings (no ``from __future__ import annotations``: pydantic would
+evaluate every string again), and the sections are built with ``defer_build``: only
+:class:`GraspConfig`'s validator is made (holding every section's schema) when a config is first
+validated, instead of one validator and serializer per section at import; a section validated on
+its own builds its own on first use.
+"""
 
 import math
 import os
@@ -30,7 +35,7 @@ from ..exceptions import ConfigError, GraspkitError, UnknownName
 from ..io.sanitize import short
 from .reader import read_yaml
 
-__all__ = ["GraspConfig", "load_config", "json_schema", "format_loc", "translate_validation_error"]
+__all__ = ["GraspConfig", "load_config", "json_schema", "format_loc", "translate_validation_error", "shape_fields"]
 
 
 # ------------------------------------------------------------------------------------------------
@@ -110,7 +115,7 @@ def _rotation(v: Any) -> list[list[float]] | None:
 class _Strict(BaseModel):
     """Base of every section: unknown keys are errors, with close-match suggestions."""
 
-    model_config = ConfigDict(extra="forbid", validate_default=True)
+    model_config = ConfigDict(extra="forbid", validate_default=True, defer_build=True)   # built on first use
 
     @model_validator(mode="before")
     @classmethod
@@ -314,6 +319,19 @@ class ShapeConfig(_Strict):
         if missing:
             raise ValueError(f"a {self.type} needs {', '.join(missing)}")
         return self
+
+
+def shape_fields(shape: ShapeConfig) -> dict:
+    """The given fields of a shape section (``ShapeConfig`` or ``LinkShapeConfig``) as a plain dict
+    (lists copied), the fields left at None omitted: ``shape.model_dump()`` without its None values.
+
+    A shape holds only strings, numbers and lists of them, so the dict is read off the fields: a
+    section is built lazily (``defer_build``), and its ``model_dump`` would first build the
+    section's own validator and serializer (~1 ms), which loading a config otherwise never needs."""
+    def plain(v):
+        return [plain(x) for x in v] if isinstance(v, list) else v
+
+    return {k: plain(v) for k in type(shape).model_fields if (v := getattr(shape, k)) is not None}
 
 
 class LinkShapeConfig(ShapeConfig):

@@ -23,7 +23,6 @@ from __future__ import annotations
 import os
 import stat
 import sys
-import tempfile
 from pathlib import Path
 from typing import Iterable, Mapping
 
@@ -166,6 +165,8 @@ def write_bytes(out, data: bytes, inputs=None, *, option: str = "--out") -> str:
         mode = stat.S_IMODE(os.stat(target).st_mode)
     folder, base = os.path.split(target)
     tmp = None
+    import tempfile                      # on a file write only (a command that writes nothing skips it)
+
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{base}.", suffix=".tmp", dir=folder or ".")
         try:
