@@ -14,6 +14,8 @@ hits them alike); printed are the median and the minimum wall time of
   floor of any typer + pydantic command;
 * the same ended by ``os._exit`` after the exit functions, as graspkit's program ends
   (``graspkit.cli._exit_program``: no module teardown);
+* the same in the environment graspkit's program sets for itself (``cli._program_environment``:
+  ``OPENBLAS_NUM_THREADS=1``, ``PYDANTIC_DISABLE_PLUGINS=1``): the floor of the program as it runs;
 * with ``--compare DIR``: ``python3 -m graspkit validate CONFIG`` of the checkout in DIR (e.g. the
   main branch) in the same alternation, and the speed-up against it;
 
@@ -46,11 +48,14 @@ LIBRARIES_CODE = ("import numpy, pinocchio, typer, typer.main, typer._adapters, 
 COMPARED = "python3 -m graspkit validate (--compare)"
 #: the same libraries, the process ended as graspkit's program ends (os._exit after the exit functions)
 LIBRARIES_EXIT = "  the same, ended by os._exit"
+#: ... and in the environment graspkit's program sets (one BLAS thread, no pydantic plugin scan)
+LIBRARIES_PROGRAM = "  the same, in the program's environment"
+PROGRAM_ENV = {"OPENBLAS_NUM_THREADS": "1", "PYDANTIC_DISABLE_PLUGINS": "1"}
 
 
 #: CPU time (user + system) of each command's last run, beside its wall time: on a shared machine the
 #: wall time also holds the waits for a core, the CPU time much less so
-CPU: dict[tuple, float] = {}
+CPU: list[float] = []
 
 
 def wall(cmd: list[str], env: dict, cwd: Path = ROOT) -> float:
@@ -59,7 +64,7 @@ def wall(cmd: list[str], env: dict, cwd: Path = ROOT) -> float:
     res = subprocess.run(cmd, env=env, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     dt = time.perf_counter() - t0
     r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    CPU[tuple(cmd)] = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    CPU.append((r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime))
     if res.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed ({res.returncode}): {res.stderr.decode()[-500:]}")
     return dt
@@ -82,6 +87,7 @@ def main() -> None:
         cmds["graspkit validate (console script)"] = [str(script), "validate", args.config]
     cmds[LIBRARIES] = [py, "-c", LIBRARIES_CODE]
     cmds[LIBRARIES_EXIT] = [py, "-c", LIBRARIES_CODE + "; import atexit, os; atexit._run_exitfuncs(); os._exit(0)"]
+    cmds[LIBRARIES_PROGRAM] = cmds[LIBRARIES_EXIT]
     config = str((ROOT / args.config).resolve())
     if args.compare:
         cmds[COMPARED] = [py, "-m", "graspkit", "validate", config]
@@ -90,6 +96,7 @@ def main() -> None:
                    PYTHONPYCACHEPREFIX=cache)
         env.pop("PYTHONDONTWRITEBYTECODE", None)
         envs, cwds = {k: env for k in cmds}, {k: ROOT for k in cmds}
+        envs[LIBRARIES_PROGRAM] = dict(env, **PROGRAM_ENV)
         if args.compare:                               # the other checkout first on the path, and the cwd
             other = Path(args.compare).resolve()       # (python -m puts the cwd first)
             envs[COMPARED] = dict(env, PYTHONPATH=os.pathsep.join([str(other), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
@@ -101,7 +108,7 @@ def main() -> None:
         for _ in range(args.repeat):
             for k, cmd in cmds.items():
                 times[k].append(wall(cmd, envs[k], cwds[k]))
-                cpu[k].append(CPU[tuple(cmd)])
+                cpu[k].append(CPU[-1])
     print(f"wall time of {args.repeat} fresh starts each (median / min), config {args.config}")
     for k, ts in times.items():
         print(f"  {k:36s} {statistics.median(ts):6.3f} s  / {min(ts):6.3f} s")
@@ -130,9 +137,13 @@ def main() -> None:
               for k, ts in times.items()}
     print("noise: interquartile range of the wall times: "
           + ", ".join(f"{k.strip()} {v * 1e3:.0f} ms" for k, v in spread.items() if k in
-                      ("python3 -m graspkit validate", COMPARED, LIBRARIES_EXIT)))
+                      ("python3 -m graspkit validate", COMPARED, LIBRARIES_EXIT, LIBRARIES_PROGRAM)))
     c_cmd, c_libs_exit = statistics.median(cpu["python3 -m graspkit validate"]), statistics.median(cpu[LIBRARIES_EXIT])
     print(f"validate CPU: {c_cmd:.3f} s median, above the libraries' os._exit floor {c_cmd - c_libs_exit:+.3f} s")
+    libs_program = statistics.median(times[LIBRARIES_PROGRAM])
+    print(f"validate above the libraries' floor in the program's environment ({', '.join(f'{k}={v}' for k, v in PROGRAM_ENV.items())}, "
+          f"os._exit): {cmd - libs_program:+.3f} s (median); that floor: {libs_program:.3f} s median, "
+          f"{min(times[LIBRARIES_PROGRAM]):.3f} s min -> ratio to the target {TARGET / libs_program:.2f}")
     if args.compare:
         c_other = statistics.median(cpu[COMPARED])
         print(f"CPU speed-up against {args.compare}: {c_other:.3f} s -> {c_cmd:.3f} s = {c_other / c_cmd:.2f}x (medians)")

@@ -71,14 +71,24 @@ class _Graspkit(typer.Typer):
 
 def _program_environment() -> None:
     """Settings of the graspkit program's own process (the console script, ``python -m graspkit``;
-    not of ``import graspkit``, nor of :class:`typer.testing.CliRunner`).
+    not of ``import graspkit``, nor of :class:`typer.testing.CliRunner`), each only where the caller
+    did not set the variable (:meth:`os.environ.setdefault`); processes the program starts
+    (``batch --processes``, Dask workers) inherit them. Set before the command imports numpy.
 
-    ``PYDANTIC_DISABLE_PLUGINS=1`` unless the caller set it: the first pydantic validator of a
-    process (the config schema) otherwise looks for pydantic plugins in the metadata of every
-    installed distribution (~5 ms here with 172 of them); the program uses none, and typer builds
-    its own adapters with plugins disabled likewise. Processes the program starts (``batch
-    --processes``, Dask workers) inherit it. To have pydantic load its plugins in the program, set
-    the variable to an empty value (``PYDANTIC_DISABLE_PLUGINS= graspkit ...``)."""
+    * ``OPENBLAS_NUM_THREADS=1``: OpenBLAS (numpy's BLAS) otherwise starts a pool of worker threads
+      at ``import numpy`` (one per core) whose idle workers spin on the other cores for the whole
+      run: on this 2-core machine ``graspkit validate`` took ~50 ms more wall time (median) and
+      ~60 ms more CPU. graspkit's matrices (at most a few hundred rows) gain nothing from threaded
+      BLAS; the numbers are the same (the outputs of validate, analyze, modes, taxonomy, forces and
+      quality on every shipped config are identical with and without; ``tests/test_startup.py``).
+      Dask's workers set the same by default. To let OpenBLAS use more threads in the program, set
+      ``OPENBLAS_NUM_THREADS`` yourself (e.g. to the number of cores).
+    * ``PYDANTIC_DISABLE_PLUGINS=1``: the first pydantic validator of a process (the config schema)
+      otherwise looks for pydantic plugins in the metadata of every installed distribution (~5 ms
+      here with 172 of them); the program uses none, and typer builds its own adapters with plugins
+      disabled likewise. To have pydantic load its plugins in the program, set the variable to an
+      empty value (``PYDANTIC_DISABLE_PLUGINS= graspkit ...``)."""
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "1")
 
 

@@ -3,9 +3,10 @@
 * the shape sections are read without pydantic's serializer (``config.schema.shape_fields``, as the
   sections are built lazily): the same dict as ``model_dump()`` without its None values;
 * the deferred schema build (``defer_build``) validates like an eagerly built copy of the schema;
-* the program (console script, ``python -m graspkit``) sets ``PYDANTIC_DISABLE_PLUGINS=1`` in its
-  own environment unless the caller set it, while ``import graspkit`` and ``CliRunner`` leave the
-  environment alone (``cli._program_environment``).
+* the program (console script, ``python -m graspkit``) sets ``OPENBLAS_NUM_THREADS=1`` and
+  ``PYDANTIC_DISABLE_PLUGINS=1`` in its own environment unless the caller set them, while ``import
+  graspkit`` and ``CliRunner`` leave the environment alone (``cli._program_environment``); with one
+  BLAS thread the reports are the same as with two.
 
 Timings are measured in ``benchmarks/startup.py``, not here.
 """
@@ -103,24 +104,58 @@ def test_deferred_schema_validates_like_an_eager_one():
     assert n_errors >= len(CONFIGS) * (len(mutations) - 2)
 
 
-def _program_env(before: str = "", env: dict | None = None) -> str:
-    """``os.environ.get('PYDANTIC_DISABLE_PLUGINS')`` at the end of a ``graspkit validate`` run."""
-    code = (f"import atexit, os, sys; {before}\n"
-            "atexit.register(lambda: sys.stderr.write('\\nENV %r\\n' % os.environ.get('PYDANTIC_DISABLE_PLUGINS')))\n"
-            "sys.argv = ['graspkit', 'validate', 'configs/paper_precision.yaml']\n"
+VARS = ("PYDANTIC_DISABLE_PLUGINS", "OPENBLAS_NUM_THREADS")
+
+
+def _program(words: list[str], env: dict | None = None, before: str = "") -> subprocess.CompletedProcess:
+    """A program run (``app()`` without arguments, as the console script) in a subprocess, with
+    ``VARS`` removed from the environment and ``env`` added."""
+    code = (f"import sys; {before}\n"
+            f"sys.argv = ['graspkit', *{words!r}]\n"
             "from graspkit.cli import app; app()\n")
     e = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
-    e.pop("PYDANTIC_DISABLE_PLUGINS", None)
+    for k in VARS:
+        e.pop(k, None)
     e.update(env or {})
     res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=e, capture_output=True, text=True, timeout=120)
-    assert res.returncode == 0 and res.stdout.startswith("ok: "), res.stderr
-    return res.stderr.rsplit("ENV ", 1)[1].strip()
+    assert res.returncode == 0, res.stderr
+    return res
 
 
-def test_program_disables_pydantic_plugins_unless_the_caller_chose():
-    assert _program_env() == "'1'"
-    assert _program_env(env={"PYDANTIC_DISABLE_PLUGINS": ""}) == "''"             # the caller's choice is kept
-    assert _program_env(env={"PYDANTIC_DISABLE_PLUGINS": "logfire"}) == "'logfire'"
+def _program_env(env: dict | None = None) -> dict:
+    """``VARS`` in the environment at the end of a ``graspkit validate`` run, and the number of the
+    process's threads (Linux: /proc/self/status) then."""
+    report = ("import atexit, os\n"
+              "def _report():\n"
+              "    threads = next((l.split()[1] for l in open('/proc/self/status') if l.startswith('Threads:')), None) "
+              "if os.path.exists('/proc/self/status') else None\n"
+              f"    sys.stderr.write('\\nENV %r\\n' % ({{k: os.environ.get(k) for k in {VARS!r}}} | {{'threads': threads}}))\n"
+              "atexit.register(_report)")
+    res = _program(["validate", "configs/paper_precision.yaml"], env, before=report)
+    assert res.stdout.startswith("ok: ")
+    import ast
+
+    return ast.literal_eval(res.stderr.rsplit("ENV ", 1)[1].strip())
+
+
+def test_program_sets_its_environment_unless_the_caller_chose():
+    got = _program_env()
+    assert {k: got[k] for k in VARS} == {"PYDANTIC_DISABLE_PLUGINS": "1", "OPENBLAS_NUM_THREADS": "1"}
+    if got["threads"] is not None:                       # numpy was imported after: its BLAS has no worker thread
+        assert got["threads"] == "1"
+        assert _program_env({"OPENBLAS_NUM_THREADS": "2"})["threads"] == "2"     # OpenBLAS: 1 worker thread
+    got = _program_env({"PYDANTIC_DISABLE_PLUGINS": "", "OPENBLAS_NUM_THREADS": "2"})    # the caller's choice is kept
+    assert {k: got[k] for k in VARS} == {"PYDANTIC_DISABLE_PLUGINS": "", "OPENBLAS_NUM_THREADS": "2"}
+    assert _program_env({"PYDANTIC_DISABLE_PLUGINS": "logfire"})["PYDANTIC_DISABLE_PLUGINS"] == "logfire"
+
+
+@pytest.mark.parametrize("config", ["configs/allegro_tripod.yaml", "configs/human_tripod.yaml"])
+def test_one_blas_thread_gives_the_same_reports(config):
+    """The program's one BLAS thread: the analysis report and the modes are the same as with two."""
+    for words in (["analyze", config, "-f", "json"], ["modes", config, "-f", "json"]):
+        one = _program(words).stdout
+        two = _program(words, {"OPENBLAS_NUM_THREADS": "2"}).stdout
+        assert one == two and len(one) > 1000
 
 
 def test_library_and_cli_runner_leave_the_environment_alone():
@@ -129,10 +164,10 @@ def test_library_and_cli_runner_leave_the_environment_alone():
     import graspkit.api  # noqa: F401
     from graspkit.cli import app
 
-    before = os.environ.get("PYDANTIC_DISABLE_PLUGINS")
+    before = {k: os.environ.get(k) for k in VARS}
     r = CliRunner().invoke(app, ["validate", str(ROOT / "configs" / "paper_precision.yaml")])
     assert r.exit_code == 0, r.output
-    assert os.environ.get("PYDANTIC_DISABLE_PLUGINS") == before
+    assert {k: os.environ.get(k) for k in VARS} == before
 
 
 def test_plugins_are_looked_up_when_the_caller_asks(tmp_path):
@@ -150,15 +185,6 @@ def test_plugins_are_looked_up_when_the_caller_asks(tmp_path):
         "        return None, None, None\n"
         "plugin = _Plugin()\n")
     before = f"sys.path.insert(0, {str(tmp_path)!r})"
-    code = (f"import sys; {before}\n"
-            "sys.argv = ['graspkit', 'validate', 'configs/paper_precision.yaml']\n"
-            "from graspkit.cli import app; app()\n")
-    base = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
-    base.pop("PYDANTIC_DISABLE_PLUGINS", None)
-    runs = {}
-    for name, extra in (("default", {}), ("asked", {"PYDANTIC_DISABLE_PLUGINS": ""})):
-        res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=dict(base, **extra), capture_output=True,
-                             text=True, timeout=120)
-        assert res.returncode == 0, res.stderr
-        runs[name] = "PROBE PLUGIN USED" in res.stderr
+    runs = {name: "PROBE PLUGIN USED" in _program(["validate", "configs/paper_precision.yaml"], extra, before).stderr
+            for name, extra in (("default", {}), ("asked", {"PYDANTIC_DISABLE_PLUGINS": ""}))}
     assert runs == {"default": False, "asked": True}
