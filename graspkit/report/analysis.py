@@ -7,7 +7,6 @@ The input is the report dictionary of :meth:`graspkit.api.Analysis.to_dict` (doc
 from __future__ import annotations
 
 import io
-import json
 from itertools import chain
 
 import numpy as np
@@ -66,6 +65,8 @@ def matrix_text(M, digits: int = 4) -> str:
 # ----------------------------------------------------------------------------------------------
 def render(report: dict, fmt: str = "text", *, width: int = 110) -> str:
     if fmt == "json":
+        import json                      # here, not at import: a command that writes no JSON skips it
+
         return json.dumps(report, indent=2, allow_nan=False) + "\n"
     if fmt == "markdown":
         return _markdown(report)
@@ -300,6 +301,8 @@ def _user_strings(r: dict, fix) -> dict:
 
 # responses --------------------------------------------------------------------------------------
 def response_json(resp) -> str:
+    import json
+
     return json.dumps(resp.to_dict(), indent=2, allow_nan=False) + "\n"
 
 
@@ -384,4 +387,6 @@ def json_ready(x):
 
 def to_json(obj) -> str:
     """JSON text of a result dictionary (numpy -> lists, NaN/inf -> null), ending in a newline."""
+    import json
+
     return json.dumps(json_ready(obj), indent=2, allow_nan=False) + "\n"

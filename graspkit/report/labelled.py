@@ -17,7 +17,6 @@ copy: a result never changes after it is made.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -116,6 +115,8 @@ class LabelledArray:
                 "cols": None if self.cols is None else list(self.cols), "values": self.values.tolist()}
 
     def to_json(self, **kw) -> str:
+        import json                      # here, not at import (``graspkit validate`` writes no JSON)
+
         return json.dumps(self.to_dict(), **({"indent": 2} | kw))
 
     def to_frame(self):
