@@ -79,8 +79,9 @@ def _program_environment() -> None:
       at ``import numpy`` (one per core) whose idle workers spin on the other cores for the whole
       run: on this 2-core machine ``graspkit validate`` took ~50 ms more wall time (median) and
       ~60 ms more CPU. graspkit's matrices (at most a few hundred rows) gain nothing from threaded
-      BLAS; the numbers are the same (the outputs of validate, analyze, modes, taxonomy, forces and
-      quality on every shipped config are identical with and without; ``tests/test_startup.py``).
+      BLAS, and the numbers are the same: the outputs of validate, analyze, modes, taxonomy, forces
+      and quality on every shipped config were identical with one and two threads
+      (``tests/test_startup.py`` compares analyze and modes on two of them).
       Dask's workers set the same by default. To let OpenBLAS use more threads in the program, set
       ``OPENBLAS_NUM_THREADS`` yourself (e.g. to the number of cores).
     * ``PYDANTIC_DISABLE_PLUGINS=1``: the first pydantic validator of a process (the config schema)
@@ -434,9 +435,9 @@ def validate(config: Path = typer.Argument(..., help="Grasp configuration (YAML)
 @_errors_as_one_line
 def schema(out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the JSON Schema to FILE.")):
     """Print the JSON Schema of the configuration files (for editor completion)."""
-    from .config.schema import json_schema
-
     import json
+
+    from .config.schema import json_schema
 
     _write(json.dumps(json_schema(), indent=2), out)
 

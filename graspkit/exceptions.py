@@ -11,14 +11,15 @@ import re
 from typing import Iterable
 
 #: A value quoted as ``repr`` writes it (``'...'`` or ``"..."``), for :func:`cut_quoted`.
-_QUOTED = re.compile(r"(?<!\w)'(?:[^'\\]|\\.)*'(?!\w)" + "|" + r'(?<!\w)"(?:[^"\\]|\\.)*"(?!\w)')
+#: a quoted value as ``repr`` writes it (compiled on first use, by re's cache: errors only)
+_QUOTED = r"(?<!\w)'(?:[^'\\]|\\.)*'(?!\w)" + "|" + r'(?<!\w)"(?:[^"\\]|\\.)*"(?!\w)'
 
 
 def cut_quoted(text: str, n: int = 60) -> str:
     """Every quoted value (``'...'`` or ``"..."``, as ``repr`` writes them) longer than ``n``
     characters in ``text`` cut to a prefix: messages that echo user values stay short."""
-    return _QUOTED.sub(lambda m: m.group(0) if len(m.group(0)) <= n + 2 else m.group(0)[: n - 3] + "..." + m.group(0)[0],
-                       str(text))
+    return re.sub(_QUOTED, lambda m: m.group(0) if len(m.group(0)) <= n + 2 else m.group(0)[: n - 3] + "..." + m.group(0)[0],
+                  str(text))
 
 
 class GraspkitError(Exception):

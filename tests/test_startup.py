@@ -3,6 +3,8 @@
 * the shape sections are read without pydantic's serializer (``config.schema.shape_fields``, as the
   sections are built lazily): the same dict as ``model_dump()`` without its None values;
 * the deferred schema build (``defer_build``) validates like an eagerly built copy of the schema;
+* ``io.sanitize.terminal`` / ``one_line`` skip the control-character pattern for printable ASCII
+  (the pattern is compiled on first use): the same text as the pattern gives;
 * the program (console script, ``python -m graspkit``) sets ``OPENBLAS_NUM_THREADS=1`` and
   ``PYDANTIC_DISABLE_PLUGINS=1`` in its own environment unless the caller set them, while ``import
   graspkit`` and ``CliRunner`` leave the environment alone (``cli._program_environment``); with one
@@ -15,6 +17,8 @@ from __future__ import annotations
 
 import copy
 import os
+import random
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -64,6 +68,24 @@ def test_shape_fields_of_every_shipped_shape():
             assert shape_fields(s) == {k: v for k, v in s.model_dump().items() if v is not None}
             n += 1
     assert n >= 5
+
+
+#: the control characters removed before (the pattern of io.sanitize, compiled at import then)
+_CONTROL_BEFORE = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u202a-\u202e\u2066-\u2069]")
+
+
+def test_terminal_and_one_line_as_the_pattern_gives():
+    from graspkit.io.sanitize import one_line, terminal
+
+    rng = random.Random(14)
+    alphabet = [chr(c) for c in range(0, 0xA1)] + ["\u202a", "\u202e", "\u2066", "\u2069", "\u2067", "é", "∑", "\u3000",
+                                                   "\U0001f600", "\u2028", "\u200b"]
+    texts = ["", " ", "ok: configs/a.yaml: hand h (16 joints)", "tab\there", "a\nb", "\x1b[31mred\x1b[0m", "x\u202ey"]
+    texts += ["".join(rng.choice(alphabet) for _ in range(rng.randint(0, 30))) for _ in range(3000)]
+    for t in texts:
+        assert terminal(t) == _CONTROL_BEFORE.sub("", t), repr(t)
+        assert one_line(t) == " ".join(_CONTROL_BEFORE.sub(" ", t).split()), repr(t)
+    assert terminal(12) == "12" and one_line(None) == "None"
 
 
 class _Eager(GraspConfig):

@@ -20,22 +20,30 @@ from ..exceptions import cut_quoted
 
 __all__ = ["terminal", "one_line", "markdown", "markdown_code", "csv_cell", "short", "cut_quoted"]
 
-# C0 controls except \t \n, DEL, C1 controls, bidi embedding/override/isolate marks
-_CONTROL = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u202a-\u202e\u2066-\u2069]")
+# C0 controls except \t \n, DEL, C1 controls, bidi embedding/override/isolate marks (compiled on
+# first use by re's cache: printable ASCII, the common case, never needs it)
+_CONTROL = "[\x00-\x08\x0b-\x1f\x7f-\x9f\u202a-\u202e\u2066-\u2069]"
 _MD_SPECIAL = re.compile(r"([\\`|\[\]<>&*_#])")
 _MD_ENTITY = {"<": "&lt;", ">": "&gt;", "&": "&amp;"}
 _FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
 
 
+def _plain(s: str) -> bool:
+    """Printable ASCII only (no character of ``_CONTROL``): nothing to remove."""
+    return s.isascii() and s.isprintable()
+
+
 def terminal(text: str) -> str:
     """``text`` without control characters (escape sequences, ``\\r``, ``\\b``, bidi overrides);
     newlines and tabs kept."""
-    return _CONTROL.sub("", str(text))
+    s = str(text)
+    return s if _plain(s) else re.sub(_CONTROL, "", s)
 
 
 def one_line(text: str) -> str:
     """``text`` on one line: control characters removed, every run of whitespace one space."""
-    return " ".join(_CONTROL.sub(" ", str(text)).split())
+    s = str(text)
+    return " ".join((s if _plain(s) else re.sub(_CONTROL, " ", s)).split())
 
 
 def short(value, n: int = 60) -> str:
