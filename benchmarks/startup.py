@@ -112,6 +112,28 @@ def main() -> None:
     print(f"wall time of {args.repeat} fresh starts each (median / min), config {args.config}")
     for k, ts in times.items():
         print(f"  {k:36s} {statistics.median(ts):6.3f} s  / {min(ts):6.3f} s")
+    # the same runs' CPU time (user + system of the child): less sensitive than the wall time to the
+    # other processes of a shared machine (it still counts the interpreter's own threads, e.g. BLAS)
+    print(f"CPU time (user + system) of the same {args.repeat} starts each (median / min):")
+    for k, ts in cpu.items():
+        print(f"  {k:36s} {statistics.median(ts):6.3f} s  / {min(ts):6.3f} s")
+    spread = {k: (statistics.quantiles(ts, n=4)[2] - statistics.quantiles(ts, n=4)[0]) if len(ts) > 1 else 0.0
+              for k, ts in times.items()}
+    print("noise: interquartile range of the wall times: "
+          + ", ".join(f"{k.strip()} {v * 1e3:.0f} ms" for k, v in spread.items() if k in
+                      ("python3 -m graspkit validate", COMPARED, LIBRARIES_EXIT, LIBRARIES_PROGRAM)))
+    cmd = statistics.median(times["python3 -m graspkit validate"])
+    c_cmd, c_libs_exit = statistics.median(cpu["python3 -m graspkit validate"]), statistics.median(cpu[LIBRARIES_EXIT])
+    print(f"validate CPU: {c_cmd:.3f} s median, above the libraries' os._exit floor {c_cmd - c_libs_exit:+.3f} s")
+    libs_program = statistics.median(times[LIBRARIES_PROGRAM])
+    print(f"validate above the libraries' floor in the program's environment ({', '.join(f'{k}={v}' for k, v in PROGRAM_ENV.items())}, "
+          f"os._exit): {cmd - libs_program:+.3f} s (median); that floor: {libs_program:.3f} s median, "
+          f"{min(times[LIBRARIES_PROGRAM]):.3f} s min -> ratio to the target {TARGET / libs_program:.2f}")
+    if args.compare:
+        c_other = statistics.median(cpu[COMPARED])
+        print(f"CPU speed-up against {args.compare}: {c_other:.3f} s -> {c_cmd:.3f} s = {c_other / c_cmd:.2f}x (medians)")
+
+    # the figures printed since the first version of this script, the speed-up last
     floor = statistics.median(times["import numpy, pinocchio"])
     cmd = statistics.median(times["python3 -m graspkit validate"])
     print(f"validate above the numpy + pinocchio import floor: {cmd - floor:.3f} s (median)")
@@ -128,25 +150,6 @@ def main() -> None:
         lo, lo_other = min(times["python3 -m graspkit validate"]), min(times[COMPARED])
         print(f"speed-up against {args.compare}: {other:.3f} s -> {cmd:.3f} s = {other / cmd:.2f}x (medians, same run; "
               f"minimums {lo_other:.3f} s -> {lo:.3f} s = {lo_other / lo:.2f}x)")
-    # the same runs' CPU time (user + system of the child): less sensitive than the wall time to the
-    # other processes of a shared machine (it still counts the interpreter's own threads, e.g. BLAS)
-    print(f"CPU time (user + system) of the same {args.repeat} starts each (median / min):")
-    for k, ts in cpu.items():
-        print(f"  {k:36s} {statistics.median(ts):6.3f} s  / {min(ts):6.3f} s")
-    spread = {k: (statistics.quantiles(ts, n=4)[2] - statistics.quantiles(ts, n=4)[0]) if len(ts) > 1 else 0.0
-              for k, ts in times.items()}
-    print("noise: interquartile range of the wall times: "
-          + ", ".join(f"{k.strip()} {v * 1e3:.0f} ms" for k, v in spread.items() if k in
-                      ("python3 -m graspkit validate", COMPARED, LIBRARIES_EXIT, LIBRARIES_PROGRAM)))
-    c_cmd, c_libs_exit = statistics.median(cpu["python3 -m graspkit validate"]), statistics.median(cpu[LIBRARIES_EXIT])
-    print(f"validate CPU: {c_cmd:.3f} s median, above the libraries' os._exit floor {c_cmd - c_libs_exit:+.3f} s")
-    libs_program = statistics.median(times[LIBRARIES_PROGRAM])
-    print(f"validate above the libraries' floor in the program's environment ({', '.join(f'{k}={v}' for k, v in PROGRAM_ENV.items())}, "
-          f"os._exit): {cmd - libs_program:+.3f} s (median); that floor: {libs_program:.3f} s median, "
-          f"{min(times[LIBRARIES_PROGRAM]):.3f} s min -> ratio to the target {TARGET / libs_program:.2f}")
-    if args.compare:
-        c_other = statistics.median(cpu[COMPARED])
-        print(f"CPU speed-up against {args.compare}: {c_other:.3f} s -> {c_cmd:.3f} s = {c_other / c_cmd:.2f}x (medians)")
 
 
 if __name__ == "__main__":
