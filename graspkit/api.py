@@ -31,7 +31,6 @@ from .core.linearization import Linearization
 from .core.rank import RankDecision, decide_rank, null_space, svd_rank
 from .core.memo import remember
 from .core.scaling import block_scales, contact_groups, equilibration, object_groups
-from .core.solve import find_x, solution_space
 from .report.analysis import json_ready
 from .report.labelled import UNITS, LabelledArray, variable_labels
 
@@ -386,6 +385,8 @@ class GraspProblem:
             n = np.size(v)
             if n != sizes[k]:
                 raise ArgumentError(f"input {k} takes {sizes[k]} values, got {n}")
+        from .core.solve import find_x                    # not at import: a command that solves nothing skips it
+
         resp = find_x(system, values, rtol=self.rtol)     # RankError when the inputs do not determine it
         return ResponseResult(resp, self)
 
@@ -577,6 +578,8 @@ class Analysis:
         t_build = time.perf_counter() - t0
         # the §4 properties first: their canonical form C = A_d^-1 A_i (App. D) then gives the
         # FGM's null space without another LU solve (solution_space(canonical=...))
+        from .core.solve import solution_space
+
         t0 = time.perf_counter()
         props, prop_warnings = None, []
         try:

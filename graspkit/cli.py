@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import copy
 import functools
-import json
 import os
 import sys
 from enum import Enum
@@ -56,6 +55,8 @@ class _Graspkit(typer.Typer):
         words = sys.argv[1:] if words is None else list(words)
         program = not args and "args" not in kwargs  # the console script or ``python -m graspkit``
         info = _registered_command(self, words[0]) if words else None
+        if program:
+            _program_environment()
         try:
             if info is None:
                 return super().__call__(*args, **kwargs)
@@ -66,6 +67,30 @@ class _Graspkit(typer.Typer):
             if program:
                 _exit_program(done.code)
             raise
+
+
+def _program_environment() -> None:
+    """Settings of the graspkit program's own process (the console script, ``python -m graspkit``;
+    not of ``import graspkit``, nor of :class:`typer.testing.CliRunner`), each only where the caller
+    did not set the variable (:meth:`os.environ.setdefault`); processes the program starts
+    (``batch --processes``, Dask workers) inherit them. Set before the command imports numpy.
+
+    * ``OPENBLAS_NUM_THREADS=1``: OpenBLAS (numpy's BLAS) otherwise starts a pool of worker threads
+      at ``import numpy`` (one per core) whose idle workers spin on the other cores for the whole
+      run: on this 2-core machine ``graspkit validate`` took ~50 ms more wall time (median) and
+      ~60 ms more CPU. graspkit's matrices (at most a few hundred rows) gain nothing from threaded
+      BLAS, and the numbers are the same: the outputs of validate, analyze, modes, taxonomy, forces
+      and quality on every shipped config were identical with one and two threads
+      (``tests/test_startup.py`` compares analyze and modes on two of them).
+      Dask's workers set the same by default. To let OpenBLAS use more threads in the program, set
+      ``OPENBLAS_NUM_THREADS`` yourself (e.g. to the number of cores).
+    * ``PYDANTIC_DISABLE_PLUGINS=1``: the first pydantic validator of a process (the config schema)
+      otherwise looks for pydantic plugins in the metadata of every installed distribution (~5 ms
+      here with 172 of them); the program uses none, and typer builds its own adapters with plugins
+      disabled likewise. To have pydantic load its plugins in the program, set the variable to an
+      empty value (``PYDANTIC_DISABLE_PLUGINS= graspkit ...``)."""
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "1")
 
 
 def _exit_program(code) -> None:
@@ -410,6 +435,8 @@ def validate(config: Path = typer.Argument(..., help="Grasp configuration (YAML)
 @_errors_as_one_line
 def schema(out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the JSON Schema to FILE.")):
     """Print the JSON Schema of the configuration files (for editor completion)."""
+    import json
+
     from .config.schema import json_schema
 
     _write(json.dumps(json_schema(), indent=2), out)
