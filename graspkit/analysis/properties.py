@@ -77,16 +77,38 @@ class GraspProperties:
     canonical: CanonicalForm
     internal_forces: np.ndarray
     internal_decision: RankDecision
-    force_transmission: np.ndarray
     object_displacements: np.ndarray
     displacement_decision: RankDecision
     compliance: np.ndarray
     stiffness: np.ndarray | None
     stiffness_check: float
-    asymmetry: float
     warnings: tuple[str, ...]
 
-    object_jacobian: np.ndarray | None = None
+    # force_transmission, object_jacobian and asymmetry: values derived from the canonical form and
+    # the linearisation that no decision or warning needs, computed on first use (kept in __dict__)
+    @property
+    def force_transmission(self) -> np.ndarray:
+        """``-W_f`` (c x nw): contact forces per unit external wrench, with the sign of (47)."""
+        out = self.__dict__.get("_force_transmission")
+        if out is None:
+            out = self.__dict__["_force_transmission"] = -self.canonical.W("f")
+        return out
+
+    @property
+    def object_jacobian(self) -> np.ndarray | None:
+        """``J_o`` (eq. 13) of the linearisation (:func:`object_jacobian_of`; None: unknown)."""
+        d = self.__dict__
+        if "_object_jacobian" not in d:
+            d["_object_jacobian"] = object_jacobian_of(self.canonical.system)
+        return d["_object_jacobian"]
+
+    @property
+    def asymmetry(self) -> float:
+        """``|C_B - C_B^T|_F / |C_B|_F`` with ``C_B = J_o C_g`` (module docstring: frames)."""
+        out = self.__dict__.get("_asymmetry")
+        if out is None:
+            out = self.__dict__["_asymmetry"] = compliance_asymmetry(self.compliance, self.object_jacobian)
+        return out
 
     @property
     def condition(self) -> float:
@@ -161,10 +183,13 @@ def grasp_stiffness(system: BlockSystem, *, rank_decided: bool = False) -> np.nd
 def _range_in_user_units(scaled: np.ndarray, col_scale: np.ndarray, rtol: float, scale: float, label: str):
     """Orthonormal basis of ``range(coef[var][inp])`` (user units) from its equilibrated block
     ``scaled`` (the rank decided there) and the column scales ``col_scale`` of ``var``."""
-    B, dec = range_basis(scaled, rtol, label=label, scale=scale)
+    if not scaled.size:
+        return range_basis(scaled, rtol, label=label, scale=scale)
+    U, s, _ = lapack.svd(scaled, full_matrices=False)        # range_basis(scaled, ...), without its copy
+    dec = decide_rank(s, rtol, label=label, scale=scale)
     if dec.rank == 0:
-        return B, dec
-    Q = lapack.qr_q(col_scale[:, None] * B)                  # ỹ = dy / D_c -> dy
+        return U[:, :0].copy(), dec
+    Q = lapack.qr_q(col_scale[:, None] * U[:, :dec.rank])     # ỹ = dy / D_c -> dy
     return Q, dec
 
 
@@ -190,7 +215,7 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
     if len(system.inputs) != 2 or system.inputs[0] != "w":
         raise ArgumentError(f"grasp properties need inputs (w, <hand input>), got {system.inputs}")
     cf = canonical_form(system)
-    Wf, Wu = cf.W("f"), cf.W("u")
+    Wu = cf.W("u")
     # Ranks of R_f, R_u are decided in equilibrated units (graspkit.core.scaling) and relative to the
     # whole response to the hand input (all of C's columns for x), so that a block that is merely
     # rounding noise next to the rest of the response (du for the printed synergy (74)) counts as 0.
@@ -229,13 +254,20 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
         warnings.append(f"grasp stiffness undefined: {dec_c} (the grasp does not resist every object motion)")
     if dec_c.near:
         warnings.append(f"{dec_c.label} is decided within a factor {dec_c.margin:.3g} of the tolerance")
-    Jo = object_jacobian_of(system)
-    Cb = Cg if Jo is None else Jo @ Cg                            # one frame ({B}) on both sides
-    v, a = Cb.ravel(), (Cb - Cb.T).ravel()                       # Frobenius norms, as numpy.linalg.norm
+    out = object.__new__(GraspProperties)    # GraspProperties(...) without the frozen __init__
+    out.__dict__.update(canonical=cf, internal_forces=internal, internal_decision=dec_f,
+                        object_displacements=disp, displacement_decision=dec_u, compliance=Cg, stiffness=Kg,
+                        stiffness_check=check, warnings=tuple(warnings))
+    return out
+
+
+def compliance_asymmetry(Cg: np.ndarray, Jo: np.ndarray | None) -> float:
+    """``|C_B - C_B^T|_F / |C_B|_F`` with ``C_B = J_o C_g`` (one frame, {B}, on both sides; ``J_o``
+    None: the identity); 0 for ``C_B = 0``. Frobenius norms as numpy.linalg.norm computes them."""
+    Cb = Cg if Jo is None else Jo @ Cg
+    v, a = Cb.ravel(), (Cb - Cb.T).ravel()
     norm = math.sqrt(v.dot(v))
-    asym = math.sqrt(a.dot(a)) / norm if norm > 0 else 0.0
-    return GraspProperties(cf, internal, dec_f, -Wf, disp, dec_u, Cg, Kg, check, asym, tuple(warnings),
-                           Jo)
+    return math.sqrt(a.dot(a)) / norm if norm > 0 else 0.0
 
 
 def object_jacobian_of(system: BlockSystem) -> np.ndarray | None:

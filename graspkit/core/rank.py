@@ -91,7 +91,10 @@ def decide_rank(s: np.ndarray, rtol: float = DEFAULT_RTOL, *, size: int | None =
     kept = sl[rank - 1] if rank else np.inf
     dropped = sl[rank] if rank < len(sl) else 0.0
     margin = min(kept / thr, thr / dropped if dropped > 0 else np.inf)
-    return RankDecision(rank, size, rtol, thr, float(kept), float(dropped), float(margin), label)
+    out = object.__new__(RankDecision)     # RankDecision(...) without the frozen __init__'s per-field setattr
+    out.__dict__.update(rank=rank, size=size, rtol=rtol, threshold=thr, sigma_kept=float(kept),
+                        sigma_dropped=float(dropped), margin=float(margin), label=label)
+    return out
 
 
 def decide_ranks(s: np.ndarray, thr) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -513,7 +513,10 @@ def canonical_form(system: BlockSystem, method: str = "auto", *, check_rank: boo
         raise ArgumentError(f"no closed form for model {system.model!r} with inputs {system.inputs}")
     if method in ("auto", "closed_form") and applies:
         C, coef, log = closed_form(system.lin, system.model, system.derived.setdefault(CLOSED_FORM_PRODUCTS, {}))
-        return CanonicalForm(system, C, coef, "closed form (App. D)", tuple(log))
+        cf = object.__new__(CanonicalForm)     # CanonicalForm(...) without the frozen __init__
+        cf.__dict__.update(system=system, C=C, coef=coef, method="closed form (App. D)", _condition=tuple(log),
+                           _col_scale=None)
+        return cf
     if method not in ("auto", "lu", "closed_form"):
         raise ValueError(f"unknown method {method!r}: choose auto, lu or closed_form")
     A = system.A
