@@ -193,15 +193,20 @@ def _range_in_user_units(scaled: np.ndarray, col_scale: np.ndarray, rtol: float,
     return Q, dec
 
 
-def _dependent_rows(system: BlockSystem) -> dict:
-    """Rows of each dependent variable in the canonical form's ``C`` (memoised per structure)."""
+def _places(system: BlockSystem) -> tuple:
+    """``(rows, k, dep, w, x, f, u)``: the rows of each dependent variable in the canonical form's
+    ``C``, the number of columns of the first input in ``C``, the columns of ``A`` of the dependent variables (:func:`_dep_ind_columns`) and
+    the slices of ``y`` of the inputs ``w``, ``x`` and of ``f``, ``u`` (memoised per structure)."""
     key = (system.derived.get("core.fgm.structure"), system.inputs)
     hit = _ROWS.get(key) if key[0] is not None else None
     if hit is None:
-        hit, r = {}, 0
+        rows, r = {}, 0
         for v in system.dependent:
-            hit[v] = slice(r, r + system.sizes[v])
+            rows[v] = slice(r, r + system.sizes[v])
             r += system.sizes[v]
+        w, x = system.inputs
+        hit = (rows, system.sizes[w], _dep_ind_columns(system)[0], system.slice(w), system.slice(x),
+               system.slice("f"), system.slice("u"))
         if key[0] is not None:
             remember(_ROWS, key, hit)
     return hit
@@ -220,16 +225,15 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
     # whole response to the hand input (all of C's columns for x), so that a block that is merely
     # rounding noise next to the rest of the response (du for the printed synergy (74)) counts as 0.
     # The bases are the ranges found there, mapped back to the user's units.
-    x = system.inputs[1]
+    rows, k, dep, w_cols, x_cols, f_cols, u_cols = _places(system)     # R̃_f, R̃_u: rows of C̃_x
     d = cf.col_scale
-    d_dep = d[_dep_ind_columns(system)[0]]
-    Cx = cf.C[:, system.sizes[system.inputs[0]]:] * (d[system.slice(x)][None, :] / d_dep[:, None])
+    d_u = d[u_cols]
+    Cx = cf.C[:, k:] * (d[x_cols][None, :] / d[dep][:, None])      # cf.scaled_coef's numbers
     # |C̃_x|_2 from its (ns x ns) Gram: the largest eigenvalue is exact to a few ulps
     scale = float(np.sqrt(max(lapack.eigvalsh(Cx.T @ Cx)[-1], 0.0))) if Cx.size else 0.0
-    rows = _dependent_rows(system)              # R̃_f, R̃_u: rows of C̃_x (cf.scaled_coef's numbers)
-    internal, dec_f = _range_in_user_units(Cx[rows["f"]], d[system.slice("f")], rtol, scale,
+    internal, dec_f = _range_in_user_units(Cx[rows["f"]], d[f_cols], rtol, scale,
                                            "rank R_f (controllable internal forces)")
-    disp, dec_u = _range_in_user_units(Cx[rows["u"]], d[system.slice("u")], rtol, scale,
+    disp, dec_u = _range_in_user_units(Cx[rows["u"]], d_u, rtol, scale,
                                        "rank R_u (controllable object displacements)")
     Cg = -Wu                                                    # §4.4
     warnings = []
@@ -239,8 +243,7 @@ def grasp_properties(system: BlockSystem, rtol: float = DEFAULT_RTOL) -> GraspPr
         if dec.near:
             warnings.append(f"{dec.label} is decided within a factor {dec.margin:.3g} of the tolerance")
     # K_g exists iff C_g is invertible (decided in equilibrated units)
-    w_cols = system.slice(system.inputs[0])                     # C̃_g: cf.scaled_coef("u", "w")
-    Cgs = Wu * (d[w_cols][None, :] / d[system.slice("u")][:, None])
+    Cgs = Wu * (d[w_cols][None, :] / d_u[:, None])             # C̃_g: cf.scaled_coef("u", "w")
     dec_c = decide_rank(lapack.singular_values(Cgs), rtol, label="rank C_g (grasp compliance)")
     if dec_c.rank == len(Cg):
         Kg = grasp_stiffness(system, rank_decided=True)

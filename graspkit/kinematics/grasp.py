@@ -525,6 +525,10 @@ def _drop_into(dest: np.ndarray, M: np.ndarray, magnitude: np.ndarray) -> np.nda
 
 _add_reduce = np.add.reduce
 
+#: :func:`linearize` without a preload sets Q = U = 0 and skips the kinematic Hessians (False: the
+#: general computation, which gives the same bits; tests/test_linearize_unpreloaded.py compares them)
+_ZERO_PRELOAD_SHORTCUT = True
+
 
 def linearize(grasp: Grasp) -> Linearization:
     """Linearise ``grasp`` at the hand's reference configuration and the object pose (u = 0).
@@ -549,10 +553,16 @@ def linearize(grasp: Grasp) -> Linearization:
     hand, cts = grasp.hand, grasp.contacts
     model, data = hand.model, hand.data
     plan = _plan(grasp)
-    kinematics(model, data, hand.q, hessians=True)      # the one kinematics pass
     P, nv = len(cts), model.nv
     comp, owner, starts, uniq, sel = plan.comp, plan.owner, plan.starts, plan.uniq, plan.sel
     c = comp.size
+    f_bar = np.zeros(c) if grasp.preload is None else np.asarray(grasp.preload, dtype=float).reshape(-1)
+    if f_bar.size != c:
+        raise ModelError(f"preload has {f_bar.size} values, the contacts transmit c = {c} components")
+    # Q and U are linear in the preload (22, 107, 120): without one (every f-bar_i = 0) they are exactly
+    # 0 (drop_roundoff's +0.0 in every entry), and the kinematic Hessians are not needed
+    preloaded = bool(f_bar.any()) or not _ZERO_PRELOAD_SHORTCUT
+    kinematics(model, data, hand.q, hessians=preloaded)     # the one kinematics pass
     pose_buf = plan.poses(data)                         # [g_ac (16 p), room for p_i^ R_i (9 p), 0]
     g_ac = pose_buf[:16 * P].reshape(P, 4, 4)
     R, p = g_ac[:, :3, :3], g_ac[:, :3, 3]
@@ -565,9 +575,6 @@ def linearize(grasp: Grasp) -> Linearization:
     g_ab = obj._pose_from_points(p)
     R_b, p_b = g_ab[:3, :3], g_ab[:3, 3]
 
-    f_bar = np.zeros(c) if grasp.preload is None else np.asarray(grasp.preload, dtype=float).reshape(-1)
-    if f_bar.size != c:
-        raise ModelError(f"preload has {f_bar.size} values, the contacts transmit c = {c} components")
     if grasp.planar:
         _check_planar(cts, g_ac, Jw, R_b)
 
@@ -596,42 +603,46 @@ def linearize(grasp: Grasp) -> Linearization:
     o = nG + nGt
     J = np.matmul(XB[:, None, :], Jw.take(owner, 0), out=out[o:o + nJ].reshape(c, 1, nv))[:, 0]   # (17)
     o += nJ
-    XBf = np.empty((2, c, 6))                           # the terms of w_i^a and their sizes, summed at once
-    np.multiply(XB, f_bar[:, None], out=XBf[0])
-    np.abs(XBf[0], out=XBf[1])
-    WW = np.add.reduceat(XBf, starts, axis=1)           # [w_i^a (p x 6), sizes of its terms]
-    WW_c = WW                                           # per contact (WW becomes per joint below)
-    if sel is not None:                                 # wrenches summed per joint, in contact order
-        WW = np.add.reduceat(WW.take(plan.by_joint, 1), plan.joint_starts, axis=1)
-    if plan.hessian_layout == "fortran_fix":            # (22), (107): hessian_wrench_product of the stack
-        Q, Q_mag = _contract_hessians(model, data, uniq, WW)
+    if not preloaded:                                   # Q = U = 0 (above)
+        out[o:] = 0.0
+        Q, U = out[o:o + nv * nv].reshape(nv, nv).T, out[o + nv * nv:].reshape(nv, 6)
     else:
-        Q, Q_mag = hessian_wrench_product(model, data, uniq, WW[0], magnitudes=WW[1])
-    Q = _drop_into(out[o:o + nv * nv].reshape(nv, nv).T, Q, Q_mag)   # round-off exactly 0 (drop_roundoff)
-    U = out[o + nv * nv:].reshape(nv, 6)
-    # U (120): sum_i ^aJ_i^T D(w_i) xi_o, D(w) = [[0, -f^], [-f^, -m^]] (spatial.dual_cross_matrix):
-    # with ^aJ_i = [v_i; w_i], A = [A1 | A2] = -sum_i ^aJ_i^T [[0, f_i^], [f_i^, m_i^]] in one product,
-    # A1 = -sum_i w_i^T f_i^, A2 = -sum_i (v_i^T f_i^ + w_i^T m_i^); the same with the terms' sizes
-    # (|J|, bounds of |f^|, |m^|) for drop_roundoff
-    # (one product for both: -hat(|v|) has the entries -|v_j| and 0 only, so |-hat(|v|)| = hat_abs(|v|))
-    hats = np.empty(36 * P + 1)                         # -[f_i^; m_i^] (2 p x 9), -[|f_i|^; |m_i|^] (2 p x 9), 0
-    np.matmul(WW_c.reshape(4 * P, 3), _HAT_NEG, out=hats[:36 * P].reshape(4 * P, 9))
-    np.abs(hats[18 * P:36 * P], out=hats[18 * P:36 * P])   # |f_i^|, |m_i^| bounds
-    hats[36 * P] = 0.0
-    K = hats.take(plan.k_index)                         # [[0, h_f], [h_f, h_m]] per contact (2 x p x 6 x 6)
-    JT = Jw.reshape(6 * P, nv).T
-    A = np.matmul(JT, K[0].reshape(6 * P, 6), out=None if body else U)   # (-(x y) = x (-y), up to the sign of 0: dropped)
-    Am = np.abs(JT) @ K[1].reshape(6 * P, 6)
-    A[:, 3:] += A[:, :3] @ sk[P]                       # xi_o = Ad_{g_ab} J_o = [[I, p_b^], [0, I]] (world)
-    Am[:, 3:] += Am[:, :3] @ np.abs(sk[P])
-    if body:                                            # xi_o = Ad_{g_ab} = that times blkdiag(R_b, R_b)
-        aR = np.abs(R_b)
-        U_mag = np.empty((nv, 6))
-        U[:, :3], U[:, 3:] = A[:, :3] @ R_b, A[:, 3:] @ R_b
-        U_mag[:, :3], U_mag[:, 3:] = Am[:, :3] @ aR, Am[:, 3:] @ aR
-    else:
-        U_mag = Am
-    _drop_into(U, U, U_mag)
+        XBf = np.empty((2, c, 6))                           # the terms of w_i^a and their sizes, summed at once
+        np.multiply(XB, f_bar[:, None], out=XBf[0])
+        np.abs(XBf[0], out=XBf[1])
+        WW = np.add.reduceat(XBf, starts, axis=1)           # [w_i^a (p x 6), sizes of its terms]
+        WW_c = WW                                           # per contact (WW becomes per joint below)
+        if sel is not None:                                 # wrenches summed per joint, in contact order
+            WW = np.add.reduceat(WW.take(plan.by_joint, 1), plan.joint_starts, axis=1)
+        if plan.hessian_layout == "fortran_fix":            # (22), (107): hessian_wrench_product of the stack
+            Q, Q_mag = _contract_hessians(model, data, uniq, WW)
+        else:
+            Q, Q_mag = hessian_wrench_product(model, data, uniq, WW[0], magnitudes=WW[1])
+        Q = _drop_into(out[o:o + nv * nv].reshape(nv, nv).T, Q, Q_mag)   # round-off exactly 0 (drop_roundoff)
+        U = out[o + nv * nv:].reshape(nv, 6)
+        # U (120): sum_i ^aJ_i^T D(w_i) xi_o, D(w) = [[0, -f^], [-f^, -m^]] (spatial.dual_cross_matrix):
+        # with ^aJ_i = [v_i; w_i], A = [A1 | A2] = -sum_i ^aJ_i^T [[0, f_i^], [f_i^, m_i^]] in one product,
+        # A1 = -sum_i w_i^T f_i^, A2 = -sum_i (v_i^T f_i^ + w_i^T m_i^); the same with the terms' sizes
+        # (|J|, bounds of |f^|, |m^|) for drop_roundoff
+        # (one product for both: -hat(|v|) has the entries -|v_j| and 0 only, so |-hat(|v|)| = hat_abs(|v|))
+        hats = np.empty(36 * P + 1)                         # -[f_i^; m_i^] (2 p x 9), -[|f_i|^; |m_i|^] (2 p x 9), 0
+        np.matmul(WW_c.reshape(4 * P, 3), _HAT_NEG, out=hats[:36 * P].reshape(4 * P, 9))
+        np.abs(hats[18 * P:36 * P], out=hats[18 * P:36 * P])   # |f_i^|, |m_i^| bounds
+        hats[36 * P] = 0.0
+        K = hats.take(plan.k_index)                         # [[0, h_f], [h_f, h_m]] per contact (2 x p x 6 x 6)
+        JT = Jw.reshape(6 * P, nv).T
+        A = np.matmul(JT, K[0].reshape(6 * P, 6), out=None if body else U)   # (-(x y) = x (-y), up to the sign of 0: dropped)
+        Am = np.abs(JT) @ K[1].reshape(6 * P, 6)
+        A[:, 3:] += A[:, :3] @ sk[P]                       # xi_o = Ad_{g_ab} J_o = [[I, p_b^], [0, I]] (world)
+        Am[:, 3:] += Am[:, :3] @ np.abs(sk[P])
+        if body:                                            # xi_o = Ad_{g_ab} = that times blkdiag(R_b, R_b)
+            aR = np.abs(R_b)
+            U_mag = np.empty((nv, 6))
+            U[:, :3], U[:, 3:] = A[:, :3] @ R_b, A[:, 3:] @ R_b
+            U_mag[:, :3], U_mag[:, 3:] = Am[:, :3] @ aR, Am[:, 3:] @ aR
+        else:
+            U_mag = Am
+        _drop_into(U, U, U_mag)
     finite_sum = None if hand.mimics or grasp.planar else _add_reduce(out, None)
 
     # mimic coupling q = S_m z + b
