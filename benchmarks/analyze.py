@@ -241,7 +241,29 @@ def syngrasp_comparison(repeat: int) -> tuple[float, float]:
           "grasp_properties, whose equilibration is kept per FGM): " + ", ".join(
         f"{k} {v * 1e3:.3f} ms" for k, v in warm.items()) + f"; sum {sum(warm.values()) * 1e3:.3f} ms (the analysis in "
         f"sequence also pays refilling the caches each stage's code and data need)")
+    pre = preloaded_problem(problem)
+    syngrasp_analysis(pre, subspaces=False)                               # warm-up (its plan)
+    loaded = statistics.median(syngrasp_analysis(pre, subspaces=False) for _ in range(n))
+    print(f"  graspkit same analysis with a preload on the same contacts (linearize's general path: kinematic "
+          f"Hessians, Q, U; the example has no preload, so Q = U = 0 without them) {loaded * 1e3:8.2f} ms")
     return same * 1e3, rich * 1e3
+
+
+def preloaded_problem(problem):
+    """``problem``'s grasp and rtol with a preload: 0.1 N along each contact normal (the ``fz``
+    components), for the timing of linearize's general path."""
+    import dataclasses
+    import types
+
+    import numpy as np
+
+    g = problem.grasp
+    f = np.zeros(g.c)
+    a = 0
+    for ct in g.contacts:
+        f[a + min(2, ct.size - 1)] = 0.1
+        a += ct.size
+    return types.SimpleNamespace(grasp=dataclasses.replace(g, preload=f), rtol=problem.rtol)
 
 
 def warm_stages(problem, number: int = 300) -> dict:
