@@ -195,8 +195,9 @@ def _range_in_user_units(scaled: np.ndarray, col_scale: np.ndarray, rtol: float,
 
 def _places(system: BlockSystem) -> tuple:
     """``(rows, k, dep, w, x, f, u)``: the rows of each dependent variable in the canonical form's
-    ``C``, the number of columns of the first input in ``C``, the columns of ``A`` of the dependent variables (:func:`_dep_ind_columns`) and
-    the slices of ``y`` of the inputs ``w``, ``x`` and of ``f``, ``u`` (memoised per structure)."""
+    ``C``, the number of columns of the first input in ``C``, the columns of ``A`` of the dependent
+    variables (:func:`_dep_ind_columns`) and the slices of ``y`` of the inputs ``w``, ``x`` and of
+    ``f``, ``u`` (memoised per structure)."""
     key = (system.derived.get("core.fgm.structure"), system.inputs)
     hit = _ROWS.get(key) if key[0] is not None else None
     if hit is None:
