@@ -87,6 +87,91 @@ def test_plan_follows_the_configuration_and_copies():
         linearize(bad)
 
 
+def unshared(grasp: Grasp):
+    """``linearize`` of a copy of ``grasp`` with a plan built afresh (the plans' memo emptied)."""
+    from graspkit.kinematics import grasp as G
+
+    G._PLANS.clear()
+    return linearize(replace(grasp))
+
+
+def linearize_problem(problem):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return problem.linearization
+
+
+@pytest.mark.parametrize("cfg", CONFIGS, ids=[c.stem for c in CONFIGS])
+def test_a_second_load_shares_the_plan_and_its_numbers(cfg):
+    """A second load of one config shares the first plan's structure (the memo of equal hand model,
+    contacts and stiffness values) with its own hand and frames when the two hands share their
+    Pinocchio model; its numbers are those of a plan built afresh, bit for bit."""
+    first, second = grasp_of(cfg), grasp_of(cfg)
+    a, b = linearize(first), linearize(second)
+    pa, pb = first._linearize_plan, second._linearize_plan
+    shared = first.hand.model is second.hand.model           # (the URDF cache keeps the models of most hands)
+    assert pb is not pa and (pb.xb_index is pa.xb_index) == shared and (pb.Kc is pa.Kc) == shared
+    assert pb.hand is second.hand and pa.hand is first.hand                    # per-grasp state
+    assert (pb._oMf is None) == (pb.fixed is not None) and (pb._oMf is None or pb._oMf[0] is second.hand.data)
+    assert same(a, b) and same(b, unshared(second))
+    assert np.array_equal(np.array(b.reference.contact_poses), np.array(unshared(second).reference.contact_poses))
+
+
+def test_plans_of_other_contacts_or_stiffness_are_not_shared():
+    """One hand, other contacts (another config, a moved point, another model or stiffness), an
+    edited Kq or K_sigma: each gets its own plan, and its numbers are a fresh plan's."""
+    a, b = grasp_of(ROOT / "configs" / "human_syngrasp_example.yaml"), grasp_of(ROOT / "configs" / "human_tripod.yaml")
+    assert a.hand.model is b.hand.model                      # one hand model (the URDF cache)
+    la, lb = linearize(a), linearize(b)
+    assert a._linearize_plan.xb_index is not b._linearize_plan.xb_index or la.c == lb.c
+    assert same(lb, unshared(b)) and same(la, unshared(a))
+    ct = a.contacts[0]
+    variants = [replace(ct, point=np.asarray(ct.point) + 1e-3),
+                replace(ct, model="soft_finger" if ct.model != "soft_finger" else "hard_finger"),
+                replace(ct, stiffness=7.0)]
+    for new in variants:
+        moved = replace(a, contacts=[new, *a.contacts[1:]], preload=None)
+        lin = linearize(moved)
+        assert moved._linearize_plan.Kc is not a._linearize_plan.Kc
+        assert same(lin, unshared(moved))
+    stiff = replace(a, Kq=3.0 * np.asarray(la.Kq).diagonal())
+    assert np.array_equal(linearize(stiff).Kq, 3.0 * la.Kq) and same(linearize(stiff), unshared(stiff))
+    if la.S is not None:
+        ks = replace(a, Ks=2.0 * np.ones(la.S.shape[1]))
+        assert np.array_equal(linearize(ks).Ks, 2.0 * np.eye(la.S.shape[1]))
+
+
+@pytest.mark.parametrize("case", ["human_syngrasp_example", "allegro_tripod"])
+def test_what_if_problems_share_plans_and_keep_their_numbers(case):
+    """The what-if API (with_joints, with_preload, with_contacts, with_object_pose) on a loaded
+    problem: each result's linearization equals a fresh plan's; a new posture or preload keeps the
+    contacts' values, so its plan shares the loaded one's structure."""
+    import warnings
+
+    from graspkit.api import load
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        g = load(ROOT / "configs" / f"{case}.yaml")
+        base = linearize_problem(g)
+        name = g.hand.joint_names[1]
+        others = [g.with_joints({name: g.hand.configuration()[name] + 0.05}),
+                  g.with_preload(squeeze=2.0),
+                  g.with_contacts({g.grasp.contacts[0].name: {"stiffness": 250.0}}),
+                  g.with_object_pose([0.001, 0.0, 0.0])]
+    lins = [linearize_problem(h) for h in others]
+    plans = [h.grasp._linearize_plan for h in others]
+    for h, lin in zip(others, lins):
+        assert same(lin, unshared(h.grasp))
+    assert not np.array_equal(linearize_problem(others[0]).J, base.J)
+    assert not np.array_equal(linearize_problem(others[2]).Kc, base.Kc)
+    shared = g.grasp._linearize_plan
+    if others[0].hand.model is g.hand.model:
+        assert plans[0].Kc is shared.Kc and plans[1].Kc is shared.Kc and plans[2].Kc is not shared.Kc
+
+
 @pytest.mark.parametrize("cfg", CONFIGS, ids=[c.stem for c in CONFIGS])
 def test_block_norms_from_the_blocks_equal_those_of_A(cfg):
     lin = linearize(grasp_of(cfg))

@@ -502,11 +502,47 @@ class _Plan:
         return buf
 
 
+_PLANS: dict = {}
+
+
+def _array_key(value) -> tuple | None:
+    """A stiffness value (number, numbers, matrix or None) as a hashable key: shape and bytes."""
+    if value is None:
+        return None
+    a = np.asarray(value, dtype=float)
+    return a.shape, a.tobytes()
+
+
+def _plan_key(hand: Hand, cts: Sequence[Contact], Kq, Ks) -> tuple:
+    """What a :class:`_Plan` is computed from: the hand's Pinocchio model (by identity; the URDF
+    cache shares it between loads of one hand), its independent joints, every contact's value
+    (name, link, model, frame, point, normal, rotation, K, notes) and the values of ``Kq``, ``Ks``."""
+    return (id(hand.model), hand.nz, tuple(hand.joint_names), _array_key(Kq), _array_key(Ks),
+            tuple((ct.name, ct.link, ct.model, ct.frame, ct.point.tobytes(),
+                   None if ct.normal is None else ct.normal.tobytes(),
+                   None if ct.rotation is None else (ct.rotation.shape, ct.rotation.tobytes()),
+                   ct.K.tobytes(), tuple(ct.notes)) for ct in cts))
+
+
 def _plan(grasp: Grasp) -> _Plan:
-    """The :class:`_Plan` of ``grasp`` (kept on it as ``_linearize_plan``)."""
+    """The :class:`_Plan` of ``grasp`` (kept on it as ``_linearize_plan``). A new grasp whose hand
+    model, contacts and stiffness values equal those of an earlier plan's (a second load of one
+    configuration, a sweep over postures or preloads) shares that plan's structure (memoised by
+    :func:`_plan_key`; its arrays are not written after construction) with its own per-grasp state
+    (hand, configuration, the references into ``data.oMf``)."""
     plan = grasp.__dict__.get("_linearize_plan")
-    if plan is None or not plan.matches(grasp.hand, grasp.contacts, grasp.Kq, grasp.Ks):
-        plan = _Plan(grasp.hand, grasp.contacts, grasp.Kq, grasp.Ks)
+    hand, cts, Kq, Ks = grasp.hand, grasp.contacts, grasp.Kq, grasp.Ks
+    if plan is None or not plan.matches(hand, cts, Kq, Ks):
+        key = _plan_key(hand, cts, Kq, Ks)
+        shared = _PLANS.get(key)
+        if shared is None or shared.hand.model is not hand.model:
+            plan = _Plan(hand, cts, Kq, Ks)
+            remember(_PLANS, key, plan)
+        else:
+            plan = _Plan.__new__(_Plan)
+            plan.__dict__.update(shared.__dict__)
+            plan.hand, plan.cts, plan.Kq_in, plan.Ks_in = hand, tuple(cts), Kq, Ks
+            plan._q_key = plan._q_ref = plan._oMf = None
         grasp.__dict__["_linearize_plan"] = plan
     return plan
 
