@@ -209,11 +209,17 @@ def test_lapack_wrappers_equal_numpy():
         assert q.shape == np.linalg.qr(a)[0].shape and np.allclose(q @ (q.T @ a), a, atol=1e-12)
         sym = a.T @ a
         assert np.allclose(lapack.eigvalsh(sym), np.linalg.eigvalsh(sym), rtol=1e-12, atol=1e-12 * np.abs(sym).max())
+        w, V = lapack.eigh(sym)                        # numpy's kernel: numpy's bits
+        W, VV = np.linalg.eigh(sym)
+        assert np.array_equal(w, W) and np.array_equal(V, VV)
+        assert np.array_equal(lapack.eigh(np.stack([sym, 2.0 * sym]))[0], np.linalg.eigh(np.stack([sym, 2.0 * sym]))[0])
         if shape[0] == shape[1]:
             b = rng.normal(size=(shape[0], 3))
             assert np.array_equal(lapack.solve_nonsingular(a, b), np.linalg.solve(a, b))
     with pytest.raises(np.linalg.LinAlgError):
         lapack.solve_nonsingular(np.ones((3, 3)), np.ones((3, 1)))
+    with pytest.raises(np.linalg.LinAlgError):            # a non-finite input: numpy's own error
+        lapack.eigh(np.full((6, 6), np.nan))
     import warnings
 
     for n in (3, 6, 24):                               # solve_quiet: numpy's bits; singular: NaN, silently

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core import lapack
 from ..exceptions import ForceInputError
 
 PLANAR = [0, 1, 5]
@@ -148,8 +149,8 @@ def stiffness_check(K: np.ndarray, length: float, *, rtol: float = 1e-9) -> Stab
     rot = slice(3, 6) if n == 6 else slice(2, 3)
     d[rot] = 1.0 / length
     Ks = d[:, None] * K * d[None, :]
-    ev_s, V = np.linalg.eigh(0.5 * (Ks + Ks.T))
-    ev = np.linalg.eigvalsh(0.5 * (K + K.T))
+    ev_s, V = lapack.eigh(0.5 * (Ks + Ks.T))          # numpy.linalg.eigh / eigvalsh, the same kernels
+    ev = lapack.eigvalsh_stack(0.5 * (K + K.T))
     v = V[:, 0]
     u = v * d                                          # ũ = D^{-1} u  ->  u = D ũ (rotations in rad)
     u = u / np.linalg.norm(u)

@@ -67,6 +67,22 @@ def eigvalsh_stack(a: np.ndarray) -> np.ndarray:
     return w if total - total == 0.0 else np.linalg.eigvalsh(a)
 
 
+def eigh(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``numpy.linalg.eigh(a)`` of a float64 symmetric ``a`` (or stack; lower triangle): numpy's own
+    kernel (the same bits) without its argument checks; ``(w ascending, V)``. A non-finite result
+    (no convergence, non-finite input) is redone by ``numpy.linalg.eigh``, which raises or returns
+    what it returns."""
+    if _UMATH is None or _EXTOBJ is None or a.dtype != np.float64 or a.ndim < 2 or not a.size:
+        return tuple(np.linalg.eigh(a))
+    token = _EXTOBJ.set(_QUIET)                        # (numpy.errstate(all="ignore") for the call)
+    try:
+        w, v = _UMATH.eigh_lo(a, signature="d->dd")
+    finally:
+        _EXTOBJ.reset(token)
+    total = float(np.add.reduce(w, axis=None))
+    return (w, v) if total - total == 0.0 else tuple(np.linalg.eigh(a))
+
+
 def svd(a: np.ndarray, full_matrices: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``numpy.linalg.svd(a, full_matrices)`` of a 2-D ``a`` (``dgesdd``): ``(U, s, Vt)``."""
     if a.ndim != 2 or not a.size:
