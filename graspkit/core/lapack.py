@@ -59,10 +59,13 @@ def eigvalsh_stack(a: np.ndarray) -> np.ndarray:
     triangle), ascending: numpy's own kernel (the same bits) without its argument checks; a
     non-finite result (no convergence, non-finite input) is redone by ``numpy.linalg.eigvalsh``,
     which raises or returns what it returns."""
-    if _UMATH is None or a.dtype != np.float64 or a.ndim < 2 or not a.size:
+    if _UMATH is None or _EXTOBJ is None or a.dtype != np.float64 or a.ndim < 2 or not a.size:
         return np.linalg.eigvalsh(a)
-    with np.errstate(invalid="ignore"):
+    token = _EXTOBJ.set(_QUIET)                        # (numpy.errstate(all="ignore") for the call)
+    try:
         w = _UMATH.eigvalsh_lo(a, signature="d->d")
+    finally:
+        _EXTOBJ.reset(token)
     total = float(np.add.reduce(w, axis=None))
     return w if total - total == 0.0 else np.linalg.eigvalsh(a)
 
