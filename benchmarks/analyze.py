@@ -112,6 +112,10 @@ def main() -> None:
     print("  where the full analyze goes:  " + ", ".join(f"{k} {v:.3f}" for k, v in stages.items())
           + f", other (ranks of G and J, orchestration) {other:.3f} ms (medians per stage); the fastest "
           f"tenth of the runs {fast:.3f} ms (the rest: this machine's noise)")
+    fresh, shared = fresh_plan_runs(case, max(args.repeat, 25))
+    print(f"  full analyze, a new linearize plan for each load {fresh:8.3f} ms (the plans' memo emptied: the first "
+          f"load of a hand + contact layout) against {shared:8.3f} ms with the plan's structure shared "
+          f"(alternated in this run; the analyze column's case)")
     inner = fgm_split(case, max(args.repeat, 25))
     print("  inside those stages (medians, separate runs): " + ", ".join(f"{k} {v:.3f}" for k, v in inner.items())
           + " ms")
@@ -123,6 +127,19 @@ def main() -> None:
     print(f"  config load without the caches{cold:8.3f} ms  (URDF, synergy CSV parsed and collision geometry built again, the full "
           f"YAML reader; the first load of a file in a process): the caches and the one-pass reader give "
           f"{cold / load:.2f}x")
+
+
+def fresh_plan_runs(path: Path, n: int) -> tuple[float, float]:
+    """Medians (ms) of the analyze column of ``one(path)`` with the linearize plans' memo
+    (``graspkit.kinematics.grasp._PLANS``) emptied before each load, and without, alternated."""
+    from graspkit.kinematics import grasp
+
+    fresh, shared = [], []
+    for _ in range(n):
+        grasp._PLANS.clear()
+        fresh.append(one(path)["analyze"])
+        shared.append(one(path)["analyze"])
+    return statistics.median(fresh) * 1e3, statistics.median(shared) * 1e3
 
 
 def fgm_split(path: Path, n: int) -> dict:
