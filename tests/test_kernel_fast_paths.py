@@ -119,6 +119,25 @@ def test_a_second_load_shares_the_plan_and_its_numbers(cfg):
     assert np.array_equal(np.array(b.reference.contact_poses), np.array(unshared(second).reference.contact_poses))
 
 
+def test_the_plans_memo_keeps_no_hand_alive():
+    """The memo of plan structures keeps the hand model, not a grasp's hand and its data."""
+    import gc
+    import weakref
+
+    from graspkit.kinematics import grasp as G
+
+    G._PLANS.clear()
+    grasp = grasp_of(ROOT / "configs" / "allegro_tripod.yaml")
+    linearize(grasp)
+    assert len(G._PLANS) == 1
+    ref = weakref.ref(grasp.hand)
+    del grasp
+    gc.collect()
+    assert ref() is None
+    again = grasp_of(ROOT / "configs" / "allegro_tripod.yaml")
+    assert same(linearize(again), unshared(again))
+
+
 def test_plans_of_other_contacts_or_stiffness_are_not_shared():
     """One hand, other contacts (another config, a moved point, another model or stiffness), an
     edited Kq or K_sigma: each gets its own plan, and its numbers are a fresh plan's."""

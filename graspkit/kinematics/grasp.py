@@ -503,6 +503,8 @@ class _Plan:
 
 
 _PLANS: dict = {}
+#: a plan's per-grasp state; the rest of its attributes (its structure) is what :data:`_PLANS` keeps
+_PER_GRASP = frozenset(("hand", "cts", "Kq_in", "Ks_in", "_q_key", "_q_ref", "_oMf"))
 
 
 def _array_key(value) -> tuple | None:
@@ -529,18 +531,19 @@ def _plan(grasp: Grasp) -> _Plan:
     model, contacts and stiffness values equal those of an earlier plan's (a second load of one
     configuration, a sweep over postures or preloads) shares that plan's structure (memoised by
     :func:`_plan_key`; its arrays are not written after construction) with its own per-grasp state
-    (hand, configuration, the references into ``data.oMf``)."""
+    (hand, configuration, the references into ``data.oMf``). The memo keeps the model (so that its
+    identity in the key stays unique) and the structure, not the grasp's hand and data."""
     plan = grasp.__dict__.get("_linearize_plan")
     hand, cts, Kq, Ks = grasp.hand, grasp.contacts, grasp.Kq, grasp.Ks
     if plan is None or not plan.matches(hand, cts, Kq, Ks):
         key = _plan_key(hand, cts, Kq, Ks)
         shared = _PLANS.get(key)
-        if shared is None or shared.hand.model is not hand.model:
+        if shared is None or shared[0] is not hand.model:
             plan = _Plan(hand, cts, Kq, Ks)
-            remember(_PLANS, key, plan)
+            remember(_PLANS, key, (hand.model, {k: v for k, v in plan.__dict__.items() if k not in _PER_GRASP}))
         else:
             plan = _Plan.__new__(_Plan)
-            plan.__dict__.update(shared.__dict__)
+            plan.__dict__.update(shared[1])
             plan.hand, plan.cts, plan.Kq_in, plan.Ks_in = hand, tuple(cts), Kq, Ks
             plan._q_key = plan._q_ref = plan._oMf = None
         grasp.__dict__["_linearize_plan"] = plan
