@@ -87,6 +87,110 @@ def test_plan_follows_the_configuration_and_copies():
         linearize(bad)
 
 
+def unshared(grasp: Grasp):
+    """``linearize`` of a copy of ``grasp`` with a plan built afresh (the plans' memo emptied)."""
+    from graspkit.kinematics import grasp as G
+
+    G._PLANS.clear()
+    return linearize(replace(grasp))
+
+
+def linearize_problem(problem):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return problem.linearization
+
+
+@pytest.mark.parametrize("cfg", CONFIGS, ids=[c.stem for c in CONFIGS])
+def test_a_second_load_shares_the_plan_and_its_numbers(cfg):
+    """A second load of one config shares the first plan's structure (the memo of equal hand model,
+    contacts and stiffness values) with its own hand and frames when the two hands share their
+    Pinocchio model; its numbers are those of a plan built afresh, bit for bit."""
+    first, second = grasp_of(cfg), grasp_of(cfg)
+    a, b = linearize(first), linearize(second)
+    pa, pb = first._linearize_plan, second._linearize_plan
+    shared = first.hand.model is second.hand.model           # (the URDF cache keeps the models of most hands)
+    assert pb is not pa and (pb.xb_index is pa.xb_index) == shared and (pb.Kc is pa.Kc) == shared
+    assert pb.hand is second.hand and pa.hand is first.hand                    # per-grasp state
+    assert (pb._oMf is None) == (pb.fixed is not None) and (pb._oMf is None or pb._oMf[0] is second.hand.data)
+    assert same(a, b) and same(b, unshared(second))
+    assert np.array_equal(np.array(b.reference.contact_poses), np.array(unshared(second).reference.contact_poses))
+
+
+def test_the_plans_memo_keeps_no_hand_alive():
+    """The memo of plan structures keeps the hand model, not a grasp's hand and its data."""
+    import gc
+    import weakref
+
+    from graspkit.kinematics import grasp as G
+
+    G._PLANS.clear()
+    grasp = grasp_of(ROOT / "configs" / "allegro_tripod.yaml")
+    linearize(grasp)
+    assert len(G._PLANS) == 1
+    ref = weakref.ref(grasp.hand)
+    del grasp
+    gc.collect()
+    assert ref() is None
+    again = grasp_of(ROOT / "configs" / "allegro_tripod.yaml")
+    assert same(linearize(again), unshared(again))
+
+
+def test_plans_of_other_contacts_or_stiffness_are_not_shared():
+    """One hand, other contacts (another config, a moved point, another model or stiffness), an
+    edited Kq or K_sigma: each gets its own plan, and its numbers are a fresh plan's."""
+    a, b = grasp_of(ROOT / "configs" / "human_syngrasp_example.yaml"), grasp_of(ROOT / "configs" / "human_tripod.yaml")
+    assert a.hand.model is b.hand.model                      # one hand model (the URDF cache)
+    la, lb = linearize(a), linearize(b)
+    assert a._linearize_plan.xb_index is not b._linearize_plan.xb_index or la.c == lb.c
+    assert same(lb, unshared(b)) and same(la, unshared(a))
+    ct = a.contacts[0]
+    variants = [replace(ct, point=np.asarray(ct.point) + 1e-3),
+                replace(ct, model="soft_finger" if ct.model != "soft_finger" else "hard_finger"),
+                replace(ct, stiffness=7.0)]
+    for new in variants:
+        moved = replace(a, contacts=[new, *a.contacts[1:]], preload=None)
+        lin = linearize(moved)
+        assert moved._linearize_plan.Kc is not a._linearize_plan.Kc
+        assert same(lin, unshared(moved))
+    stiff = replace(a, Kq=3.0 * np.asarray(la.Kq).diagonal())
+    assert np.array_equal(linearize(stiff).Kq, 3.0 * la.Kq) and same(linearize(stiff), unshared(stiff))
+    if la.S is not None:
+        ks = replace(a, Ks=2.0 * np.ones(la.S.shape[1]))
+        assert np.array_equal(linearize(ks).Ks, 2.0 * np.eye(la.S.shape[1]))
+
+
+@pytest.mark.parametrize("case", ["human_syngrasp_example", "allegro_tripod"])
+def test_what_if_problems_share_plans_and_keep_their_numbers(case):
+    """The what-if API (with_joints, with_preload, with_contacts, with_object_pose) on a loaded
+    problem: each result's linearization equals a fresh plan's; a new posture or preload keeps the
+    contacts' values, so its plan shares the loaded one's structure."""
+    import warnings
+
+    from graspkit.api import load
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        g = load(ROOT / "configs" / f"{case}.yaml")
+        base = linearize_problem(g)
+        name = g.hand.joint_names[1]
+        others = [g.with_joints({name: g.hand.configuration()[name] + 0.05}),
+                  g.with_preload(squeeze=2.0),
+                  g.with_contacts({g.grasp.contacts[0].name: {"stiffness": 250.0}}),
+                  g.with_object_pose([0.001, 0.0, 0.0])]
+    lins = [linearize_problem(h) for h in others]
+    plans = [h.grasp._linearize_plan for h in others]
+    for h, lin in zip(others, lins):
+        assert same(lin, unshared(h.grasp))
+    assert not np.array_equal(linearize_problem(others[0]).J, base.J)
+    assert not np.array_equal(linearize_problem(others[2]).Kc, base.Kc)
+    shared = g.grasp._linearize_plan
+    if others[0].hand.model is g.hand.model:
+        assert plans[0].Kc is shared.Kc and plans[1].Kc is shared.Kc and plans[2].Kc is not shared.Kc
+
+
 @pytest.mark.parametrize("cfg", CONFIGS, ids=[c.stem for c in CONFIGS])
 def test_block_norms_from_the_blocks_equal_those_of_A(cfg):
     lin = linearize(grasp_of(cfg))
@@ -124,11 +228,17 @@ def test_lapack_wrappers_equal_numpy():
         assert q.shape == np.linalg.qr(a)[0].shape and np.allclose(q @ (q.T @ a), a, atol=1e-12)
         sym = a.T @ a
         assert np.allclose(lapack.eigvalsh(sym), np.linalg.eigvalsh(sym), rtol=1e-12, atol=1e-12 * np.abs(sym).max())
+        w, V = lapack.eigh(sym)                        # numpy's kernel: numpy's bits
+        W, VV = np.linalg.eigh(sym)
+        assert np.array_equal(w, W) and np.array_equal(V, VV)
+        assert np.array_equal(lapack.eigh(np.stack([sym, 2.0 * sym]))[0], np.linalg.eigh(np.stack([sym, 2.0 * sym]))[0])
         if shape[0] == shape[1]:
             b = rng.normal(size=(shape[0], 3))
             assert np.array_equal(lapack.solve_nonsingular(a, b), np.linalg.solve(a, b))
     with pytest.raises(np.linalg.LinAlgError):
         lapack.solve_nonsingular(np.ones((3, 3)), np.ones((3, 1)))
+    with pytest.raises(np.linalg.LinAlgError):            # a non-finite input: numpy's own error
+        lapack.eigh(np.full((6, 6), np.nan))
     import warnings
 
     for n in (3, 6, 24):                               # solve_quiet: numpy's bits; singular: NaN, silently
