@@ -7,7 +7,10 @@ target of 100 us. The finite-difference check of Pinocchio's Hessian memory layo
 (``kinematics.hand.check_hessian_layout``) runs once per process, in the warm-up call (and the
 check that the Hessians vanish outside each joint's support once per model and joints). The
 repeated calls reuse the grasp's plan (``grasp._Plan``: what does not depend on the configuration
-or the preload); the last line times a new Grasp each call, plan included.
+or the preload); the last line times a new Grasp each call: its per-grasp plan built in the call,
+the plan's structure shared with earlier grasps of the same hand model and contacts (the memo
+``kinematics.grasp._PLANS``), and with that memo emptied before each call (the first grasp of a
+hand + contact layout in a process).
 """
 
 import os
@@ -25,6 +28,7 @@ import numpy as np  # noqa: E402
 import pinocchio as pin  # noqa: E402
 
 from graspkit.kinematics.contacts import Contact  # noqa: E402
+from graspkit.kinematics import grasp as grasp_module  # noqa: E402
 from graspkit.kinematics.grasp import Grasp, linearize  # noqa: E402
 from graspkit.kinematics.hand import Hand, check_hessian_layout  # noqa: E402
 
@@ -53,12 +57,15 @@ def main(repeats: int = 200) -> None:
         pin.updateFramePlacements(m, d)
         pin.computeJointKinematicHessians(m, d, q)
         floor.append(time.perf_counter() - t0)
-    fresh = []                              # a new Grasp each call: its linearize plan is built too
-    for _ in range(max(repeats // 4, 25)):
-        g = Grasp(hand, contacts, preload=grasp.preload, Kq=1.0)
-        t0 = time.perf_counter()
-        linearize(g)
-        fresh.append(time.perf_counter() - t0)
+    fresh, first = [], []                   # a new Grasp each call: its linearize plan is built too
+    for _ in range(max(repeats // 4, 25)):  # (alternately with the plans' memo emptied)
+        for acc, clear in ((fresh, False), (first, True)):
+            g = Grasp(hand, contacts, preload=grasp.preload, Kq=1.0)
+            if clear:
+                grasp_module._PLANS.clear()
+            t0 = time.perf_counter()
+            linearize(g)
+            acc.append(time.perf_counter() - t0)
     med, pmed = statistics.median(times), statistics.median(floor)
     print(f"Hessian layout: {check_hessian_layout()} (finite-difference check in the warm-up call, {warm * 1e3:.1f} ms)")
     print(f"Pinocchio kinematics pass (Jacobians + placements + Hessians): median {pmed * 1e6:.1f} us")
@@ -66,7 +73,8 @@ def main(repeats: int = 200) -> None:
           f"median {med * 1e3:.3f} ms over {repeats} runs (min {min(times) * 1e3:.3f} ms); "
           f"target {TARGET * 1e3:.3f} ms -> ratio {TARGET / med:.2f} (>= 1 meets it)")
     print(f"  of which not Pinocchio's pass: {(med - pmed) * 1e6:.1f} us; a new Grasp each call (its plan - contact "
-          f"layout, frames, K_c, K_q - built in the call): median {statistics.median(fresh) * 1e3:.3f} ms")
+          f"layout, frames, K_c, K_q - built in the call, its structure shared): median {statistics.median(fresh) * 1e3:.3f} ms; "
+          f"the first grasp of this hand + contact layout (the plans' memo emptied): median {statistics.median(first) * 1e3:.3f} ms")
 
 
 if __name__ == "__main__":
