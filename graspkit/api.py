@@ -30,7 +30,7 @@ from .core.lapack import singular_values
 from .core.linearization import Linearization
 from .core.rank import RankDecision, decide_rank, null_space, svd_rank
 from .core.memo import remember
-from .core.scaling import block_scales, contact_groups, equilibration, object_groups
+from .core.scaling import block_plan, contact_groups, equilibration, object_groups, planned_block_scales
 from .report.analysis import json_ready
 from .report.labelled import UNITS, LabelledArray, variable_labels
 
@@ -287,12 +287,12 @@ class GraspProblem:
     def _kinematic_ranks(self) -> tuple[RankDecision, RankDecision]:
         """Rank decisions of the grasp matrix G and of the hand Jacobian J (report key ``ranks``),
         each taken on its unit-group scaling (:func:`graspkit.core.scaling.grasp_matrix_scales`,
-        ``jacobian_scales``; their groups memoised by :func:`_kinematic_groups`), so that margins do
-        not change with the units; computed once per grasp."""
+        ``jacobian_scales``; their groups' block plans memoised by :func:`_kinematic_plans`), so that
+        margins do not change with the units; computed once per grasp."""
         lin = self.linearization
-        g_groups, j_groups = _kinematic_groups(lin)
-        return (_scaled_rank(lin.G, *block_scales(lin.G, *g_groups), self.rtol, "rank G"),
-                _scaled_rank(lin.J, *block_scales(lin.J, *j_groups), self.rtol, "rank J"))
+        g_plan, j_plan = _kinematic_plans(lin)
+        return (_scaled_rank(lin.G, *planned_block_scales(lin.G, g_plan), self.rtol, "rank G"),
+                _scaled_rank(lin.J, *planned_block_scales(lin.J, j_plan), self.rtol, "rank J"))
 
     def system(self, model: str | None = None, inputs: Sequence[str] | None = None) -> BlockSystem:
         """The FGM of ``model`` (default: the config's actuation) with ``inputs`` (default: the
@@ -523,6 +523,20 @@ def _kinematic_groups(lin: Linearization) -> tuple:
 
 
 _KINEMATIC_GROUPS: dict = {}
+
+
+def _kinematic_plans(lin: Linearization) -> tuple:
+    """The :func:`~graspkit.core.scaling.block_plan` of G's and of J's :func:`_kinematic_groups`,
+    memoised by the same key (the plans are read-only index sets)."""
+    key = (lin.G.shape, lin.J.shape, tuple(lin.f_labels))
+    hit = _KINEMATIC_PLANS.get(key)
+    if hit is None:
+        hit = tuple(block_plan(*groups) for groups in _kinematic_groups(lin))
+        remember(_KINEMATIC_PLANS, key, hit)
+    return hit
+
+
+_KINEMATIC_PLANS: dict = {}
 
 
 def _scaled_rank(M: np.ndarray, dr: np.ndarray, dc: np.ndarray, rtol: float, label: str) -> RankDecision:

@@ -255,3 +255,74 @@ def test_kinematic_groups_give_the_scales_of_grasp_matrix_scales_and_jacobian_sc
             for a, b in zip(block_scales(M, *groups), ref):
                 assert np.array_equal(a, b), cfg.stem
             assert not any(g.flags.writeable for part in groups for g in part)
+
+
+def _block_scales_reference(M, rows, cols):
+    """block_scales as first written (fancy-indexed blocks, numpy.linalg.eigvalsh per Gram): the
+    reference the sliced / planned path must agree with bit for bit."""
+    from graspkit.core.scaling import curtis_reid
+
+    M = np.asarray(M, dtype=float)
+    out = []
+    cols_i = [np.asarray(c, dtype=int) for c in cols]
+    for h, r in enumerate(rows):
+        if not len(r):
+            continue
+        r = np.asarray(r, dtype=int)[:, None]
+        for g, c in enumerate(cols_i):
+            if not len(c):
+                continue
+            B = M[r, c]
+            nz = np.count_nonzero(B)
+            if not nz:
+                continue
+            d = B.diagonal()
+            if nz == np.count_nonzero(d):
+                top = float(np.abs(d).max())
+            else:
+                Gm = B @ B.T if B.shape[0] <= B.shape[1] else B.T @ B
+                top = max(float(np.linalg.eigvalsh(Gm)[-1]), 0.0) ** 0.5
+            out.append((h, g, float(np.log(top))))
+    rho, gamma = curtis_reid(out, len(rows), len(cols))
+    dr, dc = np.ones(M.shape[0]), np.ones(M.shape[1])
+    for h, r in enumerate(rows):
+        dr[r] = np.exp(-rho[h])
+    for g, c in enumerate(cols):
+        dc[c] = np.exp(-gamma[g])
+    return dr, dc
+
+
+def test_planned_block_scales_agree_bit_for_bit_with_the_fancy_indexed_reference():
+    """block_scales / planned_block_scales (contiguous groups sliced, plans memoised by
+    api._kinematic_plans, numpy's eigvalsh kernel called directly) give the reference's scales bit
+    for bit: on G and J of every bundled config, and on random matrices with contiguous, scattered
+    and empty groups, zero, diagonal and rectangular-diagonal blocks."""
+    import warnings
+
+    from graspkit.api import _kinematic_groups, _kinematic_plans, load
+    from graspkit.core.scaling import block_scales, planned_block_scales
+
+    for cfg in CONFIGS:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            lin = load(cfg).linearization
+        assert _kinematic_plans(lin) is _kinematic_plans(lin)
+        for M, groups, plan in zip((lin.G, lin.J), _kinematic_groups(lin), _kinematic_plans(lin)):
+            ref = _block_scales_reference(M, *groups)
+            for a, b, c in zip(planned_block_scales(M, plan), block_scales(M, *groups), ref):
+                assert np.array_equal(a, c) and np.array_equal(b, c), cfg.stem
+    rng = np.random.default_rng(14)
+    for trial in range(300):
+        m, n = rng.integers(1, 13, size=2)
+        M = rng.normal(size=(m, n)) * 10.0 ** rng.uniform(-6, 6, size=(m, n)).round(0)
+        M[rng.random((m, n)) < rng.uniform(0, 0.7)] = 0.0
+        if trial % 5 == 0:                               # a (rectangular-)diagonal matrix
+            M = np.zeros((m, n))
+            k = min(m, n)
+            M[np.arange(k), np.arange(k)] = rng.normal(size=k)
+        perm_r = rng.permutation(m) if trial % 2 else np.arange(m)
+        perm_c = rng.permutation(n) if trial % 3 else np.arange(n)
+        rows = [np.sort(g) if trial % 4 else g for g in np.array_split(perm_r, rng.integers(1, 4))]
+        cols = [np.sort(g) if trial % 4 else g for g in np.array_split(perm_c, rng.integers(1, 4))]
+        for a, b in zip(block_scales(M, rows, cols), _block_scales_reference(M, rows, cols)):
+            assert np.array_equal(a, b), trial

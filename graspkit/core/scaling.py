@@ -446,24 +446,52 @@ def contact_groups(labels: Sequence[str], n: int) -> tuple[np.ndarray, ...]:
     return _contact_groups(labels, n)
 
 
-def _small_block_entries(M: np.ndarray, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]) -> list:
+def _index(group: np.ndarray) -> slice | np.ndarray:
+    """A slice for a contiguous ascending group (a view, no gather), else the index array."""
+    g = np.asarray(group, dtype=int)
+    if g.ndim == 1 and g.size and int(g[-1]) - int(g[0]) + 1 == g.size and bool((np.diff(g) == 1).all()):
+        return slice(int(g[0]), int(g[-1]) + 1)
+    return g
+
+
+def _block(M: np.ndarray, r: slice | np.ndarray, c: slice | np.ndarray) -> np.ndarray:
+    """``M[np.ix_(rows_h, cols_g)]`` (C-contiguous) for groups given by :func:`_index`."""
+    if isinstance(r, slice) or isinstance(c, slice):
+        return np.ascontiguousarray(M[r][:, c])
+    return M[r[:, None], c]
+
+
+class BlockPlan:
+    """The non-empty row and column groups of a matrix as indices (:func:`_index`), for
+    :func:`planned_block_scales`; built once per group layout (:func:`block_plan`)."""
+
+    __slots__ = ("n_rows", "n_cols", "rows", "cols")
+
+    def __init__(self, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]):
+        self.n_rows, self.n_cols = len(rows), len(cols)
+        self.rows = [(h, _index(r)) for h, r in enumerate(rows) if len(r)]
+        self.cols = [(g, _index(c)) for g, c in enumerate(cols) if len(c)]
+
+
+def block_plan(rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]) -> BlockPlan:
+    """The :class:`BlockPlan` of the groups ``rows`` / ``cols`` (each row / column in at most one)."""
+    return BlockPlan(rows, cols)
+
+
+def _small_block_entries(M: np.ndarray, plan: BlockPlan) -> list:
     """:func:`block_entries` of a small matrix with few groups (G, J: 2 x 2 blocks at most), block
     by block: the same numbers (the largest ``|entry|`` of a (rectangular-)diagonal block, else the
     largest eigenvalue of the same smaller Gram, gathered the same way) without the scatter over the
     non-zeros of ``M``, whose set-up costs more than these blocks' arithmetic. Groups must be
     disjoint (every row / column in at most one group), as :func:`block_entries` requires.
-    numpy's ``eigvalsh``, not :mod:`graspkit.core.lapack`'s: ``validate``'s preload check scales G
-    and must not import SciPy (tests/test_import_contract.py)."""
+    A block is a C-contiguous copy of ``M[rows_h][:, cols_g]`` (a contiguous group is sliced,
+    another gathered: the same array); its Gram's eigenvalues come from numpy's own ``eigvalsh``
+    kernel (:func:`graspkit.core.lapack.eigvalsh_stack`: the bits of ``numpy.linalg.eigvalsh``, no
+    SciPy: ``validate``'s preload check scales G, tests/test_import_contract.py)."""
     out = []
-    cols = [np.asarray(c, dtype=int) for c in cols]
-    for h, r in enumerate(rows):
-        if not len(r):
-            continue
-        r = np.asarray(r, dtype=int)[:, None]
-        for g, c in enumerate(cols):
-            if not len(c):
-                continue
-            B = M[r, c]                                  # M[np.ix_(rows_h, cols_g)]
+    for h, r in plan.rows:
+        for g, c in plan.cols:
+            B = _block(M, r, c)
             nz = np.count_nonzero(B)
             if not nz:
                 continue
@@ -472,23 +500,28 @@ def _small_block_entries(M: np.ndarray, rows: Sequence[np.ndarray], cols: Sequen
                 top = float(np.abs(d).max())
             else:
                 Gm = B @ B.T if B.shape[0] <= B.shape[1] else B.T @ B
-                top = max(float(np.linalg.eigvalsh(Gm)[-1]), 0.0) ** 0.5
+                top = max(float(lapack.eigvalsh_stack(Gm)[-1]), 0.0) ** 0.5
             out.append((h, g, float(np.log(top))))
     return out
+
+
+def planned_block_scales(M: np.ndarray, plan: BlockPlan) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`block_scales` of ``M`` on a :class:`BlockPlan` of its groups (the caller's, memoised)."""
+    M = np.asarray(M, dtype=float)
+    rho, gamma = curtis_reid(_small_block_entries(M, plan), plan.n_rows, plan.n_cols)
+    dr, dc = np.ones(M.shape[0]), np.ones(M.shape[1])
+    for h, r in plan.rows:
+        dr[r] = np.exp(-rho[h])
+    for g, c in plan.cols:
+        dc[c] = np.exp(-gamma[g])
+    return dr, dc
 
 
 def block_scales(M: np.ndarray, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """``(d_r, d_c)`` with ``diag(d_r) M diag(d_c)`` of unit typical block size: :func:`curtis_reid`
     on the spectral norms of the blocks ``M[rows_h, cols_g]`` (:func:`block_entries`' numbers, block by
     block: meant for the few blocks of G and J; the FGM's go through :func:`group_scales`)."""
-    M = np.asarray(M, dtype=float)
-    rho, gamma = curtis_reid(_small_block_entries(M, rows, cols), len(rows), len(cols))
-    dr, dc = np.ones(M.shape[0]), np.ones(M.shape[1])
-    for h, r in enumerate(rows):
-        dr[r] = np.exp(-rho[h])
-    for g, c in enumerate(cols):
-        dc[c] = np.exp(-gamma[g])
-    return dr, dc
+    return planned_block_scales(M, block_plan(rows, cols))
 
 
 def grasp_matrix_scales(G: np.ndarray, f_labels: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
