@@ -531,7 +531,7 @@ def _kinematic_plans(lin: Linearization) -> tuple:
     key = (lin.G.shape, lin.J.shape, tuple(lin.f_labels))
     hit = _KINEMATIC_PLANS.get(key)
     if hit is None:
-        hit = tuple(block_plan(*groups) for groups in _kinematic_groups(lin))
+        hit = tuple(block_plan(M.shape, *groups) for M, groups in zip((lin.G, lin.J), _kinematic_groups(lin)))
         remember(_KINEMATIC_PLANS, key, hit)
     return hit
 

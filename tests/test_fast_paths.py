@@ -294,8 +294,8 @@ def _block_scales_reference(M, rows, cols):
 
 def test_planned_block_scales_agree_bit_for_bit_with_the_fancy_indexed_reference():
     """block_scales / planned_block_scales (contiguous groups sliced, plans memoised by
-    api._kinematic_plans, numpy's eigvalsh kernel called directly) give the reference's scales bit
-    for bit: on G and J of every bundled config, and on random matrices with contiguous, scattered
+    api._kinematic_plans, numpy's eigvalsh kernel called directly, one vectorised log and exp
+    instead of one per block / group) give the reference's scales bit for bit: on G and J of every bundled config, and on random matrices with contiguous, scattered
     and empty groups, zero, diagonal and rectangular-diagonal blocks."""
     import warnings
 
@@ -326,3 +326,5 @@ def test_planned_block_scales_agree_bit_for_bit_with_the_fancy_indexed_reference
         cols = [np.sort(g) if trial % 4 else g for g in np.array_split(perm_c, rng.integers(1, 4))]
         for a, b in zip(block_scales(M, rows, cols), _block_scales_reference(M, rows, cols)):
             assert np.array_equal(a, b), trial
+    with pytest.raises(ValueError, match="block plan"):                # a plan fits one shape only
+        planned_block_scales(np.ones((3, 4)), _kinematic_plans(lin)[0])

@@ -462,33 +462,46 @@ def _block(M: np.ndarray, r: slice | np.ndarray, c: slice | np.ndarray) -> np.nd
 
 
 class BlockPlan:
-    """The non-empty row and column groups of a matrix as indices (:func:`_index`), for
-    :func:`planned_block_scales`; built once per group layout (:func:`block_plan`)."""
+    """The non-empty row and column groups of a ``shape`` matrix as indices (:func:`_index`), and
+    where each row's / column's scale comes from in ``exp(-(ρ; γ; 0))`` (``rmap``, ``cmap``: the
+    entry of its group, the last, 1, for none), for :func:`planned_block_scales`; built once per
+    group layout (:func:`block_plan`)."""
 
-    __slots__ = ("n_rows", "n_cols", "rows", "cols")
+    __slots__ = ("shape", "n_rows", "n_cols", "rows", "cols", "rmap", "cmap")
 
-    def __init__(self, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]):
+    def __init__(self, shape: tuple[int, int], rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]):
+        self.shape = tuple(shape)
         self.n_rows, self.n_cols = len(rows), len(cols)
         self.rows = [(h, _index(r)) for h, r in enumerate(rows) if len(r)]
         self.cols = [(g, _index(c)) for g, c in enumerate(cols) if len(c)]
+        none = self.n_rows + self.n_cols
+        self.rmap, self.cmap = np.full(self.shape[0], none), np.full(self.shape[1], none)
+        for h, r in self.rows:
+            self.rmap[r] = h
+        for g, c in self.cols:
+            self.cmap[c] = self.n_rows + g
+        for m in (self.rmap, self.cmap):
+            m.setflags(write=False)
 
 
-def block_plan(rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]) -> BlockPlan:
-    """The :class:`BlockPlan` of the groups ``rows`` / ``cols`` (each row / column in at most one)."""
-    return BlockPlan(rows, cols)
+def block_plan(shape: tuple[int, int], rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]) -> BlockPlan:
+    """The :class:`BlockPlan` of the groups ``rows`` / ``cols`` (each row / column in at most one)
+    of a ``shape`` matrix."""
+    return BlockPlan(shape, rows, cols)
 
 
-def _small_block_entries(M: np.ndarray, plan: BlockPlan) -> list:
-    """:func:`block_entries` of a small matrix with few groups (G, J: 2 x 2 blocks at most), block
-    by block: the same numbers (the largest ``|entry|`` of a (rectangular-)diagonal block, else the
-    largest eigenvalue of the same smaller Gram, gathered the same way) without the scatter over the
-    non-zeros of ``M``, whose set-up costs more than these blocks' arithmetic. Groups must be
+def _small_block_tops(M: np.ndarray, plan: BlockPlan) -> tuple[tuple, list]:
+    """The norms of :func:`block_entries` of a small matrix with few groups (G, J: 2 x 2 blocks at
+    most), block by block: ``(((h, g), ...), [N_hg, ...])`` for the non-zero blocks, the same
+    numbers (the largest ``|entry|`` of a (rectangular-)diagonal block, else the square root of the
+    largest eigenvalue of the same smaller Gram, gathered the same way) without the scatter over
+    the non-zeros of ``M``, whose set-up costs more than these blocks' arithmetic. Groups must be
     disjoint (every row / column in at most one group), as :func:`block_entries` requires.
     A block is a C-contiguous copy of ``M[rows_h][:, cols_g]`` (a contiguous group is sliced,
     another gathered: the same array); its Gram's eigenvalues come from numpy's own ``eigvalsh``
     kernel (:func:`graspkit.core.lapack.eigvalsh_stack`: the bits of ``numpy.linalg.eigvalsh``, no
     SciPy: ``validate``'s preload check scales G, tests/test_import_contract.py)."""
-    out = []
+    pattern, tops = [], []
     for h, r in plan.rows:
         for g, c in plan.cols:
             B = _block(M, r, c)
@@ -496,32 +509,36 @@ def _small_block_entries(M: np.ndarray, plan: BlockPlan) -> list:
             if not nz:
                 continue
             d = B.diagonal()
-            if nz == np.count_nonzero(d):               # (rectangular-)diagonal: the largest |entry|
+            if nz <= d.size and nz == np.count_nonzero(d):      # (rectangular-)diagonal: the largest |entry|
                 top = float(np.abs(d).max())
             else:
                 Gm = B @ B.T if B.shape[0] <= B.shape[1] else B.T @ B
                 top = max(float(lapack.eigvalsh_stack(Gm)[-1]), 0.0) ** 0.5
-            out.append((h, g, float(np.log(top))))
-    return out
+            pattern.append((h, g))
+            tops.append(top)
+    return tuple(pattern), tops
 
 
 def planned_block_scales(M: np.ndarray, plan: BlockPlan) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`block_scales` of ``M`` on a :class:`BlockPlan` of its groups (the caller's, memoised)."""
+    """:func:`block_scales` of ``M`` on a :class:`BlockPlan` of its groups (the caller's, memoised):
+    :func:`curtis_reid`'s ``(ρ, γ)`` (its memoised operator times the log norms, taken at once),
+    then ``exp(-ρ_h)`` / ``exp(-γ_g)`` spread over the groups' rows / columns by the plan's maps."""
     M = np.asarray(M, dtype=float)
-    rho, gamma = curtis_reid(_small_block_entries(M, plan), plan.n_rows, plan.n_cols)
-    dr, dc = np.ones(M.shape[0]), np.ones(M.shape[1])
-    for h, r in plan.rows:
-        dr[r] = np.exp(-rho[h])
-    for g, c in plan.cols:
-        dc[c] = np.exp(-gamma[g])
-    return dr, dc
+    if M.shape != plan.shape:
+        raise ValueError(f"a block plan of a {plan.shape} matrix used on one of shape {M.shape}")
+    pattern, tops = _small_block_tops(M, plan)
+    n = plan.n_rows + plan.n_cols
+    e = np.ones(n + 1)                                  # exp(-(ρ; γ)), then 1 for no group
+    if pattern:
+        np.exp(-(_design_pinv(pattern, plan.n_rows, plan.n_cols) @ np.log(tops)), out=e[:n])
+    return e[plan.rmap], e[plan.cmap]
 
 
 def block_scales(M: np.ndarray, rows: Sequence[np.ndarray], cols: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """``(d_r, d_c)`` with ``diag(d_r) M diag(d_c)`` of unit typical block size: :func:`curtis_reid`
     on the spectral norms of the blocks ``M[rows_h, cols_g]`` (:func:`block_entries`' numbers, block by
     block: meant for the few blocks of G and J; the FGM's go through :func:`group_scales`)."""
-    return planned_block_scales(M, block_plan(rows, cols))
+    return planned_block_scales(M, block_plan(np.shape(M), rows, cols))
 
 
 def grasp_matrix_scales(G: np.ndarray, f_labels: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
