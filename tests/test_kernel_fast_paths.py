@@ -11,6 +11,7 @@ numbers of the computations they replace, bit for bit:
 * ``core.lapack`` equals ``numpy.linalg``.
 """
 
+import warnings
 from dataclasses import replace
 from pathlib import Path
 
@@ -235,11 +236,12 @@ def test_lapack_wrappers_equal_numpy():
         if shape[0] == shape[1]:
             b = rng.normal(size=(shape[0], 3))
             assert np.array_equal(lapack.solve_nonsingular(a, b), np.linalg.solve(a, b))
-    with pytest.raises(np.linalg.LinAlgError):
-        lapack.solve_nonsingular(np.ones((3, 3)), np.ones((3, 1)))
+    with warnings.catch_warnings():                      # singular after all: numpy's error, no warning first
+        warnings.simplefilter("error")
+        with pytest.raises(np.linalg.LinAlgError):
+            lapack.solve_nonsingular(np.ones((3, 3)), np.ones((3, 1)))
     with pytest.raises(np.linalg.LinAlgError):            # a non-finite input: numpy's own error
         lapack.eigh(np.full((6, 6), np.nan))
-    import warnings
 
     for n in (3, 6, 24):                               # solve_quiet: numpy's bits; singular: NaN, silently
         a, b = rng.normal(size=(n, n)), rng.normal(size=(n, 4))

@@ -38,6 +38,23 @@ def _lapack():
     return _LAPACK
 
 
+def _quietly(kernel, *args, signature: str):
+    """``kernel(*args, signature=signature)`` (one of numpy's linalg gufuncs) with floating-point
+    errors ignored for this one call: ``numpy.errstate(all="ignore")`` without the context manager
+    (numpy's own error-state context variable)."""
+    token = _EXTOBJ.set(_QUIET)
+    try:
+        return kernel(*args, signature=signature)
+    finally:
+        _EXTOBJ.reset(token)
+
+
+def _finite(x: np.ndarray) -> bool:
+    """Every entry of ``x`` finite (NaN and inf propagate into the sum)."""
+    total = float(np.add.reduce(x, axis=None)) if x.size else 0.0
+    return total - total == 0.0
+
+
 def singular_values(a: np.ndarray) -> np.ndarray:
     """``numpy.linalg.svd(a, compute_uv=False)`` of a 2-D ``a`` (``dgesdd``), descending."""
     if a.ndim != 2 or not a.size:
@@ -61,13 +78,8 @@ def eigvalsh_stack(a: np.ndarray) -> np.ndarray:
     which raises or returns what it returns."""
     if _UMATH is None or _EXTOBJ is None or a.dtype != np.float64 or a.ndim < 2 or not a.size:
         return np.linalg.eigvalsh(a)
-    token = _EXTOBJ.set(_QUIET)                        # (numpy.errstate(all="ignore") for the call)
-    try:
-        w = _UMATH.eigvalsh_lo(a, signature="d->d")
-    finally:
-        _EXTOBJ.reset(token)
-    total = float(np.add.reduce(w, axis=None))
-    return w if total - total == 0.0 else np.linalg.eigvalsh(a)
+    w = _quietly(_UMATH.eigvalsh_lo, a, signature="d->d")
+    return w if _finite(w) else np.linalg.eigvalsh(a)
 
 
 def eigh(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -77,13 +89,8 @@ def eigh(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     what it returns."""
     if _UMATH is None or _EXTOBJ is None or a.dtype != np.float64 or a.ndim < 2 or not a.size:
         return tuple(np.linalg.eigh(a))
-    token = _EXTOBJ.set(_QUIET)                        # (numpy.errstate(all="ignore") for the call)
-    try:
-        w, v = _UMATH.eigh_lo(a, signature="d->dd")
-    finally:
-        _EXTOBJ.reset(token)
-    total = float(np.add.reduce(w, axis=None))
-    return (w, v) if total - total == 0.0 else tuple(np.linalg.eigh(a))
+    w, v = _quietly(_UMATH.eigh_lo, a, signature="d->dd")
+    return (w, v) if _finite(w) else tuple(np.linalg.eigh(a))
 
 
 def svd(a: np.ndarray, full_matrices: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -119,20 +126,17 @@ def solve_quiet(a: np.ndarray, b: np.ndarray) -> np.ndarray:
                 return np.linalg.solve(a, b)
             except np.linalg.LinAlgError:
                 return np.full(np.shape(b), np.nan)
-    token = _EXTOBJ.set(_QUIET)
-    try:
-        return _UMATH.solve(a, b, signature="dd->d")
-    finally:
-        _EXTOBJ.reset(token)
+    return _quietly(_UMATH.solve, a, b, signature="dd->d")
 
 
 def solve_nonsingular(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``numpy.linalg.solve(a, b)`` (2-D float64 ``a``, ``b``) for an ``a`` whose condition number the
     caller has checked: numpy's LU kernel without its argument checks; a non-finite result (an
     exactly singular LU after all, or non-finite input) is redone by ``numpy.linalg.solve``,
-    which raises or returns what it returns."""
-    if _UMATH is None or a.ndim != 2 or b.ndim != 2 or a.dtype != np.float64 or b.dtype != np.float64:
+    which raises (``LinAlgError`` for a singular ``a``, with no floating-point warning first) or
+    returns what it returns."""
+    if _UMATH is None or _EXTOBJ is None or a.ndim != 2 or b.ndim != 2 or a.dtype != np.float64 \
+            or b.dtype != np.float64:
         return np.linalg.solve(a, b)
-    x = _UMATH.solve(a, b, signature="dd->d")
-    total = float(np.add.reduce(x, axis=None)) if x.size else 0.0
-    return x if total - total == 0.0 else np.linalg.solve(a, b)
+    x = _quietly(_UMATH.solve, a, b, signature="dd->d")
+    return x if _finite(x) else np.linalg.solve(a, b)
