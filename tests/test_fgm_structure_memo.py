@@ -41,3 +41,30 @@ def test_memoised_structure_equals_a_full_check():
             build_fgm(lin, inputs=("w",))
         with pytest.raises(UnknownName):
             build_fgm(lin, inputs=("w", "nope"))
+
+
+@pytest.mark.parametrize("name", ["human_syngrasp_example", "paper_precision", "paper_power_synergy", "allegro_tripod"])
+def test_dense_fgm_by_one_scatter_equals_the_block_assignments(name):
+    """``A`` of a build_fgm system is one scatter of its blocks (positions memoised per structure):
+    entry for entry the matrix the block assignments give (a system without the structure key),
+    for every model, the first system of a structure and the later ones."""
+    import warnings
+
+    from graspkit.api import load
+    from graspkit.core import fgm
+    from graspkit.core.fgm import MODELS
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        lin = load(ROOT / "configs" / f"{name}.yaml").linearization
+    fgm._A_INDEX.clear()
+    for model in MODELS:
+        if model in ("soft_synergy", "eigengrasp") and lin.S is None:
+            continue
+        first, later = build_fgm(lin, model), build_fgm(lin, model)
+        plain = BlockSystem(first.variables, first.equations, first.inputs, first.model, lin)
+        assert plain.derived.get("core.fgm.structure") is None
+        ref = plain.A
+        assert np.array_equal(first.A, ref) and np.array_equal(later.A, ref)
+        assert first.derived["core.fgm.structure"] in fgm._A_INDEX
+        assert not later.A.flags.writeable

@@ -284,12 +284,29 @@ class BlockSystem:
 
     @cached_property
     def A(self) -> np.ndarray:
-        """The dense FGM (rows: equations in order; columns: variables in order). Read-only."""
+        """The dense FGM (rows: equations in order; columns: variables in order). Read-only.
+
+        For an FGM of :func:`build_fgm`, the flat positions of its blocks' entries (blocks in the
+        equations' order, each row-major) are memoised per structure, and ``A`` is filled by one
+        scatter of the blocks laid end to end: the same entries as the block assignments."""
         r, c = self.shape
+        key = self.derived.get("core.fgm.structure")
+        index = None if key is None else _A_INDEX.get(key)
         A = np.zeros((r, c))
-        for rs, eq in zip(self.row_slices(), self.equations):
-            for vname, block in eq.blocks.items():
-                A[rs, self.slice(vname)] = block
+        if index is not None:
+            A.put(index, np.concatenate([b for eq in self.equations for b in eq.blocks.values()], axis=None))
+        else:
+            places, exact = [], True
+            for rs, eq in zip(self.row_slices(), self.equations):
+                for vname, block in eq.blocks.items():
+                    cs = self.slice(vname)
+                    A[rs, cs] = block
+                    exact &= np.shape(block) == (rs.stop - rs.start, cs.stop - cs.start)
+                    places.append((np.arange(rs.start, rs.stop)[:, None] * c + np.arange(cs.start, cs.stop)).ravel())
+            if key is not None and exact:              # (a broadcast block keeps the assignments)
+                index = np.concatenate(places) if places else np.zeros(0, dtype=np.intp)
+                index.setflags(write=False)
+                remember(_A_INDEX, key, index)
         A.setflags(write=False)
         return A
 
@@ -323,6 +340,10 @@ class BlockSystem:
         r, c = self.shape
         return (f"BlockSystem(model={self.model!r}, shape={r}x{c}, variables=[{', '.join(f'{v.name}:{v.size}' for v in self.variables)}], "
                 f"inputs={list(self.inputs)})")
+
+
+#: flat positions in ``A`` of the blocks' entries, per build_fgm structure (:attr:`BlockSystem.A`)
+_A_INDEX: dict = {}
 
 
 def match_pivots(dependent: Sequence[str], candidates: Mapping[str, Sequence[str]]) -> dict[str, str]:
