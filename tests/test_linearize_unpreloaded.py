@@ -15,16 +15,15 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
 from graspkit.kinematics import grasp as grasp_mod
 from graspkit.kinematics.contacts import Contact
-from graspkit.kinematics.grasp import Grasp, ObjectFrame, linearize
+from graspkit.kinematics.grasp import Grasp, linearize
 from graspkit.kinematics.hand import Hand
+from allegro_cases import TIPS, random_scene
 
 ROOT = Path(__file__).resolve().parents[1]
-TIPS = ["link_3.0_tip", "link_15.0_tip", "link_7.0_tip", "link_11.0_tip"]
 
 
 def _same(a, b, what: str) -> None:
@@ -86,25 +85,13 @@ def allegro():
     return Hand.load("allegro_right_hand")
 
 
-def _unit(v):
-    return v / np.linalg.norm(v)
-
-
 @pytest.mark.parametrize("model", ["frictionless", "hard_finger", "soft_finger", "complete"])
 @pytest.mark.parametrize("u_param", ["world", "body"])
 @pytest.mark.parametrize("n", [1, 2, 4])
 @pytest.mark.parametrize("preload", ["none", "zeros", "negative_zeros"])
 def test_allegro_random(allegro, model, u_param, n, preload):
     rng = np.random.default_rng(100 * n + len(model) + len(u_param) + len(preload))
-    allegro.set_configuration(dict(zip(allegro.joint_names, rng.uniform(allegro.lower, allegro.upper))))
-    cts = []
-    for i in range(n):
-        kw = {"rotation": pin.exp3(rng.normal(size=3))} if i % 2 else {"normal": _unit(rng.normal(size=3))}
-        cts.append(Contact(f"c{i}", TIPS[i], rng.normal(scale=0.01, size=3), model=model,
-                           frame="world" if i == 1 else "link",
-                           stiffness={"normal": 100.0, "tangential": 50.0, "torsional": 0.1, "rolling": 0.2}, **kw))
-    obj = ObjectFrame(rotation=pin.exp3(rng.normal(size=3)) if n > 1 else None, u_param=u_param,
-                      position=None if n % 2 else rng.normal(scale=0.05, size=3))
+    cts, obj = random_scene(allegro, rng, model, u_param, n, rotate_object=n > 1)
     c = sum(ct.size for ct in cts)
     f = {"none": None, "zeros": np.zeros(c), "negative_zeros": -np.zeros(c)}[preload]
     S = rng.normal(size=(allegro.nz, 2))
