@@ -25,7 +25,7 @@ from .config.build import BuiltGrasp, build_grasp
 from .config.reader import config_path
 from .config.schema import GraspConfig, load_config
 from .exceptions import ArgumentError, ConfigError, GraspkitError, RankError, UnknownName
-from .core.fgm import MODELS, BlockSystem, build_fgm, with_default_inputs
+from .core.fgm import MODELS, BlockSystem, build_fgm, models_of, with_default_inputs
 from .core.lapack import singular_values
 from .core.linearization import Linearization
 from .core.rank import RankDecision, decide_rank, null_space, svd_rank
@@ -307,7 +307,7 @@ class GraspProblem:
         if inputs is None and model == cfg.actuation:
             inputs = cfg.inputs
         lin = self.linearization
-        if model in ("soft_synergy", "eigengrasp") and lin.S is None:
+        if model in MODELS and model not in models_of(lin):
             raise ConfigError(f"the {model} model needs synergies (add a synergies section)", file=self.path,
                               field="synergies")
         try:

@@ -7,13 +7,30 @@ frame's rotation (if ``rotate_object``) and position (for even ``n``)."""
 
 import numpy as np
 import pinocchio as pin
+import pytest
 
 from graspkit.kinematics.contacts import Contact
 from graspkit.kinematics.grasp import ObjectFrame
+from graspkit.kinematics.hand import Hand
 
 #: fingertip links of the Allegro right hand (thumb, index, middle, ring)
 TIPS = ["link_3.0_tip", "link_15.0_tip", "link_7.0_tip", "link_11.0_tip"]
 STIFFNESS = {"normal": 100.0, "tangential": 50.0, "torsional": 0.1, "rolling": 0.2}
+
+
+@pytest.fixture(scope="module")
+def allegro():
+    """The Allegro right hand (a test module that imports this fixture gets one per module)."""
+    return Hand.load("allegro_right_hand")
+
+
+def scene_grid(test):
+    """Parametrise ``test`` over the grid of :func:`random_scene`: every contact model, both
+    parametrisations of u, 1, 2 and 4 contacts."""
+    for name, values in (("model", ["frictionless", "hard_finger", "soft_finger", "complete"]),
+                         ("u_param", ["world", "body"]), ("n", [1, 2, 4])):
+        test = pytest.mark.parametrize(name, values)(test)
+    return test
 
 
 def unit(v: np.ndarray) -> np.ndarray:

@@ -15,7 +15,7 @@ import pytest
 
 from graspkit.core.closed_form import (CLOSED_FORM_PRODUCTS, FULLY_ACTUATED, SINGULAR_COND, closed_form,
                                        closed_form_coefficients, closed_form_stiffness)
-from graspkit.core.fgm import MODELS, build_fgm
+from graspkit.core.fgm import MODELS, build_fgm, models_of
 from graspkit.core.solve import canonical_form
 from graspkit.exceptions import RankError
 
@@ -132,9 +132,7 @@ LINS = _lins()
 
 @pytest.mark.parametrize("lin", LINS)
 def test_closed_form_bits_equal_former_computation(lin):
-    for model in MODELS:
-        if model in ("soft_synergy", "eigengrasp") and lin.S is None:
-            continue
+    for model in models_of(lin):
         system = build_fgm(lin, model)
         ref, conds = _coefficients_ref(lin, model)
         C, coef, log = closed_form(lin, model)

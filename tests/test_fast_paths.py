@@ -15,7 +15,7 @@ import pytest
 
 from graspkit.analysis.properties import grasp_properties, symmetric_eigen
 from graspkit.core.closed_form import closed_form_stiffness
-from graspkit.core.fgm import MODELS, build_fgm
+from graspkit.core.fgm import MODELS, build_fgm, models_of
 from graspkit.core.rank import null_space
 from graspkit.core.scaling import block_entries, equilibration, scaling_groups
 from graspkit.core.solve import _null_space_from_inputs, canonical_form, solution_space
@@ -35,9 +35,7 @@ def systems():
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             lin = load(cfg).linearization
-        for m in MODELS:
-            if m in ("soft_synergy", "eigengrasp") and lin.S is None:
-                continue
+        for m in models_of(lin):
             out.append(pytest.param(lin, m, id=f"{cfg.stem}-{m}"))
     return out
 

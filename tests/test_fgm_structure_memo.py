@@ -52,15 +52,13 @@ def test_dense_fgm_by_one_scatter_equals_the_block_assignments(name):
 
     from graspkit.api import load
     from graspkit.core import fgm
-    from graspkit.core.fgm import MODELS
+    from graspkit.core.fgm import models_of
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         lin = load(ROOT / "configs" / f"{name}.yaml").linearization
     fgm._A_INDEX.clear()
-    for model in MODELS:
-        if model in ("soft_synergy", "eigengrasp") and lin.S is None:
-            continue
+    for model in models_of(lin):
         first, later = build_fgm(lin, model), build_fgm(lin, model)
         plain = BlockSystem(first.variables, first.equations, first.inputs, first.model, lin)
         assert plain.derived.get("core.fgm.structure") is None
@@ -68,3 +66,26 @@ def test_dense_fgm_by_one_scatter_equals_the_block_assignments(name):
         assert np.array_equal(first.A, ref) and np.array_equal(later.A, ref)
         assert first.derived["core.fgm.structure"] in fgm._A_INDEX
         assert not later.A.flags.writeable
+
+
+def test_models_of_a_linearization_are_those_build_fgm_assembles():
+    """``models_of``: every model with a synergy matrix; without one, the models with no synergy
+    variables, and build_fgm refuses exactly the others."""
+    import dataclasses
+    import warnings
+
+    from graspkit.api import load
+    from graspkit.core.fgm import MODELS, SYNERGY_MODELS, models_of
+    from graspkit.exceptions import BlockShapeError
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        lin = load(ROOT / "configs" / "human_syngrasp_example.yaml").linearization
+    assert models_of(lin) == tuple(MODELS) and set(SYNERGY_MODELS) == {"soft_synergy", "eigengrasp"}
+    bare = dataclasses.replace(lin, S=None, Ks=None, Sigma=None)
+    assert models_of(bare) == ("rigid", "elastic")
+    for model in SYNERGY_MODELS:
+        with pytest.raises(BlockShapeError):
+            build_fgm(bare, model)
+    for model in models_of(bare):
+        assert build_fgm(bare, model).model == model

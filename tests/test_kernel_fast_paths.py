@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from graspkit.core import lapack
-from graspkit.core.fgm import MODELS, BlockSystem, build_fgm
+from graspkit.core.fgm import MODELS, BlockSystem, build_fgm, models_of
 from graspkit.core.scaling import _block_list, _layout, _layout_values, block_entries, scaling_groups
 from graspkit.exceptions import NonFiniteError
 from graspkit.kinematics.grasp import Grasp, linearize
@@ -195,9 +195,7 @@ def test_what_if_problems_share_plans_and_keep_their_numbers(case):
 @pytest.mark.parametrize("cfg", CONFIGS, ids=[c.stem for c in CONFIGS])
 def test_block_norms_from_the_blocks_equal_those_of_A(cfg):
     lin = linearize(grasp_of(cfg))
-    for model in MODELS:
-        if model in ("soft_synergy", "eigengrasp") and lin.S is None:
-            continue
+    for model in models_of(lin):
         system = build_fgm(lin, model)
         rows, cols = scaling_groups(system)
         layout = _layout(system)

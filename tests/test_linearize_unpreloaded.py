@@ -21,7 +21,7 @@ from graspkit.kinematics import grasp as grasp_mod
 from graspkit.kinematics.contacts import Contact
 from graspkit.kinematics.grasp import Grasp, linearize
 from graspkit.kinematics.hand import Hand
-from allegro_cases import TIPS, random_scene
+from allegro_cases import TIPS, allegro, random_scene, scene_grid  # noqa: F401 (allegro: a fixture)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -80,14 +80,7 @@ def assert_bitwise(grasp: Grasp) -> None:
         assert a.internal_decision == b.internal_decision and a.displacement_decision == b.displacement_decision
 
 
-@pytest.fixture(scope="module")
-def allegro():
-    return Hand.load("allegro_right_hand")
-
-
-@pytest.mark.parametrize("model", ["frictionless", "hard_finger", "soft_finger", "complete"])
-@pytest.mark.parametrize("u_param", ["world", "body"])
-@pytest.mark.parametrize("n", [1, 2, 4])
+@scene_grid
 @pytest.mark.parametrize("preload", ["none", "zeros", "negative_zeros"])
 def test_allegro_random(allegro, model, u_param, n, preload):
     rng = np.random.default_rng(100 * n + len(model) + len(u_param) + len(preload))

@@ -21,7 +21,7 @@ from graspkit.kinematics.grasp import (Grasp, _attach, _poses, grasp_matrix_body
                                        q_matrix, u_matrix)
 from graspkit.kinematics.hand import Hand, kinematics, world_jacobian, world_jacobian_hessian
 from graspkit.kinematics.spatial import homogeneous
-from allegro_cases import TIPS, random_scene
+from allegro_cases import TIPS, allegro, random_scene, scene_grid  # noqa: F401 (allegro: a fixture)
 
 ROOT = Path(__file__).resolve().parents[1]
 KEYS = ("G", "Gt", "J", "Q", "U", "Kc", "Kq")
@@ -76,14 +76,7 @@ def assert_same(grasp: Grasp, tol: float = 1e-12) -> None:
     assert np.allclose(lin.reference.preload_wrench_body, ref["G"] @ lin.preload, atol=tol, rtol=0)
 
 
-@pytest.fixture(scope="module")
-def allegro():
-    return Hand.load("allegro_right_hand")
-
-
-@pytest.mark.parametrize("model", ["frictionless", "hard_finger", "soft_finger", "complete"])
-@pytest.mark.parametrize("u_param", ["world", "body"])
-@pytest.mark.parametrize("n", [1, 2, 4])
+@scene_grid
 def test_allegro_random(allegro, model, u_param, n):
     rng = np.random.default_rng(100 * n + len(model) + len(u_param))
     cts, obj = random_scene(allegro, rng, model, u_param, n)

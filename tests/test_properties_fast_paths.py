@@ -23,7 +23,7 @@ import pytest
 
 from graspkit.analysis.properties import GraspProperties, grasp_properties, object_jacobian_of
 from graspkit.core import lapack
-from graspkit.core.fgm import MODELS, build_fgm
+from graspkit.core.fgm import MODELS, build_fgm, models_of
 from graspkit.core.rank import RankDecision, decide_rank, range_basis
 from graspkit.core.solve import _dep_ind_columns
 from graspkit.kinematics.contacts import Contact
@@ -100,9 +100,7 @@ def test_bundled_configs(config):
         warnings.simplefilter("ignore")
         problem = load(config)
         lin = linearize(problem.grasp)
-        for model in MODELS:
-            if model in ("soft_synergy", "eigengrasp") and lin.S is None:
-                continue
+        for model in models_of(lin):
             check(build_fgm(lin, model), problem.rtol)
 
 

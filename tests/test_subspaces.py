@@ -562,15 +562,13 @@ def test_group_norms_and_normalised_rows_of_scaled_null_space():
 
     from graspkit.analysis.subspaces import ScaledNullSpace
     from graspkit.api import load
-    from graspkit.core.fgm import MODELS
+    from graspkit.core.fgm import models_of
 
     for cfg in sorted((Path(__file__).resolve().parents[1] / "configs").glob("*.yaml")):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             lin = load(cfg).linearization
-        for model in MODELS:
-            if model in ("soft_synergy", "eigengrasp") and lin.S is None:
-                continue
+        for model in models_of(lin):
             space = scaled_null_space(build_fgm(lin, model))
             system = space.system
             for v in system.variables:

@@ -28,7 +28,7 @@ import numpy as np
 
 from ..exceptions import RankError, UnknownName
 from . import lapack
-from .fgm import FULLY_ACTUATED, MODEL_VARIABLES, MODELS
+from .fgm import FULLY_ACTUATED, MODEL_VARIABLES, MODELS, SYNERGY_MODELS
 from .linearization import Linearization
 from .memo import remember
 
@@ -194,7 +194,7 @@ def closed_form(lin: Linearization, model: str, products: dict | None = None) ->
     log: list = []
     Wf, Rf = fully_actuated_blocks(lin, log, products)
     nw = lin.nw
-    rows, r, k, kx = _layout(model, lin.c, lin.nq, nw, lin.ns if model in ("soft_synergy", "eigengrasp") else 0)
+    rows, r, k, kx = _layout(model, lin.c, lin.nq, nw, lin.ns if model in SYNERGY_MODELS else 0)
     x = MODELS[model][1]
     C = np.empty((r, k + kx))
     w_of = {v: C[s, :k] for v, s in rows.items()}             # coef[v][w], coef[v][x]: views of C

@@ -86,6 +86,16 @@ MODEL_VARIABLES: dict[str, tuple[str, ...]] = {
     "eigengrasp": ("f", "tau", "eta", "u", "C_h", "C_o", "q", "sigma", "w"),
 }
 
+#: The actuation models with synergy variables: they need a synergy matrix ``S`` (eqs. 29, 31, 62).
+SYNERGY_MODELS: tuple[str, ...] = tuple(m for m, v in MODEL_VARIABLES.items() if "sigma" in v)
+
+
+def models_of(lin: Linearization) -> tuple[str, ...]:
+    """The actuation models :func:`build_fgm` can assemble from ``lin``: every one of
+    :data:`MODELS`, less :data:`SYNERGY_MODELS` when ``lin`` has no synergy matrix."""
+    return tuple(m for m in MODELS if lin.S is not None or m not in SYNERGY_MODELS)
+
+
 #: The fully actuated (rigid) subsystem (121): its equation rows and the variables they determine
 #: given ``(w, q)`` — the canonical form (122)-(124) ``W^f``, ``R^f`` of every model's reduction.
 FULLY_ACTUATED_ROWS: tuple[str, ...] = ("f", "tau", "w", "C_h", "C_o")
@@ -115,7 +125,7 @@ def model_equations(model: str, m: Mapping, eye) -> list[tuple[str, dict, str]]:
         raise UnknownName("actuation model", model, MODELS)
     rows = [("f", {"f": eye("f"), "C_h": -m["Kc"], "C_o": m["Kc"]}, "(25)"),
             ("tau", {"f": -m["J"].T, "tau": eye("tau"), "u": -m["U"], "q": -m["Q"]}, "(23)")]
-    if model in ("soft_synergy", "eigengrasp"):
+    if model in SYNERGY_MODELS:
         rows.append(("eta", {"tau": -m["S"].T, "eta": eye("eta"), "sigma": -m["Sigma"]}, "(31)"))
     rows += [("w", {"f": m["G"], "w": eye("w")}, "(8)"),
              ("C_h", {"C_h": eye("C_h"), "q": -m["J"]}, "(19)"),
@@ -385,7 +395,7 @@ def build_fgm(lin: Linearization, model: str = "soft_synergy", inputs: Sequence[
     """
     if model not in MODELS:
         raise UnknownName("actuation model", model, MODELS)
-    needs_s = model in ("soft_synergy", "eigengrasp")
+    needs_s = model in SYNERGY_MODELS
     if needs_s and lin.S is None:
         raise BlockShapeError(f"model {model!r} needs a synergy matrix S (nq x ns), none given")
     c, nq, nw = lin.c, lin.nq, lin.nw
